@@ -1,0 +1,27 @@
+//! Solstice: a daylight and glare simulation engine with RADIANCE-compatible physics, a multi-core
+//! CPU engine, and a stable C ABI for CAD plug-ins.
+//!
+//! Modules, one concept each:
+//! - [`scene`]: scene model and readers (RADIANCE `.rad`, OBJ)
+//! - [`material`]: RADIANCE material models
+//! - [`sky`]: solar position, gensky and gendaylit skies
+//! - [`accel`]: two-level BVH (obvhs)
+//! - [`trace`]: sampling, sources, path tracing, sensors
+//! - [`ffi`]: the `extern "C"` surface
+//! - [`points`]: rtrace-style sensor input
+
+pub mod accel;
+pub mod bench;
+pub mod color;
+pub mod error;
+pub mod ffi;
+pub mod material;
+pub mod points;
+pub mod scene;
+pub mod sky;
+pub mod trace;
+
+pub use error::{Error, ErrorKind, Result};
+
+/// Library version (Cargo package version).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

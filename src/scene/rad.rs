@@ -1,0 +1,537 @@
+//! RADIANCE scene description reader (.rad): primitives `modifier type identifier` + string, integer
+//! and real argument lists, `#` comments, `!command` lines (gensky and gendaylit are evaluated by
+//! Solstice's own sky code), free-form whitespace. Every error names file:line and the primitive.
+
+use super::tessellate::{self, Triangles};
+use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
+use crate::error::{Error, Result};
+use crate::material::Material;
+use crate::sky::SkyFunction;
+use glam::{DMat4, DVec3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A word and the line it starts on.
+struct Token {
+    text: String,
+    line: usize,
+}
+
+/// Splits RADIANCE text into primitives' words, comments and commands.
+struct Lexer<'a> {
+    chars: std::iter::Peekable<std::str::Chars<'a>>,
+    line: usize,
+}
+
+enum Item {
+    Word(Token),
+    Command(Token),
+}
+
+impl<'a> Lexer<'a> {
+    fn new(text: &'a str) -> Self {
+        Lexer { chars: text.chars().peekable(), line: 1 }
+    }
+
+    fn skip_space(&mut self) {
+        while let Some(&c) = self.chars.peek() {
+            if c == '\n' {
+                self.line += 1;
+            }
+            if !c.is_whitespace() {
+                break;
+            }
+            self.chars.next();
+        }
+    }
+
+    fn rest_of_line(&mut self, continuation: bool) -> String {
+        let mut s = String::new();
+        while let Some(c) = self.chars.next() {
+            if c == '\n' {
+                self.line += 1;
+                if continuation && s.ends_with('\\') {
+                    s.pop();
+                    s.push(' ');
+                    continue;
+                }
+                break;
+            }
+            s.push(c);
+        }
+        s
+    }
+
+    /// Next item at a primitive boundary: comments are skipped, commands returned whole.
+    fn next_at_start(&mut self) -> Option<Item> {
+        loop {
+            self.skip_space();
+            match self.chars.peek() {
+                None => return None,
+                Some('#') => {
+                    self.rest_of_line(false);
+                }
+                Some('!') => {
+                    let line = self.line;
+                    self.chars.next();
+                    let text = self.rest_of_line(true);
+                    return Some(Item::Command(Token { text, line }));
+                }
+                _ => return self.word().map(Item::Word),
+            }
+        }
+    }
+
+    /// The next whitespace-separated word, or a "quoted string".
+    fn word(&mut self) -> Option<Token> {
+        self.skip_space();
+        let line = self.line;
+        let mut s = String::new();
+        if self.chars.peek() == Some(&'"') {
+            self.chars.next();
+            for c in self.chars.by_ref() {
+                if c == '"' {
+                    return Some(Token { text: s, line });
+                }
+                if c == '\n' {
+                    self.line += 1;
+                }
+                s.push(c);
+            }
+            return Some(Token { text: s, line });
+        }
+        while let Some(&c) = self.chars.peek() {
+            if c.is_whitespace() {
+                break;
+            }
+            s.push(c);
+            self.chars.next();
+        }
+        if s.is_empty() { None } else { Some(Token { text: s, line }) }
+    }
+}
+
+/// One parsed primitive before it is turned into scene content.
+struct Primitive {
+    modifier: String,
+    kind: String,
+    name: String,
+    strings: Vec<String>,
+    reals: Vec<f64>,
+    line: usize,
+}
+
+/// Surfaces waiting for tessellation (the tolerance depends on the finished scene's size).
+enum Shape {
+    Polygon(Vec<DVec3>),
+    Sphere { center: DVec3, r: f64, inward: bool },
+    Cone { p0: DVec3, p1: DVec3, r0: f64, r1: f64, inward: bool },
+    Ring { center: DVec3, normal: DVec3, r0: f64, r1: f64 },
+}
+
+struct PendingSurface {
+    shape: Shape,
+    material: MaterialId,
+    location: String,
+}
+
+/// Reader state shared by a file and the files/commands it pulls in.
+pub struct RadReader<'s> {
+    scene: &'s mut Scene,
+    pending: Vec<PendingSurface>,
+    degenerate: usize,
+}
+
+impl<'s> RadReader<'s> {
+    pub fn new(scene: &'s mut Scene) -> Self {
+        RadReader { scene, pending: Vec::new(), degenerate: 0 }
+    }
+
+    /// Parse RADIANCE text; `source_name` is used in messages (a path or "gensky output").
+    pub fn read_text(&mut self, text: &str, source_name: &str) -> Result<()> {
+        let mut lex = Lexer::new(text);
+        while let Some(item) = lex.next_at_start() {
+            match item {
+                Item::Command(cmd) => self.run_command(&cmd.text, &format!("{source_name}:{}", cmd.line))?,
+                Item::Word(modifier) => {
+                    let prim = read_primitive(&mut lex, modifier, source_name)?;
+                    let loc = format!("{source_name}:{}", prim.line);
+                    self.add_primitive(prim).map_err(|e| e.at(&loc))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn run_command(&mut self, command: &str, location: &str) -> Result<()> {
+        let words: Vec<String> = command.split_whitespace().map(str::to_string).collect();
+        let Some(program) = words.first() else {
+            return Err(Error::parse(format!("{location}: empty '!' command")));
+        };
+        match program.as_str() {
+            "gensky" | "gendaylit" => {
+                let sky = crate::sky::run_sky_command(program, &words[1..])
+                    .map_err(|e| Error::parse(format!("{location}: {e}")))?;
+                let text = sky.to_rad();
+                self.read_text(&text, &format!("{location} ({program} output)"))
+            }
+            other => Err(Error::unsupported(format!(
+                "{location}: command '!{other}' is not supported (only !gensky and !gendaylit are evaluated)"
+            ))),
+        }
+    }
+
+    fn add_primitive(&mut self, p: Primitive) -> Result<()> {
+        let what = format!("{} '{}'", p.kind, p.name);
+        let need = |n: usize| -> Result<()> {
+            if p.reals.len() != n {
+                return Err(Error::parse(format!("{what} needs {n} real arguments, got {}", p.reals.len())));
+            }
+            Ok(())
+        };
+        let v = |i: usize| DVec3::new(p.reals[i], p.reals[i + 1], p.reals[i + 2]);
+        let parent = if p.modifier == "void" { None } else { Some(p.modifier.clone()) };
+        let location = String::new();
+        match p.kind.as_str() {
+            "plastic" | "metal" | "trans" | "glass" | "mirror" | "light" | "glow" => {
+                let material = Material::from_rad(&p.kind, &p.strings, &p.reals).map_err(|e| Error {
+                    message: format!("{what}: {}", e.message),
+                    ..e
+                })?;
+                self.check_parent(&p.modifier, &what)?;
+                self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
+            }
+            "brightfunc" => {
+                if p.strings.len() != 2 {
+                    return Err(Error::unsupported(format!(
+                        "{what}: only brightfunc with 2 string arguments (function, file) is supported; transforms are not"
+                    )));
+                }
+                let func = SkyFunction::from_rad(&p.strings[0], &p.strings[1], &p.reals).map_err(|e| {
+                    Error::unsupported(format!("{what}: {e}"))
+                })?;
+                self.check_parent(&p.modifier, &what)?;
+                self.scene.define_modifier(&p.name, ModifierDef::Pattern { pattern: Pattern::Sky(func), parent }, location);
+            }
+            "alias" => {
+                let target = p.strings.first().cloned().ok_or_else(|| Error::parse(format!("{what} has no target")))?;
+                if !self.scene.modifiers.contains_key(&target) && target != "void" {
+                    return Err(Error::parse(format!("{what} refers to unknown modifier '{target}'")));
+                }
+                self.scene.define_modifier(&p.name, ModifierDef::Alias { target, parent }, location);
+            }
+            "source" => {
+                need(4)?;
+                let material = self.surface_material(&p.modifier, &what)?;
+                let dir = v(0);
+                if dir.length() == 0.0 {
+                    return Err(Error::parse(format!("{what} has a zero direction")));
+                }
+                if let Some(material) = material {
+                    self.scene.distant.push(DistantSource {
+                        name: p.name.clone(),
+                        direction: dir.normalize(),
+                        angle_deg: p.reals[3],
+                        material,
+                    });
+                }
+            }
+            "polygon" => {
+                if p.reals.len() < 9 || p.reals.len() % 3 != 0 {
+                    return Err(Error::parse(format!(
+                        "{what} needs 3n real arguments with n >= 3, got {}",
+                        p.reals.len()
+                    )));
+                }
+                let pts = (0..p.reals.len() / 3).map(|i| v(3 * i)).collect();
+                self.push_surface(&p, &what, Shape::Polygon(pts))?;
+            }
+            "sphere" | "bubble" => {
+                need(4)?;
+                if p.reals[3] <= 0.0 {
+                    return Err(Error::parse(format!("{what} has a non-positive radius {}", p.reals[3])));
+                }
+                let shape = Shape::Sphere { center: v(0), r: p.reals[3], inward: p.kind == "bubble" };
+                self.push_surface(&p, &what, shape)?;
+            }
+            "cone" | "cup" => {
+                need(8)?;
+                let (r0, r1) = (p.reals[6], p.reals[7]);
+                if r0 < 0.0 || r1 < 0.0 || (r0 == 0.0 && r1 == 0.0) {
+                    return Err(Error::parse(format!("{what} has illegal radii {r0} {r1}")));
+                }
+                self.push_axis_shape(&p, &what, v(0), v(3), r0, r1, p.kind == "cup")?;
+            }
+            "cylinder" | "tube" => {
+                need(7)?;
+                let r = p.reals[6];
+                if r <= 0.0 {
+                    return Err(Error::parse(format!("{what} has a non-positive radius {r}")));
+                }
+                self.push_axis_shape(&p, &what, v(0), v(3), r, r, p.kind == "tube")?;
+            }
+            "ring" => {
+                need(8)?;
+                let (r0, r1) = (p.reals[6], p.reals[7]);
+                if r0 < 0.0 || r1 <= r0 || v(3).length() == 0.0 {
+                    return Err(Error::parse(format!("{what} has illegal radii {r0} {r1} or a zero normal")));
+                }
+                let shape = Shape::Ring { center: v(0), normal: v(3).normalize(), r0, r1 };
+                self.push_surface(&p, &what, shape)?;
+            }
+            "mesh" | "instance" => {
+                return Err(Error::unsupported(format!("{what}: {} primitives are not supported yet", p.kind)));
+            }
+            kind if is_known_radiance_type(kind) => {
+                return Err(Error::unsupported(format!("{what}: RADIANCE type '{kind}' is not supported yet")));
+            }
+            kind => return Err(Error::parse(format!("{what}: unknown primitive type '{kind}'"))),
+        }
+        Ok(())
+    }
+
+    fn check_parent(&self, modifier: &str, what: &str) -> Result<()> {
+        if modifier != "void" && !self.scene.modifiers.contains_key(modifier) {
+            return Err(Error::parse(format!("{what} uses unknown modifier '{modifier}'")));
+        }
+        Ok(())
+    }
+
+    fn surface_material(&mut self, modifier: &str, what: &str) -> Result<Option<MaterialId>> {
+        self.scene
+            .resolve_material(modifier)
+            .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })
+    }
+
+    fn push_axis_shape(&mut self, p: &Primitive, what: &str, p0: DVec3, p1: DVec3, r0: f64, r1: f64, inward: bool) -> Result<()> {
+        if (p1 - p0).length() == 0.0 {
+            return Err(Error::parse(format!("{what} has zero length")));
+        }
+        self.push_surface(p, what, Shape::Cone { p0, p1, r0, r1, inward })
+    }
+
+    fn push_surface(&mut self, p: &Primitive, what: &str, shape: Shape) -> Result<()> {
+        let Some(material) = self.surface_material(&p.modifier, what)? else {
+            return Ok(()); // `void` surfaces are invisible in RADIANCE too
+        };
+        self.pending.push(PendingSurface { shape, material, location: what.to_string() });
+        Ok(())
+    }
+
+    /// Tessellate the collected surfaces and add them to the scene, one mesh per (material, flatness).
+    pub fn finish(mut self, source_name: &str) -> Result<()> {
+        let pending = std::mem::take(&mut self.pending);
+        // Chord tolerance tied to the size of what was read (and of the existing scene).
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for s in &pending {
+            let (a, b) = shape_bounds(&s.shape);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        if let Some((a, b)) = self.scene.bounds() {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        let size = if lo.x <= hi.x { (hi - lo).max_element() } else { 1.0 };
+        let tol = (size * 2e-4).max(1e-6);
+        let mut groups: HashMap<(MaterialId, bool), Triangles> = HashMap::new();
+        let mut order: Vec<(MaterialId, bool)> = Vec::new();
+        for s in pending {
+            let (tris, flat) = match s.shape {
+                Shape::Polygon(pts) => {
+                    let (t, dropped) = tessellate::triangulate_polygon(&pts);
+                    self.degenerate += dropped;
+                    if t.is_empty() {
+                        self.scene.warnings.push(format!("{source_name}: {} has no area and was dropped", s.location));
+                    }
+                    (t, true)
+                }
+                Shape::Sphere { center, r, inward } => (tessellate::sphere(center, r, tol, inward), false),
+                Shape::Cone { p0, p1, r0, r1, inward } => (tessellate::cone(p0, p1, r0, r1, tol, inward), false),
+                Shape::Ring { center, normal, r0, r1 } => (tessellate::ring(center, normal, r0, r1, tol), true),
+            };
+            let key = (s.material, flat);
+            if !groups.contains_key(&key) {
+                order.push(key);
+            }
+            groups.entry(key).or_default().extend(tris);
+        }
+        if self.degenerate > 0 {
+            self.scene.warnings.push(format!(
+                "{source_name}: {} degenerate triangle(s) dropped",
+                self.degenerate
+            ));
+        }
+        for key in order {
+            let tris = groups.remove(&key).unwrap_or_default();
+            let name = format!("{source_name}:{}", self.scene.materials[key.0 as usize].name);
+            if let Some(mesh) = mesh_from_triangles(name, &tris, key.0, key.1) {
+                self.scene.meshes.push(mesh);
+            }
+        }
+        Ok(())
+    }
+}
+
+fn shape_bounds(s: &Shape) -> (DVec3, DVec3) {
+    match s {
+        Shape::Polygon(pts) => pts.iter().fold((pts[0], pts[0]), |(a, b), &p| (a.min(p), b.max(p))),
+        Shape::Sphere { center, r, .. } => (*center - *r, *center + *r),
+        Shape::Cone { p0, p1, r0, r1, .. } => {
+            let r = r0.max(*r1);
+            (p0.min(*p1) - r, p0.max(*p1) + r)
+        }
+        Shape::Ring { center, r1, .. } => (*center - *r1, *center + *r1),
+    }
+}
+
+/// Build a mesh with vertices stored relative to the triangles' bounding-box centre.
+pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: MaterialId, flat: bool) -> Option<Mesh> {
+    if tris.is_empty() {
+        return None;
+    }
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for t in tris {
+        for p in t {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+    }
+    let origin = (lo + hi) * 0.5;
+    let mut positions = Vec::with_capacity(tris.len() * 3);
+    let mut triangles = Vec::with_capacity(tris.len());
+    let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+    for t in tris {
+        let mut ids = [0u32; 3];
+        for (k, p) in t.iter().enumerate() {
+            let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+            ids[k] = *index.entry(key).or_insert_with(|| {
+                positions.push((*p - origin).as_vec3());
+                (positions.len() - 1) as u32
+            });
+        }
+        triangles.push(ids);
+    }
+    Some(Mesh { name, local_origin: origin, positions, triangles, transform: DMat4::IDENTITY, material, layer: 0, flat })
+}
+
+fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> Result<Primitive> {
+    let at = |line: usize| format!("{source}:{line}");
+    let line = modifier.line;
+    let kind = lex.word().ok_or_else(|| Error::parse(format!("{}: unexpected end of file after modifier '{}'", at(line), modifier.text)))?;
+    let name = lex.word().ok_or_else(|| Error::parse(format!("{}: unexpected end of file after type '{}'", at(line), kind.text)))?;
+    let what = format!("{} '{}'", kind.text, name.text);
+    if kind.text == "alias" {
+        // `mod alias new old`: the target follows directly, no argument lists.
+        let target = lex.word().ok_or_else(|| Error::parse(format!("{}: {what} has no target", at(line))))?;
+        return Ok(Primitive { modifier: modifier.text, kind: kind.text, name: name.text, strings: vec![target.text], reals: vec![], line });
+    }
+    let count = |lex: &mut Lexer, label: &str| -> Result<usize> {
+        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: missing {label} argument count", at(line))))?;
+        t.text.parse::<usize>().map_err(|_| {
+            Error::parse(format!("{}: {what}: expected the number of {label} arguments, got '{}'", at(t.line), t.text))
+        })
+    };
+    let ns = count(lex, "string")?;
+    let mut strings = Vec::with_capacity(ns);
+    for _ in 0..ns {
+        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its string arguments", at(line))))?;
+        strings.push(t.text);
+    }
+    let ni = count(lex, "integer")?;
+    for _ in 0..ni {
+        lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its integer arguments", at(line))))?;
+    }
+    let nr = count(lex, "real")?;
+    let mut reals = Vec::with_capacity(nr);
+    for _ in 0..nr {
+        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its real arguments", at(line))))?;
+        let v: f64 = t.text.parse().map_err(|_| {
+            Error::parse(format!("{}: {what}: '{}' is not a real number", at(t.line), t.text))
+        })?;
+        if !v.is_finite() {
+            return Err(Error::parse(format!("{}: {what}: non-finite value '{}'", at(t.line), t.text)));
+        }
+        reals.push(v);
+    }
+    if ni != 0 {
+        return Err(Error::unsupported(format!("{}: {what}: integer arguments are not supported", at(line))));
+    }
+    Ok(Primitive { modifier: modifier.text, kind: kind.text, name: name.text, strings, reals, line })
+}
+
+fn is_known_radiance_type(kind: &str) -> bool {
+    matches!(
+        kind,
+        "plastic2" | "metal2" | "trans2" | "dielectric" | "interface" | "illum" | "spotlight" | "antimatter"
+            | "mist" | "prism1" | "prism2" | "plasfunc" | "metfunc" | "transfunc" | "BRTDfunc" | "plasdata"
+            | "metdata" | "transdata" | "BSDF" | "aBSDF" | "ashik2" | "WGMDfunc" | "texfunc" | "texdata"
+            | "colorfunc" | "colordata" | "colorpict" | "colortext" | "brightdata" | "brighttext" | "mixfunc"
+            | "mixdata" | "mixpict" | "mixtext" | "specfunc" | "specdata" | "specpict"
+    )
+}
+
+/// Load a .rad file into the scene.
+pub fn load_rad_file(scene: &mut Scene, path: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::io(format!("{}: cannot read scene file: {e}", path.display())))?;
+    load_rad_text(scene, &text, &path.display().to_string())
+}
+
+/// Load RADIANCE text into the scene; `source_name` names it in messages.
+pub fn load_rad_text(scene: &mut Scene, text: &str, source_name: &str) -> Result<()> {
+    let mut reader = RadReader::new(scene);
+    reader.read_text(text, source_name)?;
+    reader.finish(source_name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_materials_and_polygon() {
+        let mut s = Scene::new();
+        let text = "# comment\nvoid plastic white 0 0 5 .5 .5 .5 0 0\nwhite polygon floor\n0\n0\n12 0 0 0  1 0 0  1 1 0  0 1 0\n";
+        load_rad_text(&mut s, text, "t.rad").unwrap();
+        assert_eq!(s.meshes.len(), 1);
+        assert_eq!(s.meshes[0].triangles.len(), 2);
+    }
+
+    #[test]
+    fn unknown_modifier_names_file_and_line() {
+        let mut s = Scene::new();
+        let e = load_rad_text(&mut s, "\n\nnope polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n", "x.rad").unwrap_err();
+        assert!(e.message.contains("x.rad:3") && e.message.contains("unknown modifier 'nope'"), "{}", e.message);
+    }
+
+    #[test]
+    fn bad_real_and_count_errors() {
+        let mut s = Scene::new();
+        let e = load_rad_text(&mut s, "void plastic w 0 0 5 .5 .5 abc 0 0", "m.rad").unwrap_err();
+        assert!(e.message.contains("m.rad:1") && e.message.contains("'abc'"), "{}", e.message);
+        let e = load_rad_text(&mut s, "void plastic w 0 0 4 .5 .5 .5 0", "m.rad").unwrap_err();
+        assert!(e.message.contains("needs 5 real arguments"), "{}", e.message);
+        let e = load_rad_text(&mut s, "void plastic w 0 0 5 .5 .5 nan 0 0", "m.rad").unwrap_err();
+        assert!(e.message.contains("nan"), "{}", e.message);
+    }
+
+    #[test]
+    fn unsupported_things_are_errors() {
+        let mut s = Scene::new();
+        let e = load_rad_text(&mut s, "!xform -t 1 0 0 other.rad\n", "a.rad").unwrap_err();
+        assert!(e.message.contains("a.rad:1") && e.message.contains("!xform"), "{}", e.message);
+        let e = load_rad_text(&mut s, "void texfunc wave 0 0 0\n", "a.rad").unwrap_err();
+        assert!(e.message.contains("texfunc"), "{}", e.message);
+    }
+
+    #[test]
+    fn most_recent_definition_wins_for_later_surfaces() {
+        let mut s = Scene::new();
+        let text = "void plastic m 0 0 5 .2 .2 .2 0 0\nm sphere a 0 0 4 0 0 0 1\nvoid plastic m 0 0 5 .8 .8 .8 0 0\nm sphere b 0 0 4 5 0 0 1\n";
+        load_rad_text(&mut s, text, "t.rad").unwrap();
+        assert_eq!(s.materials.len(), 2);
+    }
+}

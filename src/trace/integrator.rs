@@ -1,0 +1,496 @@
+//! The path tracer. At every surface that has a diffuse part it samples the sources explicitly:
+//! suns (distant `light` sources) and `light` surfaces with RADIANCE's dirnorm coefficients, and the
+//! sky and ground glows with a mixture of sky-brightness and window-portal sampling, combined with
+//! the cosine-sampled indirect ray by multiple importance sampling (balance heuristic). Glass and
+//! pure-specular trans pass shadow rays with their transmittance, as RADIANCE's direct calculation
+//! does. Indirect rays see black where a `light` source is (it is counted by source sampling).
+//! Paths end by Russian roulette on their weight (RADIANCE's -lw) or at a depth cap (-lr).
+
+use super::rng::Sampler;
+use super::sampling::{cosine_hemisphere, orthonormal_basis};
+use super::sources::{Environment, Portals, SkyDistribution, SurfaceLights};
+use crate::accel::{Accel, offset_point};
+use crate::color::bright_f32;
+use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
+use crate::material::{Lobes, Material, Normal, NormalKind};
+use crate::scene::{Scene, SceneMaterial};
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// Settings with RADIANCE's names where they mean the same thing.
+#[derive(Clone, Debug)]
+pub struct TraceSettings {
+    /// -st: rough specular at or below this is treated as diffuse for indirect light.
+    pub specular_threshold: f32,
+    /// -lw: path weight (relative to its start) below which Russian roulette applies.
+    pub min_weight: f32,
+    /// -lr: hard cap on the number of scattering events in a path.
+    pub max_depth: u32,
+    /// -ab: maximum number of diffuse (ambient) bounces; u32::MAX for unlimited.
+    pub max_diffuse_bounces: u32,
+    /// Sample glazing as portals for sky light (the largest variance reduction indoors).
+    pub use_portals: bool,
+}
+
+impl Default for TraceSettings {
+    fn default() -> Self {
+        TraceSettings {
+            specular_threshold: 0.15,
+            min_weight: 0.1,
+            max_depth: 64,
+            max_diffuse_bounces: u32::MAX,
+            use_portals: true,
+        }
+    }
+}
+
+/// A scene made ready for tracing: acceleration structure plus source samplers.
+pub struct PreparedScene {
+    pub accel: Accel,
+    pub materials: Vec<SceneMaterial>,
+    pub env: Environment,
+    pub sky: Option<SkyDistribution>,
+    pub portals: Option<Portals>,
+    pub lights: Option<SurfaceLights>,
+}
+
+impl PreparedScene {
+    pub fn new(scene: &Scene) -> PreparedScene {
+        Self::from_accel(scene, Accel::build(scene))
+    }
+
+    pub fn from_accel(scene: &Scene, accel: Accel) -> PreparedScene {
+        let env = Environment::new(scene);
+        let sky = SkyDistribution::new(&env);
+        let portals = Portals::new(&accel, &scene.materials);
+        let lights = SurfaceLights::new(&accel, &scene.materials);
+        PreparedScene { accel, materials: scene.materials.clone(), env, sky, portals, lights }
+    }
+}
+
+/// A surface point where a normal material scatters.
+struct Vertex {
+    p: Vec3,
+    /// Normal turned toward the side the ray came from.
+    n: Vec3,
+    /// Incoming ray direction.
+    d: Vec3,
+    hit: NormalHit,
+    lobes: Lobes,
+}
+
+/// What the last direction-changing event lets source sampling compete with (MIS state).
+#[derive(Clone, Copy)]
+struct MisState {
+    /// Solid-angle pdf of the cosine-sampled diffuse event that chose this direction.
+    bsdf_pdf: f32,
+    /// Σ d²/|cos| over portal crossings along the straight chain since that event.
+    portal_sum: f32,
+    /// Distance travelled since that event.
+    travelled: f32,
+}
+
+pub struct Tracer<'a> {
+    pub scene: &'a PreparedScene,
+    pub settings: &'a TraceSettings,
+    /// Fraction of sky samples drawn through portals when there are any.
+    portal_fraction: f32,
+}
+
+/// Result of following a ray until it scatters diffusely or ends.
+enum Next {
+    Vertex(Vertex),
+    Done,
+}
+
+impl<'a> Tracer<'a> {
+    pub fn new(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
+        let portal_fraction = if settings.use_portals && scene.portals.is_some() { 0.5 } else { 0.0 };
+        Tracer { scene, settings, portal_fraction }
+    }
+
+    /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
+    /// `rtrace -I` virtual Lambertian surface with colour π.
+    pub fn irradiance_sample(&self, p: Vec3, n: Vec3, sampler: &mut Sampler) -> Vec3 {
+        let lamb = Normal::new(NormalKind::Plastic, Vec3::splat(PI), 0.0, 0.0, 0.0, 0.0);
+        let hit = lamb.at_hit(Vec3::ONE, 1.0, false);
+        let lobes = hit.lobes(self.settings.specular_threshold);
+        let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes };
+        self.from_vertex(v, Vec3::ONE, sampler, 0, true)
+    }
+
+    /// Radiance along a primary ray (origin in the scene frame), one sample.
+    pub fn radiance_sample(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
+        let mut l = Vec3::ZERO;
+        let mut throughput = Vec3::ONE;
+        let mut depth = 0;
+        match self.follow(origin, dir, &mut throughput, &mut l, None, false, &mut depth, sampler) {
+            Next::Vertex(v) => l + self.from_vertex_with(v, throughput, sampler, 0, false, depth),
+            Next::Done => l,
+        }
+    }
+
+    fn from_vertex(&self, v: Vertex, throughput: Vec3, sampler: &mut Sampler, diffuse: u32, indirect: bool) -> Vec3 {
+        self.from_vertex_with(v, throughput, sampler, diffuse, indirect, 0)
+    }
+
+    fn from_vertex_with(
+        &self,
+        mut v: Vertex,
+        mut throughput: Vec3,
+        sampler: &mut Sampler,
+        mut diffuse: u32,
+        mut indirect: bool,
+        mut depth: u32,
+    ) -> Vec3 {
+        let s = self.settings;
+        let w0 = bright_f32(throughput).max(1e-30);
+        let mut l = Vec3::ZERO;
+        loop {
+            let ambient = diffuse < s.max_diffuse_bounces;
+            l += throughput * self.direct(&v, ambient, sampler);
+            // Choose one scattering event in proportion to its brightness.
+            let w = event_weights(&v.lobes, ambient);
+            let total: f32 = w.iter().sum();
+            if total <= 0.0 {
+                return l;
+            }
+            let mut pick = sampler.next_1d() * total;
+            let mut event = 0;
+            while event < 5 && pick >= w[event] {
+                pick -= w[event];
+                event += 1;
+            }
+            let p_event = w[event] / total;
+            let (u1, u2) = sampler.next_2d();
+            let mut mis = None;
+            let dir = match event {
+                0 | 1 => {
+                    let side = if event == 0 { v.n } else { -v.n };
+                    let dir = cosine_hemisphere(side, u1, u2);
+                    let coef = if event == 0 { v.lobes.diffuse_reflect } else { v.lobes.diffuse_transmit };
+                    throughput *= coef / p_event;
+                    mis = Some(MisState { bsdf_pdf: p_event * side.dot(dir).max(0.0) / PI, portal_sum: 0.0, travelled: 0.0 });
+                    diffuse += 1;
+                    indirect = true;
+                    dir
+                }
+                2 => {
+                    throughput *= v.lobes.specular_reflect / p_event;
+                    reflect(v.d, v.n)
+                }
+                3 => {
+                    throughput *= v.lobes.straight_transmit / p_event;
+                    v.d
+                }
+                _ => {
+                    let reflect_lobe = event == 4;
+                    let mut out = None;
+                    let (mut a, mut b) = (u1, u2);
+                    for _ in 0..10 {
+                        out = if reflect_lobe {
+                            sample_glossy_reflect(v.n, v.d, v.lobes.alpha2, a, b)
+                        } else {
+                            sample_glossy_transmit(v.n, v.d, v.lobes.alpha2, a, b)
+                        };
+                        if out.is_some() {
+                            break;
+                        }
+                        a = sampler.next_1d();
+                        b = sampler.next_1d();
+                    }
+                    let Some(dir) = out else { return l };
+                    let coef = if reflect_lobe { v.lobes.glossy_reflect } else { v.lobes.glossy_transmit };
+                    throughput *= coef / p_event;
+                    indirect = true;
+                    dir
+                }
+            };
+            depth += 1;
+            if depth > s.max_depth || !roulette(&mut throughput, w0, s.min_weight, sampler) {
+                return l;
+            }
+            let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
+            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, &mut depth, sampler) {
+                Next::Vertex(next) => v = next,
+                Next::Done => return l,
+            }
+        }
+    }
+
+    /// Trace from `origin` along `dir` through specular events until a normal material is hit
+    /// (returned as a vertex) or the path ends; emission found on the way is added to `l`.
+    #[allow(clippy::too_many_arguments)]
+    fn follow(
+        &self,
+        mut origin: Vec3,
+        mut dir: Vec3,
+        throughput: &mut Vec3,
+        l: &mut Vec3,
+        mut mis: Option<MisState>,
+        indirect: bool,
+        depth: &mut u32,
+        sampler: &mut Sampler,
+    ) -> Next {
+        let scene = self.scene;
+        let w0 = 1.0;
+        loop {
+            let Some(hit) = scene.accel.intersect(origin, dir, f32::INFINITY) else {
+                let le = scene.env.escaped(dir, indirect);
+                let weight = match mis {
+                    Some(m) => {
+                        let q = self.sky_pdf(dir, m.portal_sum);
+                        m.bsdf_pdf / (m.bsdf_pdf + q)
+                    }
+                    None => 1.0,
+                };
+                *l += *throughput * le * weight;
+                return Next::Done;
+            };
+            let p = origin + dir * hit.t;
+            let ng = scene.accel.normal(&hit);
+            let cos_in = ng.dot(dir);
+            let front = cos_in < 0.0;
+            let n = if front { ng } else { -ng };
+            if let Some(m) = mis.as_mut() {
+                m.travelled += hit.t;
+            }
+            let inst = &scene.accel.instances[hit.instance as usize];
+            let mat = &scene.materials[inst.material as usize];
+            let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
+            match &mat.material {
+                Material::Glow(g) => {
+                    if front {
+                        *l += *throughput * g.radiance * pattern;
+                    }
+                    return Next::Done;
+                }
+                Material::Light(li) => {
+                    if front && !indirect {
+                        *l += *throughput * li.radiance * pattern;
+                    }
+                    return Next::Done;
+                }
+                Material::Mirror(m) => {
+                    if !front {
+                        return Next::Done;
+                    }
+                    *throughput *= m.color * pattern;
+                    dir = reflect(dir, n);
+                    mis = None;
+                    origin = offset_point(p, n);
+                }
+                Material::Glass(g) => {
+                    let (t, r) = g.coefficients(cos_in.abs());
+                    let t = t * pattern;
+                    let (bt, br) = (bright_f32(t), bright_f32(r));
+                    if bt + br <= 0.0 {
+                        return Next::Done;
+                    }
+                    if sampler.next_1d() * (bt + br) < bt {
+                        *throughput *= t * ((bt + br) / bt);
+                        if let Some(m) = mis.as_mut() {
+                            if self.portal_fraction > 0.0 && self.is_portal(hit.instance) {
+                                m.portal_sum += m.travelled * m.travelled / cos_in.abs().max(1e-6);
+                            }
+                        }
+                        origin = offset_point(p, -n);
+                    } else {
+                        *throughput *= r * ((bt + br) / br);
+                        dir = reflect(dir, n);
+                        mis = None;
+                        origin = offset_point(p, n);
+                    }
+                }
+                Material::Normal(nm) => {
+                    let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), inst.flat);
+                    let lobes = hit.lobes(self.settings.specular_threshold);
+                    return Next::Vertex(Vertex { p, n, d: dir, hit, lobes });
+                }
+            }
+            *depth += 1;
+            if *depth > self.settings.max_depth || !roulette(throughput, w0, self.settings.min_weight, sampler) {
+                return Next::Done;
+            }
+        }
+    }
+
+    #[inline]
+    fn is_portal(&self, instance: u32) -> bool {
+        self.scene.portals.as_ref().is_some_and(|p| p.is_portal[instance as usize])
+    }
+
+    /// Mixture pdf of sky sampling for `dir`, given the portal crossings' Σ d²/|cos| along it.
+    #[inline]
+    fn sky_pdf(&self, dir: Vec3, portal_sum: f32) -> f32 {
+        let Some(sky) = &self.scene.sky else { return 0.0 };
+        let mut q = (1.0 - self.portal_fraction) * sky.pdf(dir);
+        if self.portal_fraction > 0.0 {
+            if let Some(p) = &self.scene.portals {
+                q += self.portal_fraction * portal_sum / p.total_area;
+            }
+        }
+        q
+    }
+
+    /// Explicit source sampling at a vertex: suns, light surfaces, and (if `ambient`) sky glows.
+    fn direct(&self, v: &Vertex, ambient: bool, sampler: &mut Sampler) -> Vec3 {
+        let scene = self.scene;
+        let mut sum = Vec3::ZERO;
+        for (sun, radiance) in scene.env.suns() {
+            let (u1, u2) = sampler.next_2d();
+            let l = Environment::sample_sun(sun, u1, u2);
+            let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
+            if coef.max_element() <= 0.0 {
+                continue;
+            }
+            if let Some((t, _)) = self.transmit(v, l, f32::INFINITY) {
+                sum += radiance * coef * t;
+            }
+        }
+        if let Some(lights) = &scene.lights {
+            let (u1, u2) = sampler.next_2d();
+            let u3 = sampler.next_1d();
+            let s = lights.sample(u1, u2, u3);
+            let to = s.point - v.p;
+            let dist2 = to.length_squared();
+            let dist = dist2.sqrt();
+            let l = to / dist;
+            let cos_l = -s.normal.dot(l);
+            if cos_l > 0.0 && dist > 0.0 {
+                let omega = cos_l / (dist2 * s.pdf_area);
+                let coef = v.hit.direct(v.n, v.d, l, omega);
+                if coef.max_element() > 0.0 {
+                    if let Some((t, _)) = self.transmit(v, l, dist * (1.0 - 1e-4)) {
+                        sum += s.radiance * coef * t;
+                    }
+                }
+            }
+        }
+        if ambient && v.lobes.has_diffuse() {
+            if let Some(sky) = &scene.sky {
+                let (u1, u2) = sampler.next_2d();
+                let choose = sampler.next_1d();
+                let dir = match (&scene.portals, choose < self.portal_fraction) {
+                    (Some(portals), true) => {
+                        let u3 = sampler.next_1d();
+                        let q = portals.sample_point(u1, u2, u3);
+                        (q - v.p).normalize_or_zero()
+                    }
+                    _ => sky.sample(u1, u2).0,
+                };
+                let cos = v.n.dot(dir);
+                let (f, event) = if cos > 0.0 {
+                    (v.lobes.diffuse_reflect * (cos / PI), 0)
+                } else {
+                    (v.lobes.diffuse_transmit * (-cos / PI), 1)
+                };
+                if f.max_element() > 0.0 {
+                    if let Some((t, portal_sum)) = self.transmit(v, dir, f32::INFINITY) {
+                        let le = scene.env.escaped(dir, true);
+                        if le.max_element() > 0.0 {
+                            let q = self.sky_pdf(dir, portal_sum);
+                            let w = event_weights(&v.lobes, true);
+                            let total: f32 = w.iter().sum();
+                            let p_b = if total > 0.0 { w[event] / total * cos.abs() / PI } else { 0.0 };
+                            if q + p_b > 0.0 {
+                                sum += le * t * f / (q + p_b);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        sum
+    }
+
+    /// A shadow ray from vertex `v` along `dir` up to `tmax`: passes glass and pure-specular trans
+    /// with their transmittance. Returns the transmittance and Σ d²/|cos| over portal crossings, or
+    /// None if something opaque is in the way.
+    fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<(Vec3, f32)> {
+        let scene = self.scene;
+        let mut origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
+        let mut t_total = Vec3::ONE;
+        let mut portal_sum = 0.0f32;
+        let mut travelled = 0.0f32;
+        let mut remaining = tmax;
+        for _ in 0..32 {
+            let Some(hit) = scene.accel.intersect(origin, dir, remaining) else {
+                return Some((t_total, portal_sum));
+            };
+            travelled += hit.t;
+            remaining -= hit.t;
+            let inst = &scene.accel.instances[hit.instance as usize];
+            let mat = &scene.materials[inst.material as usize];
+            let ng = scene.accel.normal(&hit);
+            let cos = ng.dot(dir);
+            let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
+            match &mat.material {
+                Material::Glass(g) => {
+                    t_total *= g.coefficients(cos.abs()).0 * pattern;
+                    if self.portal_fraction > 0.0 && self.is_portal(hit.instance) {
+                        portal_sum += travelled * travelled / cos.abs().max(1e-6);
+                    }
+                }
+                Material::Normal(nm) if nm.kind == NormalKind::Trans => {
+                    let n = if cos < 0.0 { ng } else { -ng };
+                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), inst.flat);
+                    if !h.pure || h.tspec <= crate::material::FTINY {
+                        return None;
+                    }
+                    t_total *= h.color * h.tspec;
+                }
+                _ => return None,
+            }
+            if t_total.max_element() <= 0.0 {
+                return None;
+            }
+            let p = origin + dir * hit.t;
+            origin = offset_point(p, if cos > 0.0 { ng } else { -ng });
+        }
+        None
+    }
+}
+
+/// Brightness of each indirect event: diffuse reflect, diffuse transmit, mirror reflect,
+/// straight transmit, glossy reflect, glossy transmit.
+#[inline]
+fn event_weights(lobes: &Lobes, ambient: bool) -> [f32; 6] {
+    let amb = if ambient { 1.0 } else { 0.0 };
+    [
+        amb * bright_f32(lobes.diffuse_reflect),
+        amb * bright_f32(lobes.diffuse_transmit),
+        bright_f32(lobes.specular_reflect),
+        bright_f32(lobes.straight_transmit),
+        bright_f32(lobes.glossy_reflect),
+        bright_f32(lobes.glossy_transmit),
+    ]
+}
+
+/// RADIANCE's ray-weight roulette (-lw): below the limit a path survives with probability
+/// weight/limit and is promoted so the estimate stays unbiased.
+#[inline]
+fn roulette(throughput: &mut Vec3, w0: f32, limit: f32, sampler: &mut Sampler) -> bool {
+    let w = bright_f32(*throughput) / w0;
+    if !(w > 0.0) || !w.is_finite() {
+        return false;
+    }
+    if w < limit {
+        let q = w / limit;
+        if sampler.next_1d() >= q {
+            return false;
+        }
+        *throughput /= q;
+    }
+    true
+}
+
+#[inline]
+fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+    d - n * (2.0 * d.dot(n))
+}
+
+#[allow(dead_code)]
+fn basis(n: Vec3) -> (Vec3, Vec3) {
+    orthonormal_basis(n)
+}

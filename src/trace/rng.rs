@@ -1,0 +1,154 @@
+//! Seedable sample sequences shared by the CPU and (later) GPU engines: Owen-scrambled, shuffled
+//! Sobol points per 2D dimension pair (Burley 2020, "Practical Hash-based Owen Scrambling"), keyed
+//! by (seed, sensor or pixel, sample index), with a PCG stream for dimensions past the table.
+
+/// A 32-bit integer hash (lowbias32 by Chris Wellons).
+#[inline]
+pub fn hash_u32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846ca68b);
+    x ^= x >> 16;
+    x
+}
+
+#[inline]
+pub fn hash_combine(a: u32, b: u32) -> u32 {
+    hash_u32(a ^ b.wrapping_add(0x9e3779b9).wrapping_add(a << 6).wrapping_add(a >> 2))
+}
+
+/// Laine–Karras style permutation: an Owen scramble when applied to bit-reversed values.
+#[inline]
+fn laine_karras(mut x: u32, seed: u32) -> u32 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50b47c);
+    x ^= x.wrapping_mul(0xb82f1e52);
+    x ^= x.wrapping_mul(0xc7afe638);
+    x ^= x.wrapping_mul(0x8d22f6e6);
+    x
+}
+
+#[inline]
+fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
+    laine_karras(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// Sobol dimension 0 (van der Corput) and dimension 1, as 32-bit fractions.
+#[inline]
+fn sobol_2d(index: u32) -> (u32, u32) {
+    let d0 = index.reverse_bits();
+    let mut d1 = 0u32;
+    let mut v = 1u32 << 31;
+    let mut i = index;
+    while i != 0 {
+        if i & 1 != 0 {
+            d1 ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    (d0, d1)
+}
+
+#[inline]
+fn to_unit(x: u32) -> f32 {
+    // 24 bits so the result is strictly below 1.
+    (x >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// PCG32 (O'Neill) for dimensions past the Sobol pairs.
+#[derive(Clone, Debug)]
+pub struct Pcg32 {
+    state: u64,
+    inc: u64,
+}
+
+impl Pcg32 {
+    pub fn new(seed: u64, stream: u64) -> Pcg32 {
+        let mut r = Pcg32 { state: 0, inc: (stream << 1) | 1 };
+        r.next_u32();
+        r.state = r.state.wrapping_add(seed);
+        r.next_u32();
+        r
+    }
+    #[inline]
+    pub fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old.wrapping_mul(6364136223846793005).wrapping_add(self.inc);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        let rot = (old >> 59) as u32;
+        xorshifted.rotate_right(rot)
+    }
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        to_unit(self.next_u32())
+    }
+}
+
+/// Number of 2D pairs drawn from scrambled Sobol before falling back to PCG.
+const SOBOL_PAIRS: u32 = 12;
+
+/// Samples for one estimate (one path from one sensor or pixel).
+pub struct Sampler {
+    key: u32,
+    index: u32,
+    pair: u32,
+    pcg: Pcg32,
+}
+
+impl Sampler {
+    /// `key` identifies the sensor/pixel and run seed; `index` is the sample number for that key.
+    pub fn new(seed: u32, key: u32, index: u32) -> Sampler {
+        let k = hash_combine(hash_u32(seed), key);
+        Sampler { key: k, index, pair: 0, pcg: Pcg32::new(((k as u64) << 32) | index as u64, k as u64) }
+    }
+
+    /// The next 2D point in [0,1)².
+    #[inline]
+    pub fn next_2d(&mut self) -> (f32, f32) {
+        if self.pair < SOBOL_PAIRS {
+            let pair_seed = hash_combine(self.key, self.pair);
+            self.pair += 1;
+            let shuffled = nested_uniform_scramble(self.index, pair_seed);
+            let (a, b) = sobol_2d(shuffled);
+            (
+                to_unit(nested_uniform_scramble(a, hash_combine(pair_seed, 1))),
+                to_unit(nested_uniform_scramble(b, hash_combine(pair_seed, 2))),
+            )
+        } else {
+            (self.pcg.next_f32(), self.pcg.next_f32())
+        }
+    }
+
+    /// The next 1D value in [0,1) (uses its own stream, keeping the 2D pairs aligned).
+    #[inline]
+    pub fn next_1d(&mut self) -> f32 {
+        self.pcg.next_f32()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sobol_pairs_are_stratified() {
+        // 256 points of one pair: each of the 16×16 cells gets exactly one (a (0,2)-net property
+        // that Owen scrambling preserves).
+        let mut cells = [0u32; 256];
+        for i in 0..256 {
+            let mut s = Sampler::new(7, 3, i);
+            let (u, v) = s.next_2d();
+            cells[(u * 16.0) as usize * 16 + (v * 16.0) as usize] += 1;
+        }
+        assert!(cells.iter().all(|&c| c == 1));
+    }
+
+    #[test]
+    fn different_keys_give_different_points() {
+        let a = Sampler::new(1, 1, 0).next_2d();
+        let b = Sampler::new(1, 2, 0).next_2d();
+        assert_ne!(a, b);
+    }
+}

@@ -1,0 +1,291 @@
+//! Everything that emits: distant sources (sun discs, sky and ground glows) in RADIANCE's
+//! `sourcehit` order, a tabulated sky distribution for explicit sky sampling, window "portals"
+//! (glass surfaces, through which daylight enters), and emitting surfaces (`light` geometry).
+
+use super::sampling::{sample_cdf, triangle_point, uniform_cone};
+use crate::accel::Accel;
+use crate::color::bright_f32;
+use crate::material::Material;
+use crate::scene::{Scene, SceneMaterial};
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// A distant source as RADIANCE tests it: direction, solid angle, emitting material.
+#[derive(Clone, Debug)]
+pub struct Distant {
+    pub dir: Vec3,
+    pub solid_angle: f32,
+    pub cos_half: f32,
+    /// `light` (a direct source, sampled explicitly) or `glow` (sky/ground, seen by indirect rays).
+    pub is_light: bool,
+    pub material: u32,
+}
+
+impl Distant {
+    #[inline]
+    fn contains(&self, dir: Vec3) -> bool {
+        2.0 * PI * (1.0 - self.dir.dot(dir)) <= self.solid_angle
+    }
+}
+
+/// The world beyond the geometry.
+pub struct Environment {
+    pub distant: Vec<Distant>,
+    materials: Vec<SceneMaterial>,
+}
+
+impl Environment {
+    pub fn new(scene: &Scene) -> Environment {
+        let distant = scene
+            .distant
+            .iter()
+            .filter_map(|d| {
+                let m = &scene.materials[d.material as usize];
+                let is_light = match &m.material {
+                    Material::Light(_) => true,
+                    Material::Glow(_) => false,
+                    _ => return None, // a non-emitting material on a source emits nothing
+                };
+                let half = (d.angle_deg.to_radians() * 0.5).min(std::f64::consts::PI);
+                Some(Distant {
+                    dir: d.direction.as_vec3(),
+                    solid_angle: d.solid_angle() as f32,
+                    cos_half: half.cos() as f32,
+                    is_light,
+                    material: d.material,
+                })
+            })
+            .collect();
+        Environment { distant, materials: scene.materials.clone() }
+    }
+
+    fn emitted(&self, d: &Distant, dir: Vec3) -> Vec3 {
+        let m = &self.materials[d.material as usize];
+        let base = match &m.material {
+            Material::Light(l) => l.radiance,
+            Material::Glow(g) => g.radiance,
+            _ => Vec3::ZERO,
+        };
+        if m.patterns.is_empty() { base } else { base * m.pattern_factor(dir.as_dvec3()) as f32 }
+    }
+
+    /// Radiance seen by a ray that escapes the scene. `indirect` rays (after any diffuse or rough
+    /// specular event) see black where a `light` source is, as in RADIANCE, because source sampling
+    /// counts it; glows are seen by every ray.
+    #[inline]
+    pub fn escaped(&self, dir: Vec3, indirect: bool) -> Vec3 {
+        let mut glow: Option<&Distant> = None;
+        for d in &self.distant {
+            if !d.contains(dir) {
+                continue;
+            }
+            if d.is_light {
+                return if indirect { Vec3::ZERO } else { self.emitted(d, dir) };
+            }
+            if glow.is_none() {
+                glow = Some(d);
+            }
+        }
+        glow.map_or(Vec3::ZERO, |g| self.emitted(g, dir))
+    }
+
+    /// The distant `light` sources (suns) for explicit sampling, with their radiance.
+    pub fn suns(&self) -> impl Iterator<Item = (&Distant, Vec3)> {
+        self.distant.iter().filter(|d| d.is_light).map(|d| (d, self.emitted(d, d.dir)))
+    }
+
+    pub fn has_glow(&self) -> bool {
+        self.distant.iter().any(|d| !d.is_light)
+    }
+
+    /// A sun direction sample: uniform in its cone.
+    #[inline]
+    pub fn sample_sun(d: &Distant, u1: f32, u2: f32) -> Vec3 {
+        uniform_cone(d.dir, d.cos_half, u1, u2)
+    }
+}
+
+/// Sky and ground radiance tabulated on an equal-solid-angle grid (uniform in z and φ), for
+/// sampling directions in proportion to brightness.
+pub struct SkyDistribution {
+    cdf: Vec<f32>,
+    total: f32,
+}
+
+const SKY_NZ: usize = 64;
+const SKY_NPHI: usize = 128;
+const CELL_SOLID_ANGLE: f32 = 4.0 * PI / (SKY_NZ * SKY_NPHI) as f32;
+
+impl SkyDistribution {
+    pub fn new(env: &Environment) -> Option<SkyDistribution> {
+        if !env.has_glow() {
+            return None;
+        }
+        let dir = |z: f32, phi: f32| {
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Vec3::new(r * phi.cos(), r * phi.sin(), z)
+        };
+        let mut weights = Vec::with_capacity(SKY_NZ * SKY_NPHI);
+        for iz in 0..SKY_NZ {
+            for ip in 0..SKY_NPHI {
+                let mut w = 0.0f32;
+                for (fz, fp) in [(0.5, 0.5), (0.02, 0.02), (0.98, 0.02), (0.02, 0.98), (0.98, 0.98)] {
+                    let z = -1.0 + 2.0 * (iz as f32 + fz) / SKY_NZ as f32;
+                    let phi = 2.0 * PI * (ip as f32 + fp) / SKY_NPHI as f32;
+                    w = w.max(bright_f32(env.escaped(dir(z, phi), true)));
+                }
+                weights.push(w);
+            }
+        }
+        let mean = weights.iter().sum::<f32>() / weights.len() as f32;
+        if mean <= 0.0 {
+            return None;
+        }
+        let mut cdf = Vec::with_capacity(weights.len());
+        let mut acc = 0.0f32;
+        for w in weights {
+            acc += w + 0.01 * mean; // a floor keeps every direction reachable
+            cdf.push(acc);
+        }
+        Some(SkyDistribution { total: acc, cdf })
+    }
+
+    /// Sample a direction; returns it and its solid-angle pdf.
+    #[inline]
+    pub fn sample(&self, u1: f32, u2: f32) -> (Vec3, f32) {
+        let cell = sample_cdf(&self.cdf, u1);
+        let lo = if cell == 0 { 0.0 } else { self.cdf[cell - 1] };
+        let w = self.cdf[cell] - lo;
+        // Reuse the remainder of u1 within the cell for z; u2 for φ.
+        let frac = ((u1 * self.total - lo) / w.max(1e-30)).clamp(0.0, 0.9999999);
+        let iz = cell / SKY_NPHI;
+        let ip = cell % SKY_NPHI;
+        let z = -1.0 + 2.0 * (iz as f32 + frac) / SKY_NZ as f32;
+        let phi = 2.0 * PI * (ip as f32 + u2) / SKY_NPHI as f32;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        (Vec3::new(r * phi.cos(), r * phi.sin(), z), w / self.total / CELL_SOLID_ANGLE)
+    }
+
+    #[inline]
+    pub fn pdf(&self, dir: Vec3) -> f32 {
+        let z = dir.z.clamp(-1.0, 1.0);
+        let iz = (((z + 1.0) * 0.5 * SKY_NZ as f32) as usize).min(SKY_NZ - 1);
+        let mut phi = dir.y.atan2(dir.x);
+        if phi < 0.0 {
+            phi += 2.0 * PI;
+        }
+        let ip = ((phi / (2.0 * PI) * SKY_NPHI as f32) as usize).min(SKY_NPHI - 1);
+        let cell = iz * SKY_NPHI + ip;
+        let lo = if cell == 0 { 0.0 } else { self.cdf[cell - 1] };
+        (self.cdf[cell] - lo) / self.total / CELL_SOLID_ANGLE
+    }
+}
+
+/// Glass surfaces sampled by area: daylight reaches an interior through them.
+pub struct Portals {
+    tris: Vec<[Vec3; 3]>,
+    cdf: Vec<f32>,
+    pub total_area: f32,
+    /// Per instance: is it a portal?
+    pub is_portal: Vec<bool>,
+}
+
+impl Portals {
+    pub fn new(accel: &Accel, materials: &[SceneMaterial]) -> Option<Portals> {
+        let mut tris = Vec::new();
+        let mut cdf = Vec::new();
+        let mut acc = 0.0f32;
+        let mut is_portal = vec![false; accel.instances.len()];
+        for (ii, inst) in accel.instances.iter().enumerate() {
+            if !matches!(materials[inst.material as usize].material, Material::Glass(_)) {
+                continue;
+            }
+            is_portal[ii] = true;
+            for slot in 0..accel.blas[inst.mesh as usize].triangles.len() {
+                let t = accel.triangle_world(ii as u32, slot as u32);
+                let area = 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
+                acc += area;
+                cdf.push(acc);
+                tris.push(t);
+            }
+        }
+        if tris.is_empty() || acc <= 0.0 {
+            return None;
+        }
+        Some(Portals { tris, cdf, total_area: acc, is_portal })
+    }
+
+    /// A uniformly distributed point on the portal set (pdf 1/total_area per unit area).
+    #[inline]
+    pub fn sample_point(&self, u1: f32, u2: f32, u3: f32) -> Vec3 {
+        let i = sample_cdf(&self.cdf, u1);
+        let t = &self.tris[i];
+        triangle_point(t[0], t[1], t[2], u2, u3)
+    }
+}
+
+/// One emitting triangle of `light` geometry.
+struct LightTriangle {
+    v: [Vec3; 3],
+    normal: Vec3,
+    area: f32,
+    radiance: Vec3,
+}
+
+/// `light` surfaces for explicit sampling, chosen by power (area × brightness).
+pub struct SurfaceLights {
+    tris: Vec<LightTriangle>,
+    cdf: Vec<f32>,
+}
+
+/// A point sampled on an emitting surface.
+pub struct LightSample {
+    pub point: Vec3,
+    pub normal: Vec3,
+    pub radiance: Vec3,
+    /// Probability of picking this triangle × 1/area (area pdf).
+    pub pdf_area: f32,
+}
+
+impl SurfaceLights {
+    pub fn new(accel: &Accel, materials: &[SceneMaterial]) -> Option<SurfaceLights> {
+        let mut tris = Vec::new();
+        for (ii, inst) in accel.instances.iter().enumerate() {
+            let Material::Light(l) = &materials[inst.material as usize].material else { continue };
+            for slot in 0..accel.blas[inst.mesh as usize].triangles.len() {
+                let v = accel.triangle_world(ii as u32, slot as u32);
+                let c = (v[1] - v[0]).cross(v[2] - v[0]);
+                let area = 0.5 * c.length();
+                if area > 0.0 {
+                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance: l.radiance });
+                }
+            }
+        }
+        let mut acc = 0.0;
+        let cdf: Vec<f32> = tris
+            .iter()
+            .map(|t| {
+                acc += t.area * bright_f32(t.radiance).max(1e-12);
+                acc
+            })
+            .collect();
+        if tris.is_empty() {
+            return None;
+        }
+        Some(SurfaceLights { tris, cdf })
+    }
+
+    #[inline]
+    pub fn sample(&self, u1: f32, u2: f32, u3: f32) -> LightSample {
+        let i = sample_cdf(&self.cdf, u1);
+        let t = &self.tris[i];
+        let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
+        let p_pick = (self.cdf[i] - lo) / self.cdf.last().unwrap();
+        LightSample {
+            point: triangle_point(t.v[0], t.v[1], t.v[2], u2, u3),
+            normal: t.normal,
+            radiance: t.radiance,
+            pdf_area: p_pick / t.area,
+        }
+    }
+}

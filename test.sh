@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Runs Solstice's whole test suite on a fresh machine: installs what the tests need, then runs them.
+# Usage: ./test.sh
+set -euo pipefail
+cd "$(dirname "$0")"
+
+# System packages: a C compiler for the C ABI test (present on the Rust image, installed if not).
+if ! command -v gcc >/dev/null 2>&1; then
+  apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev
+fi
+
+# Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI
+# header check and a C client compiled with gcc against the built library).
+cargo build --release --lib --bin solstice
+cargo test --release -- --test-threads=2
