@@ -12,7 +12,8 @@ pub struct GpuTriangle {
     pub v2: [f32; 4],
 }
 
-/// An instance: scene-to-local transform (3 rows of a 3×4 matrix), BLAS offsets and material.
+/// An instance: scene-to-local transform (3 rows of a 3×4 matrix) and BLAS offsets (materials are
+/// per triangle, through the mesh of each leaf slot).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuInstance {
@@ -51,10 +52,11 @@ pub fn flatten(accel: &Accel) -> (Vec<GpuTriangle>, Vec<GpuInstance>) {
         node_offsets.push(nodes);
         nodes += b.bvh.nodes.len() as u32;
         for t in &b.triangles {
+            let [v0, v1, v2] = t.vertices();
             tris.push(GpuTriangle {
-                v0: [t.v0.x, t.v0.y, t.v0.z, 0.0],
-                v1: [t.v1.x, t.v1.y, t.v1.z, 0.0],
-                v2: [t.v2.x, t.v2.y, t.v2.z, 0.0],
+                v0: [v0.x, v0.y, v0.z, 0.0],
+                v1: [v1.x, v1.y, v1.z, 0.0],
+                v2: [v2.x, v2.y, v2.z, 0.0],
             });
         }
     }
@@ -70,10 +72,10 @@ pub fn flatten(accel: &Accel) -> (Vec<GpuTriangle>, Vec<GpuInstance>) {
                     [m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y],
                     [m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z],
                 ],
-                node_offset: node_offsets[i.mesh as usize],
-                triangle_offset: offsets[i.mesh as usize],
-                material: i.material,
-                flags: i.flat as u32,
+                node_offset: node_offsets[i.blas as usize],
+                triangle_offset: offsets[i.blas as usize],
+                material: 0,
+                flags: 0,
             }
         })
         .collect();

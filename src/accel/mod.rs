@@ -1,7 +1,9 @@
 //! Two-level acceleration structure: one bottom-level BVH (obvhs CWBVH) per mesh in the mesh's local
 //! frame, and a top-level BVH over instances. Rays are traced in a scene frame centred on the scene
 //! (f64 origin kept aside), so geometry far from the world origin keeps its precision.
-//! A layer toggle, transform or material change rebuilds only the top level (`refit_instances`).
+//! Meshes placed by the identity transform (all file geometry) share one bottom level, which keeps
+//! overlapping meshes (a room inside a ground plane) from being traversed one by one; meshes with
+//! their own transforms get their own bottom level, so moving them rebuilds only the top level.
 
 pub mod gpu_layout;
 
@@ -21,17 +23,33 @@ use std::time::Duration;
 pub struct Blas {
     pub bvh: CwBvh,
     /// Triangles in leaf order (`bvh.primitive_indices` applied), so traversal indexes them directly.
-    pub triangles: Vec<Triangle>,
+    pub triangles: Vec<RtTri>,
     /// Unit geometric normals (local frame), same order.
     pub normals: Vec<Vec3>,
-    /// Original triangle index for each leaf slot.
-    pub original: Vec<u32>,
+    /// Scene mesh of each leaf slot.
+    pub mesh_of_slot: Vec<u32>,
     pub local_bounds: Aabb,
 }
 
 impl Blas {
-    pub fn build(positions: &[Vec3], triangles: &[[u32; 3]]) -> Blas {
-        let tris: Vec<Triangle> = triangles
+    /// Build from triangles already in the BLAS's local frame, each tagged with its scene mesh.
+    pub fn build(tris: Vec<Triangle>, mesh_of_tri: Vec<u32>) -> Blas {
+        // Two triangles per leaf measured fastest on the office (bench trace: 4.1 vs 3.4 Mrays/s at 8).
+        let params = BvhBuildParams { max_prims_per_leaf: 2, ..BvhBuildParams::medium_build() };
+        let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
+        let ordered: Vec<RtTri> = bvh.primitive_indices.iter().map(|&i| RtTri::new(&tris[i as usize])).collect();
+        let mesh_of_slot = bvh.primitive_indices.iter().map(|&i| mesh_of_tri[i as usize]).collect();
+        let normals = ordered.iter().map(|t| Vec3::from(t.e1.cross(t.e2)).normalize_or_zero()).collect();
+        let mut local_bounds = Aabb::empty();
+        for t in &tris {
+            local_bounds = local_bounds.union(&t.aabb());
+        }
+        Blas { bvh, triangles: ordered, normals, mesh_of_slot, local_bounds }
+    }
+
+    /// One mesh in its own local frame.
+    pub fn from_mesh(positions: &[Vec3], triangles: &[[u32; 3]], mesh: u32) -> Blas {
+        let tris = triangles
             .iter()
             .map(|t| Triangle {
                 v0: positions[t[0] as usize].into(),
@@ -39,26 +57,56 @@ impl Blas {
                 v2: positions[t[2] as usize].into(),
             })
             .collect();
-        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
-        let ordered: Vec<Triangle> = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
-        let normals = ordered
-            .iter()
-            .map(|t| Vec3::from((t.v1 - t.v0).cross(t.v2 - t.v0)).normalize_or_zero())
-            .collect();
-        let mut local_bounds = Aabb::empty();
-        for t in &tris {
-            local_bounds = local_bounds.union(&t.aabb());
-        }
-        Blas { original: bvh.primitive_indices.clone(), bvh, triangles: ordered, normals, local_bounds }
+        Blas::build(tris, vec![mesh; triangles.len()])
     }
 }
 
-/// One placed mesh.
+/// A triangle laid out for intersection: a vertex and two edges (Möller–Trumbore).
+#[derive(Clone, Copy, Debug)]
+pub struct RtTri {
+    pub v0: Vec3A,
+    pub e1: Vec3A,
+    pub e2: Vec3A,
+}
+
+/// Barycentric slack: edges shared by two triangles are hit by at least one of them (obvhs' own
+/// test rejects −0.0 and lets rays slip through shared edges and polygon diagonals).
+const EDGE_EPSILON: f32 = 2e-6;
+
+impl RtTri {
+    pub fn new(t: &Triangle) -> RtTri {
+        RtTri { v0: t.v0, e1: t.v1 - t.v0, e2: t.v2 - t.v0 }
+    }
+
+    pub fn vertices(&self) -> [Vec3A; 3] {
+        [self.v0, self.v0 + self.e1, self.v0 + self.e2]
+    }
+
+    /// Distance to the hit within (ray.tmin, ray.tmax], or infinity.
+    #[inline(always)]
+    pub fn intersect(&self, ray: &Ray) -> f32 {
+        let p = ray.direction.cross(self.e2);
+        let det = self.e1.dot(p);
+        if det == 0.0 {
+            return f32::INFINITY;
+        }
+        let inv = 1.0 / det;
+        let s = ray.origin - self.v0;
+        let u = s.dot(p) * inv;
+        let q = s.cross(self.e1);
+        let v = ray.direction.dot(q) * inv;
+        if u < -EDGE_EPSILON || v < -EDGE_EPSILON || u + v > 1.0 + EDGE_EPSILON {
+            return f32::INFINITY;
+        }
+        let t = self.e2.dot(q) * inv;
+        if t > ray.tmin && t <= ray.tmax { t } else { f32::INFINITY }
+    }
+}
+
+/// One placed bottom level.
 #[derive(Clone)]
 pub struct Instance {
-    pub mesh: u32,
-    pub material: MaterialId,
-    pub flat: bool,
+    pub blas: u32,
     /// Local → scene frame.
     pub to_scene: Affine3A,
     /// Scene frame → local.
@@ -77,12 +125,19 @@ pub struct Hit {
     pub instance: u32,
     /// Leaf slot in the instance's BLAS.
     pub slot: u32,
+    /// Scene mesh, its material and flatness.
+    pub mesh: u32,
+    pub material: MaterialId,
+    pub flat: bool,
 }
 
 pub struct Accel {
     pub blas: Vec<Arc<Blas>>,
     pub instances: Vec<Instance>,
     pub tlas: CwBvh,
+    /// Per scene mesh: material and flatness (RADIANCE's SP_FLAT).
+    pub mesh_material: Vec<MaterialId>,
+    pub mesh_flat: Vec<bool>,
     /// World position of the scene frame's origin.
     pub center: DVec3,
     /// Largest extent of the scene (for epsilons and default radii).
@@ -92,23 +147,56 @@ pub struct Accel {
 impl Accel {
     /// Build everything from a scene (all meshes visible).
     pub fn build(scene: &Scene) -> Accel {
-        let blas: Vec<Arc<Blas>> = scene.meshes.iter().map(|m| Arc::new(Blas::build(&m.positions, &m.triangles))).collect();
-        Self::with_blas(scene, blas, &|_| true)
+        Self::build_visible(scene, &|_| true)
     }
 
-    /// Build the top level over existing bottom levels (one per scene mesh, same order).
-    pub fn with_blas(scene: &Scene, blas: Vec<Arc<Blas>>, visible: &dyn Fn(usize) -> bool) -> Accel {
+    /// Build with only the meshes for which `visible` is true.
+    pub fn build_visible(scene: &Scene, visible: &dyn Fn(usize) -> bool) -> Accel {
         let (lo, hi) = scene.bounds().unwrap_or((DVec3::ZERO, DVec3::ZERO));
         let center = (lo + hi) * 0.5;
         let size = (hi - lo).max_element().max(1e-3) as f32;
-        let mut instances = Vec::new();
+        let mut blas = Vec::new();
+        let mut placements: Vec<DAffine3> = Vec::new();
+        // Identity-placed meshes: one shared bottom level in the scene frame (f64 → f32 after centring).
+        let mut shared = Vec::new();
+        let mut shared_mesh = Vec::new();
         for (i, m) in scene.meshes.iter().enumerate() {
             if !visible(i) || m.triangles.is_empty() {
                 continue;
             }
-            // local → world: T·(o + p); scene frame subtracts the centre. Composed in f64.
-            let t = DAffine3::from_mat4(m.transform);
-            let to_scene_d = DAffine3::from_translation(-center) * t * DAffine3::from_translation(m.local_origin);
+            if m.transform == glam::DMat4::IDENTITY {
+                let local = |k: u32| -> Vec3A { (m.local_origin + m.positions[k as usize].as_dvec3() - center).as_vec3().into() };
+                for t in &m.triangles {
+                    shared.push(Triangle { v0: local(t[0]), v1: local(t[1]), v2: local(t[2]) });
+                    shared_mesh.push(i as u32);
+                }
+            } else {
+                blas.push(Arc::new(Blas::from_mesh(&m.positions, &m.triangles, i as u32)));
+                let t = DAffine3::from_mat4(m.transform);
+                placements.push(DAffine3::from_translation(-center) * t * DAffine3::from_translation(m.local_origin));
+            }
+        }
+        if !shared.is_empty() {
+            blas.push(Arc::new(Blas::build(shared, shared_mesh)));
+            placements.push(DAffine3::IDENTITY);
+        }
+        let mut accel = Accel {
+            blas: Vec::new(),
+            instances: Vec::new(),
+            tlas: CwBvh::default(),
+            mesh_material: scene.meshes.iter().map(|m| m.material).collect(),
+            mesh_flat: scene.meshes.iter().map(|m| m.flat).collect(),
+            center,
+            size,
+        };
+        accel.set_instances(blas, placements);
+        accel
+    }
+
+    /// Place bottom levels (local → scene frame, f64) and rebuild the top level.
+    pub fn set_instances(&mut self, blas: Vec<Arc<Blas>>, placements: Vec<DAffine3>) {
+        let mut instances = Vec::new();
+        for (i, to_scene_d) in placements.iter().enumerate() {
             let to_scene = Affine3A::from_mat3_translation(to_scene_d.matrix3.as_mat3(), to_scene_d.translation.as_vec3());
             let to_local_d = to_scene_d.inverse();
             let to_local = Affine3A::from_mat3_translation(to_local_d.matrix3.as_mat3(), to_local_d.translation.as_vec3());
@@ -124,24 +212,16 @@ impl Accel {
                 );
                 bounds.extend(to_scene.transform_point3a(c));
             }
-            instances.push(Instance {
-                mesh: i as u32,
-                material: m.material,
-                flat: m.flat,
-                to_scene,
-                to_local,
-                normal_matrix,
-                translation_only,
-                bounds,
-            });
+            instances.push(Instance { blas: i as u32, to_scene, to_local, normal_matrix, translation_only, bounds });
         }
         let aabbs: Vec<Aabb> = instances.iter().map(|i| i.bounds).collect();
-        let tlas = if aabbs.is_empty() {
+        self.tlas = if aabbs.is_empty() {
             CwBvh::default()
         } else {
             build_cwbvh(&aabbs, BvhBuildParams::medium_build(), &mut Duration::default())
         };
-        Accel { blas, instances, tlas, center, size }
+        self.blas = blas;
+        self.instances = instances;
     }
 
     /// World point → scene frame.
@@ -152,16 +232,37 @@ impl Accel {
     /// Closest hit along origin + t·dir for t in (0, tmax).
     #[inline]
     pub fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
+        #[cfg(feature = "count-rays")]
+        RAYS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         if self.instances.is_empty() {
             return None;
         }
         let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
-        let mut best = Hit { t: tmax, instance: u32::MAX, slot: 0 };
+        if self.instances.len() == 1 && self.instances[0].translation_only {
+            // One bottom level (all static geometry): skip the top level.
+            let inst = &self.instances[0];
+            let blas = &self.blas[inst.blas as usize];
+            let local = Ray::new(ray.origin + inst.to_local.translation, ray.direction, 0.0, tmax);
+            let mut h = RayHit::none();
+            if !blas.bvh.ray_traverse(local, &mut h, |lr, slot| blas.triangles[slot].intersect(lr)) {
+                return None;
+            }
+            let mesh = blas.mesh_of_slot[h.primitive_id as usize];
+            return Some(Hit {
+                t: h.t,
+                instance: 0,
+                slot: h.primitive_id,
+                mesh,
+                material: self.mesh_material[mesh as usize],
+                flat: self.mesh_flat[mesh as usize],
+            });
+        }
+        let mut best = Hit { t: tmax, instance: u32::MAX, slot: 0, mesh: 0, material: 0, flat: false };
         let mut tlas_hit = RayHit::none();
         self.tlas.ray_traverse(ray, &mut tlas_hit, |r, id| {
             let inst_index = self.tlas.primitive_indices[id];
             let inst = &self.instances[inst_index as usize];
-            let blas = &self.blas[inst.mesh as usize];
+            let blas = &self.blas[inst.blas as usize];
             let local = if inst.translation_only {
                 Ray::new(r.origin + inst.to_local.translation, r.direction, 0.0, r.tmax)
             } else {
@@ -174,29 +275,42 @@ impl Accel {
             };
             let mut h = RayHit::none();
             if blas.bvh.ray_traverse(local, &mut h, |lr, slot| blas.triangles[slot].intersect(lr)) && h.t < best.t {
-                best = Hit { t: h.t, instance: inst_index, slot: h.primitive_id };
+                best.t = h.t;
+                best.instance = inst_index;
+                best.slot = h.primitive_id;
                 return h.t;
             }
             f32::INFINITY
         });
-        if best.instance == u32::MAX { None } else { Some(best) }
+        if best.instance == u32::MAX {
+            return None;
+        }
+        let mesh = self.blas[self.instances[best.instance as usize].blas as usize].mesh_of_slot[best.slot as usize];
+        best.mesh = mesh;
+        best.material = self.mesh_material[mesh as usize];
+        best.flat = self.mesh_flat[mesh as usize];
+        Some(best)
     }
 
     /// Unit geometric normal of a hit in the scene frame (winding orientation, not flipped).
     #[inline]
     pub fn normal(&self, hit: &Hit) -> Vec3 {
         let inst = &self.instances[hit.instance as usize];
-        let n = self.blas[inst.mesh as usize].normals[hit.slot as usize];
+        let n = self.blas[inst.blas as usize].normals[hit.slot as usize];
         if inst.translation_only { n } else { Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero() }
     }
 
-    /// Area of a hit triangle in the scene frame.
+    /// A triangle's vertices in the scene frame.
     pub fn triangle_world(&self, instance: u32, slot: u32) -> [Vec3; 3] {
         let inst = &self.instances[instance as usize];
-        let t = &self.blas[inst.mesh as usize].triangles[slot as usize];
-        [t.v0, t.v1, t.v2].map(|v| Vec3::from(inst.to_scene.transform_point3a(v)))
+        let t = &self.blas[inst.blas as usize].triangles[slot as usize];
+        t.vertices().map(|v| Vec3::from(inst.to_scene.transform_point3a(v)))
     }
 }
+
+/// Number of closest-hit queries (only counted with the `count-rays` feature).
+#[cfg(feature = "count-rays")]
+pub static RAYS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// Offset a point off a surface along its normal far enough that a ray leaving it cannot hit the same
 /// surface (Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection", RT Gems ch. 6).

@@ -17,6 +17,10 @@ use crate::scene::{Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
 
+/// Debug switch for printing path contributions (development aid).
+pub static DEBUG: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+macro_rules! dbg_path { ($($t:tt)*) => { if DEBUG.load(std::sync::atomic::Ordering::Relaxed) { eprintln!($($t)*); } } }
+
 /// Settings with RADIANCE's names where they mean the same thing.
 #[derive(Clone, Debug)]
 pub struct TraceSettings {
@@ -77,15 +81,33 @@ struct Vertex {
     d: Vec3,
     hit: NormalHit,
     lobes: Lobes,
+    /// How this vertex was reached, when a cosine-sampled diffuse event chose the direction and
+    /// only straight-through events followed: the sunlit-patch strategy competes with that path.
+    prev: Option<PrevDiffuse>,
+}
+
+/// The diffuse event that led to a vertex: its solid-angle pdf and the distance travelled.
+#[derive(Clone, Copy)]
+struct PrevDiffuse {
+    bsdf_pdf: f32,
+    dist: f32,
+}
+
+/// A shadow ray's result: transmittance and what it crossed of the portals.
+#[derive(Clone, Copy)]
+struct Transmission {
+    t: Vec3,
+    /// Σ 1/|cos| over portal crossings (for the sunlit-patch density).
+    portal_inv_cos: f32,
 }
 
 /// What the last direction-changing event lets source sampling compete with (MIS state).
 #[derive(Clone, Copy)]
 struct MisState {
-    /// Solid-angle pdf of the cosine-sampled diffuse event that chose this direction.
+    /// Solid-angle pdf of the diffuse event that chose this direction (event choice × direction).
     bsdf_pdf: f32,
-    /// Σ d²/|cos| over portal crossings along the straight chain since that event.
-    portal_sum: f32,
+    /// Portal-sampling pdf of this direction from the event's vertex.
+    portal_pdf: f32,
     /// Distance travelled since that event.
     travelled: f32,
 }
@@ -95,6 +117,9 @@ pub struct Tracer<'a> {
     pub settings: &'a TraceSettings,
     /// Fraction of sky samples drawn through portals when there are any.
     portal_fraction: f32,
+    /// Fraction of diffuse indirect directions drawn through portals instead of by the cosine
+    /// distribution: what lies beyond the glazing (sky, lit ground, façades) is the bright part.
+    indirect_portal_fraction: f32,
 }
 
 /// Result of following a ray until it scatters diffusely or ends.
@@ -105,8 +130,12 @@ enum Next {
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
-        let portal_fraction = if settings.use_portals && scene.portals.is_some() { 0.5 } else { 0.0 };
-        Tracer { scene, settings, portal_fraction }
+        let portals = settings.use_portals && scene.portals.is_some();
+        let alpha: f32 = std::env::var("SOL_ALPHA").ok().and_then(|v| v.parse().ok()).unwrap_or(0.6);
+        let portal_fraction = if portals { alpha } else { 0.0 };
+        let beta: f32 = std::env::var("SOL_BETA").ok().and_then(|v| v.parse().ok()).unwrap_or(0.1);
+        let indirect_portal_fraction = if portals { beta } else { 0.0 };
+        Tracer { scene, settings, portal_fraction, indirect_portal_fraction }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -115,7 +144,7 @@ impl<'a> Tracer<'a> {
         let lamb = Normal::new(NormalKind::Plastic, Vec3::splat(PI), 0.0, 0.0, 0.0, 0.0);
         let hit = lamb.at_hit(Vec3::ONE, 1.0, false);
         let lobes = hit.lobes(self.settings.specular_threshold);
-        let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes };
+        let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes, prev: None };
         self.from_vertex(v, Vec3::ONE, sampler, 0, true)
     }
 
@@ -148,7 +177,9 @@ impl<'a> Tracer<'a> {
         let mut l = Vec3::ZERO;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            l += throughput * self.direct(&v, ambient, sampler);
+            let dl = self.direct(&v, ambient, sampler);
+            dbg_path!("vertex p={:?} n={:?} mat rdiff={} thr={:?} direct={:?}", v.p, v.n, v.hit.rdiff, throughput, dl);
+            l += throughput * dl;
             // Choose one scattering event in proportion to its brightness.
             let w = event_weights(&v.lobes, ambient);
             let total: f32 = w.iter().sum();
@@ -167,10 +198,24 @@ impl<'a> Tracer<'a> {
             let dir = match event {
                 0 | 1 => {
                     let side = if event == 0 { v.n } else { -v.n };
-                    let dir = cosine_hemisphere(side, u1, u2);
+                    let dir = if sampler.next_1d() < self.indirect_portal_fraction {
+                        let portals = self.scene.portals.as_ref().expect("portal fraction implies portals");
+                        let u3 = sampler.next_1d();
+                        let (q, _) = portals.sample_point(u1, u2, u3);
+                        (q - v.p).normalize_or_zero()
+                    } else {
+                        cosine_hemisphere(side, u1, u2)
+                    };
+                    let cos = side.dot(dir);
+                    if cos <= 0.0 {
+                        return l; // a portal direction on the wrong side: this sample contributes nothing
+                    }
+                    let portal_pdf = self.portal_pdf(v.p, dir);
+                    let pdf = p_event * self.diffuse_direction_pdf(cos, portal_pdf);
                     let coef = if event == 0 { v.lobes.diffuse_reflect } else { v.lobes.diffuse_transmit };
-                    throughput *= coef / p_event;
-                    mis = Some(MisState { bsdf_pdf: p_event * side.dot(dir).max(0.0) / PI, portal_sum: 0.0, travelled: 0.0 });
+                    throughput *= coef * (cos / PI / pdf);
+                    dbg_path!("  diffuse event dir={dir:?} cos={cos} pdf={pdf} portal_pdf={portal_pdf}");
+                    mis = Some(MisState { bsdf_pdf: pdf, portal_pdf, travelled: 0.0 });
                     diffuse += 1;
                     indirect = true;
                     dir
@@ -239,11 +284,12 @@ impl<'a> Tracer<'a> {
                 let le = scene.env.escaped(dir, indirect);
                 let weight = match mis {
                     Some(m) => {
-                        let q = self.sky_pdf(dir, m.portal_sum);
+                        let q = self.sky_pdf(dir, m.portal_pdf);
                         m.bsdf_pdf / (m.bsdf_pdf + q)
                     }
                     None => 1.0,
                 };
+                dbg_path!("escaped dir={dir:?} le={le:?} w={weight} thr={throughput:?}");
                 *l += *throughput * le * weight;
                 return Next::Done;
             };
@@ -255,8 +301,7 @@ impl<'a> Tracer<'a> {
             if let Some(m) = mis.as_mut() {
                 m.travelled += hit.t;
             }
-            let inst = &scene.accel.instances[hit.instance as usize];
-            let mat = &scene.materials[inst.material as usize];
+            let mat = &scene.materials[hit.material as usize];
             let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
             match &mat.material {
                 Material::Glow(g) => {
@@ -289,11 +334,6 @@ impl<'a> Tracer<'a> {
                     }
                     if sampler.next_1d() * (bt + br) < bt {
                         *throughput *= t * ((bt + br) / bt);
-                        if let Some(m) = mis.as_mut() {
-                            if self.portal_fraction > 0.0 && self.is_portal(hit.instance) {
-                                m.portal_sum += m.travelled * m.travelled / cos_in.abs().max(1e-6);
-                            }
-                        }
                         origin = offset_point(p, -n);
                     } else {
                         *throughput *= r * ((bt + br) / br);
@@ -303,9 +343,10 @@ impl<'a> Tracer<'a> {
                     }
                 }
                 Material::Normal(nm) => {
-                    let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), inst.flat);
+                    let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
                     let lobes = hit.lobes(self.settings.specular_threshold);
-                    return Next::Vertex(Vertex { p, n, d: dir, hit, lobes });
+                    let prev = mis.map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
+                    return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev });
                 }
             }
             *depth += 1;
@@ -316,36 +357,74 @@ impl<'a> Tracer<'a> {
     }
 
     #[inline]
-    fn is_portal(&self, instance: u32) -> bool {
-        self.scene.portals.as_ref().is_some_and(|p| p.is_portal[instance as usize])
+    fn is_portal(&self, mesh: u32) -> bool {
+        self.scene.portals.as_ref().is_some_and(|p| p.is_portal[mesh as usize])
     }
 
-    /// Mixture pdf of sky sampling for `dir`, given the portal crossings' Σ d²/|cos| along it.
+    /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
     #[inline]
-    fn sky_pdf(&self, dir: Vec3, portal_sum: f32) -> f32 {
+    fn sky_pdf(&self, dir: Vec3, portal_pdf: f32) -> f32 {
         let Some(sky) = &self.scene.sky else { return 0.0 };
-        let mut q = (1.0 - self.portal_fraction) * sky.pdf(dir);
-        if self.portal_fraction > 0.0 {
-            if let Some(p) = &self.scene.portals {
-                q += self.portal_fraction * portal_sum / p.total_area;
-            }
+        (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf
+    }
+
+    /// Portal-sampling pdf of direction `dir` from point `p` (0 without portals).
+    #[inline]
+    fn portal_pdf(&self, p: Vec3, dir: Vec3) -> f32 {
+        match &self.scene.portals {
+            Some(portals) if self.settings.use_portals => portals.pdf_along(p, dir),
+            _ => 0.0,
         }
-        q
+    }
+
+    /// Direction pdf of a diffuse event (cosine/portal mixture) for a direction at cosine `cos`
+    /// to the lobe's side, given the direction's portal pdf.
+    #[inline]
+    fn diffuse_direction_pdf(&self, cos: f32, portal_pdf: f32) -> f32 {
+        let b = self.indirect_portal_fraction;
+        (1.0 - b) * cos.max(0.0) / PI + b * portal_pdf
+    }
+
+    /// Solid-angle pdf with which the vertex's diffuse events produce `dir`.
+    #[inline]
+    fn diffuse_pdf(&self, v: &Vertex, dir: Vec3, portal_pdf: f32) -> f32 {
+        let w = event_weights(&v.lobes, true);
+        let total: f32 = w.iter().sum();
+        if total <= 0.0 {
+            return 0.0;
+        }
+        let cos = v.n.dot(dir);
+        let event = if cos > 0.0 { 0 } else { 1 };
+        w[event] / total * self.diffuse_direction_pdf(cos.abs(), portal_pdf)
     }
 
     /// Explicit source sampling at a vertex: suns, light surfaces, and (if `ambient`) sky glows.
     fn direct(&self, v: &Vertex, ambient: bool, sampler: &mut Sampler) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
+        let patch = ambient && v.lobes.has_diffuse();
         for (sun, radiance) in scene.env.suns() {
             let (u1, u2) = sampler.next_2d();
             let l = Environment::sample_sun(sun, u1, u2);
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
-            if coef.max_element() <= 0.0 {
-                continue;
+            if coef.max_element() > 0.0 {
+                if let Some(tr) = self.transmit(v, l, f32::INFINITY) {
+                    // Balance against the sunlit-patch strategy of the previous diffuse vertex.
+                    let w = match (v.prev, &scene.portals) {
+                        (Some(prev), Some(portals)) if tr.portal_inv_cos > 0.0 => {
+                            let p_area = v.n.dot(l).abs() * tr.portal_inv_cos / portals.total_area;
+                            let p_patch = p_area * prev.dist * prev.dist / v.n.dot(v.d).abs().max(1e-6);
+                            prev.bsdf_pdf / (prev.bsdf_pdf + p_patch)
+                        }
+                        _ => 1.0,
+                    };
+                    sum += radiance * coef * tr.t * w;
+                }
             }
-            if let Some((t, _)) = self.transmit(v, l, f32::INFINITY) {
-                sum += radiance * coef * t;
+            if patch {
+                let sp = self.sunlit_patch(v, sun, radiance, sampler);
+                dbg_path!("  sunlit patch {sp:?}");
+                sum += sp;
             }
         }
         if let Some(lights) = &scene.lights {
@@ -361,8 +440,8 @@ impl<'a> Tracer<'a> {
                 let omega = cos_l / (dist2 * s.pdf_area);
                 let coef = v.hit.direct(v.n, v.d, l, omega);
                 if coef.max_element() > 0.0 {
-                    if let Some((t, _)) = self.transmit(v, l, dist * (1.0 - 1e-4)) {
-                        sum += s.radiance * coef * t;
+                    if let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4)) {
+                        sum += s.radiance * coef * tr.t;
                     }
                 }
             }
@@ -374,26 +453,27 @@ impl<'a> Tracer<'a> {
                 let dir = match (&scene.portals, choose < self.portal_fraction) {
                     (Some(portals), true) => {
                         let u3 = sampler.next_1d();
-                        let q = portals.sample_point(u1, u2, u3);
+                        let (q, _) = portals.sample_point(u1, u2, u3);
                         (q - v.p).normalize_or_zero()
                     }
                     _ => sky.sample(u1, u2).0,
                 };
                 let cos = v.n.dot(dir);
-                let (f, event) = if cos > 0.0 {
-                    (v.lobes.diffuse_reflect * (cos / PI), 0)
+                let f = if cos > 0.0 {
+                    v.lobes.diffuse_reflect * (cos / PI)
                 } else {
-                    (v.lobes.diffuse_transmit * (-cos / PI), 1)
+                    v.lobes.diffuse_transmit * (-cos / PI)
                 };
                 if f.max_element() > 0.0 {
-                    if let Some((t, portal_sum)) = self.transmit(v, dir, f32::INFINITY) {
+                    if let Some(tr) = self.transmit(v, dir, f32::INFINITY) {
                         let le = scene.env.escaped(dir, true);
+                        let t = tr.t;
                         if le.max_element() > 0.0 {
-                            let q = self.sky_pdf(dir, portal_sum);
-                            let w = event_weights(&v.lobes, true);
-                            let total: f32 = w.iter().sum();
-                            let p_b = if total > 0.0 { w[event] / total * cos.abs() / PI } else { 0.0 };
+                            let portal_pdf = self.portal_pdf(v.p, dir);
+                            let q = self.sky_pdf(dir, portal_pdf);
+                            let p_b = self.diffuse_pdf(v, dir, portal_pdf);
                             if q + p_b > 0.0 {
+                                dbg_path!("  sky nee dir={dir:?} le={le:?} f={f:?} q={q} pb={p_b} -> {:?}", le * t * f / (q + p_b));
                                 sum += le * t * f / (q + p_b);
                             }
                         }
@@ -404,37 +484,101 @@ impl<'a> Tracer<'a> {
         sum
     }
 
+    /// The sunlit-patch strategy: sample a point on the portals, follow the sun's ray inward to the
+    /// surface it lights, and connect that point to `v`. It finds the small sunlit areas (floor
+    /// patches, reveals) that a cosine-sampled indirect ray rarely hits, and is balanced against
+    /// that ray (whose next vertex samples the sun) by the balance heuristic.
+    fn sunlit_patch(&self, v: &Vertex, sun: &super::sources::Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
+        let scene = self.scene;
+        let Some(portals) = &scene.portals else { return Vec3::ZERO };
+        let (u1, u2) = sampler.next_2d();
+        let l = Environment::sample_sun(sun, u1, u2);
+        let (u3, u4) = sampler.next_2d();
+        let u5 = sampler.next_1d();
+        let (q, nq) = portals.sample_point(u3, u4, u5);
+        // Follow −l from the portal through any further glass to the first other surface.
+        let mut origin = offset_point(q, if nq.dot(l) > 0.0 { -nq } else { nq });
+        let mut y = None;
+        for _ in 0..8 {
+            let Some(hit) = scene.accel.intersect(origin, -l, f32::INFINITY) else { return Vec3::ZERO };
+            let p = origin - l * hit.t;
+            match &scene.materials[hit.material as usize].material {
+                Material::Glass(_) => {
+                    let ng = scene.accel.normal(&hit);
+                    origin = offset_point(p, if ng.dot(l) > 0.0 { -ng } else { ng });
+                }
+                Material::Normal(nm) => {
+                    y = Some((p, scene.accel.normal(&hit), nm, hit.flat, hit.material));
+                    break;
+                }
+                _ => return Vec3::ZERO,
+            }
+        }
+        let Some((py, ng, nm, flat, mat_id)) = y else { return Vec3::ZERO };
+        let to = py - v.p;
+        let dist2 = to.length_squared();
+        if dist2 <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let dist = dist2.sqrt();
+        let d_xy = to / dist;
+        let cos_x = v.n.dot(d_xy);
+        let f = if cos_x > 0.0 {
+            v.lobes.diffuse_reflect * (cos_x / PI)
+        } else {
+            v.lobes.diffuse_transmit * (-cos_x / PI)
+        };
+        if f.max_element() <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let ny = if ng.dot(d_xy) < 0.0 { ng } else { -ng };
+        let mat = &scene.materials[mat_id as usize];
+        let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(d_xy.as_dvec3()) as f32 };
+        let hit_y = nm.at_hit(Vec3::splat(pattern), ny.dot(-d_xy), flat);
+        let coef_y = hit_y.direct(ny, d_xy, l, sun.solid_angle);
+        if coef_y.max_element() <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let vy = Vertex { p: py, n: ny, d: d_xy, hit: hit_y, lobes: Lobes::default(), prev: None };
+        let Some(sun_tr) = self.transmit(&vy, l, f32::INFINITY) else { return Vec3::ZERO };
+        if sun_tr.portal_inv_cos <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let Some(conn) = self.transmit(v, d_xy, dist * (1.0 - 1e-4)) else { return Vec3::ZERO };
+        let p_area = ny.dot(l).abs() * sun_tr.portal_inv_cos / portals.total_area;
+        let p_omega = p_area * dist2 / ny.dot(d_xy).abs().max(1e-6);
+        let p_b = self.diffuse_pdf(v, d_xy, self.portal_pdf(v.p, d_xy));
+        f * radiance * coef_y * sun_tr.t * conn.t / (p_omega + p_b)
+    }
+
     /// A shadow ray from vertex `v` along `dir` up to `tmax`: passes glass and pure-specular trans
     /// with their transmittance. Returns the transmittance and Σ d²/|cos| over portal crossings, or
     /// None if something opaque is in the way.
-    fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<(Vec3, f32)> {
+    fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
         let scene = self.scene;
         let mut origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
         let mut t_total = Vec3::ONE;
-        let mut portal_sum = 0.0f32;
-        let mut travelled = 0.0f32;
+        let mut portal_inv_cos = 0.0f32;
         let mut remaining = tmax;
         for _ in 0..32 {
             let Some(hit) = scene.accel.intersect(origin, dir, remaining) else {
-                return Some((t_total, portal_sum));
+                return Some(Transmission { t: t_total, portal_inv_cos });
             };
-            travelled += hit.t;
             remaining -= hit.t;
-            let inst = &scene.accel.instances[hit.instance as usize];
-            let mat = &scene.materials[inst.material as usize];
+            let mat = &scene.materials[hit.material as usize];
             let ng = scene.accel.normal(&hit);
             let cos = ng.dot(dir);
             let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
             match &mat.material {
                 Material::Glass(g) => {
                     t_total *= g.coefficients(cos.abs()).0 * pattern;
-                    if self.portal_fraction > 0.0 && self.is_portal(hit.instance) {
-                        portal_sum += travelled * travelled / cos.abs().max(1e-6);
+                    if self.is_portal(hit.mesh) {
+                        portal_inv_cos += 1.0 / cos.abs().max(1e-6);
                     }
                 }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans => {
                     let n = if cos < 0.0 { ng } else { -ng };
-                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), inst.flat);
+                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
                     if !h.pure || h.tspec <= crate::material::FTINY {
                         return None;
                     }

@@ -181,13 +181,17 @@ impl SkyDistribution {
     }
 }
 
-/// Glass surfaces sampled by area: daylight reaches an interior through them.
+/// Glass surfaces sampled by area: daylight reaches an interior through them. A BVH of their own
+/// gives the solid-angle density of portal sampling along any line.
 pub struct Portals {
     tris: Vec<[Vec3; 3]>,
     cdf: Vec<f32>,
     pub total_area: f32,
-    /// Per instance: is it a portal?
+    /// Per scene mesh: is it a portal?
     pub is_portal: Vec<bool>,
+    bvh: obvhs::cwbvh::CwBvh,
+    /// Portal triangles in BVH leaf order, with unit normals.
+    bvh_tris: Vec<(obvhs::triangle::Triangle, Vec3)>,
 }
 
 impl Portals {
@@ -195,13 +199,17 @@ impl Portals {
         let mut tris = Vec::new();
         let mut cdf = Vec::new();
         let mut acc = 0.0f32;
-        let mut is_portal = vec![false; accel.instances.len()];
+        let is_portal: Vec<bool> = accel
+            .mesh_material
+            .iter()
+            .map(|&m| matches!(materials[m as usize].material, Material::Glass(_)))
+            .collect();
         for (ii, inst) in accel.instances.iter().enumerate() {
-            if !matches!(materials[inst.material as usize].material, Material::Glass(_)) {
-                continue;
-            }
-            is_portal[ii] = true;
-            for slot in 0..accel.blas[inst.mesh as usize].triangles.len() {
+            let blas = &accel.blas[inst.blas as usize];
+            for slot in 0..blas.triangles.len() {
+                if !is_portal[blas.mesh_of_slot[slot] as usize] {
+                    continue;
+                }
                 let t = accel.triangle_world(ii as u32, slot as u32);
                 let area = 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
                 acc += area;
@@ -212,15 +220,50 @@ impl Portals {
         if tris.is_empty() || acc <= 0.0 {
             return None;
         }
-        Some(Portals { tris, cdf, total_area: acc, is_portal })
+        let soup: Vec<obvhs::triangle::Triangle> = tris
+            .iter()
+            .map(|t| obvhs::triangle::Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+            &soup,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        let bvh_tris = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| {
+                let t = soup[i as usize];
+                (t, Vec3::from((t.v1 - t.v0).cross(t.v2 - t.v0)).normalize_or_zero())
+            })
+            .collect();
+        Some(Portals { tris, cdf, total_area: acc, is_portal, bvh, bvh_tris })
     }
 
-    /// A uniformly distributed point on the portal set (pdf 1/total_area per unit area).
+    /// Solid-angle pdf at `origin` of the direction `dir` under uniform-area portal sampling:
+    /// Σ t²/(A·|cos|) over every portal the line crosses (visibility plays no part).
     #[inline]
-    pub fn sample_point(&self, u1: f32, u2: f32, u3: f32) -> Vec3 {
+    pub fn pdf_along(&self, origin: Vec3, dir: Vec3) -> f32 {
+        let ray = obvhs::ray::Ray::new(origin.into(), dir.into(), 1e-6, f32::INFINITY);
+        let mut sum = 0.0f32;
+        self.bvh.ray_traverse_anyhit(ray, |r, slot| {
+            let (tri, n) = &self.bvh_tris[slot];
+            let t = tri.intersect(r);
+            if t.is_finite() {
+                sum += t * t / n.dot(dir).abs().max(1e-6);
+            }
+        });
+        sum / self.total_area
+    }
+
+    /// A uniformly distributed point on the portal set (pdf 1/total_area per unit area), with the
+    /// unit normal of its triangle.
+    #[inline]
+    pub fn sample_point(&self, u1: f32, u2: f32, u3: f32) -> (Vec3, Vec3) {
         let i = sample_cdf(&self.cdf, u1);
         let t = &self.tris[i];
-        triangle_point(t[0], t[1], t[2], u2, u3)
+        let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+        (triangle_point(t[0], t[1], t[2], u2, u3), n)
     }
 }
 
@@ -251,8 +294,10 @@ impl SurfaceLights {
     pub fn new(accel: &Accel, materials: &[SceneMaterial]) -> Option<SurfaceLights> {
         let mut tris = Vec::new();
         for (ii, inst) in accel.instances.iter().enumerate() {
-            let Material::Light(l) = &materials[inst.material as usize].material else { continue };
-            for slot in 0..accel.blas[inst.mesh as usize].triangles.len() {
+            let blas = &accel.blas[inst.blas as usize];
+            for slot in 0..blas.triangles.len() {
+                let mesh = blas.mesh_of_slot[slot] as usize;
+                let Material::Light(l) = &materials[accel.mesh_material[mesh] as usize].material else { continue };
                 let v = accel.triangle_world(ii as u32, slot as u32);
                 let c = (v[1] - v[0]).cross(v[2] - v[0]);
                 let area = 0.5 * c.length();

@@ -1,0 +1,607 @@
+//! `sol_sensors_compute`: rtrace -I style illuminance at sensor points.
+
+use super::guard;
+use super::scene::SolScene;
+use super::status::{FfiError, SolStatus};
+use crate::trace::sensors::{Sensor, SensorOptions, compute_sensors};
+use glam::DVec3;
+use std::time::Duration;
+
+/// Options for `sol_sensors_compute`. Always initialise with `sol_sensor_options_default`, then
+/// change fields: a zeroed struct means 0 diffuse bounces and no portals.
+/// The struct grows by appending fields; `size` tells the library which version the caller has.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolSensorOptions {
+    /// `sizeof(SolSensorOptions)` as the caller compiled it (set by `sol_sensor_options_default`).
+    /// Sizes smaller than the first version's (48 bytes) are rejected; larger ones are accepted
+    /// and the unknown trailing fields ignored.
+    pub size: u32,
+    /// Seed of the random sequence; the same seed gives the same result on any thread count.
+    pub seed: u32,
+    /// Relative standard error to reach per sensor (0.02 = 2 %); 0 = default (0.02).
+    pub target_error: f64,
+    /// Absolute standard error in lux that is always good enough (dark sensors); 0 = default (0.5).
+    pub absolute_error_lux: f64,
+    /// Wall-clock budget in seconds after which refinement stops (results are still returned);
+    /// 0 = no budget. Must be finite and >= 0.
+    pub time_budget_s: f64,
+    /// Maximum number of diffuse bounces (RADIANCE -ab); `0xFFFFFFFF` = unlimited (the default).
+    pub max_diffuse_bounces: u32,
+    /// Samples per sensor before convergence is tested; 0 = default (128).
+    pub min_samples: u32,
+    /// Hard cap on samples per sensor; 0 = default (1048576).
+    pub max_samples: u32,
+    /// 1 = sample glazing as portals for sky light (the default), 0 = do not. Other values are
+    /// rejected.
+    pub use_portals: u8,
+    /// Must be zero (room for future flags).
+    pub reserved: [u8; 3],
+}
+
+/// The size of the first version of `SolSensorOptions`, the smallest accepted.
+const SENSOR_OPTIONS_V1_SIZE: usize = 48;
+const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == SENSOR_OPTIONS_V1_SIZE);
+
+impl Default for SolSensorOptions {
+    fn default() -> Self {
+        let d = SensorOptions::default();
+        SolSensorOptions {
+            size: std::mem::size_of::<SolSensorOptions>() as u32,
+            seed: d.seed,
+            target_error: d.target_error,
+            absolute_error_lux: d.absolute_error_lux,
+            time_budget_s: d.time_budget.map_or(0.0, |t| t.as_secs_f64()),
+            max_diffuse_bounces: d.trace.max_diffuse_bounces,
+            min_samples: d.min_samples,
+            max_samples: d.max_samples,
+            use_portals: d.trace.use_portals as u8,
+            reserved: [0; 3],
+        }
+    }
+}
+
+impl SolSensorOptions {
+    /// Validate and convert to the library's options.
+    fn to_options(self, f: &str) -> Result<SensorOptions, FfiError> {
+        let mut o = SensorOptions::default();
+        if (self.size as usize) < SENSOR_OPTIONS_V1_SIZE {
+            return Err(FfiError::invalid(
+                f,
+                format!(
+                    "options->size is {} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} bytes \
+                     (initialise it with sol_sensor_options_default)",
+                    self.size
+                ),
+            ));
+        }
+        let bad = |field: &str, why: &str, value: &dyn std::fmt::Display| {
+            FfiError::invalid(f, format!("options->{field} is {value}: {why}"))
+        };
+        o.seed = self.seed;
+        if self.target_error != 0.0 {
+            if !(self.target_error.is_finite() && self.target_error > 0.0) {
+                return Err(bad(
+                    "target_error",
+                    "must be > 0 and finite (0 = default)",
+                    &self.target_error,
+                ));
+            }
+            o.target_error = self.target_error;
+        }
+        if self.absolute_error_lux != 0.0 {
+            if !(self.absolute_error_lux.is_finite() && self.absolute_error_lux > 0.0) {
+                return Err(bad(
+                    "absolute_error_lux",
+                    "must be > 0 and finite (0 = default)",
+                    &self.absolute_error_lux,
+                ));
+            }
+            o.absolute_error_lux = self.absolute_error_lux;
+        }
+        if !(self.time_budget_s.is_finite() && self.time_budget_s >= 0.0) {
+            return Err(bad(
+                "time_budget_s",
+                "must be >= 0 and finite (0 = no budget)",
+                &self.time_budget_s,
+            ));
+        }
+        if self.time_budget_s > 0.0 {
+            o.time_budget = Duration::try_from_secs_f64(self.time_budget_s).ok();
+        }
+        o.trace.max_diffuse_bounces = self.max_diffuse_bounces;
+        if self.min_samples != 0 {
+            o.min_samples = self.min_samples;
+        }
+        if self.max_samples != 0 {
+            o.max_samples = self.max_samples;
+        }
+        if o.min_samples > o.max_samples {
+            return Err(FfiError::invalid(
+                f,
+                format!(
+                    "options->min_samples ({}) is larger than options->max_samples ({})",
+                    o.min_samples, o.max_samples
+                ),
+            ));
+        }
+        o.trace.use_portals = match self.use_portals {
+            0 => false,
+            1 => true,
+            v => return Err(bad("use_portals", "must be 0 or 1", &v)),
+        };
+        if self.reserved != [0; 3] {
+            return Err(bad(
+                "reserved",
+                "must be zero",
+                &format!("{:?}", self.reserved),
+            ));
+        }
+        Ok(o)
+    }
+}
+
+/// Fills `*out` with the default options, `size` included. NULL is ignored.
+///
+/// # Safety
+/// `out` must be NULL or point to a writable `SolSensorOptions`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sensor_options_default(out: *mut SolSensorOptions) {
+    super::boundary("sol_sensor_options_default", (), || {
+        if !out.is_null() {
+            // SAFETY: non-NULL and writable by contract; `write` does not read the old value.
+            unsafe { out.write(SolSensorOptions::default()) };
+        }
+    })
+}
+
+/// Check that a pointer to `n` doubles is non-NULL (when `n > 0`), aligned, and that `n` doubles
+/// fit in the address space.
+fn check_doubles(f: &str, name: &str, p: *const f64, n: usize) -> Result<(), FfiError> {
+    if n == 0 {
+        return Ok(());
+    }
+    if p.is_null() {
+        return Err(FfiError::null(f, name));
+    }
+    if !(p as usize).is_multiple_of(std::mem::align_of::<f64>()) {
+        return Err(FfiError::invalid(
+            f,
+            format!("argument '{name}' is not aligned for double"),
+        ));
+    }
+    if n.checked_mul(std::mem::size_of::<f64>())
+        .is_none_or(|b| b > isize::MAX as usize)
+    {
+        return Err(FfiError::invalid(
+            f,
+            format!("argument '{name}' has too many elements ({n})"),
+        ));
+    }
+    Ok(())
+}
+
+/// Computes illuminance (lux) at `n_sensors` sensor points, each refined until its standard error
+/// meets the options' target (or the time budget is spent).
+///
+/// - `rays`: `n_sensors × 6` doubles, `x y z dx dy dz` per sensor (position in metres and the
+///   direction the measuring surface faces; it need not be normalised). All values must be
+///   finite and each direction non-zero.
+/// - `options`: NULL for the defaults, else initialised with `sol_sensor_options_default`.
+/// - `lux_out`: `n_sensors` doubles receiving the illuminance in lux.
+/// - `std_error_out`: NULL, or `n_sensors` doubles receiving each result's standard error in lux.
+///
+/// Outputs are written only on success. `n_sensors` = 0 succeeds at once and may pass NULL
+/// arrays. The first call after a load prepares the scene (builds its BVH); later calls reuse it.
+/// Returns `SOL_STATUS_NULL_ARGUMENT`, `SOL_STATUS_INVALID_ARGUMENT` (NaN/infinite values, zero
+/// directions, bad options; the message names the sensor and field), `SOL_STATUS_CANCELLED`.
+///
+/// # Safety
+/// `scene` must be NULL or a live handle; each array must be NULL or valid for its length;
+/// `options` NULL or a valid struct of at least `options->size` bytes. The arrays may not be
+/// modified by another thread during the call.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sensors_compute(
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_sensors: usize,
+    options: *const SolSensorOptions,
+    lux_out: *mut f64,
+    std_error_out: *mut f64,
+) -> SolStatus {
+    const F: &str = "sol_sensors_compute";
+    guard(F, || {
+        // SAFETY: the caller passes NULL or a live handle.
+        let scene = unsafe { scene.as_ref() }.ok_or_else(|| FfiError::null(F, "scene"))?;
+        let n_values = n_sensors
+            .checked_mul(6)
+            .ok_or_else(|| FfiError::invalid(F, format!("n_sensors ({n_sensors}) is too large")))?;
+        check_doubles(F, "rays", rays, n_values)?;
+        check_doubles(F, "lux_out", lux_out, n_sensors)?;
+        if !std_error_out.is_null() {
+            check_doubles(F, "std_error_out", std_error_out, n_sensors)?;
+        }
+        let options = if options.is_null() {
+            SensorOptions::default()
+        } else {
+            if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
+                return Err(FfiError::invalid(F, "argument 'options' is not aligned"));
+            }
+            // Read the `size` field alone first: a caller's older struct may be shorter than ours.
+            // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
+            let size = unsafe { options.cast::<u32>().read() };
+            if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
+                return Err(FfiError::invalid(
+                    F,
+                    format!(
+                        "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
+                         bytes (initialise it with sol_sensor_options_default)"
+                    ),
+                ));
+            }
+            // SAFETY: the caller's struct holds at least `size` >= sizeof(ours) bytes.
+            unsafe { options.read() }.to_options(F)?
+        };
+        if n_sensors == 0 {
+            return Ok(());
+        }
+        // Copy and validate the borrowed input before any computation.
+        // SAFETY: checked non-NULL, aligned and sized above; valid for reads by contract.
+        let values = unsafe { std::slice::from_raw_parts(rays, n_values) };
+        let mut sensors = Vec::with_capacity(n_sensors);
+        for (i, r) in values.chunks_exact(6).enumerate() {
+            const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
+            if let Some(k) = r.iter().position(|v| !v.is_finite()) {
+                return Err(FfiError::invalid(
+                    F,
+                    format!(
+                        "rays[{}] ({} of sensor {i}) is {}: values must be finite",
+                        i * 6 + k,
+                        NAMES[k],
+                        r[k]
+                    ),
+                ));
+            }
+            let direction = DVec3::new(r[3], r[4], r[5]);
+            if direction.length_squared() == 0.0 || !direction.length().is_finite() {
+                return Err(FfiError::invalid(
+                    F,
+                    format!(
+                        "rays[{}..{}] (direction of sensor {i}) is zero or unusable",
+                        i * 6 + 3,
+                        i * 6 + 6
+                    ),
+                ));
+            }
+            sensors.push(Sensor {
+                position: DVec3::new(r[0], r[1], r[2]),
+                direction,
+            });
+        }
+        let prepared = scene.prepared();
+        let results = compute_sensors(&prepared, &sensors, &options)
+            .map_err(|e| FfiError::from_error(F, e))?;
+        if results.len() != n_sensors {
+            return Err(FfiError::new(
+                super::status::SOL_STATUS_PANIC,
+                format!(
+                    "{F}: internal error: {} results for {n_sensors} sensors",
+                    results.len()
+                ),
+            ));
+        }
+        for (i, r) in results.iter().enumerate() {
+            // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no reference
+            // that could alias `rays` (already copied).
+            unsafe {
+                lux_out.add(i).write(r.lux);
+                if !std_error_out.is_null() {
+                    std_error_out.add(i).write(r.std_error_lux);
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::status::*;
+    use super::super::*;
+    use super::*;
+    use std::ffi::CString;
+
+    fn last_error() -> String {
+        let mut buf = vec![0 as std::ffi::c_char; 1024];
+        unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    #[test]
+    fn options_layout_and_defaults() {
+        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 48);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, target_error), 8);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, use_portals), 44);
+        let mut o = std::mem::MaybeUninit::<SolSensorOptions>::uninit();
+        unsafe { sol_sensor_options_default(o.as_mut_ptr()) };
+        let o = unsafe { o.assume_init() };
+        assert_eq!(o.size, 48);
+        assert_eq!(o.max_diffuse_bounces, u32::MAX);
+        assert_eq!(o.use_portals, 1);
+        assert!(o.to_options("f").is_ok());
+        unsafe { sol_sensor_options_default(std::ptr::null_mut()) };
+    }
+
+    #[test]
+    fn options_validation() {
+        let d = SolSensorOptions::default();
+        let cases: Vec<(SolSensorOptions, &str)> = vec![
+            (SolSensorOptions { size: 8, ..d }, "options->size is 8"),
+            (
+                SolSensorOptions {
+                    target_error: f64::NAN,
+                    ..d
+                },
+                "options->target_error",
+            ),
+            (
+                SolSensorOptions {
+                    target_error: -1.0,
+                    ..d
+                },
+                "options->target_error",
+            ),
+            (
+                SolSensorOptions {
+                    time_budget_s: -1.0,
+                    ..d
+                },
+                "options->time_budget_s",
+            ),
+            (
+                SolSensorOptions {
+                    time_budget_s: f64::INFINITY,
+                    ..d
+                },
+                "options->time_budget_s",
+            ),
+            (
+                SolSensorOptions {
+                    use_portals: 2,
+                    ..d
+                },
+                "options->use_portals",
+            ),
+            (
+                SolSensorOptions {
+                    reserved: [0, 1, 0],
+                    ..d
+                },
+                "options->reserved",
+            ),
+            (
+                SolSensorOptions {
+                    min_samples: 10,
+                    max_samples: 5,
+                    ..d
+                },
+                "min_samples",
+            ),
+        ];
+        for (o, expect) in cases {
+            let e = o.to_options("sol_f").unwrap_err();
+            assert_eq!(e.status, SOL_STATUS_INVALID_ARGUMENT);
+            assert!(e.message.contains(expect), "{} / {expect}", e.message);
+        }
+        // Larger sizes (a newer header) are accepted.
+        assert!(SolSensorOptions { size: 64, ..d }.to_options("f").is_ok());
+        let o = SolSensorOptions {
+            time_budget_s: 1.5,
+            target_error: 0.01,
+            max_diffuse_bounces: 2,
+            use_portals: 0,
+            ..d
+        }
+        .to_options("f")
+        .unwrap();
+        assert_eq!(o.time_budget, Some(Duration::from_secs_f64(1.5)));
+        assert_eq!(o.target_error, 0.01);
+        assert_eq!(o.trace.max_diffuse_bounces, 2);
+        assert!(!o.trace.use_portals);
+    }
+
+    #[test]
+    fn compute_validates_arguments() {
+        let mut scene: *mut SolScene = std::ptr::null_mut();
+        assert_eq!(unsafe { sol_scene_new(&mut scene) }, SOL_OK);
+        let rays = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        let mut lux = [-1.0];
+        let null = std::ptr::null_mut::<f64>();
+        unsafe {
+            assert_eq!(
+                sol_sensors_compute(
+                    std::ptr::null_mut(),
+                    rays.as_ptr(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    null
+                ),
+                SOL_STATUS_NULL_ARGUMENT
+            );
+            assert!(last_error().contains("'scene'"));
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    std::ptr::null(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    null
+                ),
+                SOL_STATUS_NULL_ARGUMENT
+            );
+            assert!(last_error().contains("'rays'"));
+            assert_eq!(
+                sol_sensors_compute(scene, rays.as_ptr(), 1, std::ptr::null(), null, null),
+                SOL_STATUS_NULL_ARGUMENT
+            );
+            assert!(last_error().contains("'lux_out'"));
+            // n = 0 with NULL arrays is fine and writes nothing.
+            assert_eq!(
+                sol_sensors_compute(scene, std::ptr::null(), 0, std::ptr::null(), null, null),
+                SOL_OK
+            );
+            let bad = [0.0, f64::NAN, 0.0, 0.0, 0.0, 1.0];
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    bad.as_ptr(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    null
+                ),
+                SOL_STATUS_INVALID_ARGUMENT
+            );
+            assert!(
+                last_error().contains("rays[1] (y of sensor 0)"),
+                "{}",
+                last_error()
+            );
+            let zero = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 3.0, 0.0, 0.0, 0.0];
+            let mut lux2 = [-1.0; 2];
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    zero.as_ptr(),
+                    2,
+                    std::ptr::null(),
+                    lux2.as_mut_ptr(),
+                    null
+                ),
+                SOL_STATUS_INVALID_ARGUMENT
+            );
+            assert!(
+                last_error().contains("direction of sensor 1"),
+                "{}",
+                last_error()
+            );
+            assert_eq!(lux2, [-1.0; 2], "outputs untouched on failure");
+            assert_eq!(lux, [-1.0], "outputs untouched on failure");
+            // An empty scene is black.
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    rays.as_ptr(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    null
+                ),
+                SOL_OK
+            );
+            assert_eq!(lux, [0.0]);
+            // Non-UTF-8 and missing paths.
+            let p = CString::new(vec![b'a', 0xff, b'.', b'r', b'a', b'd']).unwrap();
+            assert_eq!(
+                sol_scene_load(scene, p.as_ptr()),
+                SOL_STATUS_INVALID_ARGUMENT
+            );
+            assert!(last_error().contains("UTF-8"));
+            let p = CString::new("/nonexistent/solstice/x.rad").unwrap();
+            assert_eq!(
+                sol_scene_load(scene, p.as_ptr()),
+                SOL_STATUS_IO_ERROR,
+                "{}",
+                last_error()
+            );
+            assert_eq!(
+                sol_scene_load(scene, std::ptr::null()),
+                SOL_STATUS_NULL_ARGUMENT
+            );
+            assert_eq!(
+                sol_scene_new(std::ptr::null_mut()),
+                SOL_STATUS_NULL_ARGUMENT
+            );
+            sol_scene_free(scene);
+            sol_scene_free(std::ptr::null_mut());
+        }
+    }
+
+    #[test]
+    fn failed_load_leaves_scene_unchanged_and_cache_rebuilds() {
+        let dir = std::env::temp_dir().join(format!("solstice-ffi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let sky = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/samples/office/sky_uniform.rad"
+        );
+        let bad = dir.join("bad.rad");
+        // A valid material followed by a syntax error: nothing of it may stay.
+        std::fs::write(
+            &bad,
+            "void plastic grey\n0\n0\n5 .5 .5 .5 0 0\n\ngrey polygon p\n0\n0\n9 0 0 0 1 0\n",
+        )
+        .unwrap();
+        let mut scene: *mut SolScene = std::ptr::null_mut();
+        unsafe {
+            assert_eq!(sol_scene_new(&mut scene), SOL_OK);
+            let rays = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+            let mut lux = [0.0];
+            let mut se = [0.0];
+            // Empty scene first (caches a prepared empty scene), then the sky: the cache must rebuild.
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    rays.as_ptr(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    se.as_mut_ptr()
+                ),
+                SOL_OK
+            );
+            assert_eq!(lux[0], 0.0);
+            let before = (*scene).read().version;
+            let p = CString::new(bad.to_str().unwrap()).unwrap();
+            let s = sol_scene_load(scene, p.as_ptr());
+            assert_ne!(s, SOL_OK);
+            assert!(last_error().contains("bad.rad"), "{}", last_error());
+            {
+                let sc = (*scene).read();
+                assert_eq!(sc.version, before);
+                assert!(sc.modifiers.is_empty() && sc.meshes.is_empty() && sc.materials.is_empty());
+            }
+            let p = CString::new(sky).unwrap();
+            assert_eq!(
+                sol_scene_load(scene, p.as_ptr()),
+                SOL_OK,
+                "{}",
+                last_error()
+            );
+            assert_eq!(
+                sol_sensors_compute(
+                    scene,
+                    rays.as_ptr(),
+                    1,
+                    std::ptr::null(),
+                    lux.as_mut_ptr(),
+                    se.as_mut_ptr()
+                ),
+                SOL_OK
+            );
+            let expect = std::f64::consts::PI * 10.0 * 179.0;
+            assert!(
+                (lux[0] - expect).abs() < 0.05 * expect,
+                "{} vs {expect}",
+                lux[0]
+            );
+            assert!(se[0] > 0.0 && se[0] < 0.05 * expect);
+            sol_scene_free(scene);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
