@@ -19,11 +19,13 @@ fn main() {
     let lum = |i: u32| { let mut sm = Sampler::new(1, idx as u32, i); let e = tr.irradiance_sample(p, n, &mut sm); 179.0*(0.265*e.x+0.670*e.y+0.065*e.z) as f64 };
     let mut v: Vec<(f64,u32)> = (0..20000).map(|i| (lum(i), i)).collect();
     #[cfg(feature = "count-rays")]
-    println!("rays per sample {:.1}", solstice::accel::RAYS.load(std::sync::atomic::Ordering::Relaxed) as f64 / 20000.0);
+    let rps = solstice::accel::RAYS.load(std::sync::atomic::Ordering::Relaxed) as f64 / 20000.0;
+    #[cfg(not(feature = "count-rays"))]
+    let rps = 0.0;
     let us = t0.elapsed().as_secs_f64() * 1e6 / 20000.0;
     let mean = v.iter().map(|x| x.0).sum::<f64>()/v.len() as f64;
     let var = v.iter().map(|x| (x.0-mean)*(x.0-mean)).sum::<f64>()/v.len() as f64;
     v.sort_by(|a,b| b.0.partial_cmp(&a.0).unwrap());
-    println!("sensor {:?} mean {mean:.1} rel std {:.2} us/sample {us:.1} cost-to-1% {:.3}s", s.position, var.sqrt()/mean, var/(mean*mean)*1e4*us*1e-6);
+    println!("sensor {idx} mean {mean:.1} rel std {:.2} rays/sample {rps:.1} Mrays-to-1% {:.2}", var.sqrt()/mean, var/(mean*mean)*1e4*rps/1e6);
     if std::env::var("SHOW").is_ok() { solstice::trace::integrator::DEBUG.store(true, std::sync::atomic::Ordering::Relaxed); lum(v[0].1); }
 }

@@ -58,7 +58,7 @@ typedef struct SolSensorOptions {
      */
     uint32_t seed;
     /**
-     * Relative standard error to reach per sensor (0.02 = 2 %); 0 = default (0.02).
+     * Relative standard error to reach per sensor (0.03 = 3 %); 0 = default (0.03).
      */
     double target_error;
     /**

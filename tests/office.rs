@@ -25,46 +25,17 @@ fn read_values(p: &Path) -> Vec<f64> {
     std::fs::read_to_string(p).unwrap().split_whitespace().map(|x| x.parse().unwrap()).collect()
 }
 
-/// Per sensor (mean lux, standard error lux) and a description of where it came from.
+/// Per sensor (mean lux, standard error lux) and a description of where it came from: the mean of
+/// the two `-as 0` runs of the reference command (tests/data/office/README.md explains why
+/// rtrace's default -as 512 is not used), with |a − b|/2 as each sensor's standard error.
 fn reference(sky: &str) -> (Vec<(f64, f64)>, String) {
     let dir = root().join("tests/data/office");
-    let mean = dir.join(format!("ref_{sky}_mean.txt"));
-    if let Ok(text) = std::fs::read_to_string(&mean) {
-        let rows: Vec<(f64, f64)> = text
-            .lines()
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-                (v[0], v[1])
-            })
-            .collect();
-        if rows.len() == 160 {
-            return (rows, format!("{} (mean of runs, own SE)", mean.display()));
-        }
-    }
-    // Otherwise: the mean of every complete run of the `ref` command, noise 1.4 %/√n per sensor.
-    let mut runs = vec![dir.join(format!("ref_{sky}.txt")), dir.join(format!("ref_{sky}_rev.txt"))];
-    if let Ok(rd) = std::fs::read_dir(dir.join("runs")) {
-        let mut extra: Vec<PathBuf> = rd
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                let n = p.file_name().unwrap().to_string_lossy().to_string();
-                n.starts_with(&format!("ref_{sky}_r")) && n.ends_with(".txt")
-            })
-            .collect();
-        extra.sort();
-        runs.extend(extra);
-    }
-    let cols: Vec<Vec<f64>> = runs.iter().filter(|p| p.exists()).map(|p| read_values(p)).filter(|c| c.len() == 160).collect();
-    assert!(!cols.is_empty(), "no RADIANCE reference for the {sky} sky");
-    let k = cols.len() as f64;
-    let rows = (0..160)
-        .map(|i| {
-            let m = cols.iter().map(|c| c[i]).sum::<f64>() / k;
-            (m, 0.014 * m / k.sqrt())
-        })
-        .collect();
-    (rows, format!("mean of {} ref runs (noise 1.4 %/√{})", cols.len(), cols.len()))
+    let a = read_values(&dir.join(format!("ref_as0_{sky}.txt")));
+    let b = read_values(&dir.join(format!("ref_as0_{sky}_rev.txt")));
+    assert_eq!(a.len(), 160, "ref_as0_{sky}.txt");
+    assert_eq!(b.len(), 160, "ref_as0_{sky}_rev.txt");
+    let rows = a.iter().zip(&b).map(|(x, y)| ((x + y) / 2.0, (x - y).abs() / 2.0)).collect();
+    (rows, format!("mean of ref_as0_{sky}.txt and its reverse-order run"))
 }
 
 fn check_office(sky: &str) {

@@ -295,9 +295,45 @@ impl Accel {
     /// Unit geometric normal of a hit in the scene frame (winding orientation, not flipped).
     #[inline]
     pub fn normal(&self, hit: &Hit) -> Vec3 {
-        let inst = &self.instances[hit.instance as usize];
-        let n = self.blas[inst.blas as usize].normals[hit.slot as usize];
+        self.normal_of(hit.instance, hit.slot)
+    }
+
+    #[inline]
+    pub fn normal_of(&self, instance: u32, slot: u32) -> Vec3 {
+        let inst = &self.instances[instance as usize];
+        let n = self.blas[inst.blas as usize].normals[slot as usize];
         if inst.translation_only { n } else { Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero() }
+    }
+
+    /// A shadow query in one traversal: `visit(mesh, instance, slot, t)` is called for surfaces
+    /// along the segment (in no particular order) and returns true for an opaque one, which ends
+    /// the query. Returns true when nothing opaque was found.
+    #[inline]
+    pub fn unoccluded<F: FnMut(u32, u32, u32, f32) -> bool>(&self, origin: Vec3, dir: Vec3, tmax: f32, mut visit: F) -> bool {
+        let mut clear = true;
+        let mut one = |inst_index: u32, r: &Ray| {
+            let inst = &self.instances[inst_index as usize];
+            let blas = &self.blas[inst.blas as usize];
+            let local = if inst.translation_only {
+                Ray::new(r.origin + inst.to_local.translation, r.direction, 0.0, tmax)
+            } else {
+                Ray::new(inst.to_local.transform_point3a(r.origin), inst.to_local.transform_vector3a(r.direction), 0.0, tmax)
+            };
+            blas.bvh.ray_traverse_miss(local, |lr, slot| {
+                let t = blas.triangles[slot].intersect(lr);
+                if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t) { t } else { f32::INFINITY }
+            })
+        };
+        let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
+        if self.instances.len() == 1 {
+            return one(0, &ray);
+        }
+        self.tlas.ray_traverse_anyhit(ray, |r, id| {
+            if clear {
+                clear = one(self.tlas.primitive_indices[id], r);
+            }
+        });
+        clear
     }
 
     /// A triangle's vertices in the scene frame.

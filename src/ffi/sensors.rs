@@ -19,7 +19,7 @@ pub struct SolSensorOptions {
     pub size: u32,
     /// Seed of the random sequence; the same seed gives the same result on any thread count.
     pub seed: u32,
-    /// Relative standard error to reach per sensor (0.02 = 2 %); 0 = default (0.02).
+    /// Relative standard error to reach per sensor (0.03 = 3 %); 0 = default (0.03).
     pub target_error: f64,
     /// Absolute standard error in lux that is always good enough (dark sensors); 0 = default (0.5).
     pub absolute_error_lux: f64,

@@ -110,6 +110,8 @@ struct MisState {
     portal_pdf: f32,
     /// Distance travelled since that event.
     travelled: f32,
+    /// Whether the sunlit-patch strategy ran at that event's vertex (so it competes with this path).
+    patch: bool,
 }
 
 pub struct Tracer<'a> {
@@ -120,6 +122,8 @@ pub struct Tracer<'a> {
     /// Fraction of diffuse indirect directions drawn through portals instead of by the cosine
     /// distribution: what lies beyond the glazing (sky, lit ground, façades) is the bright part.
     indirect_portal_fraction: f32,
+    /// Last diffuse depth at which the sunlit-patch strategy runs.
+    patch_depth: u32,
 }
 
 /// Result of following a ray until it scatters diffusely or ends.
@@ -131,11 +135,12 @@ enum Next {
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
         let portals = settings.use_portals && scene.portals.is_some();
-        let alpha: f32 = std::env::var("SOL_ALPHA").ok().and_then(|v| v.parse().ok()).unwrap_or(0.6);
-        let portal_fraction = if portals { alpha } else { 0.0 };
-        let beta: f32 = std::env::var("SOL_BETA").ok().and_then(|v| v.parse().ok()).unwrap_or(0.1);
-        let indirect_portal_fraction = if portals { beta } else { 0.0 };
-        Tracer { scene, settings, portal_fraction, indirect_portal_fraction }
+        // Mixture fractions tuned on the sample office (variance × rays per sample, sensors at the
+        // front, middle and back under clear and overcast skies): BENCHMARKS.md, "Sampling choices".
+        let portal_fraction = if portals { 0.6 } else { 0.0 };
+        let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
+        let patch_depth = 2;
+        Tracer { scene, settings, portal_fraction, indirect_portal_fraction, patch_depth }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -177,7 +182,7 @@ impl<'a> Tracer<'a> {
         let mut l = Vec3::ZERO;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            let dl = self.direct(&v, ambient, sampler);
+            let dl = self.direct(&v, ambient, self.patch_active(&v, diffuse), sampler);
             dbg_path!("vertex p={:?} n={:?} mat rdiff={} thr={:?} direct={:?}", v.p, v.n, v.hit.rdiff, throughput, dl);
             l += throughput * dl;
             // Choose one scattering event in proportion to its brightness.
@@ -215,7 +220,7 @@ impl<'a> Tracer<'a> {
                     let coef = if event == 0 { v.lobes.diffuse_reflect } else { v.lobes.diffuse_transmit };
                     throughput *= coef * (cos / PI / pdf);
                     dbg_path!("  diffuse event dir={dir:?} cos={cos} pdf={pdf} portal_pdf={portal_pdf}");
-                    mis = Some(MisState { bsdf_pdf: pdf, portal_pdf, travelled: 0.0 });
+                    mis = Some(MisState { bsdf_pdf: pdf, portal_pdf, travelled: 0.0, patch: self.patch_active(&v, diffuse) });
                     diffuse += 1;
                     indirect = true;
                     dir
@@ -345,7 +350,7 @@ impl<'a> Tracer<'a> {
                 Material::Normal(nm) => {
                     let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
                     let lobes = hit.lobes(self.settings.specular_threshold);
-                    let prev = mis.map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
+                    let prev = mis.filter(|m| m.patch).map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
                     return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev });
                 }
             }
@@ -359,6 +364,16 @@ impl<'a> Tracer<'a> {
     #[inline]
     fn is_portal(&self, mesh: u32) -> bool {
         self.scene.portals.as_ref().is_some_and(|p| p.is_portal[mesh as usize])
+    }
+
+    /// Whether the sunlit-patch strategy runs at a vertex reached after `diffuse` diffuse events:
+    /// it pays where sunlit areas dominate the indirect light, i.e. the first bounces.
+    #[inline]
+    fn patch_active(&self, v: &Vertex, diffuse: u32) -> bool {
+        diffuse <= self.patch_depth
+            && diffuse < self.settings.max_diffuse_bounces
+            && self.scene.portals.is_some()
+            && v.lobes.has_diffuse()
     }
 
     /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
@@ -399,10 +414,9 @@ impl<'a> Tracer<'a> {
     }
 
     /// Explicit source sampling at a vertex: suns, light surfaces, and (if `ambient`) sky glows.
-    fn direct(&self, v: &Vertex, ambient: bool, sampler: &mut Sampler) -> Vec3 {
+    fn direct(&self, v: &Vertex, ambient: bool, patch: bool, sampler: &mut Sampler) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
-        let patch = ambient && v.lobes.has_diffuse();
         for (sun, radiance) in scene.env.suns() {
             let (u1, u2) = sampler.next_2d();
             let l = Environment::sample_sun(sun, u1, u2);
@@ -556,43 +570,38 @@ impl<'a> Tracer<'a> {
     /// None if something opaque is in the way.
     fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
         let scene = self.scene;
-        let mut origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
+        let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
-        let mut remaining = tmax;
-        for _ in 0..32 {
-            let Some(hit) = scene.accel.intersect(origin, dir, remaining) else {
-                return Some(Transmission { t: t_total, portal_inv_cos });
-            };
-            remaining -= hit.t;
-            let mat = &scene.materials[hit.material as usize];
-            let ng = scene.accel.normal(&hit);
+        let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, _t| {
+            let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
+            let ng = scene.accel.normal_of(instance, slot);
             let cos = ng.dot(dir);
             let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
             match &mat.material {
                 Material::Glass(g) => {
                     t_total *= g.coefficients(cos.abs()).0 * pattern;
-                    if self.is_portal(hit.mesh) {
+                    if self.is_portal(mesh) {
                         portal_inv_cos += 1.0 / cos.abs().max(1e-6);
                     }
+                    false
                 }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans => {
                     let n = if cos < 0.0 { ng } else { -ng };
-                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
+                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
                     if !h.pure || h.tspec <= crate::material::FTINY {
-                        return None;
+                        return true;
                     }
                     t_total *= h.color * h.tspec;
+                    false
                 }
-                _ => return None,
+                _ => true,
             }
-            if t_total.max_element() <= 0.0 {
-                return None;
-            }
-            let p = origin + dir * hit.t;
-            origin = offset_point(p, if cos > 0.0 { ng } else { -ng });
+        });
+        if !clear || t_total.max_element() <= 0.0 {
+            return None;
         }
-        None
+        Some(Transmission { t: t_total, portal_inv_cos })
     }
 }
 

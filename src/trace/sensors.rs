@@ -35,7 +35,7 @@ impl Default for SensorOptions {
     fn default() -> Self {
         SensorOptions {
             trace: TraceSettings::default(),
-            target_error: 0.02,
+            target_error: 0.03,
             absolute_error_lux: 0.5,
             min_samples: 128,
             max_samples: 1 << 20,
