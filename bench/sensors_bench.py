@@ -2,6 +2,7 @@
 """Speed-accuracy benchmark of `solstice sensors` against RADIANCE rtrace on the sample office.
 
     python3 bench/sensors_bench.py [--quick] [--repeats N] [--skies clear,overcast] [--slow]
+    python3 bench/sensors_bench.py --replot    # redraw charts + table from bench/out/sensors_bench.json
 
 For each sky, in one run: oconv (timed apart), rtrace (single process) at several settings,
 Solstice at several --target-error values plus its default, each timed as whole-command wall
@@ -25,6 +26,7 @@ import json
 import math
 import os
 import platform
+import re
 import resource
 import shutil
 import statistics
@@ -55,7 +57,7 @@ RTRACE_POINTS = [
     ('fine', '-ab 6 -ad 4096 -as 1024 -aa 0.05 -ar 512 -lw 1e-5', True),
     ('no-cache', '-ab 8 -aa 0 -as 0 -ad 1024 -lw 1e-6', False),
 ]
-TARGET_ERRORS = [0.08, 0.05, 0.03, 0.02, 0.01]
+TARGET_ERRORS = [0.12, 0.08, 0.05, 0.03, 0.02, 0.01]
 
 
 def setup_radiance_env():
@@ -81,10 +83,12 @@ def wait_for_quiet(max_wait, log):
         time.sleep(5)
         la = loadavg()
     waited = time.time() - t0
+    others = running_others()
     if la[0] > 0.5:
         log(f'    warning: load average {la[0]:.2f} {la[1]:.2f} {la[2]:.2f} before the run'
-            f' (waited {waited:.0f} s)')
-    return la, waited
+            f' (waited {waited:.0f} s; {others} other runnable tasks now; the 1-min average also'
+            f' still holds the previous run)')
+    return la, waited, others
 
 
 def timed(cmd, stdin_path, cwd, shell=False):
@@ -199,9 +203,31 @@ def machine_info():
         date=datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
         radiance_version=rad,
         solstice_version=out([SOLSTICE, 'version']),
+        solstice_default_target_error=solstice_default_target_error(),
         git_commit=git + (' (uncommitted changes)' if dirty else ''),
         loadavg_start=loadavg(),
     )
+
+
+def solstice_default_target_error():
+    try:
+        h = subprocess.run([SOLSTICE, '--help'], capture_output=True, text=True)
+    except OSError:
+        return None
+    m = re.search(r'--target-error X.*?\(default ([0-9.eE+-]+)\)', h.stdout + h.stderr)
+    return m.group(1) if m else None
+
+
+def running_others():
+    """Instantaneous number of runnable tasks other than this script (from /proc/stat)."""
+    try:
+        with open('/proc/stat') as f:
+            for line in f:
+                if line.startswith('procs_running'):
+                    return max(0, int(line.split()[1]) - 1)
+    except OSError:
+        pass
+    return None
 
 
 def interp_time_at(points, target):
@@ -232,6 +258,8 @@ def main():
     ap.add_argument('--target-errors', default=','.join(str(x) for x in TARGET_ERRORS))
     ap.add_argument('--threads', type=int, default=None, help='solstice --threads (default: all cores)')
     ap.add_argument('--max-wait', type=float, default=60.0, help='max s to wait for a quiet machine')
+    ap.add_argument('--replot', action='store_true',
+                    help='only redraw the charts and reprint the table from bench/out/sensors_bench.json')
     ap.add_argument('--no-build', action='store_true', help='do not run cargo build first')
     args = ap.parse_args()
     repeats = args.repeats or (1 if args.quick else 3)
@@ -253,6 +281,7 @@ def main():
         nsensors = len(parse_columns(f.read()))
 
     info = machine_info()
+    default_te = info['solstice_default_target_error']
     log(f"machine: {info['nproc']} cores, {info['cpu_model']}; {info['radiance_version']}; "
         f"{info['solstice_version']} {info['git_commit']}")
     result = dict(machine=info, settings=dict(repeats=repeats, quick=args.quick, min_lux=MIN_LUX,
@@ -287,7 +316,8 @@ def main():
             runs.append(dict(tool='solstice', label=f'te {te:g}', settings=f'--target-error {te:g}',
                              argv=[SOLSTICE, 'sensors', '--stats', '--target-error', f'{te:g}'] + thr,
                              default=False))
-        runs.append(dict(tool='solstice', label='default', settings='(default)',
+        runs.append(dict(tool='solstice', label='default',
+                         settings=f'(default: --target-error {default_te})' if default_te else '(default)',
                          argv=[SOLSTICE, 'sensors', '--stats'] + thr, default=True))
         for r in runs:
             r['reps'] = []
@@ -295,7 +325,7 @@ def main():
         # repeats outermost, so slow drifts in the machine's load spread over all points
         for k in range(repeats):
             for r in runs:
-                la_before, waited = wait_for_quiet(args.max_wait, log)
+                la_before, waited, others = wait_for_quiet(args.max_wait, log)
                 seed = 1000 + k
                 if r['tool'] == 'rtrace':
                     wall, cpu, out, err = timed(r['cmd'], pts_path, OFFICE, shell=True)
@@ -320,6 +350,7 @@ def main():
                     f.write(''.join(f'{v:.6g}\n' for v in values))
                 m = compare(values, ref)
                 rep = dict(wall_s=wall, cpu_s=cpu, load_before=la_before, waited_s=waited,
+                           others_running_before=others,
                            load_after=la_after, values_file=os.path.relpath(vpath, ROOT), **m, **extra)
                 r['reps'].append(rep)
                 log(f"  {r['tool']:8s} {r['settings']:52s} {wall:8.2f} s (cpu {cpu:7.2f})  "
@@ -345,68 +376,90 @@ def main():
                 p['claimed_rms'] = statistics.mean(x['claimed_rms'] for x in reps)
             points.append(p)
 
-        issue = next((p for p in points if p['issue_point']), None)
-        sol = [p for p in points if p['tool'] == 'solstice' and not p['default']]
-        sol_all = [p for p in points if p['tool'] == 'solstice']
-        ratios = {}
-        if issue:
-            for key in ('rms', 'rms_nr'):
-                t_eq, how = interp_time_at([(p[key], p['wall_s']) for p in sol_all], issue[key])
-                ratios[f'equal_{key}'] = dict(
-                    rtrace_rms=issue[key], rtrace_time_s=issue['wall_s'], solstice_time_s=t_eq, how=how,
-                    ratio=(issue['wall_s'] / t_eq) if t_eq else None)
-            d = next((p for p in points if p['default']), None)
-            if d:
-                ratios['default'] = dict(rtrace_time_s=issue['wall_s'], solstice_time_s=d['wall_s'],
-                                         ratio=issue['wall_s'] / d['wall_s'], rtrace_rms=issue['rms'],
-                                         solstice_rms=d['rms'], rtrace_rms_nr=issue['rms_nr'],
-                                         solstice_rms_nr=d['rms_nr'], rtrace_bias=issue['bias'],
-                                         solstice_bias=d['bias'])
         result['skies'][sky] = dict(reference=dict(files=ref['files'], note=ref['note'],
                                                    noise_rms=rnoise, runs=ref['runs']),
-                                    oconv_s=oconv_s, points=points, ratios=ratios)
-
-        # chart
-        short = info['cpu_model'].replace('(R)', '').replace('(TM)', '').replace(' CPU', '')
-        machine = f"{info['nproc']} cores, {short}"
-        rt = sorted((p for p in points if p['tool'] == 'rtrace'), key=lambda p: p['wall_s'])
-        so = sorted(sol, key=lambda p: p['wall_s'])
-        dflt = [p for p in points if p['default']]
-        series = [
-            svgchart.Series('RADIANCE rtrace (1 process)', [(p['wall_s'], p['rms'] * 100) for p in rt],
-                            labels=[p['label'] for p in rt],
-                            highlight=[i for i, p in enumerate(rt) if p['issue_point']]),
-            svgchart.Series(f"Solstice ({args.threads or info['nproc']} threads)",
-                            [(p['wall_s'], p['rms'] * 100) for p in so],
-                            labels=[p['label'] for p in so]),
-        ]
-        if dflt:
-            series.append(svgchart.Series('Solstice default', [(p['wall_s'], p['rms'] * 100) for p in dflt],
-                                          marker='diamond', color='#2ca02c', line=False))
-        svg = svgchart.chart(
-            series, title=f'Sample office, {sky} sky: speed vs accuracy ({nsensors} sensors)',
-            subtitle=f"{machine}; {info['date'][:10]}; {info['radiance_version']} vs "
-                     f"{info['solstice_version']}; ringed: the issue's rtrace point",
-            xlabel='wall time per run, s (log scale; median of %d)' % repeats,
-            ylabel='RMS relative error vs reference, % (sensors > 50 lx)',
-            xlog=True, hlines=[(rnoise * 100, f'reference noise {rnoise * 100:.2f} %')])
-        svg_path = os.path.join(OUT, f'sensors_{sky}.svg')
-        with open(svg_path, 'w') as f:
-            f.write(svg)
-        shutil.copy(svg_path, os.path.join(CHARTS, f'sensors_{sky}.svg'))
+                                    oconv_s=oconv_s, points=points)
+        analyse(result['skies'][sky])
+        write_chart(result, sky)
+        # keep what has been measured so far, in case a later sky fails
+        with open(os.path.join(OUT, 'sensors_bench.json'), 'w') as f:
+            json.dump(result, f, indent=1)
 
     result['machine']['loadavg_end'] = loadavg()
-    json_path = os.path.join(OUT, 'sensors_bench.json')
-    with open(json_path, 'w') as f:
+    with open(os.path.join(OUT, 'sensors_bench.json'), 'w') as f:
         json.dump(result, f, indent=1)
+    print_markdown(result)
 
-    # Markdown
-    m = result['machine']
+
+def analyse(s):
+    """Add the speed ratios of one sky's points to s['ratios']."""
+    points = s['points']
+    issue = next((p for p in points if p['issue_point']), None)
+    sol = [p for p in points if p['tool'] == 'solstice' and not p['default']]
+    ratios = {}
+    if issue:
+        for key in ('rms', 'rms_nr'):
+            t_eq, how = interp_time_at([(p[key], p['wall_s']) for p in sol], issue[key])
+            ratios[f'equal_{key}'] = dict(
+                rtrace_rms=issue[key], rtrace_time_s=issue['wall_s'], solstice_time_s=t_eq, how=how,
+                ratio=(issue['wall_s'] / t_eq) if t_eq else None)
+        d = next((p for p in points if p['default']), None)
+        if d:
+            ratios['default'] = dict(rtrace_time_s=issue['wall_s'], solstice_time_s=d['wall_s'],
+                                     ratio=issue['wall_s'] / d['wall_s'], rtrace_rms=issue['rms'],
+                                     solstice_rms=d['rms'], rtrace_rms_nr=issue['rms_nr'],
+                                     solstice_rms_nr=d['rms_nr'], rtrace_bias=issue['bias'],
+                                     solstice_bias=d['bias'])
+    s['ratios'] = ratios
+
+
+def write_chart(result, sky):
+    info, st, s = result['machine'], result['settings'], result['skies'][sky]
+    points = s['points']
+    rnoise = s['reference']['noise_rms']
+    default_te = info.get('solstice_default_target_error')
+    threads = st['solstice_threads'] if isinstance(st['solstice_threads'], int) else info['nproc']
+    short = info['cpu_model'].replace('(R)', '').replace('(TM)', '').replace(' CPU', '')
+    machine = f"{info['nproc']} cores, {short}"
+    rt = sorted((p for p in points if p['tool'] == 'rtrace'), key=lambda p: p['wall_s'])
+    so = sorted((p for p in points if p['tool'] == 'solstice' and not p['default']),
+                key=lambda p: p['wall_s'])
+    dflt = [p for p in points if p['default']]
+    series = [
+        svgchart.Series("RADIANCE rtrace, 1 process (ringed: the issue's)", [(p['wall_s'], p['rms'] * 100) for p in rt],
+                        labels=[p['label'] for p in rt],
+                        highlight=[i for i, p in enumerate(rt) if p['issue_point']], line=False),
+        svgchart.Series(f"Solstice --target-error ({threads} threads)",
+                        [(p['wall_s'], p['rms'] * 100) for p in so],
+                        labels=[p['label'].replace('te ', '') for p in so]),
+    ]
+    if dflt:
+        series.append(svgchart.Series(
+            f"Solstice default (= {default_te})" if default_te else 'Solstice default',
+            [(p['wall_s'], p['rms'] * 100) for p in dflt], marker='diamond', color='#2ca02c', line=False))
+    svg = svgchart.chart(
+        series, title=f"Sample office, {sky} sky: speed vs accuracy ({st['sensors']} sensors)",
+        subtitle=f"{machine}; {info['date'][:10]}; {info['radiance_version']} vs "
+                 f"{info['solstice_version']}",
+        xlabel='wall time per run, s (log scale; median of %d)' % st['repeats'],
+        ylabel='RMS relative error vs reference, % (sensors > 50 lx)',
+        xlog=True, hlines=[(rnoise * 100, f'reference noise {rnoise * 100:.2f} %')])
+    svg_path = os.path.join(OUT, f'sensors_{sky}.svg')
+    with open(svg_path, 'w') as f:
+        f.write(svg)
+    shutil.copy(svg_path, os.path.join(CHARTS, f'sensors_{sky}.svg'))
+
+
+def print_markdown(result):
+    m, st = result['machine'], result['settings']
+    threads = st['solstice_threads'] if isinstance(st['solstice_threads'], int) else f"all {m['nproc']}"
     print(f"Machine: {m['nproc']} cores, {m['cpu_model']}; {m['date']}; {m['radiance_version']}; "
           f"{m['solstice_version']} ({m['git_commit']}). rtrace runs as one process; Solstice uses "
-          f"{args.threads or 'all'} threads. Time: whole-command wall time, median of {repeats}. "
-          f"Errors over sensors > {MIN_LUX:g} lx against the mean of two "
-          f"`-aa 0 -as 0 -ad 16384 -ab 8 -lw 1e-6` runs.\n")
+          f"{threads} threads (CPU s = user+sys of the command). Time: whole-command wall time "
+          f"(Solstice: including scene load), median of {st['repeats']}. Errors over sensors > "
+          f"{st['min_lux']:g} lx against the mean of two `-aa 0 -as 0 -ad 16384 -ab 8 -lw 1e-6` runs; "
+          f"bias = mean per-sensor relative error, sum-bias = Σvalues/Σref − 1; load = 1-min load "
+          f"average before the run (max over repeats).\n")
     for sky, s in result['skies'].items():
         ref = s['reference']
         print(f"### {sky} sky\n")
@@ -416,10 +469,9 @@ def main():
         print('| tool | settings | time s | CPU s | bias % | sum-bias % | RMS % | RMS−noise % | load |')
         print('|---|---|---:|---:|---:|---:|---:|---:|---:|')
         for p in s['points']:
-            name = 'rtrace' if p['tool'] == 'rtrace' else 'solstice'
             sett = f"`{p['settings']}`" + (' (issue)' if p['issue_point'] else '')
             load = max(x['load_before'][0] for x in p['repeats'])
-            print(f"| {name} | {sett} | {p['wall_s']:.2f} | {p['cpu_s']:.2f} | {p['bias'] * 100:+.2f} | "
+            print(f"| {p['tool']} | {sett} | {p['wall_s']:.2f} | {p['cpu_s']:.2f} | {p['bias'] * 100:+.2f} | "
                   f"{p['sum_bias'] * 100:+.2f} | {p['rms'] * 100:.2f} | {p['rms_nr'] * 100:.2f} | {load:.2f} |")
         print()
         rr = s['ratios']
@@ -428,7 +480,7 @@ def main():
             if e and e['ratio']:
                 print(f"- Speed at equal {name} ({e['rtrace_rms'] * 100:.2f} %, the issue's rtrace point): "
                       f"rtrace {e['rtrace_time_s']:.2f} s, Solstice {e['solstice_time_s']:.2f} s "
-                      f"({e['how']}) → **{e['ratio']:.1f}×**")
+                      f"({e['how']} log-log over the --target-error points) → **{e['ratio']:.1f}×**")
         d = rr.get('default')
         if d:
             print(f"- Solstice default vs the issue's rtrace point: rtrace {d['rtrace_time_s']:.2f} s at "
@@ -437,9 +489,26 @@ def main():
                   f"{d['solstice_rms'] * 100:.2f} % RMS ({d['solstice_rms_nr'] * 100:.2f} %, bias "
                   f"{d['solstice_bias'] * 100:+.2f} %) → **{d['ratio']:.1f}×**")
         print()
-    print(f"Files: {os.path.relpath(json_path, ROOT)}, "
-          + ', '.join(f'bench/out/sensors_{s}.svg (bench/charts/sensors_{s}.svg)' for s in result['skies']))
+    print('Files: bench/out/sensors_bench.json, '
+          + ', '.join(f'bench/out/sensors_{s}.svg (copied to bench/charts/sensors_{s}.svg)'
+                      for s in result['skies']))
+
+
+def replot():
+    """Redraw the charts and reprint the table from bench/out/sensors_bench.json (no runs)."""
+    with open(os.path.join(OUT, 'sensors_bench.json')) as f:
+        result = json.load(f)
+    os.makedirs(CHARTS, exist_ok=True)
+    for sky, s in result['skies'].items():
+        analyse(s)
+        write_chart(result, sky)
+    with open(os.path.join(OUT, 'sensors_bench.json'), 'w') as f:
+        json.dump(result, f, indent=1)
+    print_markdown(result)
 
 
 if __name__ == '__main__':
-    main()
+    if '--replot' in sys.argv[1:]:
+        replot()
+    else:
+        main()

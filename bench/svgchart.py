@@ -103,17 +103,21 @@ def chart(series, title='', xlabel='', ylabel='', xlog=False, ylog=False, width=
         x0, x1 = (x0 / 2, x1 * 2) if xlog else (x0 - 1, x1 + 1)
     if y0 == y1:
         y0, y1 = (y0 / 2, y1 * 2) if ylog else (y0 - 1, y1 + 1)
+    ml, mr, mt, mb = 78, 24, 62 if subtitle else 46, 62
+    pw, ph = width - ml - mr, height - mt - mb
+    lh = 10 + 20 * len(series)  # legend height: keep a band that high free at the top of the plot
+    free = min(0.6, (lh + 26) / ph)
     if xlog:
         x0, x1, xt = _log_ticks(x0 / 1.15, x1 * 1.15)
     else:
         x0, x1, xt = _lin_ticks(x0, x1)
     if ylog:
-        y0, y1, yt = _log_ticks(y0 / 1.15, y1 * 1.15)
+        lo = math.log10(y0 / 1.15)
+        hi = lo + (math.log10(y1 * 1.1) - lo) / (1 - free)
+        y0, y1, yt = _log_ticks(10 ** lo, 10 ** hi)
     else:
-        y0, y1, yt = _lin_ticks(0.0 if ymin is None else ymin, y1 * 1.08)
-
-    ml, mr, mt, mb = 78, 24, 62 if subtitle else 46, 62
-    pw, ph = width - ml - mr, height - mt - mb
+        lo = 0.0 if ymin is None else ymin
+        y0, y1, yt = _lin_ticks(lo, lo + (y1 * 1.04 - lo) / (1 - free))
 
     def fx(x):
         if xlog:
@@ -132,7 +136,8 @@ def chart(series, title='', xlabel='', ylabel='', xlog=False, ylog=False, width=
         out.append(f'<text x="{width / 2:.0f}" y="24" text-anchor="middle" font-size="16" '
                    f'font-weight="bold">{escape(title)}</text>')
     if subtitle:
-        out.append(f'<text x="{width / 2:.0f}" y="44" text-anchor="middle" font-size="12" '
+        fs = min(12.0, (width - 20) / (0.56 * len(subtitle)))  # shrink a long subtitle to fit
+        out.append(f'<text x="{width / 2:.0f}" y="44" text-anchor="middle" font-size="{fs:.1f}" '
                    f'fill="#444">{escape(subtitle)}</text>')
     # grid and ticks
     for t in xt:
@@ -157,7 +162,7 @@ def chart(series, title='', xlabel='', ylabel='', xlog=False, ylog=False, width=
         Y = fy(y)
         out.append(f'<line x1="{ml}" y1="{Y:.1f}" x2="{ml + pw}" y2="{Y:.1f}" stroke="#777" '
                    f'stroke-dasharray="6,4"/>')
-        out.append(f'<text x="{ml + pw - 6}" y="{Y - 5:.1f}" text-anchor="end" font-size="11" '
+        out.append(f'<text x="{ml + 6}" y="{Y - 5:.1f}" text-anchor="start" font-size="11" '
                    f'fill="#555">{escape(label)}</text>')
     # data
     out.append(f'<clipPath id="plot"><rect x="{ml}" y="{mt}" width="{pw}" height="{ph}"/></clipPath>')
@@ -179,10 +184,21 @@ def chart(series, title='', xlabel='', ylabel='', xlog=False, ylog=False, width=
                 anchor, dx = ('end', -9) if X > ml + pw * 0.8 else ('start', 9)
                 out.append(f'<text x="{X + dx:.1f}" y="{Y - 7:.1f}" text-anchor="{anchor}" '
                            f'font-size="10.5" fill="{color}">{escape(lab)}</text>')
-    # legend (top right, inside the plot)
-    lw = 14 + max((len(s.name) for s in series), default=0) * 7.2 + 26
-    lx, ly = ml + pw - lw - 10, mt + 10
-    out.append(f'<rect x="{lx:.1f}" y="{ly}" width="{lw:.1f}" height="{10 + 20 * len(series)}" '
+    # legend: inside the plot, in the corner that covers the fewest data points and labels
+    lw = 14 + max((len(s.name) for s in series), default=0) * 6.6 + 26
+    screen = [(fx(x), fy(y)) for s in series for x, y in s.points
+              if (not xlog or x > 0) and (not ylog or y > 0)]
+    best = None
+    for lx, ly in ((ml + pw - lw - 10, mt + 10), (ml + 10, mt + 10),
+                   (ml + pw - lw - 10, mt + ph - lh - 10), (ml + 10, mt + ph - lh - 10)):
+        # a point counts if its marker or its label (about 60 px right of it) would be covered
+        hits = sum(1 for X, Y in screen
+                   if lx - 14 <= X + 0 <= lx + lw + 14 and ly - 20 <= Y <= ly + lh + 14
+                   or lx - 14 <= X + 60 <= lx + lw + 14 and ly - 20 <= Y - 7 <= ly + lh + 14)
+        if best is None or hits < best[0]:
+            best = (hits, lx, ly)
+    _, lx, ly = best
+    out.append(f'<rect x="{lx:.1f}" y="{ly:.1f}" width="{lw:.1f}" height="{lh}" '
                f'fill="white" fill-opacity="0.9" stroke="#999"/>')
     for i, s in enumerate(series):
         color = s.color or PALETTE[i % len(PALETTE)]

@@ -34,7 +34,8 @@ pub struct Blas {
 impl Blas {
     /// Build from triangles already in the BLAS's local frame, each tagged with its scene mesh.
     pub fn build(tris: Vec<Triangle>, mesh_of_tri: Vec<u32>) -> Blas {
-        // Two triangles per leaf measured fastest on the office (bench trace: 4.1 vs 3.4 Mrays/s at 8).
+        // Two triangles per leaf measured fastest (bench trace, office: 5.4 Mrays/s against 4.6 for
+        // fast_build with 4; detailed office: all within noise of each other).
         let params = BvhBuildParams { max_prims_per_leaf: 2, ..BvhBuildParams::medium_build() };
         let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
         let ordered: Vec<RtTri> = bvh.primitive_indices.iter().map(|&i| RtTri::new(&tris[i as usize])).collect();
@@ -237,12 +238,11 @@ impl Accel {
         if self.instances.is_empty() {
             return None;
         }
-        let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
         if self.instances.len() == 1 && self.instances[0].translation_only {
             // One bottom level (all static geometry): skip the top level.
             let inst = &self.instances[0];
             let blas = &self.blas[inst.blas as usize];
-            let local = Ray::new(ray.origin + inst.to_local.translation, ray.direction, 0.0, tmax);
+            let local = Ray::new(Vec3A::from(origin) + inst.to_local.translation, dir.into(), 0.0, tmax);
             let mut h = RayHit::none();
             if !blas.bvh.ray_traverse(local, &mut h, |lr, slot| blas.triangles[slot].intersect(lr)) {
                 return None;
@@ -257,6 +257,7 @@ impl Accel {
                 flat: self.mesh_flat[mesh as usize],
             });
         }
+        let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
         let mut best = Hit { t: tmax, instance: u32::MAX, slot: 0, mesh: 0, material: 0, flat: false };
         let mut tlas_hit = RayHit::none();
         self.tlas.ray_traverse(ray, &mut tlas_hit, |r, id| {

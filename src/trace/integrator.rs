@@ -7,7 +7,7 @@
 //! Paths end by Russian roulette on their weight (RADIANCE's -lw) or at a depth cap (-lr).
 
 use super::rng::Sampler;
-use super::sampling::{cosine_hemisphere, orthonormal_basis};
+use super::sampling::cosine_hemisphere;
 use super::sources::{Environment, Portals, SkyDistribution, SurfaceLights};
 use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
@@ -16,10 +16,6 @@ use crate::material::{Lobes, Material, Normal, NormalKind};
 use crate::scene::{Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
-
-/// Debug switch for printing path contributions (development aid).
-pub static DEBUG: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-macro_rules! dbg_path { ($($t:tt)*) => { if DEBUG.load(std::sync::atomic::Ordering::Relaxed) { eprintln!($($t)*); } } }
 
 /// Settings with RADIANCE's names where they mean the same thing.
 #[derive(Clone, Debug)]
@@ -182,9 +178,7 @@ impl<'a> Tracer<'a> {
         let mut l = Vec3::ZERO;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            let dl = self.direct(&v, ambient, self.patch_active(&v, diffuse), sampler);
-            dbg_path!("vertex p={:?} n={:?} mat rdiff={} thr={:?} direct={:?}", v.p, v.n, v.hit.rdiff, throughput, dl);
-            l += throughput * dl;
+            l += throughput * self.direct(&v, ambient, self.patch_active(&v, diffuse), sampler);
             // Choose one scattering event in proportion to its brightness.
             let w = event_weights(&v.lobes, ambient);
             let total: f32 = w.iter().sum();
@@ -219,7 +213,6 @@ impl<'a> Tracer<'a> {
                     let pdf = p_event * self.diffuse_direction_pdf(cos, portal_pdf);
                     let coef = if event == 0 { v.lobes.diffuse_reflect } else { v.lobes.diffuse_transmit };
                     throughput *= coef * (cos / PI / pdf);
-                    dbg_path!("  diffuse event dir={dir:?} cos={cos} pdf={pdf} portal_pdf={portal_pdf}");
                     mis = Some(MisState { bsdf_pdf: pdf, portal_pdf, travelled: 0.0, patch: self.patch_active(&v, diffuse) });
                     diffuse += 1;
                     indirect = true;
@@ -294,7 +287,6 @@ impl<'a> Tracer<'a> {
                     }
                     None => 1.0,
                 };
-                dbg_path!("escaped dir={dir:?} le={le:?} w={weight} thr={throughput:?}");
                 *l += *throughput * le * weight;
                 return Next::Done;
             };
@@ -436,9 +428,7 @@ impl<'a> Tracer<'a> {
                 }
             }
             if patch {
-                let sp = self.sunlit_patch(v, sun, radiance, sampler);
-                dbg_path!("  sunlit patch {sp:?}");
-                sum += sp;
+                sum += self.sunlit_patch(v, sun, radiance, sampler);
             }
         }
         if let Some(lights) = &scene.lights {
@@ -487,7 +477,6 @@ impl<'a> Tracer<'a> {
                             let q = self.sky_pdf(dir, portal_pdf);
                             let p_b = self.diffuse_pdf(v, dir, portal_pdf);
                             if q + p_b > 0.0 {
-                                dbg_path!("  sky nee dir={dir:?} le={le:?} f={f:?} q={q} pb={p_b} -> {:?}", le * t * f / (q + p_b));
                                 sum += le * t * f / (q + p_b);
                             }
                         }
@@ -641,9 +630,4 @@ fn roulette(throughput: &mut Vec3, w0: f32, limit: f32, sampler: &mut Sampler) -
 #[inline]
 fn reflect(d: Vec3, n: Vec3) -> Vec3 {
     d - n * (2.0 * d.dot(n))
-}
-
-#[allow(dead_code)]
-fn basis(n: Vec3) -> (Vec3, Vec3) {
-    orthonormal_basis(n)
 }
