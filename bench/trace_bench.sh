@@ -15,14 +15,4 @@ for scene in office:samples/office/office.obj detailed:samples/office/office_det
   for i in $(seq "$REPEATS"); do
     echo "{\"scene\":\"$name\",\"load\":\"$(cut -d' ' -f1 /proc/loadavg)\",\"solstice\":$(./target/release/solstice bench trace bench/out/$name.tri bench/out/${name}_rays.bin --repeats 5),\"embree\":$(bench/out/embree_bench bench/out/$name.tri bench/out/${name}_rays.bin 5 2>/dev/null)}"
   done
-done | tee bench/out/trace_bench.jsonl | python3 -c '
-import json, sys, statistics as st
-rows = [json.loads(l) for l in sys.stdin]
-for scene in dict.fromkeys(r["scene"] for r in rows):
-    rs = [r for r in rows if r["scene"] == scene]
-    for key in ["mrays_per_s_1thread_median", "mrays_per_s_all_median"]:
-        s = st.median(r["solstice"][key] for r in rs); e = st.median(r["embree"][key] for r in rs)
-        print(f"{scene:9} {key[12:]:18} solstice {s:6.2f}  embree {e:6.2f}  ratio {s/e:5.1%}")
-    r = rs[0]
-    print(f"{scene:9} triangles {r[\"embree\"][\"triangles\"]}, hits solstice {r[\"solstice\"][\"hits\"]} embree {r[\"embree\"][\"hits\"]}, hit_t_sum {r[\"solstice\"][\"hit_t_sum\"]:.1f} / {r[\"embree\"][\"hit_t_sum\"]:.1f}")
-' 
+done | tee bench/out/trace_bench.jsonl | python3 bench/trace_summary.py

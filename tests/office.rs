@@ -95,6 +95,8 @@ fn check_office(sky: &str) {
     );
     assert!(bias.abs() <= 0.015 + 3.0 * bias_se, "office {sky}: mean bias {:+.2} % exceeds 1.5 %", 100.0 * bias);
     assert!(rms_corrected <= 0.04, "office {sky}: RMS relative error {:.2} % exceeds 4 %", 100.0 * rms_corrected);
+    // The figure as measured, noise of both estimates included.
+    assert!(rms <= 0.04, "office {sky}: raw RMS relative error {:.2} % exceeds 4 %", 100.0 * rms);
 }
 
 #[test]
