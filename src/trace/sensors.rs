@@ -109,7 +109,7 @@ pub fn compute_sensors(scene: &PreparedScene, sensors: &[Sensor], options: &Sens
         .map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3()))
         .collect();
     let mut acc = vec![Accumulator::default(); sensors.len()];
-    let mut round_samples = options.min_samples.max(2);
+    let round_samples = options.min_samples.max(2);
     loop {
         let todo: Vec<usize> = (0..sensors.len()).filter(|&i| !acc[i].converged(options)).collect();
         if todo.is_empty() {
@@ -127,7 +127,9 @@ pub fn compute_sensors(scene: &PreparedScene, sensors: &[Sensor], options: &Sens
                     let target = (options.target_error * a.mean_lux()).max(options.absolute_error_lux);
                     let ratio = (a.std_error() / target).powi(2);
                     let needed = (a.n as f64 * ratio * 1.1).ceil() as u64;
-                    (needed.saturating_sub(a.n as u64) as u32).clamp(round_samples / 2, a.n * 4)
+                    (needed.saturating_sub(a.n as u64).min(u32::MAX as u64) as u32)
+                        .min(a.n.saturating_mul(4))
+                        .max(round_samples / 2)
                 };
                 (i, more.min(options.max_samples - a.n))
             })
@@ -159,7 +161,6 @@ pub fn compute_sensors(scene: &PreparedScene, sensors: &[Sensor], options: &Sens
         for (i, a) in updates {
             acc[i] = a;
         }
-        round_samples = round_samples.max(2);
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
