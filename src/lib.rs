@@ -7,6 +7,7 @@
 //! - [`sky`]: solar position, gensky and gendaylit skies
 //! - [`accel`]: two-level BVH (obvhs)
 //! - [`trace`]: sampling, sources, path tracing, sensors
+//! - [`image`]: RADIANCE views and RGBE pictures (groundwork for images and glare)
 //! - [`ffi`]: the `extern "C"` surface
 //! - [`points`]: rtrace-style sensor input
 
@@ -15,6 +16,7 @@ pub mod bench;
 pub mod color;
 pub mod error;
 pub mod ffi;
+pub mod image;
 pub mod material;
 pub mod points;
 pub mod scene;

@@ -79,26 +79,18 @@ impl SolSensorOptions {
             FfiError::invalid(f, format!("options->{field} is {value}: {why}"))
         };
         o.seed = self.seed;
-        if self.target_error != 0.0 {
-            if !(self.target_error.is_finite() && self.target_error > 0.0) {
-                return Err(bad(
-                    "target_error",
-                    "must be > 0 and finite (0 = default)",
-                    &self.target_error,
-                ));
+        // A positive finite value overrides the default; 0 keeps it.
+        let positive_or_default = |field: &str, value: f64, into: &mut f64| -> Result<(), FfiError> {
+            if value != 0.0 {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(bad(field, "must be > 0 and finite (0 = default)", &value));
+                }
+                *into = value;
             }
-            o.target_error = self.target_error;
-        }
-        if self.absolute_error_lux != 0.0 {
-            if !(self.absolute_error_lux.is_finite() && self.absolute_error_lux > 0.0) {
-                return Err(bad(
-                    "absolute_error_lux",
-                    "must be > 0 and finite (0 = default)",
-                    &self.absolute_error_lux,
-                ));
-            }
-            o.absolute_error_lux = self.absolute_error_lux;
-        }
+            Ok(())
+        };
+        positive_or_default("target_error", self.target_error, &mut o.target_error)?;
+        positive_or_default("absolute_error_lux", self.absolute_error_lux, &mut o.absolute_error_lux)?;
         if !(self.time_budget_s.is_finite() && self.time_budget_s >= 0.0) {
             return Err(bad(
                 "time_budget_s",
