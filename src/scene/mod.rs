@@ -58,6 +58,12 @@ impl SceneMaterial {
     pub fn pattern_factor(&self, dir: DVec3) -> f64 {
         self.patterns.iter().map(|p| p.eval(dir)).product()
     }
+
+    /// `pattern_factor` for the tracer, skipping the work when there are no patterns.
+    #[inline]
+    pub fn pattern_at(&self, dir: glam::Vec3) -> f32 {
+        if self.patterns.is_empty() { 1.0 } else { self.pattern_factor(dir.as_dvec3()) as f32 }
+    }
 }
 
 /// A triangle mesh with one material and one layer.

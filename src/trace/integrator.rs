@@ -299,7 +299,7 @@ impl<'a> Tracer<'a> {
                 m.travelled += hit.t;
             }
             let mat = &scene.materials[hit.material as usize];
-            let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
+            let pattern = mat.pattern_at(dir);
             match &mat.material {
                 Material::Glow(g) => {
                     if front {
@@ -462,12 +462,7 @@ impl<'a> Tracer<'a> {
                     }
                     _ => sky.sample(u1, u2).0,
                 };
-                let cos = v.n.dot(dir);
-                let f = if cos > 0.0 {
-                    v.lobes.diffuse_reflect * (cos / PI)
-                } else {
-                    v.lobes.diffuse_transmit * (-cos / PI)
-                };
+                let f = diffuse_cos(v, dir);
                 if f.max_element() > 0.0 {
                     if let Some(tr) = self.transmit(v, dir, f32::INFINITY) {
                         let le = scene.env.escaped(dir, true);
@@ -525,18 +520,13 @@ impl<'a> Tracer<'a> {
         }
         let dist = dist2.sqrt();
         let d_xy = to / dist;
-        let cos_x = v.n.dot(d_xy);
-        let f = if cos_x > 0.0 {
-            v.lobes.diffuse_reflect * (cos_x / PI)
-        } else {
-            v.lobes.diffuse_transmit * (-cos_x / PI)
-        };
+        let f = diffuse_cos(v, d_xy);
         if f.max_element() <= 0.0 {
             return Vec3::ZERO;
         }
         let ny = if ng.dot(d_xy) < 0.0 { ng } else { -ng };
         let mat = &scene.materials[mat_id as usize];
-        let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(d_xy.as_dvec3()) as f32 };
+        let pattern = mat.pattern_at(d_xy);
         let hit_y = nm.at_hit(Vec3::splat(pattern), ny.dot(-d_xy), flat);
         let coef_y = hit_y.direct(ny, d_xy, l, sun.solid_angle);
         if coef_y.max_element() <= 0.0 {
@@ -566,7 +556,7 @@ impl<'a> Tracer<'a> {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
             let ng = scene.accel.normal_of(instance, slot);
             let cos = ng.dot(dir);
-            let pattern = if mat.patterns.is_empty() { 1.0 } else { mat.pattern_factor(dir.as_dvec3()) as f32 };
+            let pattern = mat.pattern_at(dir);
             match &mat.material {
                 Material::Glass(g) => {
                     t_total *= g.coefficients(cos.abs()).0 * pattern;
@@ -592,6 +582,13 @@ impl<'a> Tracer<'a> {
         }
         Some(Transmission { t: t_total, portal_inv_cos })
     }
+}
+
+/// The vertex's diffuse (ambient) BRDF times |cos| toward `dir`, front or back side.
+#[inline]
+fn diffuse_cos(v: &Vertex, dir: Vec3) -> Vec3 {
+    let cos = v.n.dot(dir);
+    if cos > 0.0 { v.lobes.diffuse_reflect * (cos / PI) } else { v.lobes.diffuse_transmit * (-cos / PI) }
 }
 
 /// Brightness of each indirect event: diffuse reflect, diffuse transmit, mirror reflect,

@@ -66,7 +66,7 @@ impl Environment {
             Material::Glow(g) => g.radiance,
             _ => Vec3::ZERO,
         };
-        if m.patterns.is_empty() { base } else { base * m.pattern_factor(dir.as_dvec3()) as f32 }
+        base * m.pattern_at(dir)
     }
 
     /// Radiance seen by a ray that escapes the scene. `indirect` rays (after any diffuse or rough
