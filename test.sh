@@ -12,4 +12,9 @@ fi
 # Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI
 # header check and a C client compiled with gcc against the built library).
 cargo build --release --lib --bin solstice
-cargo test --release -- --test-threads=2
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+cargo test --release -- --test-threads=2 2>&1 | tee "$log"
+# One closing line over all test binaries (the last binary cargo runs is the empty doc-test one).
+awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
+     END { printf "test.sh: %d passed, %d failed\n", p, f }' "$log"
