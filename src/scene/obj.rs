@@ -24,13 +24,11 @@ pub fn transmissivity_from_transmittance(tn: f64) -> f64 {
 pub fn load_obj(scene: &mut Scene, path: &Path) -> Result<()> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(format!("{shown}: cannot read OBJ file: {e}")))?;
-    // Pre-scan: line numbers of vertices (for messages) and the material names in use.
-    let mut vertex_lines = Vec::new();
+    // Pre-scan: check vertices (tobj reports no line numbers) and collect the material names in use.
     let mut used_names: Vec<String> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let t = line.trim_start();
         if let Some(rest) = t.strip_prefix("v ") {
-            vertex_lines.push(i + 1);
             let values: Vec<&str> = rest.split_whitespace().collect();
             if values.len() < 3 {
                 return Err(Error::parse(format!("{shown}:{}: vertex needs 3 coordinates", i + 1)));
@@ -96,7 +94,6 @@ pub fn load_obj(scene: &mut Scene, path: &Path) -> Result<()> {
             scene.meshes.push(m);
         }
     }
-    let _ = vertex_lines;
     Ok(())
 }
 

@@ -156,7 +156,7 @@ impl<'s> RadReader<'s> {
                 Item::Word(modifier) => {
                     let prim = read_primitive(&mut lex, modifier, source_name)?;
                     let loc = format!("{source_name}:{}", prim.line);
-                    self.add_primitive(prim).map_err(|e| e.at(&loc))?;
+                    self.add_primitive(prim, &loc).map_err(|e| e.at(&loc))?;
                 }
             }
         }
@@ -181,7 +181,7 @@ impl<'s> RadReader<'s> {
         }
     }
 
-    fn add_primitive(&mut self, p: Primitive) -> Result<()> {
+    fn add_primitive(&mut self, p: Primitive, location: &str) -> Result<()> {
         let what = format!("{} '{}'", p.kind, p.name);
         let need = |n: usize| -> Result<()> {
             if p.reals.len() != n {
@@ -191,7 +191,7 @@ impl<'s> RadReader<'s> {
         };
         let v = |i: usize| DVec3::new(p.reals[i], p.reals[i + 1], p.reals[i + 2]);
         let parent = if p.modifier == "void" { None } else { Some(p.modifier.clone()) };
-        let location = String::new();
+        let location = location.to_string();
         match p.kind.as_str() {
             "plastic" | "metal" | "trans" | "glass" | "mirror" | "light" | "glow" => {
                 let material = Material::from_rad(&p.kind, &p.strings, &p.reals).map_err(|e| Error {
