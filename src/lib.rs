@@ -7,7 +7,8 @@
 //! - [`sky`]: solar position, gensky and gendaylit skies
 //! - [`accel`]: two-level BVH (obvhs)
 //! - [`trace`]: sampling, sources, path tracing, sensors
-//! - [`image`]: RADIANCE views and RGBE pictures (groundwork for images and glare)
+//! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
+//! - [`render`]: rendering views by progressive path tracing
 //! - [`ffi`]: the `extern "C"` surface
 //! - [`points`]: rtrace-style sensor input
 
@@ -19,6 +20,7 @@ pub mod ffi;
 pub mod image;
 pub mod material;
 pub mod points;
+pub mod render;
 pub mod scene;
 pub mod sky;
 pub mod trace;

@@ -422,16 +422,21 @@ fn write_rle_scanline(scan: &[[u8; 4]], out: &mut Vec<u8>) {
 /// Write a RADIANCE picture (standard `-Y H +X W` order).
 pub fn write(pic: &Picture) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 + pic.pixels.len() * 4);
-    out.extend_from_slice(b"#?RADIANCE\nSOFTWARE=solstice\n");
+    out.extend_from_slice(format!("#?RADIANCE\nSOFTWARE=solstice {}\n", crate::VERSION).as_bytes());
+    // Other header lines are kept (the lines this writer makes itself are written anew).
+    for line in &pic.header {
+        let own = ["VIEW=", "EXPOSURE=", "FORMAT=", "SOFTWARE="].iter().any(|k| line.starts_with(k));
+        if !own && !line.contains('\n') && !line.is_empty() {
+            out.extend_from_slice(line.as_bytes());
+            out.push(b'\n');
+        }
+    }
     if let Some(v) = &pic.view {
         let v = v.trim();
         out.extend_from_slice(format!("VIEW= {v}\n").as_bytes());
     }
-    if pic.exposure != 1.0 {
-        out.extend_from_slice(
-            format!("EXPOSURE={}\n", super::view::fmt_g6(pic.exposure)).as_bytes(),
-        );
-    }
+    // Always stated, so that tools that scale by it (evalglare, pvalue -o) agree.
+    out.extend_from_slice(format!("EXPOSURE={}\n", super::view::fmt_g6(pic.exposure)).as_bytes());
     let fmt = match pic.format {
         Format::Rgbe => "32-bit_rle_rgbe",
         Format::Xyze => "32-bit_rle_xyze",

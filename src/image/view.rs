@@ -586,6 +586,23 @@ impl ViewFrame {
         }
     }
 
+    /// Height/width of the view (RADIANCE's `viewaspect`).
+    pub fn aspect(&self) -> f64 {
+        (self.vn2 / self.hn2).sqrt()
+    }
+
+    /// The picture size rpict makes of a requested `x × y` with square pixels (-pa 1,
+    /// RADIANCE's `normaspect`): the longer side is reduced to fit the view's aspect.
+    pub fn fit_resolution(&self, x: usize, y: usize) -> (usize, usize) {
+        let va = self.aspect();
+        let round = |v: f64| ((v + 0.5) as usize).max(1);
+        if va * x as f64 > y as f64 {
+            (round(y as f64 / va), y)
+        } else {
+            (x, round(x as f64 * va))
+        }
+    }
+
     /// Solid angle of the image rectangle [x0, x1] × [y0, y1]: see [`View::pixel_solid_angle`].
     pub fn pixel_solid_angle(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> f64 {
         let corners = [(x0, y0), (x0, y1), (x1, y1), (x1, y0)];

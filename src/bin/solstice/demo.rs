@@ -1,0 +1,63 @@
+//! `solstice demo`: the bundled sample office.
+
+use crate::args::load_scene;
+use solstice::error::{Error, Result};
+use solstice::points::parse_points;
+use solstice::trace::PreparedScene;
+use solstice::trace::sensors::{SensorOptions, compute_sensors};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn samples_dir(args: &[String]) -> Result<PathBuf> {
+    let mut dir = PathBuf::from("samples/office");
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--samples" => {
+                dir = PathBuf::from(args.get(i + 1).ok_or_else(|| Error::invalid("option --samples needs a value"))?);
+                i += 1;
+            }
+            other => return Err(Error::invalid(format!("unknown option '{other}' for 'solstice demo'"))),
+        }
+        i += 1;
+    }
+    if !dir.join("office.rad").exists() {
+        return Err(Error::io(format!("{}: the sample office is not there (run from the repository root or pass --samples DIR)", dir.display())));
+    }
+    Ok(dir)
+}
+
+pub fn cmd_demo(args: &[String]) -> Result<()> {
+    let dir = samples_dir(args)?;
+    let grid = dir.join("grid.pts");
+    let text = std::fs::read_to_string(&grid).map_err(|e| Error::io(format!("{}: {e}", grid.display())))?;
+    let sensors = parse_points(&text, &grid.display().to_string())?;
+    for sky in ["sky_clear.rad", "sky_overcast.rad"] {
+        let t0 = Instant::now();
+        let files = [dir.join("materials.rad"), dir.join("office.rad"), dir.join(sky)];
+        let scene = load_scene(&files)?;
+        let prepared = PreparedScene::new(&scene);
+        let results = compute_sensors(&prepared, &sensors, &SensorOptions::default())?;
+        let lux: Vec<f64> = results.iter().map(|r| r.lux).collect();
+        let mean = lux.iter().sum::<f64>() / lux.len().max(1) as f64;
+        let min = lux.iter().cloned().fold(f64::INFINITY, f64::min);
+        let max = lux.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "{}: {} sensors, {} triangles, mean {:.0} lux, min {:.0}, max {:.0}, {:.2} s",
+            Path::new(sky).display(),
+            sensors.len(),
+            scene.triangle_count(),
+            mean,
+            min,
+            max,
+            t0.elapsed().as_secs_f64()
+        );
+        for (i, (s, v)) in sensors.iter().zip(&lux).enumerate() {
+            if i % 8 == 0 {
+                println!("  sensor {:3} at ({:5.2}, {:5.2}, {:4.2}): {:8.1} lux", i + 1, s.position.x, s.position.y, s.position.z, v);
+            }
+        }
+    }
+    Ok(())
+}
+

@@ -1,0 +1,104 @@
+//! `solstice`: the command-line tool over the library, for batch runs, benchmarks and tests.
+//!
+//! Subcommands: `sensors` (rtrace -I style illuminance), `sky gensky|gendaylit …`, `demo`,
+//! `bench trace` (raw ray throughput). Run `solstice help` for the options.
+
+mod args;
+mod demo;
+mod glare;
+mod render;
+mod sensors;
+
+use solstice::error::{Error, Result};
+use std::path::Path;
+
+const HELP: &str = "\
+solstice — daylight and glare simulation with RADIANCE-compatible physics
+
+USAGE:
+  solstice sensors [options] SCENE_FILE... [< points]
+      Illuminance (lux) at rtrace-style points 'x y z dx dy dz', one per line, in input order.
+      --points FILE       read points from FILE instead of standard input
+      --irradiance        print R G B irradiance (W/m²) instead of lux
+      --target-error X    relative standard error to reach per sensor (default 0.03)
+      --time S            time budget in seconds (stops refining when spent)
+      --seed N            random seed (default 1): the same seed gives the same numbers
+      --threads N         worker threads (default: all cores)
+      --stats             also print each sensor's standard error and sample count
+      --no-portals        do not sample glazing as portals for sky light
+      RADIANCE names accepted: -ab N (max diffuse bounces), -lw X (roulette weight),
+      -lr N (depth cap), -st X (specular threshold), -ad N (minimum samples per sensor),
+      -n N (threads), -I (always on). Options about RADIANCE's irradiance cache or its
+      direct-source heuristics (-aa -ar -as -av -aw -dt -dc -dj -ds -dr -dp -ss -h) are
+      accepted and ignored: Solstice computes without those approximations.
+  solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
+  solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
+  solstice demo [--samples DIR]     run the bundled sample office and print sensor illuminance
+  solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
+  solstice version
+";
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let code = match run(&args) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("solstice: {e}");
+            2
+        }
+    };
+    std::process::exit(code);
+}
+
+fn run(args: &[String]) -> Result<()> {
+    match args.first().map(String::as_str) {
+        None | Some("help") | Some("--help") | Some("-h") => {
+            print!("{HELP}");
+            Ok(())
+        }
+        Some("version") | Some("--version") => {
+            println!("solstice {}", solstice::VERSION);
+            Ok(())
+        }
+        Some("sensors") => sensors::cmd_sensors(&args[1..]),
+        Some("sky") => cmd_sky(&args[1..]),
+        Some("demo") => demo::cmd_demo(&args[1..]),
+        Some("bench") => cmd_bench(&args[1..]),
+        Some("render") => render::cmd_render(&args[1..]),
+        Some("glare") => glare::cmd_glare(&args[1..]),
+        Some(other) => Err(Error::invalid(format!("unknown command '{other}' (try 'solstice help')"))),
+    }
+}
+
+fn cmd_sky(args: &[String]) -> Result<()> {
+    let Some(program) = args.first() else {
+        return Err(Error::invalid("usage: solstice sky gensky|gendaylit ARGS..."));
+    };
+    if program != "gensky" && program != "gendaylit" {
+        return Err(Error::invalid(format!("unknown sky generator '{program}' (gensky or gendaylit)")));
+    }
+    let sky = solstice::sky::run_sky_command(program, &args[1..]).map_err(Error::invalid)?;
+    print!("{}", sky.to_rad());
+    Ok(())
+}
+
+fn cmd_bench(args: &[String]) -> Result<()> {
+    match args.first().map(String::as_str) {
+        Some("trace") => solstice_bench_trace(&args[1..]),
+        _ => Err(Error::invalid("usage: solstice bench trace MESH.obj|MESH.tri RAYS.bin [--repeats N]")),
+    }
+}
+
+/// Closest-hit throughput on the same binary inputs the Embree benchmark reads
+/// (bench/embree/README.md): prints JSON with the checksum, so both tracers are seen to trace the
+/// same rays.
+fn solstice_bench_trace(args: &[String]) -> Result<()> {
+    let (Some(mesh), Some(rays)) = (args.first(), args.get(1)) else {
+        return Err(Error::invalid("usage: solstice bench trace MESH.tri RAYS.bin [--repeats N]"));
+    };
+    let repeats: usize = match args.get(2).map(String::as_str) {
+        Some("--repeats") => args.get(3).and_then(|v| v.parse().ok()).ok_or_else(|| Error::invalid("option --repeats expects an integer"))?,
+        _ => 5,
+    };
+    solstice::bench::trace_benchmark(Path::new(mesh), Path::new(rays), repeats)
+}

@@ -1,0 +1,130 @@
+//! `solstice render`: a picture of a view by progressive path tracing.
+
+use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
+use solstice::error::{Error, Result};
+use solstice::image::display::{FalseColorScale, falsecolor_with_legend, tonemap_rgba8, write_png};
+use solstice::image::{PictureFile, View, write_picture};
+use solstice::render::{Budget, Camera, render};
+use solstice::trace::PreparedScene;
+use solstice::trace::integrator::TraceSettings;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Passes rendered when neither --passes nor --time is given.
+const DEFAULT_PASSES: u32 = 64;
+
+pub fn cmd_render(args: &[String]) -> Result<()> {
+    let mut trace = TraceSettings::default();
+    let mut view = View::default();
+    let mut view_given = false;
+    let mut files = Vec::new();
+    let (mut width, mut height) = (512usize, 512usize);
+    let mut out: Option<String> = None;
+    let mut falsecolor: Option<String> = None;
+    let mut tonemap: Option<String> = None;
+    let mut scale = FalseColorScale::default();
+    let mut budget = Budget::default();
+    let mut seed = 1u32;
+    let mut threads = None;
+    let mut metrics = false;
+    let mut json = false;
+    let mut quiet = false;
+    let mut o = Opts { args, i: 0 };
+    while o.i < args.len() {
+        let a = args[o.i].as_str();
+        if a.starts_with("-v") && a.len() >= 3 {
+            let n = view.apply_args(&args[o.i..])?;
+            if n > 0 {
+                view_given = true;
+                o.i += n;
+                continue;
+            }
+        }
+        match a {
+            "-x" => width = o.number(a, "a width in pixels")?,
+            "-y" => height = o.number(a, "a height in pixels")?,
+            "-o" => out = Some(o.value(a)?.to_string()),
+            "--falsecolor" => falsecolor = Some(o.value(a)?.to_string()),
+            "--tonemap" => tonemap = Some(o.value(a)?.to_string()),
+            "--scale" => {
+                scale.min = o.positive(a)?;
+                scale.max = o.positive(a)?;
+            }
+            "--linear" => scale.log = false,
+            "--passes" => {
+                let n: u32 = o.number(a, "a number of passes")?;
+                if n == 0 {
+                    return Err(Error::invalid("option --passes must be at least 1"));
+                }
+                budget.passes = Some(n);
+            }
+            "--time" => budget.time = Some(Duration::from_secs_f64(o.positive(a)?)),
+            "--seed" => seed = o.number(a, "an integer seed")?,
+            "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
+            "--metrics" => metrics = true,
+            "--json" => json = true,
+            "--quiet" => quiet = true,
+            _ if trace_option(&mut o, &mut trace)? || ignored_radiance_option(&mut o)? => {}
+            _ if a.starts_with('-') && a.len() > 1 => {
+                return Err(Error::invalid(format!("unknown option '{a}' for 'solstice render'")));
+            }
+            _ => files.push(PathBuf::from(a)),
+        }
+        o.i += 1;
+    }
+    if !view_given {
+        return Err(Error::invalid("no view given: use view options (-vt? -vp -vd -vu -vh -vv …) or -vf FILE"));
+    }
+    view.validate()?;
+    let out = out.ok_or_else(|| Error::invalid("no output picture given: use -o OUT.hdr or -o OUT.exr"))?;
+    PictureFile::from_path(&out)?;
+    scale.validate()?;
+    if budget.passes.is_none() && budget.time.is_none() {
+        budget.passes = Some(DEFAULT_PASSES);
+    }
+    set_threads(threads)?;
+    let camera = Camera::new(&view, width, height)?;
+    let t0 = Instant::now();
+    let scene = load_scene(&files)?;
+    let prepared = PreparedScene::new(&scene);
+    let t_prepared = t0.elapsed();
+    let mut last_report = Instant::now();
+    let acc = render(&prepared, &camera, &trace, seed, budget, |acc, elapsed| {
+        if !quiet && last_report.elapsed() >= Duration::from_secs(1) {
+            eprint!("\rsolstice render: pass {} ({:.1} s)", acc.passes, elapsed.as_secs_f64());
+            last_report = Instant::now();
+        }
+    });
+    let t_render = t0.elapsed() - t_prepared;
+    if !quiet {
+        eprintln!(
+            "\rsolstice render: {}×{}, {} passes in {:.2} s (scene {:.2} s)",
+            camera.width,
+            camera.height,
+            acc.passes,
+            t_render.as_secs_f64(),
+            t_prepared.as_secs_f64()
+        );
+    }
+    let mut pic = acc.picture();
+    pic.view = Some(view.to_options_string());
+    pic.header = vec![format!("solstice render {}", args.join(" ")), format!("PASSES={}", acc.passes)];
+    write_picture(&out, &pic)?;
+    if let Some(path) = &tonemap {
+        write_png(path, camera.width, camera.height, &tonemap_rgba8(&pic.pixels))?;
+    }
+    if let Some(path) = &falsecolor {
+        let lum = acc.luminance_image();
+        let valid: Vec<bool> = (0..lum.len())
+            .map(|k| camera.frame.pixel_ray(k % camera.width, k / camera.width, camera.width, camera.height).is_some())
+            .collect();
+        let (rgba, w) = falsecolor_with_legend(&lum, Some(&valid), camera.width, camera.height, &scale, 6);
+        write_png(path, w, camera.height, &rgba)?;
+    }
+    if metrics {
+        crate::glare::print_render_metrics(&acc, &camera, json)?;
+    } else if json {
+        return Err(Error::invalid("option --json needs --metrics for 'solstice render'"));
+    }
+    Ok(())
+}

@@ -1,0 +1,60 @@
+//! A 5×7 bitmap font for the false-colour legend: digits and the few letters its labels use.
+
+/// Glyph rows, top first; bit 4 is the leftmost column.
+fn glyph(c: char) -> Option<[u8; 7]> {
+    Some(match c {
+        '0' => [0x0e, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0e],
+        '1' => [0x04, 0x0c, 0x04, 0x04, 0x04, 0x04, 0x0e],
+        '2' => [0x0e, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1f],
+        '3' => [0x1f, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0e],
+        '4' => [0x02, 0x06, 0x0a, 0x12, 0x1f, 0x02, 0x02],
+        '5' => [0x1f, 0x10, 0x1e, 0x01, 0x01, 0x11, 0x0e],
+        '6' => [0x06, 0x08, 0x10, 0x1e, 0x11, 0x11, 0x0e],
+        '7' => [0x1f, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
+        '8' => [0x0e, 0x11, 0x11, 0x0e, 0x11, 0x11, 0x0e],
+        '9' => [0x0e, 0x11, 0x11, 0x0f, 0x01, 0x02, 0x0c],
+        '.' => [0x00, 0x00, 0x00, 0x00, 0x00, 0x0c, 0x0c],
+        '-' => [0x00, 0x00, 0x00, 0x1f, 0x00, 0x00, 0x00],
+        '/' => [0x01, 0x01, 0x02, 0x04, 0x08, 0x10, 0x10],
+        'c' => [0x00, 0x00, 0x0e, 0x10, 0x10, 0x11, 0x0e],
+        'd' => [0x01, 0x01, 0x0d, 0x13, 0x11, 0x11, 0x0f],
+        'k' => [0x10, 0x10, 0x12, 0x14, 0x18, 0x14, 0x12],
+        'm' => [0x00, 0x00, 0x1a, 0x15, 0x15, 0x11, 0x11],
+        'x' => [0x00, 0x00, 0x11, 0x0a, 0x04, 0x0a, 0x11],
+        'l' => [0x0c, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e],
+        ' ' => [0; 7],
+        _ => return None,
+    })
+}
+
+/// Advance per character in font pixels (glyph width plus one column of spacing).
+pub const ADVANCE: usize = 6;
+/// Glyph height in font pixels.
+pub const HEIGHT: usize = 7;
+
+/// Draw `text` into an RGBA8 buffer of width `w` with its top-left corner at (x, y), clipped
+/// to the buffer. Characters without a glyph are drawn as blanks.
+pub fn draw_text(rgba: &mut [u8], w: usize, x: usize, y: usize, text: &str, scale: usize, color: [u8; 3]) {
+    let h = rgba.len() / 4 / w.max(1);
+    for (k, c) in text.chars().enumerate() {
+        let Some(rows) = glyph(c) else { continue };
+        for (r, bits) in rows.iter().enumerate() {
+            for col in 0..5 {
+                if bits & (0x10 >> col) == 0 {
+                    continue;
+                }
+                for dy in 0..scale {
+                    for dx in 0..scale {
+                        let px = x + (k * ADVANCE + col) * scale + dx;
+                        let py = y + r * scale + dy;
+                        if px < w && py < h {
+                            let o = (py * w + px) * 4;
+                            rgba[o..o + 3].copy_from_slice(&color);
+                            rgba[o + 3] = 255;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
