@@ -2,7 +2,9 @@
 # RADIANCE reference renders of the sample office for the glare checks: 512x512 angular
 # fisheyes without the irradiance cache (-aa 0), pixel-centre rays from vwrays, traced by
 # rtrace on all cores. Writes bench/out/glare/{clear_fisheye,overcast_fisheye,clear_sunlit}.hdr.
-#   AD=256 sh bench/glare/make_radiance_renders.sh      (about 5 min per image on 2 cores)
+#   AD=256 sh bench/glare/make_radiance_renders.sh   (10 to 30 min per image on 2 cores)
+#   RPICT=1 sh ...   rpict with the irradiance cache instead (-ab 5 -ad 1024 -aa 0.15), 1 min each
+#   CASES="clear_sunlit:clear:sunlit" AD=128 sh ...   (one case)
 set -e
 cd "$(dirname "$0")/../.."
 P=$(python3 -c 'import pyradiance,os;print(os.path.dirname(pyradiance.__file__))' 2>/dev/null || echo .venv/lib/python3.11/site-packages/pyradiance)
@@ -25,7 +27,13 @@ render() { # name octree view
         | pvalue -r -df -y $RES +x $RES \
         | getinfo -a "VIEW= $view" "rtrace $opts (vwrays -ff -vf $vf -x $RES -y $RES)" > $OUT/$1.hdr
 }
-render clear_fisheye clear fisheye
-render overcast_fisheye overcast fisheye
-render clear_sunlit clear sunlit
+# rpict with its irradiance cache, as users render (for checking metrics on RADIANCE files):
+# bench/out/glare/rpict_<name>.hdr
+rpict_render() { # name octree view
+    rpict -vf $S/views/$3.vf -x $RES -y $RES -ab 5 -ad 1024 -as 512 -aa 0.15 -ar 256 -lw 1e-4 $OUT/$2.oct > $OUT/rpict_$1.hdr
+}
+CASES=${CASES:-"clear_fisheye:clear:fisheye overcast_fisheye:overcast:fisheye clear_sunlit:clear:sunlit"}
+for c in $CASES; do
+    if [ -n "$RPICT" ]; then rpict_render $(echo $c | tr ':' ' '); else render $(echo $c | tr ':' ' '); fi
+done
 ls -l $OUT/*.hdr

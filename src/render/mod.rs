@@ -5,4 +5,4 @@ pub mod accumulation;
 pub mod renderer;
 
 pub use accumulation::Accumulation;
-pub use renderer::{Budget, Camera, render, render_pass};
+pub use renderer::{Budget, Camera, Renderer, render};

@@ -4,7 +4,8 @@
 //! filter, as rpict's -pj 1 would) with the tracer that computes sensors, so a pixel's mean
 //! converges to the pixel-averaged radiance. Samples depend only on (seed, pixel, pass), not
 //! on the thread count. Pixels whose jittered point falls outside a fisheye's circle add 0,
-//! so edge pixels average their covered part.
+//! so edge pixels average their covered part. Suns seen straight through glass are added
+//! exactly, by the part of each pixel their disc covers (see [`Renderer`]).
 
 use super::accumulation::Accumulation;
 use crate::error::{Error, Result};
@@ -50,27 +51,146 @@ impl Camera {
     }
 }
 
-/// Trace one pass: one radiance sample (W/sr/m² RGB) per pixel, rows from the top.
-/// Non-finite samples (never expected) are counted as black rather than poisoning the mean.
-pub fn render_pass(scene: &PreparedScene, camera: &Camera, trace: &TraceSettings, seed: u32, pass: u32) -> Vec<[f32; 3]> {
-    let tracer = Tracer::new(scene, trace);
-    let w = camera.width;
-    let mut out = vec![[0.0f32; 3]; w * camera.height];
-    out.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-        for (i, px) in row.iter_mut().enumerate() {
-            let key = (j * w + i) as u32;
-            let mut sampler = Sampler::new(seed, key, pass);
-            let (u, v) = sampler.next_2d();
-            let (x, y) = camera.image_point(i, j, u, v);
-            let Some((origin, dir)) = camera.frame.ray(x, y) else { continue };
-            let o = scene.accel.to_frame(origin);
-            let l: Vec3 = tracer.radiance_sample(o, dir.normalize().as_vec3(), &mut sampler);
-            if l.is_finite() {
-                *px = l.to_array();
+/// Sub-pixel grid side for measuring how much of a pixel a sun covers.
+const COVERAGE_GRID: usize = 128;
+/// Directions traced per pass and sun pixel for its transmittance (glazing bars, mullions).
+const SUN_RAYS_PER_PASS: usize = 4;
+
+/// A pixel that sees part of a sun's disc: the sun's radiance there, the covered fraction of
+/// the pixel, and the covered sub-pixel directions (for the transmittance).
+#[derive(Clone, Debug)]
+struct SunPixel {
+    pixel: usize,
+    radiance: Vec3,
+    coverage: f32,
+    dirs: Vec<Vec3>,
+}
+
+/// Renders passes of one camera in one prepared scene.
+pub struct Renderer<'a> {
+    scene: &'a PreparedScene,
+    camera: Camera,
+    trace: TraceSettings,
+    seed: u32,
+    /// Pixels that see a sun: their sun term is computed exactly (coverage × transmittance)
+    /// instead of by jittered rays, which find a sun of a few pixels too rarely.
+    suns: Vec<SunPixel>,
+}
+
+impl<'a> Renderer<'a> {
+    pub fn new(scene: &'a PreparedScene, camera: Camera, trace: &TraceSettings, seed: u32) -> Renderer<'a> {
+        let suns = sun_pixels(scene, &camera);
+        Renderer { scene, camera, trace: trace.clone(), seed, suns }
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// Trace pass number `pass`: one radiance sample (W/sr/m² RGB) per pixel, rows from the
+    /// top. Non-finite samples (never expected) count as black rather than poisoning the mean.
+    pub fn pass(&self, pass: u32) -> Vec<[f32; 3]> {
+        let tracer = Tracer::new(self.scene, &self.trace);
+        let camera = &self.camera;
+        let w = camera.width;
+        let eye = |x: f64, y: f64| {
+            camera.frame.ray(x, y).map(|(o, d)| (self.scene.accel.to_frame(o), d.normalize().as_vec3()))
+        };
+        let mut out = vec![[0.0f32; 3]; w * camera.height];
+        out.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            for (i, px) in row.iter_mut().enumerate() {
+                let key = (j * w + i) as u32;
+                let mut sampler = Sampler::new(self.seed, key, pass);
+                let (u, v) = sampler.next_2d();
+                let (x, y) = camera.image_point(i, j, u, v);
+                let Some((o, d)) = eye(x, y) else { continue };
+                let l = if self.suns.is_empty() {
+                    tracer.radiance_sample(o, d, &mut sampler)
+                } else {
+                    tracer.radiance_sample_without_visible_suns(o, d, &mut sampler)
+                };
+                if l.is_finite() {
+                    *px = l.to_array();
+                }
+            }
+        });
+        // The suns' straight-through part, exactly: coverage × mean transmittance over covered
+        // sub-pixel directions (a stratified subset each pass).
+        let origin = self.scene.accel.to_frame(camera.frame.view.vp);
+        for sp in &self.suns {
+            let n = sp.dirs.len();
+            let mut t = Vec3::ZERO;
+            for k in 0..SUN_RAYS_PER_PASS {
+                let idx = ((pass as usize * SUN_RAYS_PER_PASS + k) * 7919 + sp.pixel) % n;
+                t += tracer.glass_transmittance(origin, sp.dirs[idx]);
+            }
+            let add = sp.radiance * sp.coverage * t / SUN_RAYS_PER_PASS as f32;
+            let px = &mut out[sp.pixel];
+            for c in 0..3 {
+                px[c] += add[c];
             }
         }
-    });
-    out
+        out
+    }
+}
+
+/// The pixels of `camera` that see part of a distant `light` source, with their coverage.
+fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
+    // The disc's edge from its solid angle in f64 (the f32 cosine of a 0.27° half-angle is
+    // off by up to 0.5 % in 1 − cos).
+    let suns: Vec<_> = scene
+        .env
+        .suns()
+        .map(|(d, radiance)| (d.dir, 1.0 - d.solid_angle as f64 / (2.0 * std::f64::consts::PI), radiance))
+        .collect();
+    if suns.is_empty() || camera.frame.view.kind == crate::image::ViewType::Parallel {
+        return Vec::new();
+    }
+    let (w, h) = (camera.width, camera.height);
+    let mut found = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            // Pixel centre and corners: the pixel's angular reach around its centre.
+            let centre = camera.image_point(i, j, 0.5, 0.5);
+            let Some((_, c)) = camera.frame.ray(centre.0, centre.1) else { continue };
+            let c = c.normalize();
+            let mut reach = 0.0f64;
+            for (u, v) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+                let p = camera.image_point(i, j, u, v);
+                match camera.frame.ray(p.0, p.1) {
+                    Some((_, d)) => reach = reach.max(d.normalize().dot(c).clamp(-1.0, 1.0).acos()),
+                    None => reach = reach.max(std::f64::consts::PI),
+                }
+            }
+            for &(sdir, cos_half, radiance) in &suns {
+                let half = cos_half.clamp(-1.0, 1.0).acos();
+                let sd = sdir.as_dvec3();
+                if c.dot(sd).clamp(-1.0, 1.0).acos() > half + reach * 1.01 + 1e-9 {
+                    continue;
+                }
+                let mut dirs = Vec::new();
+                let g = COVERAGE_GRID;
+                for a in 0..g {
+                    for b in 0..g {
+                        let u = (a as f32 + 0.5) / g as f32;
+                        let v = (b as f32 + 0.5) / g as f32;
+                        let p = camera.image_point(i, j, u, v);
+                        if let Some((_, d)) = camera.frame.ray(p.0, p.1) {
+                            let d = d.normalize();
+                            if d.dot(sd) >= cos_half {
+                                dirs.push(d.as_vec3());
+                            }
+                        }
+                    }
+                }
+                if !dirs.is_empty() {
+                    let coverage = dirs.len() as f32 / (g * g) as f32;
+                    found.push(SunPixel { pixel: j * w + i, radiance, coverage, dirs });
+                }
+            }
+        }
+    }
+    found
 }
 
 /// When a render stops.
@@ -92,9 +212,10 @@ pub fn render(
     mut after_pass: impl FnMut(&Accumulation, Duration),
 ) -> Accumulation {
     let start = Instant::now();
+    let renderer = Renderer::new(scene, *camera, trace, seed);
     let mut acc = Accumulation::new(camera.width, camera.height);
     loop {
-        let pass = render_pass(scene, camera, trace, seed, acc.passes);
+        let pass = renderer.pass(acc.passes);
         acc.add_pass(&pass);
         let elapsed = start.elapsed();
         after_pass(&acc, elapsed);

@@ -136,7 +136,13 @@ impl<'a> Tracer<'a> {
         let portal_fraction = if portals { 0.6 } else { 0.0 };
         let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
         let patch_depth = 2;
-        Tracer { scene, settings, portal_fraction, indirect_portal_fraction, patch_depth }
+        Tracer {
+            scene,
+            settings,
+            portal_fraction,
+            indirect_portal_fraction,
+            patch_depth,
+        }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -151,10 +157,22 @@ impl<'a> Tracer<'a> {
 
     /// Radiance along a primary ray (origin in the scene frame), one sample.
     pub fn radiance_sample(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
+        self.primary(origin, dir, sampler, true)
+    }
+
+    /// Like [`Tracer::radiance_sample`], but a sun (distant `light`) reached straight through
+    /// glass only is left out: the renderer adds that part exactly, by the sun's coverage of the
+    /// pixel times [`Tracer::glass_transmittance`], because a jittered ray finds a sun of a
+    /// few pixels too rarely for a stable image.
+    pub fn radiance_sample_without_visible_suns(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
+        self.primary(origin, dir, sampler, false)
+    }
+
+    fn primary(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler, visible_suns: bool) -> Vec3 {
         let mut l = Vec3::ZERO;
         let mut throughput = Vec3::ONE;
         let mut depth = 0;
-        match self.follow(origin, dir, &mut throughput, &mut l, None, false, &mut depth, sampler) {
+        match self.follow(origin, dir, &mut throughput, &mut l, None, false, !visible_suns, &mut depth, sampler) {
             Next::Vertex(v) => l + self.from_vertex_with(v, throughput, sampler, 0, false, depth),
             Next::Done => l,
         }
@@ -254,7 +272,7 @@ impl<'a> Tracer<'a> {
                 return l;
             }
             let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
-            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, &mut depth, sampler) {
+            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, false, &mut depth, sampler) {
                 Next::Vertex(next) => v = next,
                 Next::Done => return l,
             }
@@ -272,14 +290,17 @@ impl<'a> Tracer<'a> {
         l: &mut Vec3,
         mut mis: Option<MisState>,
         indirect: bool,
+        hide_straight_suns: bool,
         depth: &mut u32,
         sampler: &mut Sampler,
     ) -> Next {
         let scene = self.scene;
         let w0 = 1.0;
+        // Suns are hidden only until something other than glass transmission turns the path.
+        let mut straight = hide_straight_suns;
         loop {
             let Some(hit) = scene.accel.intersect(origin, dir, f32::INFINITY) else {
-                let le = scene.env.escaped(dir, indirect);
+                let le = scene.env.escaped(dir, indirect || straight);
                 let weight = match mis {
                     Some(m) => {
                         let q = self.sky_pdf(dir, m.portal_pdf);
@@ -320,6 +341,7 @@ impl<'a> Tracer<'a> {
                     *throughput *= m.color * pattern;
                     dir = reflect(dir, n);
                     mis = None;
+                    straight = false;
                     origin = offset_point(p, n);
                 }
                 Material::Glass(g) => {
@@ -336,6 +358,7 @@ impl<'a> Tracer<'a> {
                         *throughput *= r * ((bt + br) / br);
                         dir = reflect(dir, n);
                         mis = None;
+                        straight = false;
                         origin = offset_point(p, n);
                     }
                 }
@@ -547,6 +570,26 @@ impl<'a> Tracer<'a> {
     /// A shadow ray from vertex `v` along `dir` up to `tmax`: passes glass and pure-specular trans
     /// with their transmittance. Returns the transmittance and Σ d²/|cos| over portal crossings, or
     /// None if something opaque is in the way.
+    /// Transmittance from `origin` (scene frame) along `dir` to infinity through glass only:
+    /// any other surface blocks. The straight-through part that
+    /// [`Tracer::radiance_sample_without_visible_suns`] leaves out.
+    pub fn glass_transmittance(&self, origin: Vec3, dir: Vec3) -> Vec3 {
+        let scene = self.scene;
+        let mut t_total = Vec3::ONE;
+        let clear = scene.accel.unoccluded(origin, dir, f32::INFINITY, |mesh, instance, slot, _t| {
+            let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
+            match &mat.material {
+                Material::Glass(g) => {
+                    let cos = scene.accel.normal_of(instance, slot).dot(dir);
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                    false
+                }
+                _ => true,
+            }
+        });
+        if clear { t_total } else { Vec3::ZERO }
+    }
+
     fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
         let scene = self.scene;
         let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });

@@ -1,0 +1,149 @@
+//! Rendering against analytic cases and RADIANCE: the camera, the pass accumulation, the
+//! picture writers, and the vertical eye illuminance of rendered fisheyes.
+
+mod common;
+
+use common::prepare;
+use solstice::image::{View, openexr, rgbe};
+use solstice::render::{Accumulation, Budget, Camera, render};
+use solstice::trace::integrator::TraceSettings;
+
+fn view(s: &str) -> View {
+    View::parse_header_line(s).unwrap()
+}
+
+/// Ev = Σ L·cos·ω over the pixels in front of the view (evalglare's sum), and its standard
+/// error from the per-pixel variance of the passes.
+fn eye_illuminance(acc: &Accumulation, camera: &Camera) -> (f64, f64) {
+    let f = &camera.frame;
+    let (w, h) = (camera.width, camera.height);
+    let (mut ev, mut var) = (0.0, 0.0);
+    for j in 0..h {
+        for i in 0..w {
+            let Some((_, d)) = f.pixel_ray(i, j, w, h) else { continue };
+            let cos = d.normalize().dot(f.vdir);
+            if cos <= 0.0 {
+                continue;
+            }
+            let k = j * w + i;
+            let wgt = cos * f.pixel_omega(i, j, w, h);
+            ev += acc.mean_luminance(k) * wgt;
+            var += acc.luminance_variance_of_mean(k) * wgt * wgt;
+        }
+    }
+    (ev, var.sqrt())
+}
+
+#[test]
+fn uniform_sky_fills_every_pixel_exactly() {
+    let (_, prep) = prepare("void glow g 0 0 4 0.5 0.5 0.5 0\ng source s 0 0 4 0 0 1 360\n");
+    let camera = Camera::new(&view("-vta -vp 0 0 0 -vd 0 0 1 -vu 0 1 0 -vh 180 -vv 180"), 64, 64).unwrap();
+    let acc = render(&prep, &camera, &TraceSettings::default(), 1, Budget { passes: Some(3), time: None }, |_, _| {});
+    for k in 0..64 * 64 {
+        assert_eq!(acc.mean(k), [0.5; 3], "pixel {k}");
+    }
+    // Ev of a uniform hemisphere of L = 0.5·179 cd/m² is π·L; evalglare's per-pixel solid
+    // angle at 64² leaves out only the partial pixels at the rim (cos ≈ 0 there).
+    let (ev, se) = eye_illuminance(&acc, &camera);
+    let exact = std::f64::consts::PI * 0.5 * 179.0;
+    assert_eq!(se, 0.0);
+    assert!((ev / exact - 1.0).abs() < 2e-3, "Ev {ev} vs {exact}");
+}
+
+#[test]
+fn sun_in_view_keeps_eye_illuminance() {
+    // A sun of 100,000 lux at the zenith (10⁹ cd/m² order) over a 10 cd/m² sky, seen by an
+    // upward fisheye: Ev = E_sun + π·10.
+    let sun_solid_angle = 2.0 * std::f64::consts::PI * (1.0 - (0.533f64.to_radians() / 2.0).cos());
+    let l_sun = 100_000.0 / 179.0 / sun_solid_angle;
+    let l_sky = 10.0 / 179.0;
+    let text = format!(
+        "void light solar 0 0 3 {l_sun} {l_sun} {l_sun}\nsolar source sun 0 0 4 0 0 1 0.533\n\
+         void glow skyglow 0 0 4 {l_sky} {l_sky} {l_sky} 0\nskyglow source sky 0 0 4 0 0 1 180\n"
+    );
+    let (_, prep) = prepare(&text);
+    let camera = Camera::new(&view("-vta -vp 0 0 0 -vd 0 0 1 -vu 0 1 0 -vh 180 -vv 180"), 512, 512).unwrap();
+    let acc = render(&prep, &camera, &TraceSettings::default(), 7, Budget { passes: Some(16), time: None }, |_, _| {});
+    let (ev, se) = eye_illuminance(&acc, &camera);
+    let exact = 100_000.0 + std::f64::consts::PI * 10.0;
+    eprintln!("sun: Ev {ev:.1} ± {se:.1} vs {exact:.1}");
+    let peak = (0..512 * 512).map(|k| acc.mean_luminance(k)).fold(0.0, f64::max);
+    assert!(peak > 1e8, "the sun's pixels hold its luminance: peak {peak:.3e} cd/m²");
+    assert!(se > 0.0 && se < 0.02 * exact, "standard error {se}");
+    assert!((ev - exact).abs() < 4.0 * se + 5e-4 * exact, "Ev {ev:.1} ± {se:.1} vs {exact:.1}");
+}
+
+#[test]
+fn written_pictures_read_back() {
+    let (_, prep) = prepare("void glow g 0 0 4 0.25 2.0 1000 0\ng source s 0 0 4 0 0 1 360\n");
+    let v = view("-vth -vp 1 2 3 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180");
+    let camera = Camera::new(&v, 40, 30).unwrap();
+    let acc = render(&prep, &camera, &TraceSettings::default(), 1, Budget { passes: Some(1), time: None }, |_, _| {});
+    let mut pic = acc.picture();
+    pic.view = Some(v.to_options_string());
+    let hdr = rgbe::read(&rgbe::write(&pic)).unwrap();
+    assert_eq!((hdr.width, hdr.height), (30, 30), "square pixels: a 180° × 180° view is square");
+    assert_eq!(View::parse_header_line(hdr.view.as_deref().unwrap()).unwrap().frame().unwrap(), v.frame().unwrap());
+    for (a, b) in hdr.pixels.iter().zip(&pic.pixels) {
+        for c in 0..3 {
+            // RGBE keeps 8 bits of mantissa relative to the largest channel
+            assert!((a[c] - b[c]).abs() <= 1000.0 / 128.0, "{a:?} vs {b:?}");
+        }
+    }
+    let exr = openexr::read(&openexr::write(&pic).unwrap()).unwrap();
+    assert_eq!(exr.pixels, pic.pixels, "OpenEXR round-trips exactly");
+    assert_eq!(exr.view.as_deref().map(str::trim), pic.view.as_deref().map(str::trim));
+}
+
+#[test]
+fn camera_rejects_bad_sizes_and_fits_aspect() {
+    let v = view("-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 60 -vv 45");
+    for (w, h) in [(0, 10), (10, 0), (100_000, 10)] {
+        assert!(Camera::new(&v, w, h).is_err(), "{w}×{h}");
+    }
+    let c = Camera::new(&v, 512, 512).unwrap();
+    // tan(22.5°)/tan(30°) = 0.7174: rpict makes 512×367
+    assert_eq!((c.width, c.height), (512, 367));
+}
+
+/// RADIANCE's Ev at the sample office's glare views (tests/data/render/ev_reference.txt).
+fn ev_reference(name: &str) -> f64 {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/ev_reference.txt")).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .find(|l| l.split_whitespace().next() == Some(name))
+        .and_then(|l| l.split_whitespace().nth(3))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no reference for {name}"))
+}
+
+fn office_ev(sky: &str, view_file: &str, passes: u32) -> (f64, f64) {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
+    let mut scene = solstice::scene::Scene::new();
+    for f in ["materials.rad", "office.rad", sky] {
+        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
+    }
+    let prep = solstice::trace::PreparedScene::new(&scene);
+    let mut v = View::default();
+    v.apply_view_file(&format!("{dir}views/{view_file}")).unwrap();
+    let camera = Camera::new(&v, 128, 128).unwrap();
+    let acc = render(&prep, &camera, &TraceSettings::default(), 3, Budget { passes: Some(passes), time: None }, |_, _| {});
+    eye_illuminance(&acc, &camera)
+}
+
+#[test]
+fn office_fisheye_ev_matches_radiance() {
+    for (name, sky, vf) in [
+        ("clear_fisheye", "sky_clear.rad", "fisheye.vf"),
+        ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf"),
+        ("clear_sunlit", "sky_clear.rad", "sunlit.vf"),
+    ] {
+        let reference = ev_reference(name);
+        let (ev, se) = office_ev(sky, vf, 24);
+        let rel = ev / reference - 1.0;
+        eprintln!("{name}: Ev {ev:.1} ± {se:.1} lux vs RADIANCE {reference:.1} ({:+.2} %)", rel * 100.0);
+        assert!(se < 0.01 * reference, "{name}: standard error {se:.1} too large for a 3 % check");
+        assert!(rel.abs() < 0.03, "{name}: Ev {ev:.1} vs {reference:.1}");
+    }
+}
+
