@@ -9,6 +9,17 @@ if ! command -v gcc >/dev/null 2>&1; then
   apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev
 fi
 
+# RADIANCE 6.0a (pyradiance 1.3.1) for the tests that read Solstice's pictures with RADIANCE's own
+# tools (tests/radiance_interop.rs). Once installed, those tests must pass, not skip.
+if [ ! -x .venv/lib/python3.11/site-packages/pyradiance/bin/getinfo ]; then
+  { python3 -m venv .venv && .venv/bin/pip install --quiet pyradiance==1.3.1; } \
+    || echo "test.sh: warning: could not install pyradiance; RADIANCE interop tests will skip"
+fi
+RAD=$(ls -d .venv/lib/python3*/site-packages/pyradiance 2>/dev/null | head -1 || true)
+if [ -n "$RAD" ] && [ -x "$RAD/bin/getinfo" ]; then
+  export SOLSTICE_RADIANCE="$PWD/$RAD" SOLSTICE_REQUIRE_RADIANCE=1
+fi
+
 # Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI
 # header check and a C client compiled with gcc against the built library).
 cargo build --release --lib --bin solstice

@@ -8,9 +8,11 @@
 //! - [`accel`]: two-level BVH (obvhs)
 //! - [`trace`]: sampling, sources, path tracing, sensors
 //! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
+//! - [`metrics`]: glare (evalglare 3.06), region luminance and contrast, RAMMG noise
 //! - [`render`]: rendering views by progressive path tracing
 //! - [`ffi`]: the `extern "C"` surface
 //! - [`points`]: rtrace-style sensor input
+//! - [`weather`]: EPW and `.wea` weather readers, NREL solar position (SPA)
 
 pub mod accel;
 pub mod bench;
@@ -19,11 +21,13 @@ pub mod error;
 pub mod ffi;
 pub mod image;
 pub mod material;
+pub mod metrics;
 pub mod points;
 pub mod render;
 pub mod scene;
 pub mod sky;
 pub mod trace;
+pub mod weather;
 
 pub use error::{Error, ErrorKind, Result};
 

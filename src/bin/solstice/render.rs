@@ -27,8 +27,10 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let mut seed = 1u32;
     let mut threads = None;
     let mut metrics = false;
-    let mut json = false;
+    let mut request = crate::glare::MetricsRequest::new();
+    let mut evalglare_opts: Vec<String> = Vec::new();
     let mut quiet = false;
+    let mut checkpoints: Vec<u32> = Vec::new();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -62,9 +64,18 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
             "--seed" => seed = o.number(a, "an integer seed")?,
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "--metrics" => metrics = true,
-            "--json" => json = true,
             "--quiet" => quiet = true,
+            "--save-passes" => {
+                let v = o.value(a)?;
+                for t in v.split(',') {
+                    let n: u32 = t.trim().parse().map_err(|_| {
+                        Error::invalid(format!("option --save-passes expects pass counts like 1,4,16, got '{v}'"))
+                    })?;
+                    checkpoints.push(n);
+                }
+            }
             _ if trace_option(&mut o, &mut trace)? || ignored_radiance_option(&mut o)? => {}
+            _ if crate::glare::metrics_option(args, &mut o.i, &mut request, &mut evalglare_opts)? => {}
             _ if a.starts_with('-') && a.len() > 1 => {
                 return Err(Error::invalid(format!("unknown option '{a}' for 'solstice render'")));
             }
@@ -89,12 +100,27 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let prepared = PreparedScene::new(&scene);
     let t_prepared = t0.elapsed();
     let mut last_report = Instant::now();
+    let mut checkpoint_error = None;
     let acc = render(&prepared, &camera, &trace, seed, budget, |acc, elapsed| {
+        if checkpoints.contains(&acc.passes) {
+            // OUT with the pass count before the extension, and the time to that pass.
+            let path = checkpoint_path(&out, acc.passes);
+            let mut pic = acc.picture();
+            pic.view = Some(view.to_options_string());
+            pic.header = vec![format!("PASSES={}", acc.passes), format!("RENDER_SECONDS={:.4}", elapsed.as_secs_f64())];
+            if let Err(e) = write_picture(&path, &pic) {
+                checkpoint_error.get_or_insert(e);
+            }
+            println!("checkpoint {} {:.4} {path}", acc.passes, elapsed.as_secs_f64());
+        }
         if !quiet && last_report.elapsed() >= Duration::from_secs(1) {
             eprint!("\rsolstice render: pass {} ({:.1} s)", acc.passes, elapsed.as_secs_f64());
             last_report = Instant::now();
         }
     });
+    if let Some(e) = checkpoint_error {
+        return Err(e);
+    }
     let t_render = t0.elapsed() - t_prepared;
     if !quiet {
         eprintln!(
@@ -108,7 +134,11 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     }
     let mut pic = acc.picture();
     pic.view = Some(view.to_options_string());
-    pic.header = vec![format!("solstice render {}", args.join(" ")), format!("PASSES={}", acc.passes)];
+    pic.header = vec![
+        format!("solstice render {}", args.join(" ")),
+        format!("PASSES={}", acc.passes),
+        format!("RENDER_SECONDS={:.4}", t_render.as_secs_f64()),
+    ];
     write_picture(&out, &pic)?;
     if let Some(path) = &tonemap {
         write_png(path, camera.width, camera.height, &tonemap_rgba8(&pic.pixels))?;
@@ -122,9 +152,15 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
         write_png(path, w, camera.height, &rgba)?;
     }
     if metrics {
-        crate::glare::print_render_metrics(&acc, &camera, json)?;
-    } else if json {
-        return Err(Error::invalid("option --json needs --metrics for 'solstice render'"));
+        crate::glare::print_render_metrics(&acc, &camera, &mut request, &evalglare_opts)?;
     }
     Ok(())
+}
+
+/// `out.hdr` → `out_p16.hdr` for pass 16.
+fn checkpoint_path(out: &str, passes: u32) -> String {
+    match out.rfind('.') {
+        Some(dot) if !out[dot..].contains('/') => format!("{}_p{passes}{}", &out[..dot], &out[dot..]),
+        _ => format!("{out}_p{passes}"),
+    }
 }
