@@ -147,3 +147,53 @@ fn office_fisheye_ev_matches_radiance() {
     }
 }
 
+
+/// A Solstice render of the sample office and its glare metrics (evalglare's defaults), with
+/// the mean luminance of a pixel rectangle given at 512² and scaled to the render's size.
+fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [usize; 4]) -> (f64, f64, f64) {
+    use solstice::metrics::regions::{Region, region_luminance};
+    use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
+    let mut scene = solstice::scene::Scene::new();
+    for f in ["materials.rad", "office.rad", sky] {
+        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
+    }
+    let prep = solstice::trace::PreparedScene::new(&scene);
+    let mut v = View::default();
+    v.apply_view_file(&format!("{dir}views/{view_file}")).unwrap();
+    let camera = Camera::new(&v, res, res).unwrap();
+    // The reference renders stop at -ab 6, which leaves a few per cent of the interreflected
+    // light out in this deep room: compare like with like.
+    let trace = TraceSettings { max_diffuse_bounces: 6, ..TraceSettings::default() };
+    let acc = render(&prep, &camera, &trace, 11, Budget { passes: Some(passes), time: None }, |_, _| {});
+    let img = LuminanceImage::new(res, res, acc.luminance_image(), camera.frame).unwrap();
+    let geom = PixelGeometry::for_image(&img).unwrap();
+    let g = evaluate(&img, &geom, &GlareOptions::default()).unwrap();
+    let s = |k: usize| rect512[k] * res / 512;
+    let region = Region::PixelRect { x0: s(0), row0: s(1), x1: s(2), row1: s(3) };
+    let lum = region_luminance(&img, &geom, &region).unwrap().mean;
+    (g.dgp, g.ev, lum)
+}
+
+fn hq_reference(name: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
+    let line = text.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap();
+    let t: Vec<&str> = line.split_whitespace().collect();
+    vec![t[1].parse().unwrap(), t[2].parse().unwrap(), t[6].parse().unwrap()]
+}
+
+#[test]
+fn office_glare_matches_radiance_renders() {
+    // 256² and 16 passes to keep the test short; the 512² × 64-pass figures are in BENCHMARKS.md.
+    for (name, sky, vf, rect) in [
+        ("clear_sunlit", "sky_clear.rad", "sunlit.vf", [135, 237, 175, 246]),
+        ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf", [150, 310, 350, 360]),
+    ] {
+        let r = hq_reference(name);
+        let (dgp, ev, lum) = office_glare(sky, vf, 256, 16, rect);
+        eprintln!("{name}: DGP {dgp:.4} vs {:.4}, Ev {ev:.1} vs {:.1}, region {lum:.2} vs {:.2} cd/m²", r[0], r[1], r[2]);
+        assert!((dgp - r[0]).abs() <= 0.02, "{name}: DGP {dgp} vs RADIANCE {}", r[0]);
+        assert!((ev / r[1] - 1.0).abs() <= 0.03, "{name}: Ev {ev} vs RADIANCE {}", r[1]);
+        assert!((lum / r[2] - 1.0).abs() <= 0.05, "{name}: region luminance {lum} vs RADIANCE {}", r[2]);
+    }
+}
