@@ -414,3 +414,38 @@ fn timing_512() {
         t1.elapsed() / n
     );
 }
+
+#[test]
+fn tiny_and_extreme_images_do_not_panic() {
+    for v in [
+        "-vta -vh 180 -vv 180",
+        "-vth -vh 180 -vv 180",
+        "-vtv -vh 60 -vv 40",
+        "-vtc -vh 200 -vv 60",
+        "-vts -vh 180 -vv 180",
+    ] {
+        let args: Vec<String> = v.split(' ').map(String::from).collect();
+        let f = View::parse_args(&args).unwrap().0.frame().unwrap();
+        for (w, h) in [(1, 1), (2, 1), (1, 3), (3, 2), (5, 5), (40, 3)] {
+            for bright in [0.0f32, 5e4, 3e38] {
+                let mut lum = vec![100.0f32; w * h];
+                lum[(h / 2) * w + w / 2] = bright;
+                let img = LuminanceImage::new(w, h, lum, f).unwrap();
+                let geom = PixelGeometry::for_image(&img).unwrap();
+                for opts in [
+                    GlareOptions::default(),
+                    GlareOptions::from_evalglare_args(&["-t", "0", "0", "1", "-q", "1"]).unwrap(),
+                    GlareOptions::from_evalglare_args(&["-r", "3", "-Y", "10"]).unwrap(),
+                ] {
+                    let opts = GlareOptions {
+                        force: true,
+                        pixel_statistics: true,
+                        ..opts
+                    };
+                    let r = evaluate(&img, &geom, &opts).unwrap();
+                    let _ = (r.evalglare_line(), r.evalglare_detailed());
+                }
+            }
+        }
+    }
+}

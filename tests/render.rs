@@ -117,7 +117,8 @@ fn ev_reference(name: &str) -> f64 {
         .unwrap_or_else(|| panic!("no reference for {name}"))
 }
 
-fn office_ev(sky: &str, view_file: &str, passes: u32) -> (f64, f64) {
+/// Render the sample office under `sky` from `views/view_file` at res² with `trace`.
+fn office_render(sky: &str, view_file: &str, res: usize, passes: u32, trace: &TraceSettings) -> (Accumulation, Camera) {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
     let mut scene = solstice::scene::Scene::new();
     for f in ["materials.rad", "office.rad", sky] {
@@ -126,8 +127,13 @@ fn office_ev(sky: &str, view_file: &str, passes: u32) -> (f64, f64) {
     let prep = solstice::trace::PreparedScene::new(&scene);
     let mut v = View::default();
     v.apply_view_file(&format!("{dir}views/{view_file}")).unwrap();
-    let camera = Camera::new(&v, 128, 128).unwrap();
-    let acc = render(&prep, &camera, &TraceSettings::default(), 3, Budget { passes: Some(passes), time: None }, |_, _| {});
+    let camera = Camera::new(&v, res, res).unwrap();
+    let acc = render(&prep, &camera, trace, 3, Budget { passes: Some(passes), time: None }, |_, _| {});
+    (acc, camera)
+}
+
+fn office_ev(sky: &str, view_file: &str, passes: u32) -> (f64, f64) {
+    let (acc, camera) = office_render(sky, view_file, 128, passes, &TraceSettings::default());
     eye_illuminance(&acc, &camera)
 }
 
@@ -153,19 +159,10 @@ fn office_fisheye_ev_matches_radiance() {
 fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [usize; 4]) -> (f64, f64, f64) {
     use solstice::metrics::regions::{Region, region_luminance};
     use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
-    let mut scene = solstice::scene::Scene::new();
-    for f in ["materials.rad", "office.rad", sky] {
-        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
-    }
-    let prep = solstice::trace::PreparedScene::new(&scene);
-    let mut v = View::default();
-    v.apply_view_file(&format!("{dir}views/{view_file}")).unwrap();
-    let camera = Camera::new(&v, res, res).unwrap();
     // The reference renders stop at -ab 6, which leaves a few per cent of the interreflected
     // light out in this deep room: compare like with like.
     let trace = TraceSettings { max_diffuse_bounces: 6, ..TraceSettings::default() };
-    let acc = render(&prep, &camera, &trace, 11, Budget { passes: Some(passes), time: None }, |_, _| {});
+    let (acc, camera) = office_render(sky, view_file, res, passes, &trace);
     let img = LuminanceImage::new(res, res, acc.luminance_image(), camera.frame).unwrap();
     let geom = PixelGeometry::for_image(&img).unwrap();
     let g = evaluate(&img, &geom, &GlareOptions::default()).unwrap();

@@ -4,9 +4,28 @@
 //! DGI_mod, UGR_exp; plus the simplified DGPs (Wienold 2009), which evalglare does not
 //! print.
 //!
-//! Numbers follow the binary: sums run in evalglare's pixel order, and the quantities
+//! Numbers follow the binary: sums run in evalglare's pixel order, the quantities
 //! evalglare keeps in `float` (DGI, UGR, VCP, CGI, task luminance, position index…)
-//! are rounded to f32 where it rounds them.
+//! are rounded to f32 where it rounds them, and expressions are evaluated in the order
+//! the binary evaluates them (it was built with `-ffast-math`, which reassociated
+//! several). On the test pictures every printed digit agrees.
+//!
+//! evalglare behaviour reproduced on purpose:
+//! - the threshold is a fixed 2000 cd/m² (5× the task luminance with `-t`), and the
+//!   DGP low-light correction is off unless `-C l+`;
+//! - pixels behind a `-vta` view and pixels whose corners leave a fisheye's circle are
+//!   dropped, while rim pixels of `-vta` keep their full solid angle;
+//! - a source's position index, direction and σ are those of the pixel at its
+//!   truncated centroid; where that pixel has no ray, σ is the previous source's;
+//! - `-d` prints `av_lum_pos2` divided by the total solid angle twice;
+//! - perspective pictures (`-vtv`) get a warning, and an error when more than 70 % of
+//!   their corner pixels are below 7 cd/m² (unless `force`).
+//!
+//! Where evalglare 3.06 has undefined behaviour we do something defined: `r_contrast`
+//! (`-d`) starts its sum from 0 (evalglare from an uninitialised variable), σ of a
+//! first source on a pixel without a ray is π/2, the peak-grouping search stops at the
+//! last column of pictures taller than wide (evalglare reads past its pixel array and
+//! may crash), and a position index on a pixel without a ray is 16.
 
 use crate::error::{Error, Result};
 use crate::image::ViewType;
@@ -87,6 +106,11 @@ impl Default for DgpCoefficients {
 }
 
 /// evalglare's options that change the numbers. `Default` = evalglare 3.06 defaults.
+///
+/// Not supported: smoothing `-s`, zones `-l`/`-L`, masking `-A`, band `-B`, view
+/// cutting `-G`/`-g`, picture corrections `-m`/`-M`/`-N`/`-O`, patch mode `-z`, the
+/// fast and multi-image modes `-1`/`-2`/`-3`/`-Q`, `-u`, and the check pictures
+/// `-c`/`-p`; `-a` (age) is refused by evalglare 3.06 itself.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GlareOptions {
     /// `-b`: glare-source threshold. Above 100 an absolute luminance (cd/m²); at or

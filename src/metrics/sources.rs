@@ -20,11 +20,22 @@
 //! acos is correctly rounded, hence monotonic), and `a·b > 1` (where acos is NaN) is
 //! outside, as in the binary.
 //!
-//! Faster than evalglare, same results: sources keep member lists, so moving a source
-//! touches only its pixels instead of the whole image; a search stops at the first row
-//! beyond which no row can come within the radius (by the elevation bound
-//! |Δelevation| ≤ angular distance); and a pixel whose source already has the largest
-//! solid angle is not searched (no source can absorb it).
+//! The searches (`find_near_pgs`, `find_split`) walk rows and columns exactly as
+//! evalglare's do, including the quirks that make their search region differ from the
+//! disc of the radius (the column window follows the midpoint of the previous row's
+//! span; a pixel whose direction is 1 ulp longer than 1 fails the test against itself).
+//!
+//! Faster than evalglare, same results (each shortcut only skips work that cannot
+//! change anything):
+//! - sources keep member lists, so moving a source touches only its pixels instead of
+//!   rescanning the whole image;
+//! - a row walk stops when no later row can come within the radius: by the elevation
+//!   bound |Δelevation| ≤ angular distance, over all the remaining rows, or, once the
+//!   walk has settled on a single column, over that column;
+//! - the merge scan does not search from a pixel whose source has the largest solid
+//!   angle, nor when every larger source's box of directions is out of reach, nor when
+//!   an earlier pass searched the same pixel and met only sources that are still not
+//!   larger than its own (the search region depends only on the geometry).
 
 use super::geometry::{PixelGeometry, Vec3, dot};
 
