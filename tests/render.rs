@@ -194,3 +194,48 @@ fn office_glare_matches_radiance_renders() {
         assert!((lum / r[2] - 1.0).abs() <= 0.05, "{name}: region luminance {lum} vs RADIANCE {}", r[2]);
     }
 }
+
+#[test]
+fn stated_uncertainties_match_seed_to_seed_spread() {
+    // Two independent renders (different seeds) of the sunlit view: the differences of Ev, of a
+    // 32-pixel desk region and of the largest glare source's luminance must be consistent with
+    // the standard errors each render states (|a − b| ≤ 4·√(se_a² + se_b²)), and those errors
+    // must not be vacuous (each under 15 % of the value).
+    use solstice::metrics::regions::{Region, region_luminance};
+    use solstice::metrics::uncertainty::{ev_std_error, region_std_error, source_std_errors};
+    use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
+    let mut scene = solstice::scene::Scene::new();
+    for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
+    }
+    let prep = solstice::trace::PreparedScene::new(&scene);
+    let mut v = View::default();
+    v.apply_view_file(&format!("{dir}views/sunlit.vf")).unwrap();
+    let camera = Camera::new(&v, 128, 128).unwrap();
+    let desk = Region::PixelRect { x0: 36, row0: 59, x1: 44, row1: 63 }; // 8 × 4 = 32 pixels
+    let mut runs = Vec::new();
+    for seed in [21, 22] {
+        let acc = render(&prep, &camera, &TraceSettings::default(), seed, Budget { passes: Some(8), time: None }, |_, _| {});
+        let img = LuminanceImage::new(128, 128, acc.luminance_image(), camera.frame).unwrap();
+        let geom = PixelGeometry::for_image(&img).unwrap();
+        let var = acc.variance_image();
+        let g = evaluate(&img, &geom, &GlareOptions::default()).unwrap();
+        let region = region_luminance(&img, &geom, &desk).unwrap();
+        assert_eq!(region.npix, 32);
+        // the source with the largest solid angle (the sunlit floor patch)
+        let (k, big) = g.sources.iter().enumerate().max_by(|a, b| a.1.omega.total_cmp(&b.1.omega)).unwrap();
+        let src_se = source_std_errors(&geom, &var, &g)[k];
+        runs.push([
+            (g.ev, ev_std_error(&geom, &var)),
+            (region.mean, region_std_error(&geom, &var, &desk)),
+            (big.luminance, src_se),
+        ]);
+    }
+    for (m, name) in ["Ev", "desk region", "largest source"].iter().enumerate() {
+        let ((a, sa), (b, sb)) = (runs[0][m], runs[1][m]);
+        eprintln!("{name}: {a:.2} ± {sa:.2} vs {b:.2} ± {sb:.2}");
+        assert!(sa > 0.0 && sb > 0.0 && sa < 0.15 * a && sb < 0.15 * b, "{name}: errors {sa}, {sb}");
+        assert!((a - b).abs() <= 4.0 * (sa * sa + sb * sb).sqrt(), "{name}: {a} ± {sa} vs {b} ± {sb}");
+    }
+}

@@ -355,6 +355,9 @@ pub struct GlareResult {
     pub med_lum_pos: Option<f64>,
     pub med_lum_pos2: Option<f64>,
     pub sources: Vec<GlareSource>,
+    /// For each pixel (row-major from the top), the index in `sources` of the source it
+    /// belongs to, or -1: lets a renderer attach its per-pixel noise to each source.
+    pub pixel_source: Vec<i32>,
     /// evalglare's warnings and notices for this image (low illuminance, search
     /// radius below 3 pixels, perspective view, …).
     pub notices: Vec<String>,
@@ -687,6 +690,25 @@ pub fn evaluate(
         BackgroundMode::Mean => {}
     }
 
+    // which reported source each pixel belongs to (row-major from the top, -1 for none)
+    let mut out_index = vec![-1i32; det.src.len()];
+    let mut next = 0;
+    for (i, s) in det.src.iter().enumerate() {
+        if s.npix > 0.0 {
+            out_index[i] = next;
+            next += 1;
+        }
+    }
+    let mut pixel_source = vec![-1i32; w * h];
+    for x in 0..w {
+        for y in 0..h {
+            let label = det.gsn[geom.idx(x, y)];
+            if label > 0 {
+                pixel_source[(h - 1 - y) * w + x] = out_index.get(label as usize).copied().unwrap_or(-1);
+            }
+        }
+    }
+
     // per-source details (the -d table)
     let dgp_plain = dgp_of(&srcs, igs, e_v, c);
     let mut sources = Vec::with_capacity(srcs.len());
@@ -817,6 +839,7 @@ pub fn evaluate(
         med_lum_pos: median(std::mem::take(&mut samples[1])),
         med_lum_pos2: median(std::mem::take(&mut samples[2])),
         sources,
+        pixel_source,
         notices,
     })
 }

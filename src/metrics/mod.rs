@@ -31,6 +31,7 @@ pub mod noise;
 pub mod posindex;
 pub mod printf;
 pub mod regions;
+pub mod uncertainty;
 mod sources;
 pub mod special;
 

@@ -4,6 +4,7 @@
 use solstice::error::{Error, Result};
 use solstice::image::{View, read_picture};
 use solstice::metrics::regions::{Region, region_luminance};
+use solstice::metrics::uncertainty;
 use solstice::metrics::{GlareOptions, GlareResult, LuminanceImage, PixelGeometry, evaluate};
 use solstice::render::{Accumulation, Camera};
 use serde_json::{Value, json};
@@ -165,21 +166,6 @@ fn build_region(r: &NamedRegion, geom: &PixelGeometry) -> Result<Region> {
 /// Per-pixel variance of a rendered image's luminance, for uncertainties (None for files).
 type Variance<'a> = Option<&'a [f32]>;
 
-/// Standard error of Σ w_i·L_i over the pixels where `weight` is non-zero.
-fn weighted_sum_se(geom: &PixelGeometry, var: &[f32], weight: impl Fn(usize, usize) -> f64) -> f64 {
-    let (w, h) = (geom.width(), geom.height());
-    let mut s = 0.0;
-    for row in 0..h {
-        for x in 0..w {
-            let k = weight(x, row);
-            if k != 0.0 {
-                s += k * k * var[row * w + x] as f64;
-            }
-        }
-    }
-    s.sqrt()
-}
-
 /// Evaluate and print (or return as JSON) the metrics of one luminance image.
 fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Result<()> {
     let geom = PixelGeometry::for_image(img)?;
@@ -194,10 +180,7 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
             "pixels": st.npix, "omega": st.omega,
         });
         if let Some(var) = variance {
-            let se = weighted_sum_se(&geom, var, |x, row| {
-                if geom.is_valid(x, row) && region.contains(&geom, x, row) { geom.omega(x, row) / st.omega } else { 0.0 }
-            });
-            entry["render_std_error"] = json!(se);
+            entry["render_std_error"] = json!(uncertainty::region_std_error(&geom, var, &region));
         }
         region_means.insert(nr.name.clone(), st.mean);
         regions.insert(nr.name.clone(), entry);
@@ -212,22 +195,18 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
         }
         contrasts.insert(format!("{t}/{s}"), json!(lt / ls));
     }
-    let ev_se = variance.map(|var| {
-        weighted_sum_se(&geom, var, |x, row| {
-            if !geom.is_valid(x, row) {
-                return 0.0;
-            }
-            let d = geom.direction(x, row).unwrap_or([0.0; 3]);
-            let vd = geom.view().vdir;
-            let cos = d[0] * vd.x + d[1] * vd.y + d[2] * vd.z;
-            if cos > 0.0 { cos * geom.omega(x, row) } else { 0.0 }
-        })
-    });
+    let ev_se = variance.map(|var| uncertainty::ev_std_error(&geom, var));
+    let source_se = variance.map(|var| uncertainty::source_std_errors(&geom, var, &r));
     for n in &r.notices {
         eprintln!("solstice glare: {n}");
     }
     if req.json {
         let mut v = result_json(&r);
+        if let (Some(ses), Some(list)) = (&source_se, v["sources"].as_array_mut()) {
+            for (src, se) in list.iter_mut().zip(ses) {
+                src["luminance_std_error"] = json!(se);
+            }
+        }
         if let Some(se) = ev_se {
             v["ev_std_error"] = json!(se);
             // DGP's Ev terms move with Ev: first-order propagation (sources held fixed)
@@ -248,6 +227,18 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
         }
         if let Some(se) = ev_se {
             println!("Ev: {:.1} ± {:.1} lux (render noise, 1 standard error)", r.ev, se);
+        }
+        if let Some(ses) = &source_se {
+            for (k, (src, se)) in r.sources.iter().zip(ses).enumerate() {
+                println!(
+                    "source {}: {:.1} ± {:.1} cd/m², {:.3e} sr, {} pixels",
+                    k + 1,
+                    src.luminance,
+                    se,
+                    src.omega,
+                    src.npix
+                );
+            }
         }
         for (name, e) in &regions {
             let se = e.get("render_std_error").and_then(Value::as_f64);
