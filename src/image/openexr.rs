@@ -88,7 +88,7 @@ fn read_unguarded(bytes: &[u8]) -> Result<Picture> {
         .ok_or_else(|| Error::parse("OpenEXR file has no layers"))?;
     let size = header.layer_size;
     check_size(size.width(), size.height()).map_err(|e| Error::parse(e.message))?;
-    let has = |name: &str| header.channels.list.iter().any(|c| c.name == Text::from(name));
+    let has = |name: &str| header.channels.list.iter().any(|c| c.name.eq(name));
     let luminance_only = !has("R") && has("Y");
 
     let decode_error =

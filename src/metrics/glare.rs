@@ -1148,6 +1148,7 @@ mod tests {
             med_lum_pos: None,
             med_lum_pos2: None,
             sources: vec![],
+            pixel_source: vec![],
             notices: vec![],
         };
         assert_eq!(
