@@ -126,7 +126,7 @@ fn rays() {
     assert!((d.dot(DVec3::Y)).abs() < 1e-9 && (d + DVec3::X).length() < 1e-9);
     assert!(h.ray(0.0, 0.0).is_none());
     // pixel_ray: row 0 is the top
-    let (_, d) = solstice::image::view::pixel_ray(&h, 1, 1, 4, 4).unwrap();
+    let (_, d) = h.frame().unwrap().pixel_ray(1, 1, 4, 4).unwrap();
     assert!(d.x < 0.0 && d.z > 0.0);
     // planisphere and cylindrical give unit directions
     for t in ["-vts -vh 200 -vv 200", "-vtc -vh 360 -vv 90"] {

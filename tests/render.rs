@@ -117,8 +117,15 @@ fn ev_reference(name: &str) -> f64 {
         .unwrap_or_else(|| panic!("no reference for {name}"))
 }
 
-/// Render the sample office under `sky` from `views/view_file` at res² with `trace`.
-fn office_render(sky: &str, view_file: &str, res: usize, passes: u32, trace: &TraceSettings) -> (Accumulation, Camera) {
+/// Render the sample office under `sky` from `views/view_file` at res² with `trace` and `seed`.
+fn office_render(
+    sky: &str,
+    view_file: &str,
+    res: usize,
+    passes: u32,
+    trace: &TraceSettings,
+    seed: u32,
+) -> (Accumulation, Camera) {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
     let mut scene = solstice::scene::Scene::new();
     for f in ["materials.rad", "office.rad", sky] {
@@ -128,12 +135,12 @@ fn office_render(sky: &str, view_file: &str, res: usize, passes: u32, trace: &Tr
     let mut v = View::default();
     v.apply_view_file(&format!("{dir}views/{view_file}")).unwrap();
     let camera = Camera::new(&v, res, res).unwrap();
-    let acc = render(&prep, &camera, trace, 3, Budget { passes: Some(passes), time: None }, |_, _| {});
+    let acc = render(&prep, &camera, trace, seed, Budget { passes: Some(passes), time: None }, |_, _| {});
     (acc, camera)
 }
 
 fn office_ev(sky: &str, view_file: &str, passes: u32) -> (f64, f64) {
-    let (acc, camera) = office_render(sky, view_file, 128, passes, &TraceSettings::default());
+    let (acc, camera) = office_render(sky, view_file, 128, passes, &TraceSettings::default(), 3);
     eye_illuminance(&acc, &camera)
 }
 
@@ -162,7 +169,7 @@ fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [u
     // The reference renders stop at -ab 6, which leaves a few per cent of the interreflected
     // light out in this deep room: compare like with like.
     let trace = TraceSettings { max_diffuse_bounces: 6, ..TraceSettings::default() };
-    let (acc, camera) = office_render(sky, view_file, res, passes, &trace);
+    let (acc, camera) = office_render(sky, view_file, res, passes, &trace, 3);
     let img = LuminanceImage::new(res, res, acc.luminance_image(), camera.frame).unwrap();
     let geom = PixelGeometry::for_image(&img).unwrap();
     let g = evaluate(&img, &geom, &GlareOptions::default()).unwrap();
@@ -204,19 +211,10 @@ fn stated_uncertainties_match_seed_to_seed_spread() {
     use solstice::metrics::regions::{Region, region_luminance};
     use solstice::metrics::uncertainty::{ev_std_error, region_std_error, source_std_errors};
     use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
-    let mut scene = solstice::scene::Scene::new();
-    for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
-        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
-    }
-    let prep = solstice::trace::PreparedScene::new(&scene);
-    let mut v = View::default();
-    v.apply_view_file(&format!("{dir}views/sunlit.vf")).unwrap();
-    let camera = Camera::new(&v, 128, 128).unwrap();
     let desk = Region::PixelRect { x0: 36, row0: 59, x1: 44, row1: 63 }; // 8 × 4 = 32 pixels
     let mut runs = Vec::new();
     for seed in [21, 22] {
-        let acc = render(&prep, &camera, &TraceSettings::default(), seed, Budget { passes: Some(8), time: None }, |_, _| {});
+        let (acc, camera) = office_render("sky_clear.rad", "sunlit.vf", 128, 8, &TraceSettings::default(), seed);
         let img = LuminanceImage::new(128, 128, acc.luminance_image(), camera.frame).unwrap();
         let geom = PixelGeometry::for_image(&img).unwrap();
         let var = acc.variance_image();

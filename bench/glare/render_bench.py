@@ -56,14 +56,11 @@ def solstice_series(name, sky, view, res, repeats, threads):
                '--seed', str(r + 1), '--quiet', '-o', out]
         if threads:
             cmd += ['--threads', str(threads)]
-        t0 = time.time()
         lines = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.splitlines()
-        load = 0.0  # included below: the checkpoint time counts from the first pass
         for line in lines:
             m = re.match(r'checkpoint (\d+) ([\d.]+) (\S+)', line)
             if m:
-                times[int(m.group(1))].append((float(m.group(2)) + load, m.group(3)))
-        _ = t0
+                times[int(m.group(1))].append((float(m.group(2)), m.group(3)))
     points = []
     for n in PASSES:
         t = statistics.median(x[0] for x in times[n])

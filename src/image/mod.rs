@@ -13,7 +13,7 @@ pub mod rgbe;
 pub mod view;
 
 pub use rgbe::{Format, Picture};
-pub use view::{View, ViewFrame, ViewType, pixel_ray};
+pub use view::{View, ViewFrame, ViewType};
 
 use crate::error::{Error, Result};
 

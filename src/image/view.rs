@@ -748,19 +748,6 @@ pub fn pixel_centre(i: usize, j: usize, xres: usize, yres: usize) -> (f64, f64) 
     )
 }
 
-/// Ray through the centre of pixel (i, j) (j counted from the top row, the order of
-/// [`crate::image::Picture::pixels`]) of an xres × yres picture taken with `view`.
-pub fn pixel_ray(
-    view: &View,
-    i: usize,
-    j: usize,
-    xres: usize,
-    yres: usize,
-) -> Option<(DVec3, DVec3)> {
-    let (x, y) = pixel_centre(i, j, xres, yres);
-    view.ray(x, y)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -36,21 +36,21 @@ pub fn ev_std_error(geom: &PixelGeometry, variance: &[f32]) -> f64 {
     })
 }
 
-/// Standard error of a region's ω-weighted mean luminance (cd/m²).
+/// Standard error of a region's ω-weighted mean luminance (cd/m²):
+/// √(Σ ω²·Var L) / Σ ω over the region's valid pixels.
 pub fn region_std_error(geom: &PixelGeometry, variance: &[f32], region: &Region) -> f64 {
     let (w, h) = (geom.width(), geom.height());
-    let mut omega = 0.0;
+    let (mut omega, mut var) = (0.0, 0.0);
     for row in 0..h {
         for x in 0..w {
             if geom.is_valid(x, row) && region.contains(geom, x, row) {
-                omega += geom.omega(x, row);
+                let om = geom.omega(x, row);
+                omega += om;
+                var += om * om * variance[row * w + x] as f64;
             }
         }
     }
-    if omega <= 0.0 {
-        return 0.0;
-    }
-    weighted_sum_se(geom, variance, |x, row| if region.contains(geom, x, row) { geom.omega(x, row) / omega } else { 0.0 })
+    if omega > 0.0 { var.sqrt() / omega } else { 0.0 }
 }
 
 /// Standard error of each glare source's luminance Σω·L/Σω over its pixels (cd/m²), in the

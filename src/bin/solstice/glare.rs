@@ -5,6 +5,7 @@ use solstice::error::{Error, Result};
 use solstice::image::{View, read_picture};
 use solstice::metrics::regions::{Region, region_luminance};
 use solstice::metrics::uncertainty;
+use solstice::metrics::glare::TaskArea;
 use solstice::metrics::{GlareOptions, GlareResult, LuminanceImage, PixelGeometry, evaluate};
 use solstice::render::{Accumulation, Camera};
 use serde_json::{Value, json};
@@ -34,13 +35,22 @@ pub struct MetricsRequest {
     regions: Vec<NamedRegion>,
     /// Contrast ratios: (task region, surround region).
     contrasts: Vec<(String, String)>,
+    /// `--task X Y DEG`: pixel column, row from the top, half-angle in degrees.
+    task: Option<(usize, usize, f64)>,
     pub json: bool,
     pub detailed: bool,
 }
 
 impl MetricsRequest {
     pub fn new() -> MetricsRequest {
-        MetricsRequest { options: GlareOptions::default(), regions: Vec::new(), contrasts: Vec::new(), json: false, detailed: false }
+        MetricsRequest {
+            options: GlareOptions::default(),
+            regions: Vec::new(),
+            contrasts: Vec::new(),
+            task: None,
+            json: false,
+            detailed: false,
+        }
     }
 }
 
@@ -68,9 +78,7 @@ pub fn metrics_option(args: &[String], i: &mut usize, req: &mut MetricsRequest, 
         "--task" => {
             // evalglare's -t with the row from the top and the angle in degrees
             let v = take(i, 3, a)?;
-            let (x, y, deg) = (pix(&v[0], a)?, pix(&v[1], a)?, num(&v[2], a)?);
-            evalglare.push("--task-from-top".into());
-            evalglare.extend([x.to_string(), y.to_string(), deg.to_string()]);
+            req.task = Some((pix(&v[0], a)?, pix(&v[1], a)?, num(&v[2], a)?));
         }
         "--region" => {
             if *i + 2 >= args.len() {
@@ -113,31 +121,20 @@ pub fn metrics_option(args: &[String], i: &mut usize, req: &mut MetricsRequest, 
     Ok(true)
 }
 
-/// Turn the collected evalglare-style options into glare options (the task given with
-/// `--task` becomes evalglare's -t in its own coordinates once the image height is known).
+/// Turn the collected evalglare-style options into glare options; the task given with
+/// `--task` becomes evalglare's task area once the image height is known.
 fn finish_options(req: &mut MetricsRequest, evalglare: &[String], height: usize) -> Result<()> {
-    let mut plain: Vec<String> = Vec::new();
-    let mut k = 0;
-    while k < evalglare.len() {
-        if evalglare[k] == "--task-from-top" {
-            let x: usize = evalglare[k + 1].parse().unwrap_or(0);
-            let row: usize = evalglare[k + 2].parse().unwrap_or(0);
-            let deg: f64 = evalglare[k + 3].parse().unwrap_or(0.0);
-            if row >= height {
-                return Err(Error::invalid(format!("option --task: row {row} is outside the picture (height {height})")));
-            }
-            // evalglare: y from the bottom; angle = full cone opening in radians
-            plain.extend(["-t".to_string(), x.to_string(), (height - 1 - row).to_string(), (2.0 * deg).to_radians().to_string()]);
-            k += 4;
-        } else {
-            plain.push(evalglare[k].clone());
-            k += 1;
-        }
-    }
-    let refs: Vec<&str> = plain.iter().map(String::as_str).collect();
+    let refs: Vec<&str> = evalglare.iter().map(String::as_str).collect();
     let detailed = req.detailed || refs.contains(&"-d");
     req.options = GlareOptions::from_evalglare_args(&refs)?;
     req.detailed = detailed;
+    if let Some((x, row, deg)) = req.task {
+        if row >= height {
+            return Err(Error::invalid(format!("option --task: row {row} is outside the picture (height {height})")));
+        }
+        // evalglare's angle is the cone's full opening in radians
+        req.options.task = Some(TaskArea::from_top(x, row, height, (2.0 * deg).to_radians() as f32));
+    }
     Ok(())
 }
 
