@@ -6,6 +6,7 @@
 //! - [`material`]: RADIANCE material models
 //! - [`sky`]: solar position, gensky and gendaylit skies
 //! - [`accel`]: two-level BVH (obvhs)
+//! - [`annual`]: sky matrices, daylight coefficients, matrix products, climate-based metrics
 //! - [`trace`]: sampling, sources, path tracing, sensors
 //! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
 //! - [`metrics`]: glare (evalglare 3.06), region luminance and contrast, RAMMG noise
@@ -15,6 +16,7 @@
 //! - [`weather`]: EPW and `.wea` weather readers, NREL solar position (SPA)
 
 pub mod accel;
+pub mod annual;
 pub mod bench;
 pub mod color;
 pub mod error;
