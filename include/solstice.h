@@ -25,14 +25,125 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 0
+#define SOL_ABI_VERSION_MINOR 1
+
+/**
+ * `-vtv` perspective.
+ */
+#define SOL_VIEW_PERSPECTIVE 0
+
+/**
+ * `-vtl` parallel; `vh`/`vv` are world sizes in metres.
+ */
+#define SOL_VIEW_PARALLEL 1
+
+/**
+ * `-vta` angular (equidistant) fisheye, the usual glare view.
+ */
+#define SOL_VIEW_ANGULAR 2
+
+/**
+ * `-vth` hemispherical fisheye.
+ */
+#define SOL_VIEW_HEMISPHERICAL 3
+
+/**
+ * `-vts` planisphere (stereographic) fisheye.
+ */
+#define SOL_VIEW_PLANISPHERE 4
+
+/**
+ * `-vtc` cylindrical panorama.
+ */
+#define SOL_VIEW_CYLINDRICAL 5
+
+/**
+ * No stop rule: refine until stopped.
+ */
+#define SOL_METRIC_NONE 0
+
+/**
+ * Stop when DGP's standard error is at most `stop_target`.
+ */
+#define SOL_METRIC_DGP 1
+
+/**
+ * Stop when Ev's standard error (lux) is at most `stop_target`.
+ */
+#define SOL_METRIC_EV 2
+
+/**
+ * Stop when UGR's standard error is at most `stop_target`.
+ */
+#define SOL_METRIC_UGR 3
+
+/**
+ * Tone-mapped display image (Reinhard et al.'s global photographic operator, sRGB).
+ */
+#define SOL_DISPLAY_TONEMAP 0
+
+/**
+ * False colour of luminance over the options' legend range (falsecolor's "spec" palette).
+ */
+#define SOL_DISPLAY_FALSECOLOR 1
+
+/**
+ * A rectangle of pixels: columns `x0 ≤ x < x1`, rows `y0 ≤ y < y1` counted from the top.
+ */
+#define SOL_REGION_RECT 0
+
+/**
+ * The pixels within `half_angle_deg` of `direction`.
+ */
+#define SOL_REGION_CONE 1
+
+/**
+ * CIE clear sky with sun (gensky `+s`).
+ */
+#define SOL_SKY_CIE_CLEAR_SUN 0
+
+/**
+ * CIE clear sky without sun (gensky `-s`).
+ */
+#define SOL_SKY_CIE_CLEAR 1
+
+/**
+ * CIE intermediate sky with sun (gensky `+i`).
+ */
+#define SOL_SKY_CIE_INTERMEDIATE_SUN 2
+
+/**
+ * CIE intermediate sky without sun (gensky `-i`).
+ */
+#define SOL_SKY_CIE_INTERMEDIATE 3
+
+/**
+ * CIE overcast sky (gensky `-c`).
+ */
+#define SOL_SKY_CIE_OVERCAST 4
+
+/**
+ * Uniform sky of radiance `zenith_radiance` (gensky `-u -b`).
+ */
+#define SOL_SKY_UNIFORM 5
+
+/**
+ * Perez all-weather sky from direct-normal and diffuse-horizontal irradiance (gendaylit `-W`).
+ */
+#define SOL_SKY_PEREZ 6
 
 /**
  * An opaque scene: materials, geometry and sky. Create with `sol_scene_new`, fill with
- * `sol_scene_load`, free with `sol_scene_free`. A scene may be used from several threads: loads
- * are serialised and computations read a consistent snapshot.
+ * `sol_scene_load` and the edit functions, free with `sol_scene_free`. A scene may be used from
+ * several threads: loads and edits are serialised, computations and sessions read a consistent
+ * snapshot, and a session keeps the scene's contents alive until the session is freed.
  */
 typedef struct SolScene SolScene;
+
+/**
+ * An opaque progressive session. Create with `sol_session_new`, free with `sol_session_free`.
+ */
+typedef struct SolSession SolSession;
 
 /**
  * The result of every fallible function: `SOL_OK` (0) or one of the `SOL_STATUS_*` codes.
@@ -92,6 +203,260 @@ typedef struct SolSensorOptions {
      */
     uint8_t reserved[3];
 } SolSensorOptions;
+
+/**
+ * A RADIANCE view (`-vt? -vp -vd -vu -vh -vv -vs -vl -vo -va`). Initialise with
+ * `sol_view_default` or `sol_view_parse`. Grows by appending fields.
+ */
+typedef struct SolView {
+    /**
+     * `sizeof(SolView)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * One of the `SOL_VIEW_*` values.
+     */
+    uint32_t kind;
+    double vp[3];
+    double vd[3];
+    double vu[3];
+    double vh;
+    double vv;
+    double vs;
+    double vl;
+    double vo;
+    double va;
+} SolView;
+
+/**
+ * Session options. Initialise with `sol_session_options_default`, then change fields.
+ */
+typedef struct SolSessionOptions {
+    /**
+     * `sizeof(SolSessionOptions)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * Requested picture size (default 512 × 512); reduced to square pixels as rpict does, so
+     * read the actual size with `sol_session_size`.
+     */
+    uint32_t width;
+    uint32_t height;
+    /**
+     * Seed of the random sequences: the same seed gives the same frames.
+     */
+    uint32_t seed;
+    /**
+     * RADIANCE -ab; `0xFFFFFFFF` = unlimited (the default, Russian roulette ends paths).
+     */
+    uint32_t max_diffuse_bounces;
+    /**
+     * Stop refining after this many frames (frame 0 included); 0 = no limit.
+     */
+    uint32_t max_frames;
+    /**
+     * `SOL_METRIC_*`: the metric whose standard error ends refinement.
+     */
+    uint32_t stop_metric;
+    /**
+     * 1 = logarithmic false-colour scale (the default), 0 = linear.
+     */
+    uint8_t falsecolor_log;
+    /**
+     * 1 = sample glazing as portals (the default), 0 = not.
+     */
+    uint8_t use_portals;
+    uint8_t reserved[2];
+    /**
+     * Standard error at which `stop_metric` stops refinement (DGP units, lux or UGR units).
+     */
+    double stop_target;
+    /**
+     * False-colour legend range, cd/m² (default 10 to 10,000).
+     */
+    double falsecolor_min;
+    double falsecolor_max;
+    /**
+     * RADIANCE -lw: path weight below which Russian roulette applies (default 0.1).
+     */
+    double min_weight;
+} SolSessionOptions;
+
+/**
+ * What `sol_session_step` did, or (`sol_session_info`) the state of the current image.
+ */
+typedef struct SolFrameInfo {
+    /**
+     * `sizeof(SolFrameInfo)` as the caller compiled it (set it before the call).
+     */
+    uint32_t size;
+    /**
+     * Frames rendered by this call.
+     */
+    uint32_t frames_rendered;
+    /**
+     * Frames in the current image (frame 0, the direct-only preview, included).
+     */
+    uint32_t frames_total;
+    /**
+     * 1 when refinement has stopped (stop rule met or `max_frames` reached), else 0.
+     */
+    uint8_t converged;
+    uint8_t reserved[3];
+    /**
+     * Wall-clock time of the call, milliseconds.
+     */
+    double elapsed_ms;
+    /**
+     * The scene version the current image was rendered from (`sol_scene_version`).
+     */
+    uint64_t scene_version;
+} SolFrameInfo;
+
+/**
+ * A region of the view for task-area luminance (TAL) and contrast. Grows by appending fields.
+ */
+typedef struct SolRegion {
+    /**
+     * `sizeof(SolRegion)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * `SOL_REGION_RECT` or `SOL_REGION_CONE`.
+     */
+    uint32_t kind;
+    /**
+     * A name for messages (NUL-terminated UTF-8, copied), or NULL.
+     */
+    const char *name;
+    uint32_t x0;
+    uint32_t y0;
+    uint32_t x1;
+    uint32_t y1;
+    /**
+     * Cone axis (world direction, any length) and half-angle in degrees.
+     */
+    double direction[3];
+    double half_angle_deg;
+    /**
+     * What the contrast divides by: the annulus from the region's edge out to this half-angle
+     * (degrees, cones only) around the same axis; 0 = the rest of the view.
+     */
+    double surround_half_angle_deg;
+} SolRegion;
+
+/**
+ * One region's figures in `SolGlare`.
+ */
+typedef struct SolRegionResult {
+    /**
+     * Task-area luminance: the region's solid-angle-weighted mean luminance, cd/m².
+     */
+    double tal;
+    double tal_std_error;
+    /**
+     * L_region / L_surround.
+     */
+    double contrast;
+    double contrast_std_error;
+} SolRegionResult;
+
+/**
+ * Glare figures of the current image, each with its standard error (from the frame-to-frame
+ * variance of the pixels; 0 after frame 0, which has none). Set `size`, and `regions` /
+ * `regions_capacity` if regions are registered, before the call.
+ */
+typedef struct SolGlare {
+    /**
+     * `sizeof(SolGlare)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * Frames in the image these figures describe (frame 0 included).
+     */
+    uint32_t frames;
+    /**
+     * Glare sources found.
+     */
+    uint32_t n_sources;
+    /**
+     * Regions registered (all of them, even if `regions_capacity` is smaller).
+     */
+    uint32_t n_regions;
+    /**
+     * Vertical illuminance at the eye, lux.
+     */
+    double ev;
+    double ev_std_error;
+    /**
+     * Daylight glare probability (evalglare 3.06's).
+     */
+    double dgp;
+    double dgp_std_error;
+    /**
+     * Simplified DGP (6.22e-5·Ev + 0.184).
+     */
+    double dgps;
+    double dgps_std_error;
+    double ugr;
+    double ugr_std_error;
+    /**
+     * Caller's array for the regions' figures (NULL if `regions_capacity` is 0).
+     */
+    struct SolRegionResult *regions;
+    /**
+     * Elements in `regions`: the first min(n_regions, regions_capacity) are written.
+     */
+    uint32_t regions_capacity;
+    uint32_t reserved;
+} SolGlare;
+
+/**
+ * A sky. Initialise with `sol_sky_default`, then set fields. Grows by appending fields.
+ */
+typedef struct SolSky {
+    /**
+     * `sizeof(SolSky)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * One of the `SOL_SKY_*` values.
+     */
+    uint32_t kind;
+    /**
+     * Site latitude, degrees north.
+     */
+    double latitude;
+    /**
+     * Site longitude, degrees **east** (Boston is −71.06; RADIANCE's `-o` is west-positive).
+     */
+    double longitude;
+    /**
+     * Time zone of the clock time, hours east of UTC (EST is −5).
+     */
+    double utc_offset_hours;
+    /**
+     * Month 1–12, day 1–31, local standard time in decimal hours (0–24).
+     */
+    uint32_t month;
+    uint32_t day;
+    double hour;
+    /**
+     * `SOL_SKY_PEREZ`: direct-normal and diffuse-horizontal irradiance, W/m² (≥ 0).
+     * CIE kinds: a diffuse-horizontal irradiance > 0 sets the sky's brightness (gensky `-B`);
+     * 0 keeps gensky's default.
+     */
+    double direct_normal_irradiance;
+    double diffuse_horizontal_irradiance;
+    /**
+     * `SOL_SKY_UNIFORM`: sky radiance, W/sr/m² (> 0).
+     */
+    double zenith_radiance;
+    /**
+     * Ground reflectance 0–1 (gensky `-g`, default 0.2).
+     */
+    double ground_reflectance;
+} SolSky;
 
 /**
  * Success.
@@ -179,28 +544,146 @@ size_t sol_last_error(char *buf, size_t len);
 SolStatus sol_scene_new(struct SolScene **out);
 
 /**
- * Frees a scene created by `sol_scene_new`. `NULL` is a no-op. The handle must not be in use by
- * another thread and must not be used afterwards.
+ * Frees a scene created by `sol_scene_new`. `NULL` is a no-op, and so is a handle that is not
+ * alive (freed already): the library never frees a handle twice. Sessions of the scene keep
+ * its contents until they are freed themselves. The handle must not be in use by another
+ * thread and must not be used afterwards.
  *
  * # Safety
- * `scene` must be NULL or a handle from `sol_scene_new` that has not been freed.
+ * `scene` must be NULL or a handle from `sol_scene_new`.
  */
 void sol_scene_free(struct SolScene *scene);
 
 /**
  * Reads a RADIANCE `.rad` file (also `.mat`, `.sky`; `!gensky`/`!gendaylit` lines are run
- * internally) or an `.obj` file (with its `.mtl`) and adds its contents to `scene`. Modifiers
- * defined by earlier loads are visible to later ones, so load materials before geometry.
+ * internally) or an `.obj` file (with its `.mtl`) and adds its contents to `scene`, on layer 0.
+ * Modifiers defined by earlier loads are visible to later ones, so load materials before
+ * geometry.
  *
  * `path` is a NUL-terminated UTF-8 path. On any error the scene is left unchanged.
  * Returns `SOL_STATUS_NULL_ARGUMENT` (NULL `scene` or `path`), `SOL_STATUS_INVALID_ARGUMENT`
- * (empty or non-UTF-8 path, unknown extension), `SOL_STATUS_IO_ERROR` (cannot read the file),
- * `SOL_STATUS_PARSE_ERROR` or `SOL_STATUS_UNSUPPORTED` (with the file and line in the message).
+ * (empty or non-UTF-8 path, unknown extension, freed handle), `SOL_STATUS_IO_ERROR` (cannot
+ * read the file), `SOL_STATUS_PARSE_ERROR` or `SOL_STATUS_UNSUPPORTED` (with the file and line
+ * in the message).
  *
  * # Safety
- * `scene` must be NULL or a live handle; `path` must be NULL or a NUL-terminated string.
+ * `scene` must be NULL or a scene handle; `path` must be NULL or a NUL-terminated string.
  */
 SolStatus sol_scene_load(struct SolScene *scene, const char *path);
+
+/**
+ * Like `sol_scene_load`, putting the file's geometry on `layer` (for `sol_layer_set_visible`).
+ * File geometry of one layer shares one bottom-level BVH, so loading or toggling a layer never
+ * rebuilds the others.
+ *
+ * # Safety
+ * As `sol_scene_load`.
+ */
+SolStatus sol_scene_load_layer(struct SolScene *scene, const char *path, uint32_t layer);
+
+/**
+ * Defines one RADIANCE material from its text, e.g. `"void plastic grey 0 0 5 .5 .5 .5 0 0"`
+ * (any material type Solstice reads; it may be modified by a pattern already in the scene), and
+ * stores its id in `*id`. A later definition of the same name is a new material; meshes keep
+ * the one they were given. Returns `SOL_STATUS_PARSE_ERROR` with the line for bad text and
+ * `SOL_STATUS_INVALID_ARGUMENT` if the text holds a surface or more than one definition.
+ *
+ * # Safety
+ * `scene` a scene handle; `rad_text` NULL or NUL-terminated; `id` NULL or writable.
+ */
+SolStatus sol_material_define(struct SolScene *scene, const char *rad_text, uint32_t *id);
+
+/**
+ * Looks up a material (or a modifier chain ending in one) by name, from the scene's files or
+ * `sol_material_define`, and stores its id in `*id`. Unknown names are
+ * `SOL_STATUS_INVALID_ARGUMENT` with the name in the message.
+ *
+ * # Safety
+ * `scene` a scene handle; `name` NULL or NUL-terminated; `id` NULL or writable.
+ */
+SolStatus sol_material_find(struct SolScene *scene, const char *name, uint32_t *id);
+
+/**
+ * Adds a triangle mesh and stores its id in `*mesh_id`.
+ *
+ * - `xyz`: `n_vertices × 3` doubles, world coordinates in metres (finite, |x| ≤ 1e7).
+ * - `indices`: `n_triangles × 3` vertex indices (each < `n_vertices`), counter-clockwise seen
+ *   from the front. Zero-area triangles are dropped (a scene warning).
+ * - `material`: an id from `sol_material_define` or `sol_material_find`.
+ * - `layer`: any number; `sol_layer_set_visible` shows and hides layers.
+ *
+ * The mesh gets its own bottom-level BVH: moving, re-materialing or hiding it later rebuilds
+ * only the top level. Returns `SOL_STATUS_INVALID_ARGUMENT` naming the bad vertex, index or id.
+ *
+ * # Safety
+ * `scene` a scene handle; the arrays NULL or valid for their lengths; `mesh_id` NULL or writable.
+ */
+SolStatus sol_mesh_add(struct SolScene *scene,
+                       const double *xyz,
+                       uint32_t n_vertices,
+                       const uint32_t *indices,
+                       uint32_t n_triangles,
+                       uint32_t material,
+                       uint32_t layer,
+                       uint32_t *mesh_id);
+
+/**
+ * Replaces a mesh's vertices and triangles (same array conventions as `sol_mesh_add`); its
+ * material, layer and transform stay. Rebuilds that mesh's bottom-level BVH only.
+ *
+ * # Safety
+ * As `sol_mesh_add`.
+ */
+SolStatus sol_mesh_replace(struct SolScene *scene,
+                           uint32_t mesh,
+                           const double *xyz,
+                           uint32_t n_vertices,
+                           const uint32_t *indices,
+                           uint32_t n_triangles);
+
+/**
+ * Sets a mesh's local-to-world transform: 16 doubles, a 4×4 matrix in row-major order
+ * (translation in elements 3, 7, 11; last row 0 0 0 1), applied to the mesh's vertices as
+ * given to `sol_mesh_add`. It must be finite and invertible. Rebuilds only the top-level BVH.
+ *
+ * # Safety
+ * `scene` a scene handle; `matrix` NULL or 16 readable doubles.
+ */
+SolStatus sol_mesh_set_transform(struct SolScene *scene, uint32_t mesh, const double *matrix);
+
+/**
+ * Gives a mesh another material (an id from `sol_material_define`/`sol_material_find`).
+ *
+ * # Safety
+ * `scene` a scene handle.
+ */
+SolStatus sol_mesh_set_material(struct SolScene *scene, uint32_t mesh, uint32_t material);
+
+/**
+ * Removes a mesh. Its id is not reused; using it again is `SOL_STATUS_INVALID_ARGUMENT`.
+ *
+ * # Safety
+ * `scene` a scene handle.
+ */
+SolStatus sol_mesh_remove(struct SolScene *scene, uint32_t mesh);
+
+/**
+ * Shows (`visible` = 1) or hides (0) every mesh on `layer`; other values are rejected.
+ * Rebuilds only the top-level BVH. Showing a visible layer changes nothing (no new version).
+ *
+ * # Safety
+ * `scene` a scene handle.
+ */
+SolStatus sol_layer_set_visible(struct SolScene *scene, uint32_t layer, uint8_t visible);
+
+/**
+ * Stores the scene's version in `*version`: a counter bumped by every load and edit. Sessions
+ * restart their accumulation when it changes.
+ *
+ * # Safety
+ * `scene` a scene handle; `version` NULL or writable.
+ */
+SolStatus sol_scene_version(const struct SolScene *scene, uint64_t *version);
 
 /**
  * Fills `*out` with the default options, `size` included. NULL is ignored.
@@ -237,6 +720,195 @@ SolStatus sol_sensors_compute(struct SolScene *scene,
                               const struct SolSensorOptions *options,
                               double *lux_out,
                               double *std_error_out);
+
+/**
+ * Fills `*out` with RADIANCE's default view (`-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45
+ * -vv 45`). NULL is ignored.
+ *
+ * # Safety
+ * `out` NULL or a writable `SolView`.
+ */
+void sol_view_default(struct SolView *out);
+
+/**
+ * Parses RADIANCE view options (`"-vta -vp 1 2 1.2 -vd 0 -1 0 -vh 180 -vv 180"`, the contents
+ * of a `.vf` file, or a `VIEW=` line) on top of the default view into `*out`.
+ *
+ * # Safety
+ * `options` NULL or NUL-terminated; `out` NULL or writable.
+ */
+SolStatus sol_view_parse(const char *options, struct SolView *out);
+
+/**
+ * Fills `*out` with the default session options (`size` set). NULL is ignored.
+ *
+ * # Safety
+ * `out` NULL or a writable `SolSessionOptions`.
+ */
+void sol_session_options_default(struct SolSessionOptions *out);
+
+/**
+ * Creates a progressive session of `view` in `scene` and stores it in `*out`. `options` may be
+ * NULL for the defaults. Nothing is rendered until `sol_session_step` or `sol_session_start`.
+ *
+ * How frames work: frame 0 traces direct and specular light only (a first image at once); each
+ * later frame adds one full path sample per pixel and the image is their mean. After any edit
+ * of the scene (a new `sol_scene_version`) or a new view, accumulation restarts at the next
+ * frame; no image mixes two scene versions.
+ *
+ * # Safety
+ * `scene` a scene handle; `view` NULL or a `SolView`; `options` NULL or a `SolSessionOptions`
+ * of at least its `size`; `out` NULL or writable.
+ */
+SolStatus sol_session_new(struct SolScene *scene,
+                          const struct SolView *view,
+                          const struct SolSessionOptions *options,
+                          struct SolSession **out);
+
+/**
+ * Frees a session (stopping its background thread first). NULL, or a handle already freed,
+ * is a no-op.
+ *
+ * # Safety
+ * `session` NULL or a handle from `sol_session_new`, not in use by another thread.
+ */
+void sol_session_free(struct SolSession *session);
+
+/**
+ * Changes the view; accumulation restarts at the next frame. The picture size stays the
+ * requested one (refitted to square pixels: check `sol_session_size`).
+ *
+ * # Safety
+ * `session` a session handle; `view` NULL or a `SolView`.
+ */
+SolStatus sol_session_set_view(struct SolSession *session, const struct SolView *view);
+
+/**
+ * Stores the picture size (after the square-pixel fit) in `*width`, `*height`.
+ *
+ * # Safety
+ * `session` a session handle; `width`, `height` NULL or writable.
+ */
+SolStatus sol_session_size(const struct SolSession *session, uint32_t *width, uint32_t *height);
+
+/**
+ * Renders whole frames on the calling thread (using the library's worker threads) until the
+ * next frame would exceed `budget_ms` — at least one frame, unless refinement has stopped —
+ * and describes what it did in `*info` (may be NULL; set `info->size` first). Returns
+ * `SOL_STATUS_INVALID_ARGUMENT` while the session runs in the background.
+ *
+ * # Safety
+ * `session` a session handle; `info` NULL or a writable `SolFrameInfo` with `size` set.
+ */
+SolStatus sol_session_step(struct SolSession *session, double budget_ms, struct SolFrameInfo *info);
+
+/**
+ * Describes the current image in `*info` without rendering (for hosts polling a session that
+ * runs in the background).
+ *
+ * # Safety
+ * `session` a session handle; `info` NULL or a writable `SolFrameInfo` with `size` set.
+ */
+SolStatus sol_session_info(const struct SolSession *session, struct SolFrameInfo *info);
+
+/**
+ * Starts rendering frames in the background on a library thread (until `sol_session_stop` or
+ * `sol_session_free`). Starting a running session does nothing. No host callback is ever made
+ * from that thread; poll with `sol_session_info`, `sol_session_read_*` and `sol_session_glare`.
+ *
+ * # Safety
+ * `session` a session handle.
+ */
+SolStatus sol_session_start(struct SolSession *session);
+
+/**
+ * Stops background rendering, waiting for the frame in progress. Stopping a stopped session
+ * does nothing.
+ *
+ * # Safety
+ * `session` a session handle.
+ */
+SolStatus sol_session_stop(struct SolSession *session);
+
+/**
+ * Copies the current image as RGBA8 (4 bytes per pixel, rows from the top, alpha 255) into
+ * `buf` of `len` bytes; `mode` is `SOL_DISPLAY_TONEMAP` or `SOL_DISPLAY_FALSECOLOR`. `len` must
+ * be at least width × height × 4 (`sol_session_size`), else `SOL_STATUS_BUFFER_TOO_SMALL`.
+ *
+ * # Safety
+ * `session` a session handle; `buf` NULL or `len` writable bytes.
+ */
+SolStatus sol_session_read_rgba8(const struct SolSession *session,
+                                 uint32_t mode,
+                                 uint8_t *buf,
+                                 size_t len);
+
+/**
+ * Copies the current image's radiance (W/sr/m², 3 floats per pixel, rows from the top) into
+ * `rgb` of `len` floats (at least width × height × 3, else `SOL_STATUS_BUFFER_TOO_SMALL`).
+ * Luminance is 179 × (0.265 R + 0.670 G + 0.065 B) cd/m².
+ *
+ * # Safety
+ * `session` a session handle; `rgb` NULL or `len` writable floats.
+ */
+SolStatus sol_session_read_radiance(const struct SolSession *session, float *rgb, size_t len);
+
+/**
+ * Registers a region; its TAL and contrast are reported by `sol_session_glare` in the order of
+ * registration, starting at `*index`.
+ *
+ * # Safety
+ * `session` a session handle; `region` NULL or a `SolRegion` of at least its `size`; `index`
+ * NULL (not wanted) or writable.
+ */
+SolStatus sol_session_add_region(struct SolSession *session,
+                                 const struct SolRegion *region,
+                                 uint32_t *index);
+
+/**
+ * Computes the glare figures of the current image into `*out` (once per frame; later calls
+ * for the same frame are free).
+ *
+ * Early frames: evalglare's source detection would count noise pixels of an unconverged image
+ * as glare sources and over-predict DGP. Solstice decides *which* pixels are sources on a
+ * box-filtered luminance (5×5 for frames 1–2, 3×3 for frames 3–15, unfiltered from frame 16,
+ * where the figures are evalglare's own), then computes every figure from the unfiltered mean
+ * image with Ev from the whole image, so Ev, DGPs and source luminances stay unbiased.
+ *
+ * # Safety
+ * `session` a session handle; `out` NULL or a writable `SolGlare` of at least its `size`, with
+ * `regions` valid for `regions_capacity` elements.
+ */
+SolStatus sol_session_glare(const struct SolSession *session, struct SolGlare *out);
+
+/**
+ * Writes the current image to `path` as a RADIANCE picture (`.hdr`/`.pic`, RGBE with its VIEW=
+ * line) or OpenEXR (`.exr`). Errors name the path.
+ *
+ * # Safety
+ * `session` a session handle; `path` NULL or NUL-terminated.
+ */
+SolStatus sol_session_save_hdr(const struct SolSession *session, const char *path);
+
+/**
+ * Fills `*out` with the defaults (`size` set; a CIE clear sky with sun in Boston, March 21,
+ * noon EST). NULL is ignored.
+ *
+ * # Safety
+ * `out` must be NULL or point to a writable `SolSky`.
+ */
+void sol_sky_default(struct SolSky *out);
+
+/**
+ * Replaces every distant source of the scene (sun, sky and ground glows from files or earlier
+ * calls) by the sky `sky` describes, computed as RADIANCE's gensky or gendaylit would, with the
+ * usual sky and ground glows. Returns `SOL_STATUS_INVALID_ARGUMENT` naming the bad field
+ * (unknown kind, wrong `size`, out-of-range values).
+ *
+ * # Safety
+ * `scene` a scene handle; `sky` NULL or a `SolSky` of at least `sky->size` bytes.
+ */
+SolStatus sol_sky_set(struct SolScene *scene, const struct SolSky *sky);
 
 /**
  * Returns the static, NUL-terminated name of `status` (`"SOL_OK"`, `"SOL_STATUS_PARSE_ERROR"`, ...),

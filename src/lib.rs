@@ -11,6 +11,7 @@
 //! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
 //! - [`metrics`]: glare (evalglare 3.06), region luminance and contrast, RAMMG noise
 //! - [`render`]: rendering views by progressive path tracing
+//! - [`session`]: live scenes and progressive sessions with per-frame glare metrics
 //! - [`ffi`]: the `extern "C"` surface
 //! - [`points`]: rtrace-style sensor input
 //! - [`weather`]: EPW and `.wea` weather readers, NREL solar position (SPA)
@@ -27,6 +28,7 @@ pub mod metrics;
 pub mod points;
 pub mod render;
 pub mod scene;
+pub mod session;
 pub mod sky;
 pub mod trace;
 pub mod weather;

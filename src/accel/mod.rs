@@ -119,6 +119,56 @@ pub struct Instance {
     pub bounds: Aabb,
 }
 
+/// What a cached bottom level was built from.
+#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+pub enum BlasKey {
+    /// The shared bottom level of one layer's file meshes: (mesh, geometry revision) each.
+    Group(Vec<(u32, u64)>),
+    /// One mesh in its own frame: (mesh, geometry revision).
+    Single(u32, u64),
+}
+
+/// Bottom levels kept between builds, with the world origin of each one's frame.
+#[derive(Default)]
+pub struct BlasCache {
+    entries: std::collections::HashMap<BlasKey, (Arc<Blas>, DVec3)>,
+}
+
+impl BlasCache {
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+/// One layer's file meshes in a frame centred on their bounds (f64 → f32 after centring).
+fn group_blas(scene: &Scene, members: &[(u32, u64)]) -> (Arc<Blas>, DVec3) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for &(i, _) in members {
+        let m = &scene.meshes[i as usize];
+        for p in &m.positions {
+            let w = m.local_origin + p.as_dvec3();
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    let origin = (lo + hi) * 0.5;
+    let mut tris = Vec::new();
+    let mut mesh_of_tri = Vec::new();
+    for &(i, _) in members {
+        let m = &scene.meshes[i as usize];
+        let local = |k: u32| -> Vec3A { (m.local_origin + m.positions[k as usize].as_dvec3() - origin).as_vec3().into() };
+        for t in &m.triangles {
+            tris.push(Triangle { v0: local(t[0]), v1: local(t[1]), v2: local(t[2]) });
+            mesh_of_tri.push(i);
+        }
+    }
+    (Arc::new(Blas::build(tris, mesh_of_tri)), origin)
+}
+
 /// Closest-hit record.
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
@@ -146,41 +196,59 @@ pub struct Accel {
 }
 
 impl Accel {
-    /// Build everything from a scene (all meshes visible).
+    /// Build everything from a scene (live meshes on visible layers).
     pub fn build(scene: &Scene) -> Accel {
-        Self::build_visible(scene, &|_| true)
+        Self::build_cached(scene, &mut BlasCache::default())
     }
 
-    /// Build with only the meshes for which `visible` is true.
-    pub fn build_visible(scene: &Scene, visible: &dyn Fn(usize) -> bool) -> Accel {
+    /// Build, reusing the bottom levels in `cache` whose geometry is unchanged: a layer toggle,
+    /// a transform or a material swap only rebuilds the top level; a mesh replace rebuilds that
+    /// mesh's bottom level (or its layer's shared one, for file geometry). The cache keeps only
+    /// what this build used, so memory follows the scene.
+    pub fn build_cached(scene: &Scene, cache: &mut BlasCache) -> Accel {
         let (lo, hi) = scene.bounds().unwrap_or((DVec3::ZERO, DVec3::ZERO));
         let center = (lo + hi) * 0.5;
         let size = (hi - lo).max_element().max(1e-3) as f32;
-        let mut blas = Vec::new();
-        let mut placements: Vec<DAffine3> = Vec::new();
-        // Identity-placed meshes: one shared bottom level in the scene frame (f64 → f32 after centring).
-        let mut shared = Vec::new();
-        let mut shared_mesh = Vec::new();
+        // File meshes at the identity transform share one bottom level per layer, which keeps
+        // overlapping meshes (a room inside a ground plane) from being traversed one by one.
+        let mut groups: std::collections::BTreeMap<u32, Vec<(u32, u64)>> = Default::default();
+        let mut singles: Vec<(u32, u64)> = Vec::new();
         for (i, m) in scene.meshes.iter().enumerate() {
-            if !visible(i) || m.triangles.is_empty() {
+            if !scene.mesh_is_live(i) {
                 continue;
             }
-            if m.transform == glam::DMat4::IDENTITY {
-                let local = |k: u32| -> Vec3A { (m.local_origin + m.positions[k as usize].as_dvec3() - center).as_vec3().into() };
-                for t in &m.triangles {
-                    shared.push(Triangle { v0: local(t[0]), v1: local(t[1]), v2: local(t[2]) });
-                    shared_mesh.push(i as u32);
-                }
+            if m.grouped && m.transform == glam::DMat4::IDENTITY {
+                groups.entry(m.layer).or_default().push((i as u32, m.revision));
             } else {
-                blas.push(Arc::new(Blas::from_mesh(&m.positions, &m.triangles, i as u32)));
-                let t = DAffine3::from_mat4(m.transform);
-                placements.push(DAffine3::from_translation(-center) * t * DAffine3::from_translation(m.local_origin));
+                singles.push((i as u32, m.revision));
             }
         }
-        if !shared.is_empty() {
-            blas.push(Arc::new(Blas::build(shared, shared_mesh)));
-            placements.push(DAffine3::IDENTITY);
+        let mut used = std::collections::HashMap::new();
+        let mut blas = Vec::new();
+        let mut placements: Vec<DAffine3> = Vec::new();
+        for (_, members) in groups {
+            let key = BlasKey::Group(members);
+            let (b, origin) = cache.entries.remove(&key).unwrap_or_else(|| {
+                let BlasKey::Group(members) = &key else { unreachable!() };
+                group_blas(scene, members)
+            });
+            placements.push(DAffine3::from_translation(origin - center));
+            blas.push(b.clone());
+            used.insert(key, (b, origin));
         }
+        for (i, revision) in singles {
+            let key = BlasKey::Single(i, revision);
+            let m = &scene.meshes[i as usize];
+            let (b, origin) = cache
+                .entries
+                .remove(&key)
+                .unwrap_or_else(|| (Arc::new(Blas::from_mesh(&m.positions, &m.triangles, i)), DVec3::ZERO));
+            let t = DAffine3::from_mat4(m.transform);
+            placements.push(DAffine3::from_translation(-center) * t * DAffine3::from_translation(m.local_origin));
+            blas.push(b.clone());
+            used.insert(key, (b, origin));
+        }
+        cache.entries = used;
         let mut accel = Accel {
             blas: Vec::new(),
             instances: Vec::new(),

@@ -16,11 +16,16 @@
 //! (`include/cbindgen.toml`); `tests/header.rs` fails when it is stale and
 //! `SOLSTICE_BLESS=1 cargo test --test header` (or `./build-header.sh`) rewrites it.
 
+mod handles;
 pub mod scene;
 pub mod sensors;
+pub mod session;
+pub mod sky;
 pub mod status;
 
-pub use scene::{SolScene, sol_scene_free, sol_scene_load, sol_scene_new};
+pub use scene::*;
+pub use session::*;
+pub use sky::*;
 pub use sensors::{SolSensorOptions, sol_sensor_options_default, sol_sensors_compute};
 pub use status::*;
 
@@ -32,7 +37,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// Major version of the C ABI: a wrapper built against another major must refuse to load.
 pub const SOL_ABI_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C ABI: additions only (new functions, new trailing struct fields).
-pub const SOL_ABI_VERSION_MINOR: u32 = 0;
+pub const SOL_ABI_VERSION_MINOR: u32 = 1;
 
 static VERSION_STRING: &std::ffi::CStr = match std::ffi::CStr::from_bytes_with_nul(
     concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes(),

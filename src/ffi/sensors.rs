@@ -204,7 +204,7 @@ pub unsafe extern "C" fn sol_sensors_compute(
     const F: &str = "sol_sensors_compute";
     guard(F, || {
         // SAFETY: the caller passes NULL or a live handle.
-        let scene = unsafe { scene.as_ref() }.ok_or_else(|| FfiError::null(F, "scene"))?;
+        let scene = unsafe { super::scene::scene_arg(F, scene) }?;
         let n_values = n_sensors
             .checked_mul(6)
             .ok_or_else(|| FfiError::invalid(F, format!("n_sensors ({n_sensors}) is too large")))?;

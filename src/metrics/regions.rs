@@ -79,7 +79,7 @@ impl Region {
         }
     }
 
-    fn check(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         let bad = |what: &str| Err(Error::invalid(format!("region: {what}")));
         match *self {
             Region::PixelRect { x0, row0, x1, row1 } => {

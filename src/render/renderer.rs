@@ -14,6 +14,7 @@ use crate::trace::integrator::{PreparedScene, TraceSettings, Tracer};
 use crate::trace::rng::Sampler;
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Largest accepted picture side.
@@ -59,7 +60,7 @@ const SUN_RAYS_PER_PASS: usize = 4;
 /// A pixel that sees part of a sun's disc: the sun's radiance there, the covered fraction of
 /// the pixel, and the covered sub-pixel directions (for the transmittance).
 #[derive(Clone, Debug)]
-struct SunPixel {
+pub struct SunPixel {
     pixel: usize,
     radiance: Vec3,
     coverage: f32,
@@ -74,13 +75,29 @@ pub struct Renderer<'a> {
     seed: u32,
     /// Pixels that see a sun: their sun term is computed exactly (coverage × transmittance)
     /// instead of by jittered rays, which find a sun of a few pixels too rarely.
-    suns: Vec<SunPixel>,
+    suns: Arc<Vec<SunPixel>>,
 }
 
 impl<'a> Renderer<'a> {
     pub fn new(scene: &'a PreparedScene, camera: Camera, trace: &TraceSettings, seed: u32) -> Renderer<'a> {
-        let suns = sun_pixels(scene, &camera);
+        let suns = Arc::new(sun_pixels(scene, &camera));
         Renderer { scene, camera, trace: trace.clone(), seed, suns }
+    }
+
+    /// A renderer reusing the sun pixels found by another one for the same scene and camera
+    /// (finding them scans every pixel).
+    pub fn with_sun_pixels(
+        scene: &'a PreparedScene,
+        camera: Camera,
+        trace: &TraceSettings,
+        seed: u32,
+        suns: Arc<Vec<SunPixel>>,
+    ) -> Renderer<'a> {
+        Renderer { scene, camera, trace: trace.clone(), seed, suns }
+    }
+
+    pub fn sun_pixels(&self) -> Arc<Vec<SunPixel>> {
+        self.suns.clone()
     }
 
     pub fn camera(&self) -> &Camera {
@@ -117,7 +134,7 @@ impl<'a> Renderer<'a> {
         // The suns' straight-through part, exactly: coverage × mean transmittance over covered
         // sub-pixel directions (a stratified subset each pass).
         let origin = self.scene.accel.to_frame(camera.frame.view.vp);
-        for sp in &self.suns {
+        for sp in self.suns.iter() {
             let n = sp.dirs.len();
             let mut t = Vec3::ZERO;
             for k in 0..SUN_RAYS_PER_PASS {

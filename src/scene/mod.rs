@@ -5,6 +5,7 @@
 //! building 10 km from the world origin keeps millimetre precision (the single-precision trouble
 //! Accelerad documents). Instance transforms are f64.
 
+pub mod edit;
 pub mod obj;
 pub mod rad;
 pub mod tessellate;
@@ -80,6 +81,14 @@ pub struct Mesh {
     pub layer: u32,
     /// Made of planar primitives (polygons, rings): RADIANCE's SP_FLAT source blur applies.
     pub flat: bool,
+    /// Geometry revision, unique within the scene: bumped when the vertices or triangles change,
+    /// so a cached bottom-level BVH is reused exactly as long as the geometry is the same.
+    pub revision: u64,
+    /// Removed by an edit: kept as an empty slot so that mesh ids stay stable.
+    pub removed: bool,
+    /// File geometry: shares one bottom-level BVH per layer with the other file meshes of that
+    /// layer while it keeps the identity transform (see `accel`).
+    pub grouped: bool,
 }
 
 impl Mesh {
@@ -121,6 +130,10 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// Bumped by every edit.
     pub version: u64,
+    /// Layers switched off by `set_layer_visible` (their meshes are not traced).
+    pub hidden_layers: std::collections::HashSet<u32>,
+    /// Source of `Mesh::revision` values.
+    pub next_revision: u64,
 }
 
 impl Scene {
@@ -130,6 +143,12 @@ impl Scene {
 
     /// Read a `.rad` or `.obj` file into the scene (adds to what is there).
     pub fn load(&mut self, path: &Path) -> Result<()> {
+        self.load_into_layer(path, 0)
+    }
+
+    /// Read a `.rad` or `.obj` file, putting its geometry on `layer`.
+    pub fn load_into_layer(&mut self, path: &Path, layer: u32) -> Result<()> {
+        let first_new = self.meshes.len();
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
         match ext.as_str() {
             "obj" => obj::load_obj(self, path)?,
@@ -141,8 +160,27 @@ impl Scene {
                 )));
             }
         }
+        for i in first_new..self.meshes.len() {
+            let revision = self.take_revision();
+            let m = &mut self.meshes[i];
+            m.layer = layer;
+            m.grouped = true;
+            m.revision = revision;
+        }
         self.version += 1;
         Ok(())
+    }
+
+    /// A fresh geometry revision number.
+    pub fn take_revision(&mut self) -> u64 {
+        self.next_revision += 1;
+        self.next_revision
+    }
+
+    /// Whether mesh `i` is traced: present, non-empty and on a visible layer.
+    pub fn mesh_is_live(&self, i: usize) -> bool {
+        let m = &self.meshes[i];
+        !m.removed && !m.triangles.is_empty() && !self.hidden_layers.contains(&m.layer)
     }
 
     /// Define a modifier by name (most recent definition wins).
@@ -223,7 +261,7 @@ impl Scene {
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for m in &self.meshes {
+        for m in self.meshes.iter().filter(|m| !m.removed) {
             for i in 0..m.positions.len() {
                 let p = m.world_vertex(i);
                 lo = lo.min(p);

@@ -414,7 +414,7 @@ pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: Material
         }
         triangles.push(ids);
     }
-    Some(Mesh { name, local_origin: origin, positions, triangles, transform: DMat4::IDENTITY, material, layer: 0, flat })
+    Some(Mesh { name, local_origin: origin, positions, triangles, transform: DMat4::IDENTITY, material, layer: 0, flat, revision: 0, removed: false, grouped: false })
 }
 
 fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> Result<Primitive> {

@@ -5,6 +5,11 @@
 //! pure-specular trans pass shadow rays with their transmittance, as RADIANCE's direct calculation
 //! does. Indirect rays see black where a `light` source is (it is counted by source sampling).
 //! Paths end by Russian roulette on their weight (RADIANCE's -lw) or at a depth cap (-lr).
+//!
+//! Light from the sky and ground glows goes through a [`SkyResponse`]: the scene's own sky
+//! ([`SceneSky`]) for irradiance and radiance, or a daylight-coefficient tally that bins the path
+//! weight by direction instead (`annual::coefficients`). The tracer is generic over it, so the
+//! ordinary estimators are monomorphised and pay nothing for the choice.
 
 use super::rng::Sampler;
 use super::sampling::cosine_hemisphere;
@@ -30,6 +35,17 @@ pub struct TraceSettings {
     pub max_diffuse_bounces: u32,
     /// Sample glazing as portals for sky light (the largest variance reduction indoors).
     pub use_portals: bool,
+    /// Direct and specular light only: sources (sun, sky, lights) are sampled at each diffuse
+    /// vertex with full weight and no diffuse path continues (a progressive session's frame 0).
+    pub direct_only: bool,
+    /// Paths that have made `deep_bounces` or more diffuse bounces continue at each further
+    /// diffuse event with probability `deep_survival` (their weight divided by it): unbiased
+    /// Russian roulette that spends less on the deep, smooth part of interreflection.
+    /// `deep_survival` 1 turns it off.
+    pub deep_bounces: u32,
+    pub deep_survival: f32,
+    /// Last diffuse depth at which the sunlit-patch strategy runs (0 = primary surfaces only).
+    pub sunlit_patch_depth: u32,
 }
 
 impl Default for TraceSettings {
@@ -40,6 +56,10 @@ impl Default for TraceSettings {
             max_depth: 64,
             max_diffuse_bounces: u32::MAX,
             use_portals: true,
+            direct_only: false,
+            deep_bounces: u32::MAX,
+            deep_survival: 1.0,
+            sunlit_patch_depth: 2,
         }
     }
 }
@@ -66,6 +86,43 @@ impl PreparedScene {
         let lights = SurfaceLights::new(&accel, &scene.materials);
         PreparedScene { accel, materials: scene.materials.clone(), env, sky, portals, lights }
     }
+}
+
+/// What a path does with light from the distant environment (sky and ground glows).
+///
+/// The integrator asks for the radiance arriving from a direction and reports what each sky term
+/// (a ray escaping the scene, or an explicit sky sample) added to the estimate, so that the same
+/// paths can either weight the scene's sky or tally their weights per sky patch.
+pub trait SkyResponse {
+    /// Whether the scene's own emitters take part: distant `light` sources (suns), `light` and
+    /// `glow` surfaces. Daylight coefficients leave them out: there the sky basis is the only
+    /// source, and it replaces the scene's sky.
+    const SCENE_SOURCES: bool;
+
+    /// Radiance seen along `dir` by a ray that escaped the scene; `indirect` as for
+    /// [`Environment::escaped`].
+    fn radiance(&self, dir: Vec3, indirect: bool) -> Vec3;
+
+    /// One sky term: `contribution` is what it adds to the estimate, i.e. path weight × MIS weight ×
+    /// [`SkyResponse::radiance`] (so the path weight itself where that radiance is 1). `direct` is
+    /// true when the sky is seen from a sensor's own surface through glass only, with no reflection
+    /// or scattering on the way: the part that the five-phase method replaces by an exact sun.
+    fn record(&mut self, dir: Vec3, contribution: Vec3, direct: bool);
+}
+
+/// The scene's own sky and ground: radiance from [`Environment::escaped`], nothing recorded.
+pub struct SceneSky<'a>(pub &'a Environment);
+
+impl SkyResponse for SceneSky<'_> {
+    const SCENE_SOURCES: bool = true;
+
+    #[inline]
+    fn radiance(&self, dir: Vec3, indirect: bool) -> Vec3 {
+        self.0.escaped(dir, indirect)
+    }
+
+    #[inline]
+    fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
 }
 
 /// A surface point where a normal material scatters.
@@ -95,6 +152,8 @@ struct Transmission {
     t: Vec3,
     /// Σ 1/|cos| over portal crossings (for the sunlit-patch density).
     portal_inv_cos: f32,
+    /// Only glass was crossed (no pure-specular trans): what counts as a direct view of the sky.
+    only_glass: bool,
 }
 
 /// What the last direction-changing event lets source sampling compete with (MIS state).
@@ -113,6 +172,8 @@ struct MisState {
 pub struct Tracer<'a> {
     pub scene: &'a PreparedScene,
     pub settings: &'a TraceSettings,
+    /// The distribution explicit sky samples are drawn from (the scene's, unless replaced).
+    sky: Option<&'a SkyDistribution>,
     /// Fraction of sky samples drawn through portals when there are any.
     portal_fraction: f32,
     /// Fraction of diffuse indirect directions drawn through portals instead of by the cosine
@@ -130,15 +191,27 @@ enum Next {
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
+        Self::with_sky_distribution(scene, settings, scene.sky.as_ref())
+    }
+
+    /// A tracer that draws explicit sky samples from `sky` instead of the scene's sky-brightness
+    /// distribution: daylight coefficients must serve every sky, so they sample with a density
+    /// that does not depend on any particular one.
+    pub fn with_sky_distribution(
+        scene: &'a PreparedScene,
+        settings: &'a TraceSettings,
+        sky: Option<&'a SkyDistribution>,
+    ) -> Tracer<'a> {
         let portals = settings.use_portals && scene.portals.is_some();
         // Mixture fractions tuned on the sample office (variance × rays per sample, sensors at the
         // front, middle and back under clear and overcast skies): BENCHMARKS.md, "Sampling choices".
         let portal_fraction = if portals { 0.6 } else { 0.0 };
         let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
-        let patch_depth = 2;
+        let patch_depth = settings.sunlit_patch_depth;
         Tracer {
             scene,
             settings,
+            sky,
             portal_fraction,
             indirect_portal_fraction,
             patch_depth,
@@ -148,11 +221,17 @@ impl<'a> Tracer<'a> {
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
     /// `rtrace -I` virtual Lambertian surface with colour π.
     pub fn irradiance_sample(&self, p: Vec3, n: Vec3, sampler: &mut Sampler) -> Vec3 {
+        self.irradiance_sample_with(p, n, sampler, &mut SceneSky(&self.scene.env))
+    }
+
+    /// [`Tracer::irradiance_sample`] with the sky terms going through `sky`; the value returned is
+    /// the sum of everything the path found, the contributions given to `sky` included.
+    pub fn irradiance_sample_with<R: SkyResponse>(&self, p: Vec3, n: Vec3, sampler: &mut Sampler, sky: &mut R) -> Vec3 {
         let lamb = Normal::new(NormalKind::Plastic, Vec3::splat(PI), 0.0, 0.0, 0.0, 0.0);
         let hit = lamb.at_hit(Vec3::ONE, 1.0, false);
         let lobes = hit.lobes(self.settings.specular_threshold);
         let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes, prev: None };
-        self.from_vertex(v, Vec3::ONE, sampler, 0, true)
+        self.from_vertex_with(v, Vec3::ONE, sampler, 0, true, 0, true, sky)
     }
 
     /// Radiance along a primary ray (origin in the scene frame), one sample.
@@ -169,20 +248,20 @@ impl<'a> Tracer<'a> {
     }
 
     fn primary(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler, visible_suns: bool) -> Vec3 {
+        let sky = &mut SceneSky(&self.scene.env);
         let mut l = Vec3::ZERO;
         let mut throughput = Vec3::ONE;
         let mut depth = 0;
-        match self.follow(origin, dir, &mut throughput, &mut l, None, false, !visible_suns, &mut depth, sampler) {
-            Next::Vertex(v) => l + self.from_vertex_with(v, throughput, sampler, 0, false, depth),
+        match self.follow(origin, dir, &mut throughput, &mut l, None, false, !visible_suns, false, &mut depth, sampler, sky) {
+            Next::Vertex(v) => l + self.from_vertex_with(v, throughput, sampler, 0, false, depth, false, sky),
             Next::Done => l,
         }
     }
 
-    fn from_vertex(&self, v: Vertex, throughput: Vec3, sampler: &mut Sampler, diffuse: u32, indirect: bool) -> Vec3 {
-        self.from_vertex_with(v, throughput, sampler, diffuse, indirect, 0)
-    }
-
-    fn from_vertex_with(
+    /// Continue a path from vertex `v`. `sensor`: `v` is a sensor's virtual surface, so that sky
+    /// seen from it through glass only is reported to `sky` as direct.
+    #[allow(clippy::too_many_arguments)]
+    fn from_vertex_with<R: SkyResponse>(
         &self,
         mut v: Vertex,
         mut throughput: Vec3,
@@ -190,15 +269,19 @@ impl<'a> Tracer<'a> {
         mut diffuse: u32,
         mut indirect: bool,
         mut depth: u32,
+        sensor: bool,
+        sky: &mut R,
     ) -> Vec3 {
         let s = self.settings;
         let w0 = bright_f32(throughput).max(1e-30);
         let mut l = Vec3::ZERO;
+        let mut at_sensor = sensor;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            l += throughput * self.direct(&v, ambient, self.patch_active(&v, diffuse), sampler);
+            let patch = self.patch_active(&v, diffuse);
+            l += throughput * self.direct(&v, ambient || s.direct_only, patch, at_sensor, throughput, sampler, sky);
             // Choose one scattering event in proportion to its brightness.
-            let w = event_weights(&v.lobes, ambient);
+            let w = event_weights(&v.lobes, ambient && !s.direct_only);
             let total: f32 = w.iter().sum();
             if total <= 0.0 {
                 return l;
@@ -268,12 +351,21 @@ impl<'a> Tracer<'a> {
                 }
             };
             depth += 1;
+            if event <= 1 && diffuse > s.deep_bounces && s.deep_survival < 1.0 {
+                if sampler.next_1d() >= s.deep_survival {
+                    return l;
+                }
+                throughput /= s.deep_survival;
+            }
             if depth > s.max_depth || !roulette(&mut throughput, w0, s.min_weight, sampler) {
                 return l;
             }
             let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
-            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, false, &mut depth, sampler) {
-                Next::Vertex(next) => v = next,
+            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, false, at_sensor, &mut depth, sampler, sky) {
+                Next::Vertex(next) => {
+                    v = next;
+                    at_sensor = false;
+                }
                 Next::Done => return l,
             }
         }
@@ -281,8 +373,9 @@ impl<'a> Tracer<'a> {
 
     /// Trace from `origin` along `dir` through specular events until a normal material is hit
     /// (returned as a vertex) or the path ends; emission found on the way is added to `l`.
+    /// `from_sensor`: the ray leaves a sensor's surface (sky reached through glass only is direct).
     #[allow(clippy::too_many_arguments)]
-    fn follow(
+    fn follow<R: SkyResponse>(
         &self,
         mut origin: Vec3,
         mut dir: Vec3,
@@ -291,16 +384,20 @@ impl<'a> Tracer<'a> {
         mut mis: Option<MisState>,
         indirect: bool,
         hide_straight_suns: bool,
+        from_sensor: bool,
         depth: &mut u32,
         sampler: &mut Sampler,
+        sky: &mut R,
     ) -> Next {
         let scene = self.scene;
         let w0 = 1.0;
         // Suns are hidden only until something other than glass transmission turns the path.
         let mut straight = hide_straight_suns;
+        // Likewise the sky stays seen directly from the sensor.
+        let mut direct = from_sensor;
         loop {
             let Some(hit) = scene.accel.intersect(origin, dir, f32::INFINITY) else {
-                let le = scene.env.escaped(dir, indirect || straight);
+                let le = sky.radiance(dir, indirect || straight);
                 let weight = match mis {
                     Some(m) => {
                         let q = self.sky_pdf(dir, m.portal_pdf);
@@ -308,7 +405,9 @@ impl<'a> Tracer<'a> {
                     }
                     None => 1.0,
                 };
-                *l += *throughput * le * weight;
+                let c = *throughput * le * weight;
+                sky.record(dir, c, direct);
+                *l += c;
                 return Next::Done;
             };
             let p = origin + dir * hit.t;
@@ -323,13 +422,13 @@ impl<'a> Tracer<'a> {
             let pattern = mat.pattern_at(dir);
             match &mat.material {
                 Material::Glow(g) => {
-                    if front {
+                    if R::SCENE_SOURCES && front {
                         *l += *throughput * g.radiance * pattern;
                     }
                     return Next::Done;
                 }
                 Material::Light(li) => {
-                    if front && !indirect {
+                    if R::SCENE_SOURCES && front && !indirect {
                         *l += *throughput * li.radiance * pattern;
                     }
                     return Next::Done;
@@ -342,6 +441,7 @@ impl<'a> Tracer<'a> {
                     dir = reflect(dir, n);
                     mis = None;
                     straight = false;
+                    direct = false;
                     origin = offset_point(p, n);
                 }
                 Material::Glass(g) => {
@@ -359,6 +459,7 @@ impl<'a> Tracer<'a> {
                         dir = reflect(dir, n);
                         mis = None;
                         straight = false;
+                        direct = false;
                         origin = offset_point(p, n);
                     }
                 }
@@ -386,6 +487,7 @@ impl<'a> Tracer<'a> {
     #[inline]
     fn patch_active(&self, v: &Vertex, diffuse: u32) -> bool {
         diffuse <= self.patch_depth
+            && !self.settings.direct_only
             && diffuse < self.settings.max_diffuse_bounces
             && self.scene.portals.is_some()
             && v.lobes.has_diffuse()
@@ -394,7 +496,7 @@ impl<'a> Tracer<'a> {
     /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
     #[inline]
     fn sky_pdf(&self, dir: Vec3, portal_pdf: f32) -> f32 {
-        let Some(sky) = &self.scene.sky else { return 0.0 };
+        let Some(sky) = self.sky else { return 0.0 };
         (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf
     }
 
@@ -429,10 +531,22 @@ impl<'a> Tracer<'a> {
     }
 
     /// Explicit source sampling at a vertex: suns, light surfaces, and (if `ambient`) sky glows.
-    fn direct(&self, v: &Vertex, ambient: bool, patch: bool, sampler: &mut Sampler) -> Vec3 {
+    /// The caller multiplies the result by the path's `throughput`; sky terms are recorded with it
+    /// applied. `at_sensor`: `v` is a sensor's surface.
+    #[allow(clippy::too_many_arguments)]
+    fn direct<R: SkyResponse>(
+        &self,
+        v: &Vertex,
+        ambient: bool,
+        patch: bool,
+        at_sensor: bool,
+        throughput: Vec3,
+        sampler: &mut Sampler,
+        sky_response: &mut R,
+    ) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
-        for (sun, radiance) in scene.env.suns() {
+        for (sun, radiance) in scene.env.suns().filter(|_| R::SCENE_SOURCES) {
             let (u1, u2) = sampler.next_2d();
             let l = Environment::sample_sun(sun, u1, u2);
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
@@ -454,7 +568,7 @@ impl<'a> Tracer<'a> {
                 sum += self.sunlit_patch(v, sun, radiance, sampler);
             }
         }
-        if let Some(lights) = &scene.lights {
+        if let Some(lights) = scene.lights.as_ref().filter(|_| R::SCENE_SOURCES) {
             let (u1, u2) = sampler.next_2d();
             let u3 = sampler.next_1d();
             let s = lights.sample(u1, u2, u3);
@@ -474,7 +588,7 @@ impl<'a> Tracer<'a> {
             }
         }
         if ambient && v.lobes.has_diffuse() {
-            if let Some(sky) = &scene.sky {
+            if let Some(sky) = self.sky {
                 let (u1, u2) = sampler.next_2d();
                 let choose = sampler.next_1d();
                 let dir = match (&scene.portals, choose < self.portal_fraction) {
@@ -488,14 +602,17 @@ impl<'a> Tracer<'a> {
                 let f = diffuse_cos(v, dir);
                 if f.max_element() > 0.0 {
                     if let Some(tr) = self.transmit(v, dir, f32::INFINITY) {
-                        let le = scene.env.escaped(dir, true);
+                        let le = sky_response.radiance(dir, true);
                         let t = tr.t;
                         if le.max_element() > 0.0 {
                             let portal_pdf = self.portal_pdf(v.p, dir);
                             let q = self.sky_pdf(dir, portal_pdf);
-                            let p_b = self.diffuse_pdf(v, dir, portal_pdf);
+                            // No diffuse continuation competes in a direct-only frame.
+                            let p_b = if self.settings.direct_only { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
                             if q + p_b > 0.0 {
-                                sum += le * t * f / (q + p_b);
+                                let c = le * t * f / (q + p_b);
+                                sky_response.record(dir, throughput * c, at_sensor && tr.only_glass);
+                                sum += c;
                             }
                         }
                     }
@@ -595,6 +712,7 @@ impl<'a> Tracer<'a> {
         let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
+        let mut only_glass = true;
         let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, _t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
             let ng = scene.accel.normal_of(instance, slot);
@@ -615,6 +733,7 @@ impl<'a> Tracer<'a> {
                         return true;
                     }
                     t_total *= h.color * h.tspec;
+                    only_glass = false;
                     false
                 }
                 _ => true,
@@ -623,7 +742,7 @@ impl<'a> Tracer<'a> {
         if !clear || t_total.max_element() <= 0.0 {
             return None;
         }
-        Some(Transmission { t: t_total, portal_inv_cos })
+        Some(Transmission { t: t_total, portal_inv_cos, only_glass })
     }
 }
 

@@ -34,13 +34,11 @@ fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
     laine_karras(x.reverse_bits(), seed).reverse_bits()
 }
 
-/// Sobol dimension 0 (van der Corput) and dimension 1, as 32-bit fractions.
-#[inline]
-fn sobol_2d(index: u32) -> (u32, u32) {
-    let d0 = index.reverse_bits();
+/// Sobol dimension 1's generator: the XOR of the direction numbers v_k of index bit k (v_0 =
+/// 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1)).
+const fn sobol_d1_direct(mut i: u32) -> u32 {
     let mut d1 = 0u32;
     let mut v = 1u32 << 31;
-    let mut i = index;
     while i != 0 {
         if i & 1 != 0 {
             d1 ^= v;
@@ -48,6 +46,34 @@ fn sobol_2d(index: u32) -> (u32, u32) {
         i >>= 1;
         v ^= v >> 1;
     }
+    d1
+}
+
+/// Dimension 1 is linear over GF(2) in the index bits, so it is the XOR of four byte tables
+/// (one lookup per index byte instead of a loop over 32 bits).
+static SOBOL_D1_BYTES: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut x = 0;
+        while x < 256 {
+            t[b][x] = sobol_d1_direct((x as u32) << (8 * b));
+            x += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// Sobol dimension 0 (van der Corput) and dimension 1, as 32-bit fractions.
+#[inline]
+fn sobol_2d(index: u32) -> (u32, u32) {
+    let d0 = index.reverse_bits();
+    let t = &SOBOL_D1_BYTES;
+    let d1 = t[0][(index & 0xff) as usize]
+        ^ t[1][((index >> 8) & 0xff) as usize]
+        ^ t[2][((index >> 16) & 0xff) as usize]
+        ^ t[3][(index >> 24) as usize];
     (d0, d1)
 }
 
@@ -143,6 +169,16 @@ mod tests {
             cells[(u * 16.0) as usize * 16 + (v * 16.0) as usize] += 1;
         }
         assert!(cells.iter().all(|&c| c == 1));
+    }
+
+    #[test]
+    fn table_sobol_equals_direct() {
+        let mut x = 12345u32;
+        for _ in 0..10_000 {
+            x = hash_u32(x);
+            assert_eq!(sobol_2d(x).1, sobol_d1_direct(x));
+        }
+        assert_eq!(sobol_2d(u32::MAX).1, sobol_d1_direct(u32::MAX));
     }
 
     #[test]

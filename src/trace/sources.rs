@@ -150,6 +150,15 @@ impl SkyDistribution {
         Some(SkyDistribution { total: acc, cdf })
     }
 
+    /// Directions uniform over the whole sphere (pdf 1/4π), on the same grid: for estimates that
+    /// must serve every sky, such as daylight coefficients, where no sky's brightness may shape
+    /// the sampling.
+    pub fn uniform() -> SkyDistribution {
+        let cells = SKY_NZ * SKY_NPHI;
+        // Integer-valued partial sums are exact in f32 at this size, so every cell is equally likely.
+        SkyDistribution { cdf: (1..=cells).map(|i| i as f32).collect(), total: cells as f32 }
+    }
+
     /// Sample a direction; returns it and its solid-angle pdf.
     #[inline]
     pub fn sample(&self, u1: f32, u2: f32) -> (Vec3, f32) {

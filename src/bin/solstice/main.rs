@@ -5,9 +5,11 @@
 
 mod args;
 mod demo;
+mod progressive;
 mod glare;
 mod render;
 mod sensors;
+mod skymtx;
 
 use solstice::error::{Error, Result};
 use std::path::Path;
@@ -33,6 +35,11 @@ USAGE:
       accepted and ignored: Solstice computes without those approximations.
   solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
   solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
+  solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER
+      gendaymtx-compatible sky matrix (ASCII, ground patch first) of an EPW or .wea file ('-' reads
+      standard input): -m Reinhart subdivision (1 = Tregenza), -O0 visible / -O1 solar radiance,
+      -d sun only, -s sky only, -r rotation (degrees), -g ground reflectance, -c sky colour,
+      -h no header, -u sun-up steps only, -5 one sun patch with a disc of the given diameter
   solstice demo [--samples DIR]     run the bundled sample office and print sensor illuminance
   solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
   solstice version
@@ -66,6 +73,8 @@ fn run(args: &[String]) -> Result<()> {
         Some("bench") => cmd_bench(&args[1..]),
         Some("render") => render::cmd_render(&args[1..]),
         Some("glare") => glare::cmd_glare(&args[1..]),
+        Some("skymtx") => skymtx::cmd_skymtx(&args[1..]),
+        Some("session") => progressive::cmd_session(&args[1..]),
         Some(other) => Err(Error::invalid(format!("unknown command '{other}' (try 'solstice help')"))),
     }
 }
