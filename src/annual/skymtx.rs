@@ -38,11 +38,14 @@
 //! * The sun spread over the 4 patches nearest to it, weights 1/(1.002 − cos),
 //!   each share divided by that patch's solid angle (or, with `-5 d`, all in
 //!   the nearest patch over the solid angle of a `d`° disc). The sun is added
-//!   whenever the direct-normal value is positive, even slightly below the
-//!   horizon; `-s` removes it from the sky patches but **not** from the
-//!   ground, whose radiance always includes direct-horizontal light.
+//!   whenever the direct-normal value exceeds 1e-4, wherever the sun is (even
+//!   below the horizon, where gendaymtx warns if the record is bright); `-s`
+//!   removes it from the sky patches but **not** from the ground, whose
+//!   radiance always includes the direct-horizontal light of a risen sun.
+//! * A record with direct + diffuse ≤ 1e-4 is an all-zero column ("night").
 //! * Dew point (EPW only) averaged over the record and the two before it for
-//!   the precipitable water; `.wea` input keeps gendaymtx's 11 °C.
+//!   the precipitable water (a missing one restarts the average and keeps
+//!   the last value); `.wea` input keeps gendaymtx's 11 °C.
 //! * Single-precision storage where gendaymtx stores `float` (patch angles,
 //!   solid angles, colours, weather values, the matrix itself).
 //!
@@ -137,6 +140,17 @@ impl PatchBasis {
         } else {
             mf * TREGENZA_ROWS[row / mf]
         }
+    }
+
+    /// Sky patches in the bands below band `row`.
+    fn patches_below(&self, row: usize) -> usize {
+        let mf = self.mf as usize;
+        let group = row.min(7 * mf) / mf;
+        let full: usize = TREGENZA_ROWS[..group].iter().sum();
+        let partial = TREGENZA_ROWS
+            .get(group)
+            .map_or(0, |n| (row - group * mf) * n);
+        mf * (mf * full + partial)
     }
 
     fn place(&self, patch: usize) -> PatchPlace {
@@ -239,7 +253,7 @@ impl PatchBasis {
         let azi = azi / DEGREE;
         let alpha = 90.0 / (f64::from(self.mf) * 7.0 + 0.5);
         let row = (alt / alpha).floor() as usize;
-        let below: usize = (0..row).map(|r| self.band_count(r)).sum();
+        let below = self.patches_below(row);
         let inc = 360.0 / self.band_count(row) as f64;
         let step = if 359.9999 - 0.5 * inc - azi > 0.0 {
             ((azi + 0.5 * inc) / inc).floor() as usize
@@ -387,12 +401,12 @@ impl SkyMatrixOptions {
                 )));
             }
         }
-        if let Some(d) = self.sun_disc_diameter {
-            if !(d.is_finite() && d > 0.0) {
-                return Err(Error::invalid(format!(
-                    "the sun disc diameter (-5) must be a positive number of degrees, got {d}"
-                )));
-            }
+        if let Some(d) = self.sun_disc_diameter
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(Error::invalid(format!(
+                "the sun disc diameter (-5) must be a positive number of degrees, got {d}"
+            )));
         }
         Ok(())
     }
@@ -465,12 +479,12 @@ const DIRECT_EFFICACY: [[f64; 4]; 8] = [
     [101.18, 1.58, -1.10, -8.29],
 ];
 
-/// Clearness bin of ε (gendaymtx's `GetCategoryIndex`; 8 when outside all
-/// bins, which the clamps prevent).
+/// Clearness bin of ε (gendaymtx's `GetCategoryIndex`; the clamps keep ε
+/// inside the bins, and anything else gets the last one).
 fn clearness_bin(epsilon: f64) -> usize {
     (0..8)
         .find(|&i| epsilon >= CLEARNESS_BOUNDS[i] && epsilon < CLEARNESS_BOUNDS[i + 1])
-        .unwrap_or(8)
+        .unwrap_or(7)
 }
 
 /// The scalar part of one time step's sky: everything but the patches.
@@ -600,7 +614,7 @@ impl PerezSky {
         } else {
             self.delta
         };
-        let x = |k: usize, j: usize| PEREZ[self.bin.min(7)][4 * k + j];
+        let x = |k: usize, j: usize| PEREZ[self.bin][4 * k + j];
         let lin = |k: usize| x(k, 0) + x(k, 1) * sz + delta * (x(k, 2) + x(k, 3) * sz);
         let mut c = [lin(0), lin(1), lin(2), lin(3), lin(4)];
         if self.bin == 0 {
@@ -965,13 +979,13 @@ fn sky_patches(
     let c = sky.coefficients();
     let (cos_sz, sin_sz) = (sky.sun_zenith.cos(), sky.sun_zenith.sin());
     let mut horizontal = 0.0;
-    for p in 1..table.len() {
+    for (p, v) in col.iter_mut().enumerate().skip(1) {
         let cos_gamma = cos_sz * table.cos_zenith[p]
             + sin_sz * table.sin_zenith[p] * (table.azimuth[p] - step.azimuth).abs().cos();
         // (clamped: rounding may push it past 1, where acos has no value)
         let gamma = cos_gamma.clamp(-1.0, 1.0).acos();
         let l = relative_luminance(&c, gamma, table.cos_zenith[p]).max(0.0) as f32;
-        col[p] = [l; 3];
+        *v = [l; 3];
         horizontal += f64::from(l) * table.sin_altitude[p] * table.solid_angle[p];
     }
     if horizontal <= FTINY {
@@ -1020,8 +1034,8 @@ fn add_sun(
     for (&(_, p), w) in near[..nsuns].iter().zip(&weights) {
         let share = (w * sky.direct_illum / (WHITE_EFFICACY * total)) as f32;
         let value = (f64::from(share) / disc.unwrap_or(table.solid_angle[p])) as f32;
-        for k in 0..3 {
-            col[p][k] += value * opts.sun_color[k];
+        for (c, s) in col[p].iter_mut().zip(opts.sun_color) {
+            *c += value * s;
         }
     }
 }

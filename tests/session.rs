@@ -1,0 +1,209 @@
+//! Progressive sessions: per-frame glare against RADIANCE's converged reference (the early-frame
+//! remedy), restarts on edits, no mixed-version frames, stop rules, and BVH reuse on edits.
+//! Frame counts stand in for time (timings are benchmarks, BENCHMARKS.md §7); every run fixes its
+//! seed.
+
+use solstice::accel::{Accel, BlasCache};
+use solstice::image::View;
+use solstice::session::{LiveScene, Session, SessionOptions, StopMetric, StopRule};
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
+
+fn office(sky: &str) -> Arc<LiveScene> {
+    let live = Arc::new(LiveScene::new());
+    for f in ["materials.rad", "office.rad", sky] {
+        live.load(Path::new(&format!("{DIR}{f}")), 0).unwrap();
+    }
+    live
+}
+
+fn view(file: &str) -> View {
+    let mut v = View::default();
+    v.apply_view_file(&format!("{DIR}views/{file}")).unwrap();
+    v
+}
+
+/// evalglare 3.06 on RADIANCE 6.0a's converged 512² renders (tests/data/render/hq_reference.txt).
+fn reference_dgp(case: &str) -> f64 {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
+    let line = text.lines().find(|l| l.starts_with(case)).unwrap();
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+/// The acceptance on the two office views that are not saturated (with the sun in
+/// view DGP is 1 from frame 0): frame 1 within ±0.05 of converged, never more than 0.02 under
+/// it, and within ±0.02 after the frames two seconds buy on the benchmark machine (6 frames).
+/// "Converged" is RADIANCE's reference; Solstice's own converged figures differ from it by
+/// −0.003 and +0.0004 (BENCHMARKS.md §5), inside the tolerances.
+#[test]
+fn early_frame_dgp_stays_near_converged() {
+    for (case, sky, vf) in [("clear_sunlit", "sky_clear.rad", "sunlit.vf"), ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf")] {
+        let reference = reference_dgp(case);
+        let opts = SessionOptions { seed: 11, ..SessionOptions::default() };
+        let s = Session::new(office(sky), view(vf), opts).unwrap();
+        for frame in 0..=6u32 {
+            let info = s.step(Duration::ZERO).unwrap();
+            assert_eq!(info.frames_total, frame + 1);
+            let g = s.glare().unwrap();
+            eprintln!("{case} frame {frame}: DGP {:.4} ± {:.4} (reference {reference:.4}), Ev {:.1} ± {:.1}, {} sources", g.dgp, g.dgp_se, g.ev, g.ev_se, g.sources);
+            if frame >= 1 {
+                assert!(g.dgp >= reference - 0.02, "{case} frame {frame}: DGP {} under-predicts {reference}", g.dgp);
+                assert!((g.dgp - reference).abs() <= 0.05, "{case} frame {frame}: DGP {} vs {reference}", g.dgp);
+            }
+            if frame == 6 {
+                assert!((g.dgp - reference).abs() <= 0.02, "{case} frame {frame}: DGP {} vs {reference}", g.dgp);
+            }
+        }
+    }
+}
+
+/// Ev after frame 1 within 1 % of RADIANCE's rtrace -I at the eye (tests/data/render/ev_reference.txt),
+/// with the sun in view (the exact sun term) and for the sunlit view.
+#[test]
+fn ev_after_frame_one() {
+    for (sky, vf, reference) in [("sky_clear.rad", "fisheye.vf", 48107.0197), ("sky_clear.rad", "sunlit.vf", 586.347436)] {
+        let s = Session::new(office(sky), view(vf), SessionOptions { seed: 5, ..SessionOptions::default() }).unwrap();
+        s.step(Duration::ZERO).unwrap();
+        s.step(Duration::ZERO).unwrap();
+        let g = s.glare().unwrap();
+        let rel = (g.ev - reference) / reference;
+        eprintln!("{vf}: Ev {:.1} ± {:.1} vs {reference}: {:+.3} %", g.ev, g.ev_se, rel * 100.0);
+        assert!(rel.abs() < 0.01, "{vf}: Ev {} vs {reference}", g.ev);
+    }
+}
+
+/// An edit restarts accumulation at the next frame; the image reports the version it shows.
+#[test]
+fn edits_restart_accumulation() {
+    let live = office("sky_clear.rad");
+    live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
+    let opts = SessionOptions { width: 64, height: 64, seed: 2, ..SessionOptions::default() };
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts).unwrap();
+    for _ in 0..3 {
+        s.step(Duration::ZERO).unwrap();
+    }
+    let with_blinds = s.glare().unwrap();
+    assert_eq!(s.info().frames_total, 3);
+    let v0 = live.version();
+    live.edit(|sc| {
+        sc.set_layer_visible(1, false);
+        Ok(())
+    })
+    .unwrap();
+    assert!(live.version() > v0);
+    let info = s.step(Duration::ZERO).unwrap();
+    assert_eq!(info.frames_total, 1, "accumulation restarts");
+    assert_eq!(info.scene_version, live.version());
+    for _ in 0..2 {
+        s.step(Duration::ZERO).unwrap();
+    }
+    let open = s.glare().unwrap();
+    // Blinds cut the light at the back of the room.
+    assert!(open.ev > with_blinds.ev * 1.3, "open {} vs blinds {}", open.ev, with_blinds.ev);
+}
+
+/// A background session while another thread edits: every image is of one version (a black
+/// box in front of the eye is either there, and the image is dark, or not).
+#[test]
+fn background_frames_never_mix_versions() {
+    let live = office("sky_uniform.rad");
+    let black = live.edit(|s| s.define_material_text("void plastic black 0 0 5 0 0 0 0 0")).unwrap();
+    // A box around the eye of sunlit.vf (0.8 6.0 1.5): it sees only black when present.
+    let (c, r) = ([0.8, 6.0, 1.5], 0.3);
+    let mut xyz = Vec::new();
+    for k in 0..8 {
+        xyz.extend([c[0] + if k & 1 == 0 { -r } else { r }, c[1] + if k & 2 == 0 { -r } else { r }, c[2] + if k & 4 == 0 { -r } else { r }]);
+    }
+    let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let tris: Vec<u32> = quads.iter().flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]]).collect();
+    let cage = live.edit(|s| s.add_mesh("cage", &xyz, &tris, black, 7)).unwrap();
+    let opts = SessionOptions { width: 32, height: 32, seed: 3, ..SessionOptions::default() };
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts).unwrap();
+    s.start().unwrap();
+    let mut checked = 0;
+    for i in 0..40 {
+        let visible = i % 2 == 0;
+        let version = live
+            .edit(|sc| {
+                sc.set_layer_visible(7, visible);
+                if i % 5 == 0 {
+                    sc.set_mesh_transform(cage, glam::DMat4::from_translation(glam::DVec3::new(0.0, 0.0, 0.001 * i as f64)))?;
+                }
+                Ok(sc.version)
+            })
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(30));
+        let info = s.info();
+        if info.frames_total > 0 && info.scene_version == version {
+            let (_, _, px) = s.radiance().unwrap();
+            let lum: f32 = px.iter().map(|c| c[0] + c[1] + c[2]).sum::<f32>() / px.len() as f32;
+            if visible {
+                assert!(lum == 0.0, "version {version}: cage present but the image is lit ({lum})");
+            } else {
+                assert!(lum > 0.0, "version {version}: cage hidden but the image is black");
+            }
+            checked += 1;
+        }
+    }
+    s.stop();
+    assert!(checked >= 5, "only {checked} images matched the current version");
+}
+
+/// The stop rule ends refinement once DGP's standard error is below the target, and a later
+/// edit starts refining again.
+#[test]
+fn stop_rule_ends_refinement() {
+    let live = office("sky_overcast.rad");
+    let opts = SessionOptions {
+        width: 64,
+        height: 64,
+        seed: 4,
+        stop: Some(StopRule { metric: StopMetric::Dgp, target: 0.01, min_frames: 3 }),
+        ..SessionOptions::default()
+    };
+    let s = Session::new(live.clone(), view("fisheye.vf"), opts).unwrap();
+    let mut frames = 0;
+    while !s.info().converged {
+        s.step(Duration::ZERO).unwrap();
+        frames += 1;
+        assert!(frames < 200, "never converged");
+    }
+    let g = s.glare().unwrap();
+    assert!(g.dgp_se <= 0.01 && g.frames >= 3, "{g:?}");
+    // Converged: a step renders nothing.
+    assert_eq!(s.step(Duration::ZERO).unwrap().frames_rendered, 0);
+    live.edit(|sc| sc.set_sky_text(&std::fs::read_to_string(format!("{DIR}sky_clear.rad")).unwrap())).unwrap();
+    assert_eq!(s.step(Duration::ZERO).unwrap().frames_rendered, 1);
+    assert!(!s.info().converged);
+}
+
+/// A layer toggle, a transform and a material swap reuse every bottom level; a mesh replace
+/// rebuilds only that mesh's.
+#[test]
+fn edits_rebuild_only_what_changed() {
+    let live = office("sky_clear.rad");
+    live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
+    let grey = live.edit(|s| s.define_material_text("void plastic grey 0 0 5 .5 .5 .5 0 0")).unwrap();
+    let quad = [0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.];
+    let m = live.edit(|s| s.add_mesh("q", &quad, &[0, 1, 2, 0, 2, 3], grey, 2)).unwrap();
+    let mut cache = BlasCache::default();
+    let scene = live.read().clone();
+    let a = Accel::build_cached(&scene, &mut cache);
+    assert_eq!(a.blas.len(), 3, "office layer, blinds layer, the host mesh");
+    let same = |a: &Accel, b: &Accel| a.blas.iter().filter(|x| b.blas.iter().any(|y| Arc::ptr_eq(x, y))).count();
+    let mut s2 = scene.clone();
+    s2.set_mesh_transform(m, glam::DMat4::from_translation(glam::DVec3::Z)).unwrap();
+    s2.set_mesh_material(m, 0).unwrap();
+    let b = Accel::build_cached(&s2, &mut cache);
+    assert_eq!(same(&a, &b), 3, "transform and material swap reuse all bottom levels");
+    s2.set_layer_visible(1, false);
+    let c = Accel::build_cached(&s2, &mut cache);
+    assert_eq!((c.blas.len(), same(&b, &c)), (2, 2), "hiding the blinds drops one, reuses two");
+    s2.replace_mesh(m, &quad, &[0, 2, 1, 0, 3, 2]).unwrap();
+    let d = Accel::build_cached(&s2, &mut cache);
+    assert_eq!(same(&c, &d), 1, "a replace rebuilds that mesh only");
+    assert_eq!(cache.len(), 2, "the cache holds only what the last build used");
+}
