@@ -363,7 +363,7 @@ typedef struct SolRegionResult {
 
 /**
  * Glare figures of the current image, each with its standard error (from the frame-to-frame
- * variance of the pixels; 0 after frame 0, which has none). Set `size`, and `regions` /
+ * variance of the pixels; 0 until two full frames exist, i.e. `frames` ≥ 3). Set `size`, and `regions` /
  * `regions_capacity` if regions are registered, before the call.
  */
 typedef struct SolGlare {

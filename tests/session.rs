@@ -48,7 +48,8 @@ fn early_frame_dgp_stays_near_converged() {
             let info = s.step(Duration::ZERO).unwrap();
             assert_eq!(info.frames_total, frame + 1);
             let g = s.glare().unwrap();
-            eprintln!("{case} frame {frame}: DGP {:.4} ± {:.4} (reference {reference:.4}), Ev {:.1} ± {:.1}, {} sources", g.dgp, g.dgp_se, g.ev, g.ev_se, g.sources);
+            let raw = raw_evalglare_dgp(&s, vf);
+            eprintln!("{case} frame {frame}: DGP {:.4} ± {:.4} (reference {reference:.4}; evalglare on the same image {raw:.4}), Ev {:.1} ± {:.1}, {} sources", g.dgp, g.dgp_se, g.ev, g.ev_se, g.sources);
             if frame >= 1 {
                 assert!(g.dgp >= reference - 0.02, "{case} frame {frame}: DGP {} under-predicts {reference}", g.dgp);
                 assert!((g.dgp - reference).abs() <= 0.05, "{case} frame {frame}: DGP {} vs {reference}", g.dgp);
@@ -58,6 +59,37 @@ fn early_frame_dgp_stays_near_converged() {
             }
         }
     }
+}
+
+/// evalglare's DGP of the session's current mean image, without the early-frame remedy.
+fn raw_evalglare_dgp(s: &Session, vf: &str) -> f64 {
+    use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
+    let (w, h, px) = s.radiance().unwrap();
+    let frame = view(vf).frame().unwrap();
+    let lum = px.iter().map(|&c| solstice::image::display::luminance(c)).collect();
+    let img = LuminanceImage::new(w, h, lum, frame).unwrap();
+    evaluate(&img, &PixelGeometry::new(&frame, w, h).unwrap(), &GlareOptions::default()).unwrap().dgp
+}
+
+/// The remedy against evalglare's own detection on early frames of the sunlit view, where
+/// noisy wall pixels cross the 2000 cd/m² threshold: over five seeds, frame 1's DGP error with
+/// the remedy is smaller than without it, and never an under-prediction beyond 0.02.
+#[test]
+fn remedy_beats_plain_detection_on_early_frames() {
+    let reference = reference_dgp("clear_sunlit");
+    let (mut err_remedy, mut err_plain) = (0.0, 0.0);
+    for seed in 21..26 {
+        let s = Session::new(office("sky_clear.rad"), view("sunlit.vf"), SessionOptions { seed, ..SessionOptions::default() }).unwrap();
+        s.step(Duration::ZERO).unwrap();
+        s.step(Duration::ZERO).unwrap();
+        let g = s.glare().unwrap();
+        let raw = raw_evalglare_dgp(&s, "sunlit.vf");
+        eprintln!("seed {seed}: frame 1 DGP {:.4} with the remedy, {raw:.4} with evalglare's detection, reference {reference:.4}", g.dgp);
+        assert!(g.dgp >= reference - 0.02);
+        err_remedy += (g.dgp - reference).abs();
+        err_plain += (raw - reference).abs();
+    }
+    assert!(err_remedy < err_plain, "remedy {err_remedy} vs plain {err_plain}");
 }
 
 /// Ev after frame 1 within 1 % of RADIANCE's rtrace -I at the eye (tests/data/render/ev_reference.txt),

@@ -303,7 +303,7 @@ mod tests {
 
     #[test]
     fn versions() {
-        assert_eq!(sol_abi_version(), 1 << 16);
+        assert_eq!(sol_abi_version(), (1 << 16) | SOL_ABI_VERSION_MINOR);
         let v = unsafe { CStr::from_ptr(sol_version()) }.to_str().unwrap();
         assert_eq!(v, format!("solstice {}", crate::VERSION));
     }

@@ -675,7 +675,7 @@ pub struct SolRegionResult {
 }
 
 /// Glare figures of the current image, each with its standard error (from the frame-to-frame
-/// variance of the pixels; 0 after frame 0, which has none). Set `size`, and `regions` /
+/// variance of the pixels; 0 until two full frames exist, i.e. `frames` ≥ 3). Set `size`, and `regions` /
 /// `regions_capacity` if regions are registered, before the call.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]

@@ -107,19 +107,31 @@ impl<'a> Renderer<'a> {
     /// Trace pass number `pass`: one radiance sample (W/sr/m² RGB) per pixel, rows from the
     /// top. Non-finite samples (never expected) count as black rather than poisoning the mean.
     pub fn pass(&self, pass: u32) -> Vec<[f32; 3]> {
+        self.pass_in_blocks(pass, 1)
+    }
+
+    /// Like [`Renderer::pass`] with one sample per `block × block` pixels, through a jittered
+    /// point of the whole block, copied to its pixels (a quick preview; suns stay exact per
+    /// pixel).
+    pub fn pass_in_blocks(&self, pass: u32, block: usize) -> Vec<[f32; 3]> {
+        let block = block.max(1);
         let tracer = Tracer::new(self.scene, &self.trace);
         let camera = &self.camera;
-        let w = camera.width;
+        let (w, h) = (camera.width, camera.height);
         let eye = |x: f64, y: f64| {
             camera.frame.ray(x, y).map(|(o, d)| (self.scene.accel.to_frame(o), d.normalize().as_vec3()))
         };
-        let mut out = vec![[0.0f32; 3]; w * camera.height];
-        out.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-            for (i, px) in row.iter_mut().enumerate() {
-                let key = (j * w + i) as u32;
+        let mut out = vec![[0.0f32; 3]; w * h];
+        out.par_chunks_mut(w * block).enumerate().for_each(|(bj, rows)| {
+            let rows_here = rows.len() / w;
+            for bi in 0..w.div_ceil(block) {
+                let (i0, j0) = (bi * block, bj * block);
+                let key = (j0 * w + i0) as u32;
                 let mut sampler = Sampler::new(self.seed, key, pass);
                 let (u, v) = sampler.next_2d();
-                let (x, y) = camera.image_point(i, j, u, v);
+                let cols = block.min(w - i0);
+                // A jittered point of the block (of the pixel when block = 1).
+                let (x, y) = camera.image_point(i0, j0, u * cols as f32, v * rows_here as f32);
                 let Some((o, d)) = eye(x, y) else { continue };
                 let l = if self.suns.is_empty() {
                     tracer.radiance_sample(o, d, &mut sampler)
@@ -127,7 +139,11 @@ impl<'a> Renderer<'a> {
                     tracer.radiance_sample_without_visible_suns(o, d, &mut sampler)
                 };
                 if l.is_finite() {
-                    *px = l.to_array();
+                    for r in 0..rows_here {
+                        for px in &mut rows[r * w + i0..r * w + i0 + cols] {
+                            *px = l.to_array();
+                        }
+                    }
                 }
             }
         });

@@ -122,6 +122,15 @@ pub fn estimate(
 ) -> Result<GlareEstimate> {
     let (w, h) = (geom.width(), geom.height());
     let view = *geom.view();
+    // The session knows its view: evalglare's guard against fisheyes mislabelled as perspective
+    // (black corners) would only refuse dark early frames of real perspective views.
+    let forced;
+    let opts = if opts.force {
+        opts
+    } else {
+        forced = GlareOptions { force: true, ..opts.clone() };
+        &forced
+    };
     let valid: Vec<bool> = (0..w * h).map(|k| geom.is_valid(k % w, k / w)).collect();
     let mean_img = LuminanceImage::new(w, h, lum.to_vec(), view)?;
     let plain = evaluate(&mean_img, geom, opts)?;

@@ -169,11 +169,22 @@ struct MisState {
     patch: bool,
 }
 
+/// Where a tracer draws its explicit sky samples from.
+#[derive(Clone, Copy)]
+enum SkySampling<'a> {
+    /// No sky to sample.
+    None,
+    /// A share `portal_fraction` through the portals, the rest by the sky's brightness.
+    Mixture(&'a SkyDistribution),
+    /// Through the portals only (stratified over their area); the cosine-sampled indirect ray
+    /// covers every other direction.
+    Portals,
+}
+
 pub struct Tracer<'a> {
     pub scene: &'a PreparedScene,
     pub settings: &'a TraceSettings,
-    /// The distribution explicit sky samples are drawn from (the scene's, unless replaced).
-    sky: Option<&'a SkyDistribution>,
+    sky: SkySampling<'a>,
     /// Fraction of sky samples drawn through portals when there are any.
     portal_fraction: f32,
     /// Fraction of diffuse indirect directions drawn through portals instead of by the cosine
@@ -191,17 +202,24 @@ enum Next {
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
-        Self::with_sky_distribution(scene, settings, scene.sky.as_ref())
+        let sky = match &scene.sky {
+            Some(sky) => SkySampling::Mixture(sky),
+            None => SkySampling::None,
+        };
+        Self::with_sky_sampling(scene, settings, sky)
     }
 
-    /// A tracer that draws explicit sky samples from `sky` instead of the scene's sky-brightness
-    /// distribution: daylight coefficients must serve every sky, so they sample with a density
-    /// that does not depend on any particular one.
-    pub fn with_sky_distribution(
-        scene: &'a PreparedScene,
-        settings: &'a TraceSettings,
-        sky: Option<&'a SkyDistribution>,
-    ) -> Tracer<'a> {
+    /// A tracer for a sky of uniform radiance, such as the unit patches of daylight coefficients:
+    /// explicit sky samples go through the window portals only (none without portals), since no
+    /// particular sky's brightness may shape them and for a uniform sky the cosine-sampled
+    /// indirect ray is already the ideal sampling of every other direction. The portal points are
+    /// stratified over the portals' area by the sample sequence.
+    pub fn for_uniform_sky(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
+        let portals = settings.use_portals && scene.portals.is_some();
+        Self::with_sky_sampling(scene, settings, if portals { SkySampling::Portals } else { SkySampling::None })
+    }
+
+    fn with_sky_sampling(scene: &'a PreparedScene, settings: &'a TraceSettings, sky: SkySampling<'a>) -> Tracer<'a> {
         let portals = settings.use_portals && scene.portals.is_some();
         // Mixture fractions tuned on the sample office (variance × rays per sample, sensors at the
         // front, middle and back under clear and overcast skies): BENCHMARKS.md, "Sampling choices".
@@ -496,8 +514,11 @@ impl<'a> Tracer<'a> {
     /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
     #[inline]
     fn sky_pdf(&self, dir: Vec3, portal_pdf: f32) -> f32 {
-        let Some(sky) = self.sky else { return 0.0 };
-        (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf
+        match self.sky {
+            SkySampling::None => 0.0,
+            SkySampling::Mixture(sky) => (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf,
+            SkySampling::Portals => portal_pdf,
+        }
     }
 
     /// Portal-sampling pdf of direction `dir` from point `p` (0 without portals).
@@ -588,17 +609,27 @@ impl<'a> Tracer<'a> {
             }
         }
         if ambient && v.lobes.has_diffuse() {
-            if let Some(sky) = self.sky {
-                let (u1, u2) = sampler.next_2d();
-                let choose = sampler.next_1d();
-                let dir = match (&scene.portals, choose < self.portal_fraction) {
-                    (Some(portals), true) => {
-                        let u3 = sampler.next_1d();
-                        let (q, _) = portals.sample_point(u1, u2, u3);
-                        (q - v.p).normalize_or_zero()
-                    }
-                    _ => sky.sample(u1, u2).0,
-                };
+            let dir = match self.sky {
+                SkySampling::None => None,
+                SkySampling::Mixture(sky) => {
+                    let (u1, u2) = sampler.next_2d();
+                    let choose = sampler.next_1d();
+                    Some(match (&scene.portals, choose < self.portal_fraction) {
+                        (Some(portals), true) => {
+                            let u3 = sampler.next_1d();
+                            let (q, _) = portals.sample_point(u1, u2, u3);
+                            (q - v.p).normalize_or_zero()
+                        }
+                        _ => sky.sample(u1, u2).0,
+                    })
+                }
+                SkySampling::Portals => {
+                    let portals = scene.portals.as_ref().expect("portal sky sampling implies portals");
+                    let (u1, u2) = sampler.next_2d();
+                    Some((portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero())
+                }
+            };
+            if let Some(dir) = dir {
                 let f = diffuse_cos(v, dir);
                 if f.max_element() > 0.0 {
                     if let Some(tr) = self.transmit(v, dir, f32::INFINITY) {

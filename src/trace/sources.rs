@@ -150,15 +150,6 @@ impl SkyDistribution {
         Some(SkyDistribution { total: acc, cdf })
     }
 
-    /// Directions uniform over the whole sphere (pdf 1/4π), on the same grid: for estimates that
-    /// must serve every sky, such as daylight coefficients, where no sky's brightness may shape
-    /// the sampling.
-    pub fn uniform() -> SkyDistribution {
-        let cells = SKY_NZ * SKY_NPHI;
-        // Integer-valued partial sums are exact in f32 at this size, so every cell is equally likely.
-        SkyDistribution { cdf: (1..=cells).map(|i| i as f32).collect(), total: cells as f32 }
-    }
-
     /// Sample a direction; returns it and its solid-angle pdf.
     #[inline]
     pub fn sample(&self, u1: f32, u2: f32) -> (Vec3, f32) {
@@ -273,6 +264,19 @@ impl Portals {
         let t = &self.tris[i];
         let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
         (triangle_point(t[0], t[1], t[2], u2, u3), n)
+    }
+
+    /// A uniformly distributed point on the portal set from one 2D sample: `u1` picks the
+    /// triangle and, rescaled within its share, places the point with `u2`, so a stratified
+    /// (u1, u2) sequence stays stratified over the portals' area.
+    #[inline]
+    pub fn sample_point_2d(&self, u1: f32, u2: f32) -> Vec3 {
+        let i = sample_cdf(&self.cdf, u1);
+        let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
+        let w = self.cdf[i] - lo;
+        let v = ((u1 * self.total_area - lo) / w.max(1e-30)).clamp(0.0, 0.99999994);
+        let t = &self.tris[i];
+        triangle_point(t[0], t[1], t[2], v, u2)
     }
 }
 

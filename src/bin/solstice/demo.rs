@@ -5,7 +5,12 @@ use solstice::error::{Error, Result};
 use solstice::points::parse_points;
 use solstice::trace::PreparedScene;
 use solstice::trace::sensors::{SensorOptions, compute_sensors};
+use crate::progressive;
+use solstice::image::display::write_png;
+use solstice::image::{View, write_picture};
+use solstice::session::{LiveScene, Session, SessionOptions};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 fn samples_dir(args: &[String]) -> Result<PathBuf> {
@@ -58,6 +63,29 @@ pub fn cmd_demo(args: &[String]) -> Result<()> {
             }
         }
     }
+    glare_view(&dir)
+}
+
+/// The glare view (views/sunlit.vf: the back desk looking at the sunlit window wall) rendered
+/// progressively for a few seconds, DGP printed every second, the image written.
+fn glare_view(dir: &Path) -> Result<()> {
+    let live = Arc::new(LiveScene::new());
+    for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+        live.load(&dir.join(f), 0)?;
+    }
+    let mut view = View::default();
+    view.apply_view_file(&dir.join("views/sunlit.vf").display().to_string())?;
+    println!("progressive glare session, 512x512 angular fisheye (views/sunlit.vf), clear sky, 4 s:");
+    let session = Session::new(live, view, SessionOptions::default())?;
+    progressive::run(&session, 4.0, &progressive::Report { every_frame: false })?;
+    let out = PathBuf::from("target/demo");
+    std::fs::create_dir_all(&out).map_err(|e| Error::io(format!("{}: {e}", out.display())))?;
+    let hdr = out.join("glare.hdr");
+    write_picture(&hdr.display().to_string(), &session.picture()?)?;
+    let (w, h, rgba) = session.rgba8(false).ok_or_else(|| Error::invalid("no frame rendered"))?;
+    let png = out.join("glare.png");
+    write_png(&png.display().to_string(), w, h, &rgba)?;
+    println!("wrote {} and {}", hdr.display(), png.display());
     Ok(())
 }
 

@@ -1,7 +1,8 @@
 //! `solstice`: the command-line tool over the library, for batch runs, benchmarks and tests.
 //!
 //! Subcommands: `sensors` (rtrace -I style illuminance), `sky gensky|gendaylit …`, `demo`,
-//! `bench trace` (raw ray throughput). Run `solstice help` for the options.
+//! `bench trace` (raw ray throughput), `session` (progressive glare), `skymtx`. Run `solstice help`
+//! for the options.
 
 mod args;
 mod demo;
@@ -40,8 +41,13 @@ USAGE:
       standard input): -m Reinhart subdivision (1 = Tregenza), -O0 visible / -O1 solar radiance,
       -d sun only, -s sky only, -r rotation (degrees), -g ground reflectance, -c sky colour,
       -h no header, -u sun-up steps only, -5 one sun patch with a disc of the given diameter
-  solstice demo [--samples DIR]     run the bundled sample office and print sensor illuminance
+  solstice session [settings] SCENE_FILE... VIEW [-x W] [-y H] [--seconds S] [--frames N] [-o OUT.hdr]
+      a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
+      per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors
+  solstice demo [--samples DIR]     the bundled sample office: sensor illuminance under a clear and
+      an overcast sky, then the glare view rendered progressively (DGP every second) into target/demo
   solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
+  solstice bench session [--samples DIR] [--frames N]   session frame times, DGP by frame, edit-to-frame times
   solstice version
 ";
 
@@ -94,6 +100,7 @@ fn cmd_sky(args: &[String]) -> Result<()> {
 fn cmd_bench(args: &[String]) -> Result<()> {
     match args.first().map(String::as_str) {
         Some("trace") => solstice_bench_trace(&args[1..]),
+        Some("session") => progressive::cmd_bench_session(&args[1..]),
         _ => Err(Error::invalid("usage: solstice bench trace MESH.obj|MESH.tri RAYS.bin [--repeats N]")),
     }
 }

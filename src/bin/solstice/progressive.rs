@@ -102,3 +102,96 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     }
     Ok(())
 }
+
+/// `solstice bench session [--samples DIR] [--frames N]`: the sample office's two glare views
+/// at 512² — frame 0 time, full-frame times, DGP and Ev by frame — and the time from an edit
+/// (exterior blinds layer toggled, a host mesh moved) to the first frame of the new state.
+pub fn cmd_bench_session(args: &[String]) -> Result<()> {
+    let mut dir = PathBuf::from("samples/office");
+    let mut frames = 8u32;
+    let mut o = Opts { args, i: 0 };
+    while o.i < args.len() {
+        match args[o.i].as_str() {
+            "--samples" => dir = PathBuf::from(o.value("--samples")?),
+            "--frames" => frames = o.number("--frames", "a frame count")?,
+            other => return Err(Error::invalid(format!("unknown option '{other}' for 'solstice bench session'"))),
+        }
+        o.i += 1;
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    for vf in ["fisheye.vf", "sunlit.vf"] {
+        let live = Arc::new(LiveScene::new());
+        for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+            live.load(&dir.join(f), 0)?;
+        }
+        live.load(&dir.join("blinds.rad"), 1)?;
+        live.edit(|s| {
+            s.set_layer_visible(1, false);
+            Ok(())
+        })?;
+        // A host object: a 0.5 m cube on the back desk, on its own layer.
+        let grey = live.edit(|s| s.define_material_text("void plastic host_grey 0 0 5 .5 .5 .5 0 0"))?;
+        let mut xyz = Vec::new();
+        for k in 0..8 {
+            xyz.extend([1.0 + 0.5 * (k & 1) as f64, 6.4 + 0.5 * ((k >> 1) & 1) as f64, 0.75 + 0.5 * ((k >> 2) & 1) as f64]);
+        }
+        let quads = [[0u32, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let tris: Vec<u32> = quads.iter().flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]]).collect();
+        let cube = live.edit(|s| s.add_mesh("cube", &xyz, &tris, grey, 2))?;
+        let mut view = View::default();
+        view.apply_view_file(&dir.join("views").join(vf).display().to_string())?;
+        let session = Session::new(live.clone(), view, SessionOptions::default())?;
+        // Warm-up: the first snapshot builds every bottom level.
+        let t = Instant::now();
+        session.step(Duration::ZERO)?;
+        let first = t.elapsed().as_secs_f64() * 1e3;
+        let mut frame_ms = Vec::new();
+        let mut elapsed = 0.0;
+        let mut dgp_2s = None;
+        for _ in 0..frames {
+            let t = Instant::now();
+            session.step(Duration::ZERO)?;
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            elapsed += ms;
+            frame_ms.push(ms);
+            let g = session.glare()?;
+            if elapsed <= 2000.0 {
+                dgp_2s = Some(g.dgp);
+            }
+        }
+        let g = session.glare()?;
+        // Edits: each followed by the first frame of the new state.
+        let mut toggle = Vec::new();
+        let mut moved = Vec::new();
+        for k in 0..5 {
+            let t = Instant::now();
+            live.edit(|s| {
+                s.set_layer_visible(1, k % 2 == 0);
+                Ok(())
+            })?;
+            session.step(Duration::ZERO)?;
+            toggle.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            live.edit(|s| s.set_mesh_transform(cube, glam::DMat4::from_translation(glam::DVec3::new(0.05 * k as f64, 0.0, 0.0))))?;
+            session.step(Duration::ZERO)?;
+            moved.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        println!(
+            "{{\"view\":\"{vf}\",\"size\":{:?},\"first_frame0_ms\":{first:.1},\"frame_ms_median\":{:.1},\"frames_per_s\":{:.2},\"frames\":{frames},\"dgp_at_2s\":{},\"dgp_final\":{:.4},\"dgp_final_se\":{:.4},\"ev_final\":{:.1},\"ev_final_se\":{:.1},\"toggle_to_frame0_ms_median\":{:.1},\"transform_to_frame0_ms_median\":{:.1}}}",
+            session.size(),
+            median(frame_ms.clone()),
+            1e3 / median(frame_ms),
+            dgp_2s.map_or("null".to_string(), |d| format!("{d:.4}")),
+            g.dgp,
+            g.dgp_se,
+            g.ev,
+            g.ev_se,
+            median(toggle),
+            median(moved)
+        );
+    }
+    Ok(())
+}
