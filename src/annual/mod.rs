@@ -5,5 +5,6 @@
 pub mod coefficients;
 pub mod matrix;
 pub mod metrics;
+pub mod pipeline;
 pub mod product;
 pub mod skymtx;

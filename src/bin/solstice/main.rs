@@ -5,6 +5,7 @@
 //! for the options.
 
 mod args;
+mod annual;
 mod demo;
 mod progressive;
 mod glare;
@@ -44,6 +45,12 @@ USAGE:
   solstice session [settings] SCENE_FILE... VIEW [-x W] [-y H] [--seconds S] [--frames N] [-o OUT.hdr]
       a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
       per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors
+  solstice annual [settings] SCENE_FILE... --points GRID --weather FILE [--out DIR] [--hourly]
+      climate-based daylight metrics for a year: writes DIR/metrics.json (sda, ase, da_mean, udi,
+      cda_mean...), DIR/sensors.csv (per sensor: da, cda, ase_hours, udi bins) and with --hourly
+      DIR/illuminance.mtx (sensors x hours, lux, RADIANCE matrix); daylight coefficients by path
+      tracing (--samples N per sensor, -m MF patches) plus the sun at its true position each hour
+      (--sun-rays N); --occupancy CSV, --da LUX, --ase LUX, --ase-hours N, --udi LOW HIGH, -g RHO
   solstice demo [--samples DIR]     the bundled sample office: sensor illuminance under a clear and
       an overcast sky, then the glare view rendered progressively (DGP every second) into target/demo
   solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
@@ -81,6 +88,7 @@ fn run(args: &[String]) -> Result<()> {
         Some("glare") => glare::cmd_glare(&args[1..]),
         Some("skymtx") => skymtx::cmd_skymtx(&args[1..]),
         Some("session") => progressive::cmd_session(&args[1..]),
+        Some("annual") => annual::cmd_annual(&args[1..]),
         Some(other) => Err(Error::invalid(format!("unknown command '{other}' (try 'solstice help')"))),
     }
 }

@@ -1,0 +1,111 @@
+//! `solstice annual`: climate-based daylight metrics of a sensor grid for a year of weather.
+
+use crate::args::{Opts, load_scene, set_threads, trace_option};
+use solstice::annual::matrix::MatrixFormat;
+use solstice::annual::pipeline::{AnnualOptions, Stage, annual};
+use solstice::error::{Error, Result};
+use solstice::points::parse_points;
+use solstice::trace::PreparedScene;
+use solstice::weather::WeatherData;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+pub fn cmd_annual(args: &[String]) -> Result<()> {
+    let mut files = Vec::new();
+    let mut points: Option<PathBuf> = None;
+    let mut weather: Option<PathBuf> = None;
+    let mut out = PathBuf::from("annual");
+    let mut opts = AnnualOptions::default();
+    let mut quiet = false;
+    let mut o = Opts { args, i: 0 };
+    while o.i < args.len() {
+        let a = args[o.i].as_str();
+        if trace_option(&mut o, &mut opts.dc.trace)? {
+        } else {
+            match a {
+                "--points" => points = Some(PathBuf::from(o.value(a)?)),
+                "--weather" => weather = Some(PathBuf::from(o.value(a)?)),
+                "--out" => out = PathBuf::from(o.value(a)?),
+                "--hourly" => opts.hourly = true,
+                "--samples" | "-ad" => opts.dc.samples = o.number(a, "a sample count")?,
+                "-m" | "--mf" => opts.dc.mf = o.number(a, "a Reinhart subdivision (1 = 145 patches)")?,
+                "--sun-rays" => opts.sun.rays = o.number(a, "a ray count")?,
+                "--seed" => {
+                    opts.dc.seed = o.number(a, "an integer")?;
+                    opts.sun.seed = opts.dc.seed;
+                }
+                "-g" => opts.ground_reflectance = o.number(a, "a reflectance")?,
+                "--threads" | "-n" => set_threads(Some(o.number(a, "a thread count")?))?,
+                "--occupancy" => {
+                    let p = o.value(a)?;
+                    opts.occupancy = Some(solstice::annual::metrics::Occupancy::read_csv(p)?);
+                }
+                "--da" => opts.metrics.da_threshold = o.positive(a)? as f32,
+                "--ase" => opts.metrics.ase_threshold = o.positive(a)? as f32,
+                "--ase-hours" => opts.metrics.ase_hours = o.number(a, "an hour count")?,
+                "--udi" => {
+                    opts.metrics.udi_low = o.positive(a)? as f32;
+                    opts.metrics.udi_high = o.positive(a)? as f32;
+                }
+                "--quiet" => quiet = true,
+                _ if a.starts_with('-') => return Err(Error::invalid(format!("unknown option '{a}' for 'solstice annual'"))),
+                _ => files.push(PathBuf::from(a)),
+            }
+        }
+        o.i += 1;
+    }
+    let points = points.ok_or_else(|| Error::invalid("missing --points GRID (one 'x y z dx dy dz' sensor per line)"))?;
+    let weather = weather.ok_or_else(|| Error::invalid("missing --weather FILE (.epw or .wea)"))?;
+    let text = std::fs::read_to_string(&points).map_err(|e| Error::io(format!("{}: {e}", points.display())))?;
+    let sensors = parse_points(&text, &points.display().to_string())?;
+    let weather = WeatherData::read(&weather)?;
+    let scene = load_scene(&files)?;
+    let prepared = PreparedScene::new(&scene);
+    let show = !quiet && std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let mut last = (Stage::Coefficients, -1.0f64);
+    let mut progress = |stage: Stage, f: f64| {
+        if !show || (stage == last.0 && f - last.1 < 0.01 && f < 1.0) {
+            return;
+        }
+        last = (stage, f);
+        let name = match stage {
+            Stage::Coefficients => "daylight coefficients",
+            Stage::DirectSun => "direct sun",
+            Stage::Product => "hourly illuminance",
+        };
+        let bar = (f.clamp(0.0, 1.0) * 30.0) as usize;
+        eprint!("\r{name:<22} [{}{}] {:5.1} % {:7.1} s", "#".repeat(bar), " ".repeat(30 - bar), f * 100.0, start.elapsed().as_secs_f64());
+        if f >= 1.0 {
+            eprintln!();
+        }
+        let _ = std::io::stderr().flush();
+    };
+    let cancel = AtomicBool::new(false);
+    let result = annual(&prepared, &sensors, &weather, &opts, &mut progress, &cancel)?;
+    std::fs::create_dir_all(&out).map_err(|e| Error::io(format!("{}: {e}", out.display())))?;
+    let mut json = result.metrics.to_json(None)?;
+    let t = result.timings;
+    json["timings_s"] = serde_json::json!({
+        "sky_matrices": t.sky.as_secs_f64(),
+        "daylight_coefficients": t.coefficients.as_secs_f64(),
+        "direct_sun": t.direct_sun.as_secs_f64(),
+        "product_and_metrics": t.product.as_secs_f64(),
+    });
+    json["settings"] = serde_json::json!({
+        "mf": opts.dc.mf, "samples_per_sensor": opts.dc.samples, "sun_rays": opts.sun.rays,
+        "seed": opts.dc.seed, "ground_reflectance": opts.ground_reflectance,
+    });
+    let metrics_path = out.join("metrics.json");
+    std::fs::write(&metrics_path, serde_json::to_string_pretty(&json).expect("JSON") + "\n")
+        .map_err(|e| Error::io(format!("{}: {e}", metrics_path.display())))?;
+    let positions: Vec<[f64; 3]> = sensors.iter().map(|s| s.position.to_array()).collect();
+    result.metrics.save_sensors_csv(out.join("sensors.csv"), Some(&positions))?;
+    if let Some(h) = &result.hourly {
+        h.save(out.join("illuminance.mtx"), MatrixFormat::Ascii)?;
+    }
+    println!("{}", serde_json::to_string(&json).expect("JSON"));
+    Ok(())
+}
