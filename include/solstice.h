@@ -28,6 +28,15 @@
 #define SOL_ABI_VERSION_MINOR 1
 
 /**
+ * Matrix file formats for `sol_matrix_save`.
+ */
+#define SOL_MATRIX_ASCII 0
+
+#define SOL_MATRIX_FLOAT 1
+
+#define SOL_MATRIX_DOUBLE 2
+
+/**
  * `-vtv` perspective.
  */
 #define SOL_VIEW_PERSPECTIVE 0
@@ -133,6 +142,11 @@
 #define SOL_SKY_PEREZ 6
 
 /**
+ * An opaque matrix: rows × columns × components (1 or 3) of single-precision values.
+ */
+typedef struct SolMatrix SolMatrix;
+
+/**
  * An opaque scene: materials, geometry and sky. Create with `sol_scene_new`, fill with
  * `sol_scene_load` and the edit functions, free with `sol_scene_free`. A scene may be used from
  * several threads: loads and edits are serialised, computations and sessions read a consistent
@@ -146,11 +160,106 @@ typedef struct SolScene SolScene;
 typedef struct SolSession SolSession;
 
 /**
+ * An opaque weather file (EPW or RADIANCE `.wea`): site and hourly irradiances.
+ */
+typedef struct SolWeather SolWeather;
+
+/**
  * The result of every fallible function: `SOL_OK` (0) or one of the `SOL_STATUS_*` codes.
  * On failure `sol_last_error` returns a message that names the function and the argument.
  * Values are never renumbered; new codes are appended.
  */
 typedef int32_t SolStatus;
+
+/**
+ * Options of the annual functions. Initialise with `sol_annual_options_default`.
+ */
+typedef struct SolAnnualOptions {
+    /**
+     * `sizeof(SolAnnualOptions)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * Reinhart subdivision of the sky patches (gendaymtx `-m`): 1 = 145 patches + ground.
+     */
+    uint32_t mf;
+    /**
+     * Paths per sensor for the daylight coefficients (default 2048).
+     */
+    uint32_t samples;
+    /**
+     * Shadow rays per sensor and hour over the sun disc (default 8).
+     */
+    uint32_t sun_rays;
+    uint32_t seed;
+    /**
+     * RADIANCE -ab; `0xFFFFFFFF` = unlimited (the default).
+     */
+    uint32_t max_diffuse_bounces;
+    /**
+     * ASE: a sensor counts with at least this many hours (default 250).
+     */
+    uint32_t ase_hours;
+    uint32_t reserved;
+    /**
+     * DA and cDA threshold, lux (default 300).
+     */
+    double da_threshold;
+    /**
+     * ASE: direct-sun illuminance above this, lux (default 1000).
+     */
+    double ase_threshold;
+    /**
+     * UDI band, lux, both ends inclusive in the useful band (default 100 to 3000).
+     */
+    double udi_low;
+    double udi_high;
+    /**
+     * sDA: a sensor counts with DA at least this, percent (default 50).
+     */
+    double sda_percent;
+    /**
+     * Ground reflectance of the sky (default 0.2).
+     */
+    double ground_reflectance;
+} SolAnnualOptions;
+
+/**
+ * Progress callback: `fraction` of the current stage done (0 to 1) and the caller's `user`
+ * pointer. Called on the thread that made the call (never on a worker thread), between chunks
+ * of work.
+ */
+typedef void (*SolProgressFn)(double fraction, void *user);
+
+/**
+ * Grid-wide annual metrics; all percentages (of sensors).
+ */
+typedef struct SolAnnualMetrics {
+    /**
+     * `sizeof(SolAnnualMetrics)` as the caller compiled it (set before the call).
+     */
+    uint32_t size;
+    uint32_t occupied_hours;
+    /**
+     * sDA₃₀₀/₅₀%: sensors with DA ≥ `sda_percent`.
+     */
+    double sda;
+    /**
+     * ASE₁₀₀₀,₂₅₀: sensors with at least `ase_hours` hours of direct sun above `ase_threshold`.
+     */
+    double ase;
+    /**
+     * Mean DA and cDA over the sensors.
+     */
+    double da_mean;
+    double cda_mean;
+    /**
+     * Mean UDI below, within and above the band.
+     */
+    double udi_low;
+    double udi_mid;
+    double udi_up;
+} SolAnnualMetrics;
 
 /**
  * Options for `sol_sensors_compute`. Always initialise with `sol_sensor_options_default`, then
@@ -532,6 +641,125 @@ const char *sol_version(void);
  * `buf` must be NULL or point to at least `len` writable bytes.
  */
 size_t sol_last_error(char *buf, size_t len);
+
+/**
+ * Reads an EPW or `.wea` weather file into `*out`. Errors name the file and line.
+ *
+ * # Safety
+ * `path` NULL or NUL-terminated; `out` NULL or writable.
+ */
+SolStatus sol_weather_load(const char *path, struct SolWeather **out);
+
+/**
+ * Frees a weather handle. NULL, or a handle already freed, is a no-op.
+ *
+ * # Safety
+ * `weather` NULL or a handle from `sol_weather_load`.
+ */
+void sol_weather_free(struct SolWeather *weather);
+
+/**
+ * Fills `*out` with the default annual options (`size` set). NULL is ignored.
+ *
+ * # Safety
+ * `out` NULL or a writable `SolAnnualOptions`.
+ */
+void sol_annual_options_default(struct SolAnnualOptions *out);
+
+/**
+ * Computes daylight coefficients of `n_sensors` sensors (`rays`: `x y z dx dy dz` each) in
+ * `scene` with rcontrib `-I+` semantics: irradiance (W/m² RGB) per unit radiance of each
+ * Reinhart patch, ground patch first (gendaymtx's row order), by path tracing. `*out` gets a
+ * `n_sensors × patches × 3` matrix (`sol_matrix_*`). The scene's own sky is ignored.
+ *
+ * `progress` (may be NULL) is called on this thread with the fraction done; setting
+ * `*cancel` (may be NULL) to non-zero from another thread stops the run at the next chunk with
+ * `SOL_STATUS_CANCELLED`.
+ *
+ * # Safety
+ * `scene` a scene handle; `rays` `n_sensors × 6` doubles; `options` NULL or a valid struct;
+ * `cancel` NULL or a byte alive for the call; `out` writable.
+ */
+SolStatus sol_annual_daylight_coefficients(struct SolScene *scene,
+                                           const double *rays,
+                                           size_t n_sensors,
+                                           const struct SolAnnualOptions *options,
+                                           SolProgressFn progress,
+                                           void *user,
+                                           const uint8_t *cancel,
+                                           struct SolMatrix **out);
+
+/**
+ * Runs the whole annual simulation of `n_sensors` sensors in `scene` under `weather`:
+ * daylight coefficients (sky and ground patches, and the sun's light after a bounce through the
+ * patches it is spread over, as gendaymtx spreads it) plus the direct sun at each hour's true
+ * position, streamed hour block by hour block into the metrics (IES LM-83: occupied 8:00–18:00
+ * standard time). Writes the grid figures to `*metrics`, and, where the pointers are not NULL,
+ * per-sensor DA (%) into `sensor_da` and ASE hours into `sensor_ase_hours` (`n_sensors` each),
+ * and the hourly illuminance (sensors × hours, lux) as a new matrix in `*hourly`.
+ *
+ * # Safety
+ * As `sol_annual_daylight_coefficients`; `weather` a weather handle; `metrics` a writable
+ * `SolAnnualMetrics` with `size` set; `sensor_da`, `sensor_ase_hours` NULL or `n_sensors`
+ * writable elements; `hourly` NULL or writable.
+ */
+SolStatus sol_annual_metrics(struct SolScene *scene,
+                             const double *rays,
+                             size_t n_sensors,
+                             const struct SolWeather *weather,
+                             const struct SolAnnualOptions *options,
+                             SolProgressFn progress,
+                             void *user,
+                             const uint8_t *cancel,
+                             struct SolAnnualMetrics *metrics,
+                             double *sensor_da,
+                             uint32_t *sensor_ase_hours,
+                             struct SolMatrix **hourly);
+
+/**
+ * Reads a RADIANCE matrix file (`#?RADIANCE` header with NROWS/NCOLS/NCOMP/FORMAT=ascii,
+ * float or double) into `*out`.
+ *
+ * # Safety
+ * `path` NULL or NUL-terminated; `out` NULL or writable.
+ */
+SolStatus sol_matrix_load(const char *path, struct SolMatrix **out);
+
+/**
+ * Stores a matrix's rows, columns and components (1 or 3) in the out-parameters.
+ *
+ * # Safety
+ * `matrix` a matrix handle; the out-parameters NULL or writable.
+ */
+SolStatus sol_matrix_shape(const struct SolMatrix *matrix,
+                           size_t *rows,
+                           size_t *cols,
+                           size_t *ncomp);
+
+/**
+ * Copies the values (row-major, components innermost: `(row·cols + col)·ncomp + comp`) into
+ * `buf` of `len` floats (at least rows × cols × ncomp, else `SOL_STATUS_BUFFER_TOO_SMALL`).
+ *
+ * # Safety
+ * `matrix` a matrix handle; `buf` NULL or `len` writable floats.
+ */
+SolStatus sol_matrix_read(const struct SolMatrix *matrix, float *buf, size_t len);
+
+/**
+ * Writes a matrix as a RADIANCE matrix file (header + data) in `format` (`SOL_MATRIX_*`).
+ *
+ * # Safety
+ * `matrix` a matrix handle; `path` NULL or NUL-terminated.
+ */
+SolStatus sol_matrix_save(const struct SolMatrix *matrix, const char *path, uint32_t format);
+
+/**
+ * Frees a matrix. NULL, or a handle already freed, is a no-op.
+ *
+ * # Safety
+ * `matrix` NULL or a matrix handle.
+ */
+void sol_matrix_free(struct SolMatrix *matrix);
 
 /**
  * Creates an empty scene and stores its handle in `*out`. Free it with `sol_scene_free`.

@@ -16,6 +16,7 @@
 //! (`include/cbindgen.toml`); `tests/header.rs` fails when it is stale and
 //! `SOLSTICE_BLESS=1 cargo test --test header` (or `./build-header.sh`) rewrites it.
 
+pub mod annual;
 mod handles;
 pub mod scene;
 pub mod sensors;
@@ -23,6 +24,7 @@ pub mod session;
 pub mod sky;
 pub mod status;
 
+pub use annual::*;
 pub use scene::*;
 pub use session::*;
 pub use sky::*;
