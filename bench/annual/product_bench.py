@@ -9,18 +9,22 @@ Each repeat runs, alternating:
   dctimestep -of DC SKY > file        (with I/O: read, multiply, write float)
   dctimestep -of DC SKY > /dev/null   (read + multiply)
   dctimestep -of DC SKY1 > /dev/null  (read only: a one-hour sky, so compute ≈ the difference)
-  product_bench DC SKY file           (Solstice, all cores; phases timed inside)
+  product_bench DC SKY file rgb       (Solstice doing exactly that: read, RGB product, write)
+  product_bench DC SKY file           (Solstice, all cores; every phase timed inside)
   RAYON_NUM_THREADS=1 product_bench … (Solstice, one thread, like dctimestep)
-and reports medians, the ratio, and the largest difference between the two RGB results.
+and reports medians of wall time and of process CPU time (user + system, all threads; on a
+shared machine the steadier of the two), the ratios, and the largest difference between the two
+RGB results.
 
 Usage: .venv/bin/python bench/annual/product_bench.py [--sizes 1000 10000] [--repeats 3]
 Needs: pyradiance in .venv (or SOLSTICE_RADIANCE=<package dir>), numpy, cargo, rustc.
-Writes bench/out/annual/product_bench.json and product_bench.md.
+Writes bench/out/annual/product/product_bench.json and product_bench.md (inputs are kept there).
 """
 
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import time
@@ -29,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-OUT = ROOT / "bench" / "out" / "annual"
+OUT = ROOT / "bench" / "out" / "annual" / "product"
 RAD = Path(os.environ.get("SOLSTICE_RADIANCE", ROOT / ".venv/lib/python3.11/site-packages/pyradiance"))
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 WEA = ROOT / "tests" / "data" / "weather" / "greensboro.wea"
@@ -123,20 +127,29 @@ def inputs(sizes):
     return sky, sky1, dcs, ascii_files
 
 
+def cpu_children():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def timed(cmd, stdout, env):
+    """(wall, cpu) seconds of one process."""
     with open(stdout, "wb") as f:
-        t = time.perf_counter()
+        c, t = cpu_children(), time.perf_counter()
         subprocess.run([str(c) for c in cmd], stdout=f, env=env, check=True)
-        return time.perf_counter() - t
+        return time.perf_counter() - t, cpu_children() - c
 
 
-def ours(exe, dc, sky, out, threads=None):
+def ours(exe, dc, sky, out, threads=None, mode="all"):
     env = dict(os.environ)
     if threads:
         env["RAYON_NUM_THREADS"] = str(threads)
-    r = subprocess.run([str(exe), str(dc), str(sky), str(out)], env=env, check=True, capture_output=True, text=True)
+    c, t = cpu_children(), time.perf_counter()
+    r = subprocess.run([str(exe), str(dc), str(sky), str(out), mode], env=env, check=True, capture_output=True, text=True)
+    wall, cpu = time.perf_counter() - t, cpu_children() - c
     j = json.loads(r.stdout)
     j["with_io"] = j["read_dc"] + j["read_sky"] + j["multiply_rgb"] + j["write_rgb"]
+    j["process_wall"], j["process_cpu"] = wall, cpu
     return j
 
 
@@ -176,23 +189,24 @@ def main():
         theirs_out, ours_out = OUT / f"dct_{n}.mtx", OUT / f"ours_{n}.mtx"
         for _ in range(args.repeats):
             r = {"load": os.getloadavg()[0]}
-            r["dct_io"] = timed([dct, "-of", dcs[n], sky], theirs_out, env)
-            r["dct_null"] = timed([dct, "-of", dcs[n], sky], os.devnull, env)
-            r["dct_read"] = timed([dct, "-of", dcs[n], sky1], os.devnull, env)
+            r["dct_io"], r["dct_io_cpu"] = timed([dct, "-of", dcs[n], sky], theirs_out, env)
+            r["dct_null"], r["dct_null_cpu"] = timed([dct, "-of", dcs[n], sky], os.devnull, env)
+            r["dct_read"], r["dct_read_cpu"] = timed([dct, "-of", dcs[n], sky1], os.devnull, env)
+            r["ours_rgb"] = ours(exe, dcs[n], sky, ours_out, mode="rgb")
             r["ours"] = ours(exe, dcs[n], sky, ours_out)
             r["ours_1t"] = ours(exe, dcs[n], sky, ours_out, threads=1)
             runs.append(r)
             print(f"N={n}: {json.dumps(r)}", flush=True)
-        entry = {
-            "sensors": n,
-            "dctimestep_with_io": med(runs, "dct_io"),
-            "dctimestep_no_write": med(runs, "dct_null"),
-            "dctimestep_read_only": med(runs, "dct_read"),
-            "runs": runs,
-        }
-        entry["dctimestep_compute"] = entry["dctimestep_no_write"] - entry["dctimestep_read_only"]
+        entry = {"sensors": n, "load_median": med(runs, "load"), "runs": runs}
+        for key in ("dct_io", "dct_io_cpu", "dct_null", "dct_null_cpu", "dct_read", "dct_read_cpu"):
+            entry[key] = med(runs, key)
+        entry["dct_compute"] = entry["dct_null"] - entry["dct_read"]
+        entry["dct_compute_cpu"] = entry["dct_null_cpu"] - entry["dct_read_cpu"]
+        for key in ("process_wall", "process_cpu", "with_io", "multiply_rgb", "multiply_rgb_cpu"):
+            entry[f"ours_rgb_{key}"] = statistics.median(r["ours_rgb"][key] for r in runs)
+        phases = ("read_dc", "read_sky", "multiply_rgb", "write_rgb", "illuminance", "stream_metrics")
         for tag in ("ours", "ours_1t"):
-            for key in ("read_dc", "read_sky", "multiply_rgb", "write_rgb", "illuminance", "stream_metrics", "with_io"):
+            for key in phases + tuple(p + "_cpu" for p in phases) + ("with_io",):
                 entry[f"{tag}_{key}"] = statistics.median(r[tag][key] for r in runs)
         entry["error"] = difference(ours_out, theirs_out)
         theirs_out.unlink()
@@ -202,8 +216,8 @@ def main():
     n0 = min(args.sizes)
     runs = []
     for _ in range(args.repeats):
-        t = timed([dct, "-of", dc_txt, sky_txt], os.devnull, env)
-        j = ours(exe, dc_txt, sky_txt, OUT / "ours_ascii.mtx")
+        t, _ = timed([dct, "-of", dc_txt, sky_txt], os.devnull, env)
+        j = ours(exe, dc_txt, sky_txt, OUT / "ours_ascii.mtx", mode="rgb")
         runs.append({"dct_no_write": t, "ours_read": j["read_dc"] + j["read_sky"], "ours_no_write": j["read_dc"] + j["read_sky"] + j["multiply_rgb"]})
     (OUT / "ours_ascii.mtx").unlink()
     results["ascii"] = {"sensors": n0, **{k: med(runs, k) for k in runs[0]}}
@@ -214,25 +228,44 @@ def main():
 def table(results):
     lines = [
         f"DC·sky product, {PATCHES} patches × 8760 hours RGB (gendaymtx -m 1, Greensboro), float files; "
-        f"medians of {results['repeats']}; {results['cpus']} CPUs; seconds.",
+        f"medians of {results['repeats']}; {results['cpus']} CPUs, shared (load average in the table); seconds.",
         "",
-        "| sensors | dctimestep with I/O | Solstice with I/O | ratio | dctimestep compute (est.) | Solstice RGB product | ratio "
-        "| Solstice 1 thread | Solstice lux matrix | Solstice streamed to metrics | max rel. diff |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "With I/O: `dctimestep -of DC SKY > file` against Solstice reading both files, the same RGB product, "
+        "writing the same float file, as whole processes.",
+        "",
+        "| sensors | load | dctimestep wall | Solstice wall | ratio | dctimestep CPU | Solstice CPU | ratio | max rel. diff |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for e in results["sizes"]:
         lines.append(
-            f"| {e['sensors']} | {e['dctimestep_with_io']:.2f} | {e['ours_with_io']:.3f} | "
-            f"{e['dctimestep_with_io'] / e['ours_with_io']:.1f}× | {e['dctimestep_compute']:.2f} | "
-            f"{e['ours_multiply_rgb']:.3f} | {e['dctimestep_compute'] / e['ours_multiply_rgb']:.0f}× | "
-            f"{e['ours_1t_multiply_rgb']:.3f} | {e['ours_illuminance']:.3f} | {e['ours_stream_metrics']:.3f} | "
-            f"{e['error']['max_rel_diff']:.1e} |"
+            f"| {e['sensors']} | {e['load_median']:.1f} | {e['dct_io']:.2f} | {e['ours_rgb_process_wall']:.3f} | "
+            f"{e['dct_io'] / e['ours_rgb_process_wall']:.1f}× | {e['dct_io_cpu']:.2f} | {e['ours_rgb_process_cpu']:.3f} | "
+            f"{e['dct_io_cpu'] / e['ours_rgb_process_cpu']:.1f}× | {e['error']['max_rel_diff']:.1e} |"
+        )
+    lines += [
+        "",
+        "Compute only: dctimestep's is (DC SKY > /dev/null) − (DC SKY1 > /dev/null); Solstice's RGB product, "
+        "lux matrix and lux streamed into the metrics reducer are timed in-process. Wall / CPU seconds "
+        "(CPU of all threads, 10 ms resolution).",
+        "",
+        "| sensors | dctimestep | Solstice RGB | ratio wall / CPU | Solstice RGB, 1 thread | ratio wall / CPU "
+        "| Solstice lux matrix | Solstice streamed to metrics |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for e in results["sizes"]:
+        wc = lambda tag, k: f"{e[f'{tag}_{k}']:.3f} / {e[f'{tag}_{k}_cpu']:.2f}"
+        lines.append(
+            f"| {e['sensors']} | {e['dct_compute']:.2f} / {e['dct_compute_cpu']:.2f} | {wc('ours', 'multiply_rgb')} | "
+            f"{e['dct_compute'] / e['ours_multiply_rgb']:.0f}× / {e['dct_compute_cpu'] / max(e['ours_multiply_rgb_cpu'], 0.01):.0f}× | "
+            f"{wc('ours_1t', 'multiply_rgb')} | {e['dct_compute'] / e['ours_1t_multiply_rgb']:.0f}× / "
+            f"{e['dct_compute_cpu'] / max(e['ours_1t_multiply_rgb_cpu'], 0.01):.0f}× | "
+            f"{wc('ours', 'illuminance')} | {wc('ours', 'stream_metrics')} |"
         )
     a = results["ascii"]
     lines += [
         "",
-        f"ASCII inputs ({a['sensors']} sensors, sky as gendaymtx writes it): dctimestep read + multiply "
-        f"{a['dct_no_write']:.2f} s; Solstice read {a['ours_read']:.3f} s, read + multiply {a['ours_no_write']:.3f} s.",
+        f"ASCII inputs ({a['sensors']} sensors, the sky as gendaymtx writes it), read + RGB product without writing: "
+        f"dctimestep {a['dct_no_write']:.2f} s, Solstice {a['ours_no_write']:.3f} s (of which reading {a['ours_read']:.3f} s).",
     ]
     text = "\n".join(lines) + "\n"
     (OUT / "product_bench.md").write_text(text)

@@ -103,7 +103,11 @@ pub struct WriteOptions {
 impl WriteOptions {
     /// A header and native byte order, in `format`.
     pub fn new(format: MatrixFormat) -> WriteOptions {
-        WriteOptions { format, header: true, big_endian: cfg!(target_endian = "big") }
+        WriteOptions {
+            format,
+            header: true,
+            big_endian: cfg!(target_endian = "big"),
+        }
     }
 }
 
@@ -125,13 +129,20 @@ pub struct Matrix {
 pub const MAX_VALUES: usize = 1 << 32;
 
 impl Matrix {
-    /// A matrix of zeros.
+    /// A matrix of zeros; `ncomp` must be 1 or 3.
     pub fn zeros(rows: usize, cols: usize, ncomp: usize) -> Result<Matrix> {
         let n = checked_len(rows, cols, ncomp)?;
-        Ok(Matrix { rows, cols, ncomp, data: vec![0.0; n], info: Vec::new() })
+        Ok(Matrix {
+            rows,
+            cols,
+            ncomp,
+            data: vec![0.0; n],
+            info: Vec::new(),
+        })
     }
 
-    /// Wrap row-major data; `data.len()` must be `rows × cols × ncomp`.
+    /// Wrap row-major data; `ncomp` must be 1 or 3 and `data.len()` must be
+    /// `rows × cols × ncomp`.
     pub fn from_vec(rows: usize, cols: usize, ncomp: usize, data: Vec<f32>) -> Result<Matrix> {
         let n = checked_len(rows, cols, ncomp)?;
         if data.len() != n {
@@ -140,7 +151,13 @@ impl Matrix {
                 data.len()
             )));
         }
-        Ok(Matrix { rows, cols, ncomp, data, info: Vec::new() })
+        Ok(Matrix {
+            rows,
+            cols,
+            ncomp,
+            data,
+            info: Vec::new(),
+        })
     }
 
     /// From RGB triples (e.g. a [`super::skymtx::SkyMatrix`]'s `data`), row-major.
@@ -209,19 +226,29 @@ impl Matrix {
     pub fn read_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Matrix> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(format!("cannot read matrix '{name}': {e}")))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| Error::io(format!("cannot read matrix '{name}': {e}")))?;
         Matrix::parse(&bytes, &name, options)
     }
 
     /// Parse a matrix from memory; `source` names it in error messages.
     pub fn parse(bytes: &[u8], source: &str, options: &ReadOptions) -> Result<Matrix> {
-        let header = if bytes.starts_with(b"#?") { parse_header(bytes, source)? } else { Header::default() };
+        let header = if bytes.starts_with(b"#?") {
+            parse_header(bytes, source)?
+        } else {
+            Header::default()
+        };
         let ncomp = agree(source, "NCOMP", header.ncomp, options.ncomp)?.unwrap_or(3);
         if ncomp != 1 && ncomp != 3 {
-            return Err(Error::unsupported(format!("{source}: NCOMP={ncomp}; only 1 or 3 components are supported")));
+            return Err(Error::unsupported(format!(
+                "{source}: NCOMP={ncomp}; only 1 or 3 components are supported"
+            )));
         }
-        let cols = agree(source, "NCOLS", header.cols, options.cols)?
-            .ok_or_else(|| Error::parse(format!("{source}: the number of columns is unknown (no NCOLS= in the header)")))?;
+        let cols = agree(source, "NCOLS", header.cols, options.cols)?.ok_or_else(|| {
+            Error::parse(format!(
+                "{source}: the number of columns is unknown (no NCOLS= in the header)"
+            ))
+        })?;
         let rows = agree(source, "NROWS", header.rows, options.rows)?;
         let format = match (header.format, options.format) {
             (Some(h), Some(o)) if h != o => {
@@ -234,22 +261,48 @@ impl Matrix {
             (h, o) => h.or(o).unwrap_or(MatrixFormat::Ascii),
         };
         if cols == 0 || rows == Some(0) {
-            return Err(Error::parse(format!("{source}: empty matrix ({} rows, {cols} columns)", rows.unwrap_or(0))));
+            return Err(Error::parse(format!(
+                "{source}: empty matrix ({} rows, {cols} columns)",
+                rows.unwrap_or(0)
+            )));
         }
         let body = &bytes[header.data_start..];
-        let row_values = cols.checked_mul(ncomp).filter(|&n| n <= MAX_VALUES).ok_or_else(|| too_big(source))?;
+        let row_values = cols
+            .checked_mul(ncomp)
+            .filter(|&n| n <= MAX_VALUES)
+            .ok_or_else(|| too_big(source))?;
+        let expected = match rows {
+            Some(r) => Some(checked_len(r, cols, ncomp).map_err(|e| e.at(source))?),
+            None => None,
+        };
         let (rows, data) = match format {
             MatrixFormat::Ascii => {
-                let data = parse_ascii(body, source, header.lines + 1, rows.map(|r| r * row_values), row_values)?;
+                let data = parse_ascii(body, source, header.lines + 1, expected, row_values)?;
                 (data.len() / row_values, data)
             }
             MatrixFormat::Float | MatrixFormat::Double => {
-                let swap = header.big_endian.is_some_and(|be| be != cfg!(target_endian = "big"));
-                parse_binary(body, source, header.data_start, format, rows, row_values, swap)?
+                let swap = header
+                    .big_endian
+                    .is_some_and(|be| be != cfg!(target_endian = "big"));
+                parse_binary(
+                    body,
+                    source,
+                    header.data_start,
+                    format,
+                    rows,
+                    row_values,
+                    swap,
+                )?
             }
         };
         checked_len(rows, cols, ncomp).map_err(|e| e.at(source))?;
-        Ok(Matrix { rows, cols, ncomp, data, info: header.info })
+        Ok(Matrix {
+            rows,
+            cols,
+            ncomp,
+            data,
+            info: header.info,
+        })
     }
 
     /// Write to a file (the C ABI's `sol_matrix_save`).
@@ -260,7 +313,8 @@ impl Matrix {
     /// Write to a file with explicit options.
     pub fn save_with(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<()> {
         let path = path.as_ref();
-        let err = |e: std::io::Error| Error::io(format!("cannot write matrix '{}': {e}", path.display()));
+        let err =
+            |e: std::io::Error| Error::io(format!("cannot write matrix '{}': {e}", path.display()));
         let file = std::fs::File::create(path).map_err(err)?;
         let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
         self.write(&mut w, options).map_err(err)?;
@@ -274,14 +328,20 @@ impl Matrix {
         }
         match options.format {
             MatrixFormat::Ascii => self.write_ascii(w),
-            MatrixFormat::Float => {
-                write_binary(w, &self.data, 4, |v, out| {
-                    out.copy_from_slice(&if options.big_endian { v.to_be_bytes() } else { v.to_le_bytes() })
+            MatrixFormat::Float => write_binary(w, &self.data, 4, |v, out| {
+                out.copy_from_slice(&if options.big_endian {
+                    v.to_be_bytes()
+                } else {
+                    v.to_le_bytes()
                 })
-            }
+            }),
             MatrixFormat::Double => write_binary(w, &self.data, 8, |v, out| {
                 let d = f64::from(v);
-                out.copy_from_slice(&if options.big_endian { d.to_be_bytes() } else { d.to_le_bytes() })
+                out.copy_from_slice(&if options.big_endian {
+                    d.to_be_bytes()
+                } else {
+                    d.to_le_bytes()
+                })
             }),
         }
     }
@@ -295,10 +355,17 @@ impl Matrix {
             h.push_str(&line.replace(['\n', '\r'], " "));
             h.push('\n');
         }
-        h.push_str(&format!("NROWS={}\nNCOLS={}\nNCOMP={}\n", self.rows, self.cols, self.ncomp));
+        h.push_str(&format!(
+            "NROWS={}\nNCOLS={}\nNCOMP={}\n",
+            self.rows, self.cols, self.ncomp
+        ));
         let align = options.format.value_size();
         if align > 0 {
-            h.push_str(if options.big_endian { "BigEndian=1\n" } else { "BigEndian=0\n" });
+            h.push_str(if options.big_endian {
+                "BigEndian=1\n"
+            } else {
+                "BigEndian=0\n"
+            });
         }
         h.push_str("FORMAT=");
         h.push_str(options.format.name());
@@ -337,10 +404,17 @@ impl Matrix {
 }
 
 fn too_big(source: &str) -> Error {
-    Error::parse(format!("{source}: matrix too large (more than {MAX_VALUES} values)"))
+    Error::parse(format!(
+        "{source}: matrix too large (more than {MAX_VALUES} values)"
+    ))
 }
 
 fn checked_len(rows: usize, cols: usize, ncomp: usize) -> Result<usize> {
+    if ncomp != 1 && ncomp != 3 {
+        return Err(Error::invalid(format!(
+            "a matrix has 1 or 3 components, not {ncomp}"
+        )));
+    }
     rows.checked_mul(cols)
         .and_then(|n| n.checked_mul(ncomp))
         .filter(|&n| n <= MAX_VALUES)
@@ -348,9 +422,16 @@ fn checked_len(rows: usize, cols: usize, ncomp: usize) -> Result<usize> {
 }
 
 /// The header value if any, else the caller's; an error if both are given and differ.
-fn agree(source: &str, key: &str, header: Option<usize>, expected: Option<usize>) -> Result<Option<usize>> {
+fn agree(
+    source: &str,
+    key: &str,
+    header: Option<usize>,
+    expected: Option<usize>,
+) -> Result<Option<usize>> {
     match (header, expected) {
-        (Some(h), Some(e)) if h != e => Err(Error::parse(format!("{source}: header says {key}={h}, expected {e}"))),
+        (Some(h), Some(e)) if h != e => Err(Error::parse(format!(
+            "{source}: header says {key}={h}, expected {e}"
+        ))),
         (h, e) => Ok(h.or(e)),
     }
 }
@@ -395,7 +476,8 @@ fn parse_header(bytes: &[u8], source: &str) -> Result<Header> {
         }
         let value = |key: &str| line.strip_prefix(key).map(str::trim);
         let count = |v: &str, key: &str| -> Result<usize> {
-            v.parse::<usize>().map_err(|_| Error::parse(format!("{where_}: bad {key} value '{v}'")))
+            v.parse::<usize>()
+                .map_err(|_| Error::parse(format!("{where_}: bad {key} value '{v}'")))
         };
         if let Some(v) = value("NROWS=") {
             h.rows = Some(count(v, "NROWS=")?);
@@ -422,7 +504,13 @@ fn parse_header(bytes: &[u8], source: &str) -> Result<Header> {
 
 /// Parse white-space separated values. `expected` is the total count if known; otherwise the
 /// count must be a whole number of rows of `row_values`.
-fn parse_ascii(body: &[u8], source: &str, first_line: usize, expected: Option<usize>, row_values: usize) -> Result<Vec<f32>> {
+fn parse_ascii(
+    body: &[u8],
+    source: &str,
+    first_line: usize,
+    expected: Option<usize>,
+    row_values: usize,
+) -> Result<Vec<f32>> {
     // Each value needs at least two bytes ("0 "), which bounds the allocation on bad headers.
     let cap = expected.unwrap_or(usize::MAX).min(body.len() / 2 + 1);
     let mut data = Vec::with_capacity(cap);
@@ -451,7 +539,9 @@ fn parse_ascii(body: &[u8], source: &str, first_line: usize, expected: Option<us
                 data.len()
             )));
         }
-        let v: f32 = text.parse().map_err(|_| Error::parse(format!("{source}:{line}: '{text}' is not a number")))?;
+        let v: f32 = text
+            .parse()
+            .map_err(|_| Error::parse(format!("{source}:{line}: '{text}' is not a number")))?;
         data.push(v);
     }
     match expected {
@@ -506,7 +596,7 @@ fn parse_binary(
             r
         }
         None => {
-            if body.is_empty() || body.len() % row_bytes != 0 {
+            if body.is_empty() || !body.len().is_multiple_of(row_bytes) {
                 return Err(Error::parse(format!(
                     "{source}: {} bytes of {} data from byte offset {offset} are not a whole number of rows of {row_bytes} bytes",
                     body.len(),
@@ -521,14 +611,22 @@ fn parse_binary(
             .chunks_exact(4)
             .map(|b| {
                 let b = [b[0], b[1], b[2], b[3]];
-                if swap { f32::from_bits(u32::from_ne_bytes(b).swap_bytes()) } else { f32::from_ne_bytes(b) }
+                if swap {
+                    f32::from_bits(u32::from_ne_bytes(b).swap_bytes())
+                } else {
+                    f32::from_ne_bytes(b)
+                }
             })
             .collect(),
         _ => body
             .chunks_exact(8)
             .map(|b| {
                 let b: [u8; 8] = b.try_into().unwrap();
-                let d = if swap { f64::from_bits(u64::from_ne_bytes(b).swap_bytes()) } else { f64::from_ne_bytes(b) };
+                let d = if swap {
+                    f64::from_bits(u64::from_ne_bytes(b).swap_bytes())
+                } else {
+                    f64::from_ne_bytes(b)
+                };
                 d as f32
             })
             .collect(),
@@ -537,7 +635,12 @@ fn parse_binary(
 }
 
 /// Write values through `encode` in chunks (a 1 GB matrix need not be copied whole).
-fn write_binary(w: &mut impl Write, data: &[f32], size: usize, encode: impl Fn(f32, &mut [u8])) -> std::io::Result<()> {
+fn write_binary(
+    w: &mut impl Write,
+    data: &[f32],
+    size: usize,
+    encode: impl Fn(f32, &mut [u8]),
+) -> std::io::Result<()> {
     let mut buf = vec![0u8; 1 << 16];
     for chunk in data.chunks(buf.len() / size) {
         let out = &mut buf[..chunk.len() * size];
@@ -554,7 +657,9 @@ mod tests {
     use super::*;
 
     fn sample(ncomp: usize) -> Matrix {
-        let data = (0..2 * 3 * ncomp).map(|i| (i as f32 * 0.37 - 1.0) / 3.0).collect();
+        let data = (0..2 * 3 * ncomp)
+            .map(|i| (i as f32 * 0.37 - 1.0) / 3.0)
+            .collect();
         Matrix::from_vec(2, 3, ncomp, data).unwrap()
     }
 
@@ -571,7 +676,12 @@ mod tests {
             m.info.push("rcontrib -I+ -ab 2".into());
             let b = bytes(&m, &WriteOptions::new(format));
             let start = b.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
-            assert_eq!(start % format.value_size(), 0, "{}", String::from_utf8_lossy(&b[..start]));
+            assert_eq!(
+                start % format.value_size(),
+                0,
+                "{}",
+                String::from_utf8_lossy(&b[..start])
+            );
             let back = Matrix::parse(&b, "t", &ReadOptions::default()).unwrap();
             assert_eq!(back, m);
         }
@@ -582,8 +692,14 @@ mod tests {
         let m = Matrix::from_vec(1, 2, 3, vec![1.0, 0.5, 0.25, 2.0, 3.0, 4.0]).unwrap();
         let b = bytes(&m, &WriteOptions::new(MatrixFormat::Ascii));
         let text = String::from_utf8(b).unwrap();
-        assert!(text.ends_with("\n\n1e0 5e-1 2.5e-1\t2e0 3e0 4e0\n"), "{text}");
-        assert!(text.contains("NROWS=1\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n"), "{text}");
+        assert!(
+            text.ends_with("\n\n1e0 5e-1 2.5e-1\t2e0 3e0 4e0\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("NROWS=1\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -608,9 +724,17 @@ mod tests {
     #[test]
     fn missing_nrows_is_inferred_and_headerless_needs_columns() {
         let text = "#?RADIANCE\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\n3 4\n5 6\n";
-        assert_eq!(Matrix::parse(text.as_bytes(), "t", &ReadOptions::default()).unwrap().shape(), (3, 2, 1));
+        assert_eq!(
+            Matrix::parse(text.as_bytes(), "t", &ReadOptions::default())
+                .unwrap()
+                .shape(),
+            (3, 2, 1)
+        );
         let err = Matrix::parse(b"1 2 3", "t", &ReadOptions::default()).unwrap_err();
-        assert!(err.message.contains("number of columns is unknown"), "{err}");
+        assert!(
+            err.message.contains("number of columns is unknown"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -621,9 +745,15 @@ mod tests {
         let text = "#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\n3 4 5\n";
         let err = Matrix::parse(text.as_bytes(), "m.mtx", &ReadOptions::default()).unwrap_err();
         assert!(err.message.starts_with("m.mtx:8: more values"), "{err}");
-        let err = Matrix::parse(b"#?RADIANCE\nNROWS=2\n", "m.mtx", &ReadOptions::default()).unwrap_err();
+        let err =
+            Matrix::parse(b"#?RADIANCE\nNROWS=2\n", "m.mtx", &ReadOptions::default()).unwrap_err();
         assert!(err.message.contains("header does not end"), "{err}");
-        let err = Matrix::parse(b"#?RADIANCE\nNROWS=two\n\n", "m.mtx", &ReadOptions::default()).unwrap_err();
+        let err = Matrix::parse(
+            b"#?RADIANCE\nNROWS=two\n\n",
+            "m.mtx",
+            &ReadOptions::default(),
+        )
+        .unwrap_err();
         assert_eq!(err.message, "m.mtx:2: bad NROWS= value 'two'");
         let text = "#?RADIANCE\nNCOLS=2\nNCOMP=2\nFORMAT=ascii\n\n1 2\n";
         let err = Matrix::parse(text.as_bytes(), "m.mtx", &ReadOptions::default()).unwrap_err();

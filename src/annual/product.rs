@@ -28,17 +28,18 @@
 //! # How
 //!
 //! The classic blocked GEMM layout (Goto & van de Geijn): the sky is packed once into strips of
-//! [`NR`] = 16 hours, `k`-major, in blocks of [`KC`] rows of the inner dimension; each rayon
-//! task takes a block of sensors, packs its DC rows into strips of MR sensors, and a register
-//! micro-kernel accumulates an MR × 16 tile over one `KC` block with the B strip in L1 and the A
-//! block in L2. The kernel is plain Rust over fixed-size arrays that LLVM vectorises; on x86-64
-//! it is compiled a second time with AVX2 + FMA (and AVX-512 where present) and picked at run
-//! time, so a portable build still uses the wide units.
+//! `NR` = 16 hours, `k`-major, in blocks of `KC` rows of the inner dimension, and the DC rows
+//! once into strips of MR sensors (the same size as the DC). Rayon tasks take blocks of sensors;
+//! for each hour block and `KC` block a register micro-kernel accumulates MR × 16 tiles with
+//! the sky strip in L1 and the DC strips in L2. The kernel is plain Rust over fixed-size arrays
+//! that LLVM vectorises (see `strips_kernel!` for the two things that takes); on x86-64 it is
+//! compiled twice more, with AVX2 + FMA and with AVX-512, and picked at run time, so a portable
+//! build still uses the wide units.
 //!
 //! Hours whose sky column is all zero (night; half of a year) are dropped before packing, as
 //! dctimestep's zero-column check does, and come back as exact zeros. Sums are in `f32`
-//! (dctimestep sums in `f64` and stores `f32`): with 438 non-negative terms the difference is a
-//! few units in the last place of the result.
+//! (dctimestep sums in `f64` and stores `f32`): with 146 or 438 non-negative terms the results
+//! differ by at most about 2·10⁻⁶ relative (measured against dctimestep on a Greensboro year).
 
 use super::matrix::Matrix;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
@@ -55,9 +56,9 @@ pub const PHOTOPIC_WEIGHTS: [f32; 3] = [
 ];
 
 /// Hours per micro-tile column strip: one AVX-512 or two AVX2 registers of `f32`.
-pub const NR: usize = 16;
+const NR: usize = 16;
 /// Inner-dimension block: a packed 16-hour strip of `KC` rows is 16 KiB, sized for L1.
-pub const KC: usize = 256;
+const KC: usize = 256;
 /// Hours per packed block of the whole-matrix products; only sets the tile size.
 const FULL_BLOCK_HOURS: usize = 512;
 /// Most sensors per rayon task; 64 × KC packed DC values (64 KiB) stay in L2.
@@ -84,10 +85,13 @@ pub fn multiply(dc: &Matrix, sky: &Matrix) -> Result<Matrix> {
     let (sensors, patches, hours) = (dc.rows(), dc.cols(), sky.cols());
     let ncomp = dc.ncomp().max(sky.ncomp());
     let mut out = Matrix::zeros(sensors, hours, ncomp)?;
+    let lit = lit_hours(sky);
     for c in 0..ncomp {
         let (snc, sc) = (sky.ncomp(), c.min(sky.ncomp() - 1));
         let s = sky.data();
-        let packed = PackedSky::new(patches, hours, FULL_BLOCK_HOURS, |k, h| s[(k * hours + h) * snc + sc]);
+        let packed = PackedSky::new(patches, &lit, FULL_BLOCK_HOURS, |k, h| {
+            s[(k * hours + h) * snc + sc]
+        });
         let a = DcView {
             data: dc.data(),
             row_stride: patches * dc.ncomp(),
@@ -113,30 +117,37 @@ impl PhotopicSky {
     /// components, in blocks of `block_hours` hours for [`Self::for_each_block`].
     pub fn new(sky: &Matrix, dc_ncomp: usize, block_hours: usize) -> Result<PhotopicSky> {
         if dc_ncomp != 1 && dc_ncomp != 3 {
-            return Err(Error::invalid(format!("daylight coefficients need 1 or 3 components, not {dc_ncomp}")));
+            return Err(Error::invalid(format!(
+                "daylight coefficients need 1 or 3 components, not {dc_ncomp}"
+            )));
         }
         if block_hours == 0 {
             return Err(Error::invalid("block_hours must be at least 1"));
         }
         let (patches, hours, snc) = (sky.rows(), sky.cols(), sky.ncomp());
         let s = sky.data();
+        let lit = lit_hours(sky);
         let w = PHOTOPIC_WEIGHTS;
         let packed = if dc_ncomp == 3 {
             // Row k = 3p + c of the weighted sky is w_c · S[p, ·, c].
-            PackedSky::new(3 * patches, hours, block_hours, |k, h| {
+            PackedSky::new(3 * patches, &lit, block_hours, |k, h| {
                 let (p, c) = (k / 3, k % 3);
                 w[c] * s[(p * hours + h) * snc + c.min(snc - 1)]
             })
         } else if snc == 3 {
-            PackedSky::new(patches, hours, block_hours, |p, h| {
+            PackedSky::new(patches, &lit, block_hours, |p, h| {
                 let v = &s[(p * hours + h) * 3..][..3];
                 w[0] * v[0] + w[1] * v[1] + w[2] * v[2]
             })
         } else {
             let white = w[0] + w[1] + w[2];
-            PackedSky::new(patches, hours, block_hours, |p, h| white * s[p * hours + h])
+            PackedSky::new(patches, &lit, block_hours, |p, h| white * s[p * hours + h])
         };
-        Ok(PhotopicSky { packed, dc_ncomp, patches })
+        Ok(PhotopicSky {
+            packed,
+            dc_ncomp,
+            patches,
+        })
     }
 
     /// Time steps (columns of the sky matrix).
@@ -146,7 +157,7 @@ impl PhotopicSky {
 
     /// Hours whose sky column is not all zero: the ones that cost any work.
     pub fn lit_hours(&self) -> usize {
-        self.packed.blocks.iter().map(|b| b.lit.len()).sum()
+        self.packed.blocks.iter().map(|b| b.lit).sum()
     }
 
     fn view<'a>(&self, dc: &'a Matrix) -> Result<DcView<'a>> {
@@ -164,7 +175,12 @@ impl PhotopicSky {
                 dc.ncomp()
             )));
         }
-        Ok(DcView { data: dc.data(), row_stride: self.packed.k, k_stride: 1, offset: 0 })
+        Ok(DcView {
+            data: dc.data(),
+            row_stride: self.packed.k,
+            k_stride: 1,
+            offset: 0,
+        })
     }
 
     /// The whole hourly illuminance matrix, sensors × hours (one component).
@@ -182,7 +198,12 @@ impl PhotopicSky {
     /// last. The product of a block runs in parallel; `visit` runs on the calling thread between
     /// blocks (it may parallelise itself). Memory: the packed sky plus one block,
     /// `min(sensors, max_sensors) × block_hours` values. An error from `visit` stops the stream.
-    pub fn for_each_block<F>(&self, dc: &Matrix, max_sensors: Option<usize>, mut visit: F) -> Result<()>
+    pub fn for_each_block<F>(
+        &self,
+        dc: &Matrix,
+        max_sensors: Option<usize>,
+        mut visit: F,
+    ) -> Result<()>
     where
         F: FnMut(Range<usize>, Range<usize>, &[f32]) -> Result<()>,
     {
@@ -193,17 +214,21 @@ impl PhotopicSky {
         let mut buf = Vec::new();
         for s0 in (0..sensors).step_by(chunk) {
             let rows = s0..(s0 + chunk).min(sensors);
+            let packed_dc = PackedDc::new(&a, rows.clone(), self.packed.k, kernel.mr());
             for block in &self.packed.blocks {
                 let width = block.hours.len();
                 buf.clear();
                 buf.resize(rows.len() * width, 0.0);
                 let task_rows = task_rows(rows.len(), kernel.mr());
-                buf.par_chunks_mut(task_rows * width).enumerate().for_each_init(Scratch::default, |scratch, (t, out)| {
-                    let r0 = rows.start + t * task_rows;
-                    let n = out.len() / width;
-                    self.packed.tile(kernel, &a, r0..r0 + n, block, scratch);
-                    scratch.scatter(block, n, out, width, 1, 0);
-                });
+                buf.par_chunks_mut(task_rows * width)
+                    .enumerate()
+                    .for_each_init(Scratch::default, |scratch, (t, out)| {
+                        let r0 = t * task_rows;
+                        let n = out.len() / width;
+                        self.packed
+                            .tile(kernel, &packed_dc, r0..r0 + n, block, scratch);
+                        scratch.scatter(block, n, out, width, 1, 0);
+                    });
                 visit(rows.clone(), block.hours.clone(), &buf)?;
             }
         }
@@ -222,10 +247,25 @@ fn check_shapes(dc: &Matrix, sky: &Matrix) -> Result<()> {
     Ok(())
 }
 
+/// Whether each sky column has any non-zero value, scanning the matrix in storage order (a
+/// column-wise scan would miss the cache on every value). Weighting never turns an all-zero
+/// column into a non-zero one, so this serves every product of the sky.
+fn lit_hours(sky: &Matrix) -> Vec<bool> {
+    let mut lit = vec![false; sky.cols()];
+    for p in 0..sky.rows() {
+        for (flag, v) in lit.iter_mut().zip(sky.row(p).chunks_exact(sky.ncomp())) {
+            *flag |= v.iter().any(|&x| x != 0.0);
+        }
+    }
+    lit
+}
+
 /// Sensors per rayon task: at most [`MAX_TASK_ROWS`], fewer when that would leave threads idle,
 /// a multiple of the micro-kernel height.
 fn task_rows(sensors: usize, mr: usize) -> usize {
-    let want = sensors.div_ceil(4 * rayon::current_num_threads()).clamp(1, MAX_TASK_ROWS);
+    let want = sensors
+        .div_ceil(4 * rayon::current_num_threads())
+        .clamp(1, MAX_TASK_ROWS);
     want.div_ceil(mr) * mr
 }
 
@@ -242,8 +282,11 @@ struct DcView<'a> {
 struct PackedBlock {
     /// The hours (sky columns) this block covers, night ones included.
     hours: Range<usize>,
-    /// Lit hours of the block, relative to `hours.start`, in packed-column order.
-    lit: Vec<u32>,
+    /// Number of lit hours, i.e. packed columns.
+    lit: usize,
+    /// Runs of consecutive lit hours (daylight is a run per day): `(first packed column, first
+    /// hour relative to hours.start, length)`, so results are copied back run by run.
+    runs: Vec<(usize, usize, usize)>,
     strips: usize,
     data: Vec<f32>,
 }
@@ -256,15 +299,28 @@ struct PackedSky {
 }
 
 impl PackedSky {
-    /// Pack `value(k, hour)` for `k < k_dim`; hours where every value is zero are left out.
-    fn new(k_dim: usize, hours: usize, block_hours: usize, value: impl Fn(usize, usize) -> f32 + Sync) -> PackedSky {
+    /// Pack `value(k, hour)` for `k < k_dim` and the hours where `lit` is true (the others are
+    /// all zero and left out).
+    fn new(
+        k_dim: usize,
+        lit: &[bool],
+        block_hours: usize,
+        value: impl Fn(usize, usize) -> f32 + Sync,
+    ) -> PackedSky {
+        let hours = lit.len();
         let starts: Vec<usize> = (0..hours).step_by(block_hours).collect();
         let blocks = starts
             .into_par_iter()
             .map(|h0| {
                 let range = h0..(h0 + block_hours).min(hours);
-                let lit: Vec<u32> =
-                    range.clone().filter(|&h| (0..k_dim).any(|k| value(k, h) != 0.0)).map(|h| (h - h0) as u32).collect();
+                let lit: Vec<usize> = range.clone().filter(|&h| lit[h]).map(|h| h - h0).collect();
+                let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+                for (col, &h) in lit.iter().enumerate() {
+                    match runs.last_mut() {
+                        Some((_, start, len)) if *start + *len == h => *len += 1,
+                        _ => runs.push((col, h, 1)),
+                    }
+                }
                 let strips = lit.len().div_ceil(NR);
                 let mut data = vec![0.0f32; k_dim * strips * NR];
                 for k0 in (0..k_dim).step_by(KC) {
@@ -274,15 +330,25 @@ impl PackedSky {
                         let strip = &mut data[base + s * kl * NR..][..kl * NR];
                         for (kk, row) in strip.chunks_exact_mut(NR).enumerate() {
                             for (slot, &h) in row.iter_mut().zip(cols) {
-                                *slot = value(k0 + kk, h0 + h as usize);
+                                *slot = value(k0 + kk, h0 + h);
                             }
                         }
                     }
                 }
-                PackedBlock { hours: range, lit, strips, data }
+                PackedBlock {
+                    hours: range,
+                    lit: lit.len(),
+                    runs,
+                    strips,
+                    data,
+                }
             })
             .collect();
-        PackedSky { k: k_dim, hours, blocks }
+        PackedSky {
+            k: k_dim,
+            hours,
+            blocks,
+        }
     }
 
     /// Compute the whole product into `out` (sensors × hours × `ncomp`, component `comp`).
@@ -292,84 +358,142 @@ impl PackedSky {
         if sensors == 0 || row_len == 0 {
             return;
         }
+        let dc = PackedDc::new(a, 0..sensors, self.k, kernel.mr());
         let task_rows = task_rows(sensors, kernel.mr());
-        out.par_chunks_mut(task_rows * row_len).enumerate().for_each_init(Scratch::default, |scratch, (t, rows_out)| {
-            let r0 = t * task_rows;
-            let n = rows_out.len() / row_len;
-            for block in &self.blocks {
-                if block.lit.is_empty() {
-                    continue;
+        out.par_chunks_mut(task_rows * row_len)
+            .enumerate()
+            .for_each_init(Scratch::default, |scratch, (t, rows_out)| {
+                let r0 = t * task_rows;
+                let n = rows_out.len() / row_len;
+                for block in &self.blocks {
+                    if block.lit == 0 {
+                        continue;
+                    }
+                    self.tile(kernel, &dc, r0..r0 + n, block, scratch);
+                    let dst = &mut rows_out[block.hours.start * ncomp..];
+                    scratch.scatter(block, n, dst, row_len, ncomp, comp);
                 }
-                self.tile(kernel, a, r0..r0 + n, block, scratch);
-                let dst = &mut rows_out[block.hours.start * ncomp..];
-                scratch.scatter(block, n, dst, row_len, ncomp, comp);
-            }
-        });
+            });
     }
 
-    /// Compute `scratch.tile` = DC[rows] · block (padded to whole micro-tiles).
-    fn tile(&self, kernel: Kernel, a: &DcView, rows: Range<usize>, block: &PackedBlock, scratch: &mut Scratch) {
+    /// Compute `scratch.tile` = DC[rows] · block (padded to whole micro-tiles); `rows` are
+    /// relative to the packed DC and start at a multiple of its strip height.
+    fn tile(
+        &self,
+        kernel: Kernel,
+        dc: &PackedDc,
+        rows: Range<usize>,
+        block: &PackedBlock,
+        scratch: &mut Scratch,
+    ) {
         let mr = kernel.mr();
+        debug_assert!(dc.mr == mr && rows.start.is_multiple_of(mr) && rows.end <= dc.rows);
         let row_strips = rows.len().div_ceil(mr);
         let ldt = block.strips * NR;
-        scratch.tile.clear();
-        scratch.tile.resize(row_strips * mr * ldt, 0.0);
         if block.strips == 0 {
             return;
         }
+        // No need to clear: the first KC block stores every element of the padded tile.
+        let len = row_strips * mr * ldt;
+        if scratch.tile.len() < len {
+            scratch.tile.resize(len, 0.0);
+        }
+        let strip_len = self.k * mr;
+        let first = rows.start / mr * strip_len;
+        let a = &dc.data[first..first + row_strips * strip_len];
         for k0 in (0..self.k).step_by(KC) {
             let kl = KC.min(self.k - k0);
-            pack_dc(a, rows.clone(), k0..k0 + kl, mr, &mut scratch.apack);
             let b = &block.data[k0 * ldt..][..kl * ldt];
-            kernel.run(kl, row_strips, block.strips, &scratch.apack, b, &mut scratch.tile, ldt, k0 > 0);
+            let panel = Panels {
+                a: &a[k0 * mr..],
+                lda: strip_len,
+                b,
+                kl,
+            };
+            kernel.run(
+                &panel,
+                row_strips,
+                block.strips,
+                &mut scratch.tile,
+                ldt,
+                k0 > 0,
+            );
         }
     }
 }
 
-/// Per-task buffers, reused across the blocks a task computes.
+/// The DC rows of a product packed once into strips of `mr` sensors, `k`-major
+/// (`data[strip][k][i]`, the last strip zero-padded), so the kernel reads each KC block of a
+/// strip as one contiguous run. The same size as the DC rows themselves, and packed once per
+/// product instead of once per hour block.
+struct PackedDc {
+    data: Vec<f32>,
+    rows: usize,
+    mr: usize,
+}
+
+impl PackedDc {
+    fn new(a: &DcView, rows: Range<usize>, k: usize, mr: usize) -> PackedDc {
+        let n = rows.len();
+        let mut data = vec![0.0f32; n.div_ceil(mr) * k * mr];
+        data.par_chunks_mut(k * mr)
+            .enumerate()
+            .for_each(|(s, strip)| {
+                for i in 0..mr {
+                    let r = rows.start + s * mr + i;
+                    if r >= rows.end {
+                        break;
+                    }
+                    let base = r * a.row_stride + a.offset;
+                    for (kk, slot) in strip.iter_mut().skip(i).step_by(mr).enumerate() {
+                        *slot = a.data[base + kk * a.k_stride];
+                    }
+                }
+            });
+        PackedDc { data, rows: n, mr }
+    }
+}
+
+/// The operands of one KC block for the kernel: DC strips of `kl · MR` values, `lda` apart,
+/// and sky strips of `kl · NR` values, back to back.
+struct Panels<'a> {
+    a: &'a [f32],
+    lda: usize,
+    b: &'a [f32],
+    kl: usize,
+}
+
+/// Per-task buffer, reused across the blocks a task computes.
 #[derive(Default)]
 struct Scratch {
-    apack: Vec<f32>,
     tile: Vec<f32>,
 }
 
 impl Scratch {
     /// Copy the first `rows` rows of the tile's lit columns to their hours: `dst[i·stride +
     /// hour·ncomp + comp]`, hours relative to the block start.
-    fn scatter(&self, block: &PackedBlock, rows: usize, dst: &mut [f32], stride: usize, ncomp: usize, comp: usize) {
+    fn scatter(
+        &self,
+        block: &PackedBlock,
+        rows: usize,
+        dst: &mut [f32],
+        stride: usize,
+        ncomp: usize,
+        comp: usize,
+    ) {
         let ldt = block.strips * NR;
         for i in 0..rows {
-            let src = &self.tile[i * ldt..][..block.lit.len()];
+            let src = &self.tile[i * ldt..][..block.lit];
             let row = &mut dst[i * stride..];
-            for (&v, &h) in src.iter().zip(&block.lit) {
-                row[h as usize * ncomp + comp] = v;
-            }
-        }
-    }
-}
-
-/// Pack DC rows `rows` × inner indices `ks` into strips of `mr` rows, `k`-major
-/// (`out[strip][k][i]`), zero-padding the last strip.
-fn pack_dc(a: &DcView, rows: Range<usize>, ks: Range<usize>, mr: usize, out: &mut Vec<f32>) {
-    let kl = ks.len();
-    let strips = rows.len().div_ceil(mr);
-    out.clear();
-    out.resize(strips * kl * mr, 0.0);
-    for (s, strip) in out.chunks_exact_mut(kl * mr).enumerate() {
-        for i in 0..mr {
-            let r = rows.start + s * mr + i;
-            if r >= rows.end {
-                break;
-            }
-            let base = r * a.row_stride + a.offset + ks.start * a.k_stride;
-            if a.k_stride == 1 {
-                let src = &a.data[base..base + kl];
-                for (kk, &v) in src.iter().enumerate() {
-                    strip[kk * mr + i] = v;
-                }
-            } else {
-                for kk in 0..kl {
-                    strip[kk * mr + i] = a.data[base + kk * a.k_stride];
+            for &(col, hour, len) in &block.runs {
+                let from = &src[col..col + len];
+                if ncomp == 1 {
+                    row[hour..hour + len].copy_from_slice(from);
+                } else {
+                    let to = &mut row[hour * ncomp..(hour + len) * ncomp];
+                    for (d, &v) in to.chunks_exact_mut(ncomp).zip(from) {
+                        d[comp] = v;
+                    }
                 }
             }
         }
@@ -421,84 +545,118 @@ impl Kernel {
     }
 
     /// tile[strip_i·mr.., strip_j·NR..] (+)= Σ_k A[strip_i][k] ⊗ B[strip_j][k] for all strips.
-    #[allow(clippy::too_many_arguments)]
-    fn run(self, kl: usize, row_strips: usize, col_strips: usize, a: &[f32], b: &[f32], tile: &mut [f32], ldt: usize, add: bool) {
+    fn run(
+        self,
+        p: &Panels,
+        row_strips: usize,
+        col_strips: usize,
+        tile: &mut [f32],
+        ldt: usize,
+        add: bool,
+    ) {
         match self {
-            Kernel::Portable => strips::<MR_PORTABLE, false>(kl, row_strips, col_strips, a, b, tile, ldt, add),
+            Kernel::Portable => strips_portable(p, row_strips, col_strips, tile, ldt, add),
             // SAFETY: `detect` chose these only after checking the CPU has the features.
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2Fma => unsafe { strips_avx2(kl, row_strips, col_strips, a, b, tile, ldt, add) },
+            Kernel::Avx2Fma => unsafe { strips_avx2(p, row_strips, col_strips, tile, ldt, add) },
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => unsafe { strips_avx512(kl, row_strips, col_strips, a, b, tile, ldt, add) },
+            Kernel::Avx512 => unsafe { strips_avx512(p, row_strips, col_strips, tile, ldt, add) },
         }
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn strips_avx2(kl: usize, row_strips: usize, col_strips: usize, a: &[f32], b: &[f32], tile: &mut [f32], ldt: usize, add: bool) {
-    strips::<MR_AVX2, true>(kl, row_strips, col_strips, a, b, tile, ldt, add)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn strips_avx512(kl: usize, row_strips: usize, col_strips: usize, a: &[f32], b: &[f32], tile: &mut [f32], ldt: usize, add: bool) {
-    strips::<MR_AVX512, true>(kl, row_strips, col_strips, a, b, tile, ldt, add)
-}
-
-/// Loop over the micro-tiles of one `KC` block: B strip outer (it stays in L1), DC strips inner.
+/// One row of the register tile: `acc += a · b` over 16 hours, which LLVM turns into one or two
+/// vector multiply-adds. `mul_add` is a single instruction only where FMA is enabled; elsewhere
+/// it would be a libm call, so the portable kernel multiplies and adds.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn strips<const MR: usize, const FMA: bool>(
-    kl: usize,
-    row_strips: usize,
-    col_strips: usize,
-    a: &[f32],
-    b: &[f32],
-    tile: &mut [f32],
-    ldt: usize,
-    add: bool,
-) {
-    for j in 0..col_strips {
-        let bs = &b[j * kl * NR..][..kl * NR];
-        for i in 0..row_strips {
-            let as_ = &a[i * kl * MR..][..kl * MR];
-            let acc = micro::<MR, FMA>(as_, bs);
-            let c = &mut tile[i * MR * ldt + j * NR..];
-            for (r, acc_row) in acc.iter().enumerate() {
-                let dst: &mut [f32; NR] = (&mut c[r * ldt..r * ldt + NR]).try_into().unwrap();
-                if add {
-                    for (d, v) in dst.iter_mut().zip(acc_row) {
-                        *d += v;
+fn row_update<const FMA: bool>(acc: &mut [f32; NR], a: f32, b: &[f32; NR]) {
+    for (c, &bj) in acc.iter_mut().zip(b) {
+        *c = if FMA { a.mul_add(bj, *c) } else { *c + a * bj };
+    }
+}
+
+/// Store (or add) a finished register tile into the tile buffer, row stride `ldt`.
+#[inline(always)]
+fn store_tile<const MR: usize>(acc: &[[f32; NR]; MR], c: &mut [f32], ldt: usize, add: bool) {
+    for (r, acc_row) in acc.iter().enumerate() {
+        let dst: &mut [f32; NR] = (&mut c[r * ldt..r * ldt + NR]).try_into().unwrap();
+        if add {
+            for (d, v) in dst.iter_mut().zip(acc_row) {
+                *d += v;
+            }
+        } else {
+            *dst = *acc_row;
+        }
+    }
+}
+
+/// Defines `fn $name(panels, row_strips, col_strips, tile, ldt, add)`: every micro-tile of one
+/// `KC` block, B strip outer (it stays in L1), DC strips inner, each tile
+/// `acc[i][j] = Σ_k a[k][i] · b[k][j]` held in registers.
+///
+/// Why a macro: the register tile has one *named* `[f32; NR]` accumulator per row. LLVM keeps
+/// a `[[f32; NR]; MR]` indexed in a loop in registers only if it fully unrolls the row loop,
+/// which it stops doing above about 6 rows, and the kernel then runs through memory with gathers
+/// and scatters (measured: 0.5 instead of 17 GFMA/s for 12 rows with AVX-512). And everything
+/// must be inlined into the function that carries `#[target_feature]`; a kernel passed as a
+/// closure or function is compiled without the features (`mul_add` became a libm call).
+macro_rules! strips_kernel {
+    ($(#[$attr:meta])* $name:ident, $fma:literal, $mr:expr, [$($row:ident = $i:tt),*]) => {
+        $(#[$attr])*
+        fn $name(p: &Panels, row_strips: usize, col_strips: usize, tile: &mut [f32], ldt: usize, add: bool) {
+            let kl = p.kl;
+            for j in 0..col_strips {
+                let bs = &p.b[j * kl * NR..][..kl * NR];
+                for i in 0..row_strips {
+                    let as_ = &p.a[i * p.lda..][..kl * $mr];
+                    $(let mut $row = [0.0f32; NR];)*
+                    for (ak, bk) in as_.chunks_exact($mr).zip(bs.chunks_exact(NR)) {
+                        let ak: &[f32; $mr] = ak.try_into().unwrap();
+                        let bk: &[f32; NR] = bk.try_into().unwrap();
+                        $(row_update::<$fma>(&mut $row, ak[$i], bk);)*
                     }
-                } else {
-                    *dst = *acc_row;
+                    store_tile(&[$($row),*], &mut tile[i * $mr * ldt + j * NR..], ldt, add);
                 }
             }
         }
-    }
+    };
 }
 
-/// The register tile: `acc[i][j] = Σ_k a[k][i] · b[k][j]` over packed strips. Fixed-size arrays
-/// let LLVM keep `acc` in vector registers and unroll `i` and `j`.
-#[inline(always)]
-fn micro<const MR: usize, const FMA: bool>(a: &[f32], b: &[f32]) -> [[f32; NR]; MR] {
-    let mut acc = [[0.0f32; NR]; MR];
-    for (ak, bk) in a.chunks_exact(MR).zip(b.chunks_exact(NR)) {
-        let ak: &[f32; MR] = ak.try_into().unwrap();
-        let bk: &[f32; NR] = bk.try_into().unwrap();
-        for i in 0..MR {
-            for j in 0..NR {
-                // mul_add is one instruction only where FMA is enabled; elsewhere it would be a
-                // libm call, so the portable kernel multiplies and adds.
-                acc[i][j] = if FMA { ak[i].mul_add(bk[j], acc[i][j]) } else { acc[i][j] + ak[i] * bk[j] };
-            }
-        }
-    }
-    acc
-}
+strips_kernel!(
+    strips_portable,
+    false,
+    MR_PORTABLE,
+    [r0 = 0, r1 = 1, r2 = 2, r3 = 3]
+);
+strips_kernel!(
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    strips_avx2,
+    true,
+    MR_AVX2,
+    [r0 = 0, r1 = 1, r2 = 2, r3 = 3, r4 = 4, r5 = 5]
+);
+strips_kernel!(
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    strips_avx512,
+    true,
+    MR_AVX512,
+    [
+        r0 = 0,
+        r1 = 1,
+        r2 = 2,
+        r3 = 3,
+        r4 = 4,
+        r5 = 5,
+        r6 = 6,
+        r7 = 7,
+        r8 = 8,
+        r9 = 9,
+        r10 = 10,
+        r11 = 11
+    ]
+);
 
 #[cfg(test)]
 mod tests {
@@ -523,8 +681,9 @@ mod tests {
         for s in 0..n {
             for t in 0..h {
                 for c in 0..3 {
-                    out[(s * h + t) * 3 + c] =
-                        (0..p).map(|k| f64::from(dc.get(s, k)[c]) * f64::from(sky.get(k, t)[c])).sum();
+                    out[(s * h + t) * 3 + c] = (0..p)
+                        .map(|k| f64::from(dc.get(s, k)[c]) * f64::from(sky.get(k, t)[c]))
+                        .sum();
                 }
             }
         }
@@ -535,7 +694,10 @@ mod tests {
     fn weights_are_radiance_photopic() {
         let sum: f32 = PHOTOPIC_WEIGHTS.iter().sum();
         assert!((sum - 179.0).abs() < 1e-4);
-        assert!((PHOTOPIC_WEIGHTS[0] - 47.448).abs() < 1e-3 && (PHOTOPIC_WEIGHTS[1] - 119.95).abs() < 1e-3);
+        assert!(
+            (PHOTOPIC_WEIGHTS[0] - 47.448).abs() < 1e-3
+                && (PHOTOPIC_WEIGHTS[1] - 119.95).abs() < 1e-3
+        );
     }
 
     #[test]
@@ -565,17 +727,28 @@ mod tests {
         let a = prepared.view(&dc).unwrap();
         for kernel in kernels {
             let mut scratch = Scratch::default();
+            let packed_dc = PackedDc::new(&a, 2..13, prepared.packed.k, kernel.mr());
             for block in &prepared.packed.blocks {
-                prepared.packed.tile(kernel, &a, 2..13, block, &mut scratch);
+                prepared
+                    .packed
+                    .tile(kernel, &packed_dc, 0..11, block, &mut scratch);
                 let ldt = block.strips * NR;
                 for i in 0..11 {
-                    for (j, &h) in block.lit.iter().enumerate() {
-                        let t = block.hours.start + h as usize;
+                    let lit = block.runs.iter().flat_map(|&(_, h, n)| h..h + n);
+                    for (j, h) in lit.enumerate() {
+                        let t = block.hours.start + h;
                         let e: f64 = (0..3)
-                            .map(|c| f64::from(PHOTOPIC_WEIGHTS[c]) * reference[((i + 2) * 37 + t) * 3 + c])
+                            .map(|c| {
+                                f64::from(PHOTOPIC_WEIGHTS[c])
+                                    * reference[((i + 2) * 37 + t) * 3 + c]
+                            })
                             .sum();
                         let got = f64::from(scratch.tile[i * ldt + j]);
-                        assert!((got - e).abs() <= 1e-5 * e, "{kernel:?} sensor {} hour {t}: {got} vs {e}", i + 2);
+                        assert!(
+                            (got - e).abs() <= 1e-5 * e,
+                            "{kernel:?} sensor {} hour {t}: {got} vs {e}",
+                            i + 2
+                        );
                     }
                 }
             }
