@@ -15,11 +15,13 @@
 //! [`compute_sensors`](crate::trace::sensors::compute_sensors), with its settings, in one pass per
 //! sensor: where the integrator would multiply a path's weight by the sky's radiance (rays that
 //! escape the scene, and explicit sky samples, each with its MIS weight), the estimator here adds
-//! the weight into the patch of that direction instead ([`SkyResponse`]). Explicit sky samples are
-//! drawn through the window portals or uniformly over the sphere, never by one sky's brightness,
-//! because the same coefficients serve every hour of the year. Suns, `light` surfaces and `glow`
-//! surfaces of the scene take no part, and neither does any sky in the scene files: the scene of a
-//! daylight coefficient is its geometry and materials.
+//! the weight into the patch of that direction instead ([`SkyResponse`]). No sky's brightness may
+//! shape the sampling, since the same coefficients serve every hour of the year: explicit sky
+//! samples go through the window portals only, stratified over their area, and the cosine-sampled
+//! indirect ray (the ideal sampling of a uniform sky) covers the rest, combined by MIS
+//! ([`Tracer::for_uniform_sky`]). Suns, `light` surfaces and `glow` surfaces of the scene take no
+//! part, and neither does any sky in the scene files: the scene of a daylight coefficient is its
+//! geometry and materials.
 //!
 //! Each coefficient is also split by how the light arrived: [`DaylightCoefficients::indirect`]
 //! holds the part of paths that reflected or scattered at least once (anything but straight
@@ -51,7 +53,6 @@ use crate::trace::integrator::{PreparedScene, SkyResponse, TraceSettings, Tracer
 use crate::trace::rng::{Sampler, hash_combine};
 use crate::trace::sampling::uniform_cone;
 use crate::trace::sensors::{Sensor, validate_sensors};
-use crate::trace::sources::SkyDistribution;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -68,11 +69,13 @@ pub struct DcOptions {
     pub seed: u32,
     /// Path-tracing settings, as for sensors (`-ab`, `-lw`, `-lr`, `-st`, portals).
     pub trace: TraceSettings,
+    /// Explicit sky samples through the window portals at each diffuse vertex.
+    pub portal_samples: u32,
 }
 
 impl Default for DcOptions {
     fn default() -> Self {
-        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default() }
+        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default(), portal_samples: 1 }
     }
 }
 
@@ -251,8 +254,7 @@ pub fn daylight_coefficients(
     }
     let basis = PatchBasis::new(opts.mf)?;
     let patches = basis.count();
-    let uniform = SkyDistribution::uniform();
-    let tracer = Tracer::with_sky_distribution(scene, &opts.trace, Some(&uniform));
+    let tracer = Tracer::for_uniform_sky(scene, &opts.trace, opts.portal_samples);
     let frames = sensor_frames(scene, sensors);
     let mut total = vec![[0f32; 3]; sensors.len() * patches];
     let mut indirect = vec![[0f32; 3]; sensors.len() * patches];
@@ -357,7 +359,10 @@ pub fn direct_sun(
                     };
                     let cos = n.dot(l);
                     if cos > 0.0 {
-                        sum += tracer.glass_transmittance(origin, l) * cos;
+                        // + 0 turns −0.0 components into +0.0: the BVH (obvhs 0.4) takes the sign
+                        // of a −0.0 component inconsistently and misses everything along such a
+                        // ray, and axis-aligned suns (patch centres, the zenith) produce them.
+                        sum += tracer.glass_transmittance(origin, l + Vec3::ZERO) * cos;
                     }
                 }
                 row[t] = (e * sum / opts.rays as f32).to_array();

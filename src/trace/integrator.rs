@@ -176,9 +176,9 @@ enum SkySampling<'a> {
     None,
     /// A share `portal_fraction` through the portals, the rest by the sky's brightness.
     Mixture(&'a SkyDistribution),
-    /// Through the portals only (stratified over their area); the cosine-sampled indirect ray
-    /// covers every other direction.
-    Portals,
+    /// Through the portals only, this many samples per vertex (stratified over the portals' area);
+    /// the cosine-sampled indirect ray covers every other direction.
+    Portals(u32),
 }
 
 pub struct Tracer<'a> {
@@ -212,11 +212,13 @@ impl<'a> Tracer<'a> {
     /// A tracer for a sky of uniform radiance, such as the unit patches of daylight coefficients:
     /// explicit sky samples go through the window portals only (none without portals), since no
     /// particular sky's brightness may shape them and for a uniform sky the cosine-sampled
-    /// indirect ray is already the ideal sampling of every other direction. The portal points are
-    /// stratified over the portals' area by the sample sequence.
-    pub fn for_uniform_sky(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
+    /// indirect ray is already the ideal sampling of every other direction. `portal_samples` per
+    /// vertex (at least 1), stratified over the portals' area by the sample sequence and combined
+    /// with the indirect ray by the balance heuristic.
+    pub fn for_uniform_sky(scene: &'a PreparedScene, settings: &'a TraceSettings, portal_samples: u32) -> Tracer<'a> {
         let portals = settings.use_portals && scene.portals.is_some();
-        Self::with_sky_sampling(scene, settings, if portals { SkySampling::Portals } else { SkySampling::None })
+        let sky = if portals { SkySampling::Portals(portal_samples.max(1)) } else { SkySampling::None };
+        Self::with_sky_sampling(scene, settings, sky)
     }
 
     fn with_sky_sampling(scene: &'a PreparedScene, settings: &'a TraceSettings, sky: SkySampling<'a>) -> Tracer<'a> {
@@ -517,7 +519,7 @@ impl<'a> Tracer<'a> {
         match self.sky {
             SkySampling::None => 0.0,
             SkySampling::Mixture(sky) => (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf,
-            SkySampling::Portals => portal_pdf,
+            SkySampling::Portals(n) => n as f32 * portal_pdf,
         }
     }
 
@@ -609,48 +611,69 @@ impl<'a> Tracer<'a> {
             }
         }
         if ambient && v.lobes.has_diffuse() {
-            let dir = match self.sky {
-                SkySampling::None => None,
+            match self.sky {
+                SkySampling::None => {}
                 SkySampling::Mixture(sky) => {
                     let (u1, u2) = sampler.next_2d();
                     let choose = sampler.next_1d();
-                    Some(match (&scene.portals, choose < self.portal_fraction) {
+                    let dir = match (&scene.portals, choose < self.portal_fraction) {
                         (Some(portals), true) => {
                             let u3 = sampler.next_1d();
                             let (q, _) = portals.sample_point(u1, u2, u3);
                             (q - v.p).normalize_or_zero()
                         }
                         _ => sky.sample(u1, u2).0,
-                    })
+                    };
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                        sum += c;
+                    }
                 }
-                SkySampling::Portals => {
+                SkySampling::Portals(n) => {
                     let portals = scene.portals.as_ref().expect("portal sky sampling implies portals");
-                    let (u1, u2) = sampler.next_2d();
-                    Some((portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero())
-                }
-            };
-            if let Some(dir) = dir {
-                let f = diffuse_cos(v, dir);
-                if f.max_element() > 0.0 {
-                    if let Some(tr) = self.transmit(v, dir, f32::INFINITY) {
-                        let le = sky_response.radiance(dir, true);
-                        let t = tr.t;
-                        if le.max_element() > 0.0 {
-                            let portal_pdf = self.portal_pdf(v.p, dir);
-                            let q = self.sky_pdf(dir, portal_pdf);
-                            // No diffuse continuation competes in a direct-only frame.
-                            let p_b = if self.settings.direct_only { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
-                            if q + p_b > 0.0 {
-                                let c = le * t * f / (q + p_b);
-                                sky_response.record(dir, throughput * c, at_sensor && tr.only_glass);
-                                sum += c;
-                            }
+                    for _ in 0..n {
+                        let (u1, u2) = sampler.next_2d();
+                        let dir = (portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero();
+                        if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                            sum += c;
                         }
                     }
                 }
             }
         }
         sum
+    }
+
+    /// One explicit sky sample toward `dir` from vertex `v`, weighted by the balance heuristic
+    /// against the vertex's diffuse continuation; recorded (with `throughput`) and returned, or
+    /// None if it finds nothing.
+    fn sky_sample<R: SkyResponse>(
+        &self,
+        v: &Vertex,
+        dir: Vec3,
+        at_sensor: bool,
+        throughput: Vec3,
+        sky_response: &mut R,
+    ) -> Option<Vec3> {
+        let f = diffuse_cos(v, dir);
+        if !(f.max_element() > 0.0) {
+            return None;
+        }
+        let tr = self.transmit(v, dir, f32::INFINITY)?;
+        let le = sky_response.radiance(dir, true);
+        let t = tr.t;
+        if !(le.max_element() > 0.0) {
+            return None;
+        }
+        let portal_pdf = self.portal_pdf(v.p, dir);
+        let q = self.sky_pdf(dir, portal_pdf);
+        // No diffuse continuation competes in a direct-only frame.
+        let p_b = if self.settings.direct_only { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
+        if !(q + p_b > 0.0) {
+            return None;
+        }
+        let c = le * t * f / (q + p_b);
+        sky_response.record(dir, throughput * c, at_sensor && tr.only_glass);
+        Some(c)
     }
 
     /// The sunlit-patch strategy: sample a point on the portals, follow the sun's ray inward to the
