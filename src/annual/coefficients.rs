@@ -69,13 +69,11 @@ pub struct DcOptions {
     pub seed: u32,
     /// Path-tracing settings, as for sensors (`-ab`, `-lw`, `-lr`, `-st`, portals).
     pub trace: TraceSettings,
-    /// Explicit sky samples through the window portals at each diffuse vertex.
-    pub portal_samples: u32,
 }
 
 impl Default for DcOptions {
     fn default() -> Self {
-        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default(), portal_samples: 1 }
+        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default() }
     }
 }
 
@@ -217,6 +215,9 @@ fn by_chunks(
     mut work: impl FnMut(Range<usize>),
 ) -> Result<()> {
     let chunk = (4 * rayon::current_num_threads()).max(1);
+    if n == 0 {
+        progress(1.0);
+    }
     let mut start = 0;
     while start < n {
         if cancel.load(Ordering::Relaxed) {
@@ -233,8 +234,9 @@ fn by_chunks(
 /// Sensor × patch daylight coefficients (rcontrib `-I+` semantics) by path tracing; see the
 /// module documentation. Memory is O(sensors × patches).
 ///
-/// Errors: invalid sensors, `mf` outside 1..=32, `samples` 0, or `cancel` set (checked between
-/// chunks of sensors; [`ErrorKind::Cancelled`]).
+/// Errors: invalid sensors, `mf` outside 1..=32, `samples` 0, `trace.direct_only` (a preview mode
+/// that drops the indirect ray, which here is the only sampling of sky outside the portals), or
+/// `cancel` set (checked between chunks of sensors; [`ErrorKind::Cancelled`]).
 pub fn daylight_coefficients(
     scene: &PreparedScene,
     sensors: &[Sensor],
@@ -252,20 +254,23 @@ pub fn daylight_coefficients(
     if opts.samples == 0 {
         return Err(Error::invalid("daylight coefficients: samples per sensor must be at least 1"));
     }
+    if opts.trace.direct_only {
+        return Err(Error::invalid(
+            "daylight coefficients: direct_only tracing cannot be used (it drops the indirect ray, \
+             which samples the sky outside the window portals)",
+        ));
+    }
     let basis = PatchBasis::new(opts.mf)?;
     let patches = basis.count();
-    let tracer = Tracer::for_uniform_sky(scene, &opts.trace, opts.portal_samples);
+    let tracer = Tracer::for_uniform_sky(scene, &opts.trace);
     let frames = sensor_frames(scene, sensors);
     let mut total = vec![[0f32; 3]; sensors.len() * patches];
     let mut indirect = vec![[0f32; 3]; sensors.len() * patches];
     let scale = 1.0 / f64::from(opts.samples);
     by_chunks(sensors.len(), "daylight coefficients", progress, cancel, |range| {
         let rows = range.start * patches..range.end * patches;
-        total[rows.clone()]
-            .par_chunks_mut(patches)
-            .zip(indirect[rows].par_chunks_mut(patches))
-            .zip(range)
-            .for_each(|((total_row, indirect_row), i)| {
+        total[rows.clone()].par_chunks_mut(patches).zip(indirect[rows].par_chunks_mut(patches)).zip(range).for_each(
+            |((total_row, indirect_row), i)| {
                 let (p, n) = frames[i];
                 let mut tally =
                     PatchTally { basis: &basis, total: vec![0.0; 3 * patches], indirect: vec![0.0; 3 * patches] };
@@ -280,7 +285,8 @@ pub fn daylight_coefficients(
                 for (out, a) in indirect_row.iter_mut().zip(tally.indirect.chunks_exact(3)) {
                     *out = to_f32(a);
                 }
-            });
+            },
+        );
     })?;
     Ok(DaylightCoefficients { mf: opts.mf, sensors: sensors.len(), patches, samples: opts.samples, total, indirect })
 }
@@ -304,7 +310,10 @@ pub fn direct_sun(
     validate_sensors(sensors)?;
     for (t, s) in suns.iter().enumerate() {
         if !s.direction.is_finite() || s.direction.length() == 0.0 {
-            return Err(Error::invalid(format!("sun step {t}: direction {:?} must be finite and non-zero", s.direction)));
+            return Err(Error::invalid(format!(
+                "sun step {t}: direction {:?} must be finite and non-zero",
+                s.direction
+            )));
         }
         if s.normal_irradiance.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
             return Err(Error::invalid(format!(

@@ -176,9 +176,9 @@ enum SkySampling<'a> {
     None,
     /// A share `portal_fraction` through the portals, the rest by the sky's brightness.
     Mixture(&'a SkyDistribution),
-    /// Through the portals only, this many samples per vertex (stratified over the portals' area);
-    /// the cosine-sampled indirect ray covers every other direction.
-    Portals(u32),
+    /// Through the portals only (stratified over their area); the cosine-sampled indirect ray
+    /// covers every other direction.
+    Portals,
 }
 
 pub struct Tracer<'a> {
@@ -212,13 +212,13 @@ impl<'a> Tracer<'a> {
     /// A tracer for a sky of uniform radiance, such as the unit patches of daylight coefficients:
     /// explicit sky samples go through the window portals only (none without portals), since no
     /// particular sky's brightness may shape them and for a uniform sky the cosine-sampled
-    /// indirect ray is already the ideal sampling of every other direction. `portal_samples` per
-    /// vertex (at least 1), stratified over the portals' area by the sample sequence and combined
-    /// with the indirect ray by the balance heuristic.
-    pub fn for_uniform_sky(scene: &'a PreparedScene, settings: &'a TraceSettings, portal_samples: u32) -> Tracer<'a> {
+    /// indirect ray is already the ideal sampling of every other direction. The portal points are
+    /// stratified over the portals' area by the sample sequence. (More than one portal sample per
+    /// vertex was measured not to pay on the sample office: the error × time stayed the same or
+    /// grew.)
+    pub fn for_uniform_sky(scene: &'a PreparedScene, settings: &'a TraceSettings) -> Tracer<'a> {
         let portals = settings.use_portals && scene.portals.is_some();
-        let sky = if portals { SkySampling::Portals(portal_samples.max(1)) } else { SkySampling::None };
-        Self::with_sky_sampling(scene, settings, sky)
+        Self::with_sky_sampling(scene, settings, if portals { SkySampling::Portals } else { SkySampling::None })
     }
 
     fn with_sky_sampling(scene: &'a PreparedScene, settings: &'a TraceSettings, sky: SkySampling<'a>) -> Tracer<'a> {
@@ -272,7 +272,19 @@ impl<'a> Tracer<'a> {
         let mut l = Vec3::ZERO;
         let mut throughput = Vec3::ONE;
         let mut depth = 0;
-        match self.follow(origin, dir, &mut throughput, &mut l, None, false, !visible_suns, false, &mut depth, sampler, sky) {
+        match self.follow(
+            origin,
+            dir,
+            &mut throughput,
+            &mut l,
+            None,
+            false,
+            !visible_suns,
+            false,
+            &mut depth,
+            sampler,
+            sky,
+        ) {
             Next::Vertex(v) => l + self.from_vertex_with(v, throughput, sampler, 0, false, depth, false, sky),
             Next::Done => l,
         }
@@ -381,7 +393,19 @@ impl<'a> Tracer<'a> {
                 return l;
             }
             let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
-            match self.follow(origin, dir, &mut throughput, &mut l, mis, indirect, false, at_sensor, &mut depth, sampler, sky) {
+            match self.follow(
+                origin,
+                dir,
+                &mut throughput,
+                &mut l,
+                mis,
+                indirect,
+                false,
+                at_sensor,
+                &mut depth,
+                sampler,
+                sky,
+            ) {
                 Next::Vertex(next) => {
                     v = next;
                     at_sensor = false;
@@ -518,8 +542,10 @@ impl<'a> Tracer<'a> {
     fn sky_pdf(&self, dir: Vec3, portal_pdf: f32) -> f32 {
         match self.sky {
             SkySampling::None => 0.0,
-            SkySampling::Mixture(sky) => (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf,
-            SkySampling::Portals(n) => n as f32 * portal_pdf,
+            SkySampling::Mixture(sky) => {
+                (1.0 - self.portal_fraction) * sky.pdf(dir) + self.portal_fraction * portal_pdf
+            }
+            SkySampling::Portals => portal_pdf,
         }
     }
 
@@ -628,14 +654,12 @@ impl<'a> Tracer<'a> {
                         sum += c;
                     }
                 }
-                SkySampling::Portals(n) => {
+                SkySampling::Portals => {
                     let portals = scene.portals.as_ref().expect("portal sky sampling implies portals");
-                    for _ in 0..n {
-                        let (u1, u2) = sampler.next_2d();
-                        let dir = (portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero();
-                        if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
-                            sum += c;
-                        }
+                    let (u1, u2) = sampler.next_2d();
+                    let dir = (portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero();
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                        sum += c;
                     }
                 }
             }
