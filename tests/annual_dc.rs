@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use glam::{DVec3, Vec3};
 use solstice::annual::coefficients::{
-    DaylightCoefficients, DcOptions, SunOptions, SunStep, daylight_coefficients, direct_sun, lux,
+    DaylightCoefficients, DcOptions, SunOptions, SunStep, daylight_coefficients, direct_sun, direct_sun_rows, lux,
 };
 use solstice::annual::skymtx::PatchBasis;
 use solstice::error::ErrorKind;
@@ -371,6 +371,29 @@ fn direct_sun_matches_path_traced_sun_in_office() {
     }
     println!("{lit} of {} sensors in direct sun", sensors.len());
     assert!((10..60).contains(&lit), "{lit} sunlit sensors: the README expects the first rows");
+}
+
+/// The direct sun of a range of sensors (how the annual run streams it) is the whole run's rows
+/// for those sensors, bit for bit; an out-of-range row set is an error.
+#[test]
+fn direct_sun_rows_match_the_whole_run() {
+    let (sensors, prep) = office(None);
+    let suns: Vec<SunStep> = (0..24)
+        .map(|k| {
+            let a = 0.2 + 0.1 * k as f64;
+            SunStep { direction: DVec3::new(a.cos() * 0.6, -0.7, 0.3 + 0.02 * k as f64), normal_irradiance: [700.0; 3] }
+        })
+        .collect();
+    let opts = SunOptions { rays: 8, ..SunOptions::default() };
+    let none = AtomicBool::new(false);
+    let whole = direct_sun(&prep, &sensors, &suns, &opts, &mut |_| {}, &none).unwrap();
+    assert!(whole.iter().filter(|c| c[0] > 0.0).count() > 100, "the test needs sunlit sensor-hours");
+    for rows in [0..1, 37..101, 150..160] {
+        let part = direct_sun_rows(&prep, &sensors, rows.clone(), &suns, &opts, &mut |_| {}, &none).unwrap();
+        assert_eq!(part[..], whole[rows.start * suns.len()..rows.end * suns.len()], "rows {rows:?}");
+    }
+    let e = direct_sun_rows(&prep, &sensors, 150..161, &suns, &opts, &mut |_| {}, &none).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::InvalidArgument);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -307,6 +307,26 @@ pub fn direct_sun(
     progress: &mut dyn FnMut(f64),
     cancel: &AtomicBool,
 ) -> Result<Vec<[f32; 3]>> {
+    direct_sun_rows(scene, sensors, 0..sensors.len(), suns, opts, progress, cancel)
+}
+
+/// [`direct_sun`] for the sensors `rows` of `sensors` only (entry `(sensor - rows.start) *
+/// suns.len() + step`), with the same values the whole run gives them (sample keys use the
+/// sensor's index in `sensors`), so an annual run can stream the direct sun sensor block by
+/// sensor block instead of holding sensors × hours of it.
+pub fn direct_sun_rows(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    rows: Range<usize>,
+    suns: &[SunStep],
+    opts: &SunOptions,
+    progress: &mut dyn FnMut(f64),
+    cancel: &AtomicBool,
+) -> Result<Vec<[f32; 3]>> {
+    if rows.start > rows.end || rows.end > sensors.len() {
+        return Err(Error::invalid(format!("direct sun: sensor rows {rows:?} outside 0..{}", sensors.len())));
+    }
+    let sensors = &sensors[rows.clone()];
     validate_sensors(sensors)?;
     for (t, s) in suns.iter().enumerate() {
         if !s.direction.is_finite() || s.direction.length() == 0.0 {
@@ -345,8 +365,9 @@ pub fn direct_sun(
         return Ok(out);
     }
     by_chunks(sensors.len(), "direct sun", progress, cancel, |range| {
-        out[range.start * steps..range.end * steps].par_chunks_mut(steps).zip(range).for_each(|(row, i)| {
-            let (p, n) = frames[i];
+        out[range.start * steps..range.end * steps].par_chunks_mut(steps).zip(range).for_each(|(row, r)| {
+            let (p, n) = frames[r];
+            let i = rows.start + r;
             // The sensor's virtual surface as the path tracer places it (rtrace -I), and the
             // shadow-ray origin off it as for any source sample there.
             let origin = offset_point(p + n * 1.1e-4, n);

@@ -17,7 +17,7 @@
 //! packed, blocked product streams hour blocks and memory stays O(sensors × patches) unless the
 //! hourly matrix is asked for.
 
-use super::coefficients::{DcOptions, SunOptions, SunStep, daylight_coefficients, direct_sun, lux};
+use super::coefficients::{DcOptions, SunOptions, SunStep, daylight_coefficients, direct_sun_rows, lux};
 use super::matrix::Matrix;
 use super::metrics::{AnnualMetrics, MetricsAccumulator, MetricsOptions, Occupancy};
 use super::product::PhotopicSky;
@@ -81,9 +81,13 @@ pub struct AnnualResult {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
     Coefficients,
-    DirectSun,
-    Product,
+    /// The direct sun and the product, streamed together sensor chunk by sensor chunk.
+    SunAndProduct,
 }
+
+/// Sensors per streamed chunk: its direct sun (chunk × hours) and one product block are what
+/// the streaming holds besides the coefficients (1024 × 8760 lux: 36 MB).
+const SENSOR_CHUNK: usize = 1024;
 
 /// Run the annual simulation of `sensors` in `scene` under `weather`.
 pub fn annual(
@@ -140,14 +144,9 @@ pub fn annual(
     let combined = Matrix::from_vec(sensors.len(), 2 * patches, 3, combined)?;
     timings.coefficients = t.elapsed();
 
-    let t = Instant::now();
+    // The direct sun is traced one sensor chunk at a time, as the product reaches the chunk, so
+    // memory stays O(sensors × patches): sensors × hours of it would be 1 GB at 10,000 sensors.
     let suns: Vec<SunStep> = steps.iter().map(|s| SunStep::from_time_step(s, [1.0; 3])).collect();
-    let sun_rgb = direct_sun(scene, sensors, &suns, &opts.sun, &mut |f| progress(Stage::DirectSun, f), cancel)?;
-    // Sensor × hour direct-sun illuminance (lux).
-    let sun_lux: Vec<f32> = sun_rgb.iter().map(|&c| lux(c) as f32).collect();
-    drop(sun_rgb);
-    timings.direct_sun = t.elapsed();
-
     let t = Instant::now();
     let product = PhotopicSky::new(&stacked, 3, opts.block_hours)?;
     drop(stacked);
@@ -157,12 +156,22 @@ pub fn annual(
     let total_cells = (sensors.len() * hours).max(1);
     let mut total = Vec::new();
     let mut direct = Vec::new();
-    product.for_each_block(&combined, Some(1024), |srange, hrange, values| {
+    // Sensor chunk × hours direct-sun illuminance (lux) of the chunk being streamed.
+    let mut sun_lux: Vec<f32> = Vec::new();
+    let mut sun_time = Duration::ZERO;
+    product.for_each_block(&combined, Some(SENSOR_CHUNK), |srange, hrange, values| {
+        if hrange.start == 0 {
+            let ts = Instant::now();
+            let rgb = direct_sun_rows(scene, sensors, srange.clone(), &suns, &opts.sun, &mut |_| {}, cancel)?;
+            sun_lux.clear();
+            sun_lux.extend(rgb.iter().map(|&c| lux(c) as f32));
+            sun_time += ts.elapsed();
+        }
         let width = hrange.len();
         total.clear();
         direct.clear();
-        for (r, s) in srange.clone().enumerate() {
-            let sun_row = &sun_lux[s * hours + hrange.start..s * hours + hrange.end];
+        for r in 0..srange.len() {
+            let sun_row = &sun_lux[r * hours + hrange.start..r * hours + hrange.end];
             direct.extend_from_slice(sun_row);
             total.extend(values[r * width..(r + 1) * width].iter().zip(sun_row).map(|(a, b)| a + b));
         }
@@ -175,12 +184,13 @@ pub fn annual(
             }
         }
         done += srange.len() * width;
-        progress(Stage::Product, done as f64 / total_cells as f64);
+        progress(Stage::SunAndProduct, done as f64 / total_cells as f64);
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(Error::new(crate::ErrorKind::Cancelled, "annual run cancelled"));
         }
         Ok(())
     })?;
-    timings.product = t.elapsed();
+    timings.direct_sun = sun_time;
+    timings.product = t.elapsed() - sun_time;
     Ok(AnnualResult { metrics: acc.finish()?, hourly, hours, timings })
 }

@@ -73,8 +73,7 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
         last = (stage, f);
         let name = match stage {
             Stage::Coefficients => "daylight coefficients",
-            Stage::DirectSun => "direct sun",
-            Stage::Product => "hourly illuminance",
+            Stage::SunAndProduct => "sun + hourly product",
         };
         let bar = (f.clamp(0.0, 1.0) * 30.0) as usize;
         eprint!("\r{name:<22} [{}{}] {:5.1} % {:7.1} s", "#".repeat(bar), " ".repeat(30 - bar), f * 100.0, start.elapsed().as_secs_f64());
