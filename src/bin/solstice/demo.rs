@@ -11,6 +11,9 @@ use solstice::image::{View, write_picture};
 use solstice::session::{LiveScene, Session, SessionOptions};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use solstice::annual::pipeline::{AnnualOptions, annual};
+use solstice::weather::WeatherData;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 fn samples_dir(args: &[String]) -> Result<PathBuf> {
@@ -63,7 +66,39 @@ pub fn cmd_demo(args: &[String]) -> Result<()> {
             }
         }
     }
+    annual_daylight(&dir, &sensors)?;
     glare_view(&dir)
+}
+
+/// A year of daylight on the sensor grid (the Greensboro TMY3 weather of the sample), with the
+/// default settings of `solstice annual`: sDA, ASE, mean DA and UDI, and the per-sensor CSV.
+fn annual_daylight(dir: &Path, sensors: &[solstice::trace::sensors::Sensor]) -> Result<()> {
+    let t0 = Instant::now();
+    let epw = dir.join("weather/USA_NC_Greensboro.723170_TMY3.epw");
+    let weather = WeatherData::read(&epw)?;
+    let scene = load_scene(&[dir.join("materials.rad"), dir.join("office.rad")])?;
+    let prepared = PreparedScene::new(&scene);
+    let result = annual(&prepared, sensors, &weather, &AnnualOptions::default(), &mut |_, _| {}, &AtomicBool::new(false))?;
+    let m = result.metrics.spatial(None)?;
+    println!(
+        "annual daylight ({}, {} sensors, 8:00-18:00): sDA300/50% {:.1} %, ASE1000/250h {:.1} %, mean DA {:.1} %, UDI <100 / 100-3000 / >3000 lx {:.1} / {:.1} / {:.1} %, {:.2} s",
+        epw.file_name().and_then(|n| n.to_str()).unwrap_or("weather"),
+        sensors.len(),
+        m.sda,
+        m.ase.unwrap_or(f64::NAN),
+        m.da_mean,
+        m.udi[0],
+        m.udi[1],
+        m.udi[2],
+        t0.elapsed().as_secs_f64()
+    );
+    let out = PathBuf::from("target/demo");
+    std::fs::create_dir_all(&out).map_err(|e| Error::io(format!("{}: {e}", out.display())))?;
+    let positions: Vec<[f64; 3]> = sensors.iter().map(|s| s.position.to_array()).collect();
+    let csv = out.join("annual_sensors.csv");
+    result.metrics.save_sensors_csv(&csv, Some(&positions))?;
+    println!("wrote {}", csv.display());
+    Ok(())
 }
 
 /// The glare view (views/sunlit.vf: the back desk looking at the sunlit window wall) rendered
