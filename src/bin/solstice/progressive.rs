@@ -143,8 +143,12 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let cube = live.edit(|s| s.add_mesh("cube", &xyz, &tris, grey, 2))?;
         let mut view = View::default();
         view.apply_view_file(&dir.join("views").join(vf).display().to_string())?;
+        // Preparing the loaded scene (every bottom-level BVH, the top level, source samplers)
+        // happens once per load; frame 0 then renders from the prepared snapshot.
+        let t = Instant::now();
+        live.snapshot();
+        let prepare = t.elapsed().as_secs_f64() * 1e3;
         let session = Session::new(live.clone(), view, SessionOptions::default())?;
-        // Warm-up: the first snapshot builds every bottom level.
         let t = Instant::now();
         session.step(Duration::ZERO)?;
         let first = t.elapsed().as_secs_f64() * 1e3;
@@ -180,7 +184,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             moved.push(t.elapsed().as_secs_f64() * 1e3);
         }
         println!(
-            "{{\"view\":\"{vf}\",\"size\":{:?},\"first_frame0_ms\":{first:.1},\"frame_ms_median\":{:.1},\"frames_per_s\":{:.2},\"frames\":{frames},\"dgp_at_2s\":{},\"dgp_final\":{:.4},\"dgp_final_se\":{:.4},\"ev_final\":{:.1},\"ev_final_se\":{:.1},\"toggle_to_frame0_ms_median\":{:.1},\"transform_to_frame0_ms_median\":{:.1}}}",
+            "{{\"view\":\"{vf}\",\"size\":{:?},\"prepare_scene_ms\":{prepare:.1},\"first_frame0_ms\":{first:.1},\"frame_ms_median\":{:.1},\"frames_per_s\":{:.2},\"frames\":{frames},\"dgp_at_2s\":{},\"dgp_final\":{:.4},\"dgp_final_se\":{:.4},\"ev_final\":{:.1},\"ev_final_se\":{:.1},\"toggle_to_frame0_ms_median\":{:.1},\"transform_to_frame0_ms_median\":{:.1}}}",
             session.size(),
             median(frame_ms.clone()),
             1e3 / median(frame_ms),
