@@ -289,3 +289,44 @@ fn annual_components_driver() {
         .save(out.join("direct_sun.mtx"), MatrixFormat::Ascii)
         .unwrap();
 }
+
+/// Annual glare at view sensors: the glare hours the pipeline reduces equal the occupied hours
+/// with DGPs > 0.35 counted from the same sensors' hourly illuminance (the view sensors follow
+/// the grid sensors in both runs, so they get the same coefficients and sun rays); and a view
+/// toward the window (−Y) from the front of the room has glare far more often than one away
+/// from it.
+#[test]
+fn annual_glare_counts_the_hours_of_the_hourly_illuminance() {
+    use solstice::annual::metrics::{AnnualGlareOptions, dgps};
+    use solstice::annual::pipeline::GlareViews;
+    let (prep, sensors, weather) = office(false);
+    let grid: Vec<Sensor> = sensors.iter().step_by(20).cloned().collect();
+    let eyes = [glam::DVec3::new(1.2, 0.9, 1.2), glam::DVec3::new(1.8, 4.0, 1.2), glam::DVec3::new(2.4, 7.5, 1.2)];
+    let g = GlareViews::horizontal(&eyes, AnnualGlareOptions { directions: 4, ..AnnualGlareOptions::default() }).unwrap();
+    let mut opts = AnnualOptions { glare: Some(g.clone()), ..AnnualOptions::default() };
+    opts.dc.samples = 256;
+    let cancel = AtomicBool::new(false);
+    let a = annual(&prep, &grid, &weather, &opts, &mut |_, _| {}, &cancel).unwrap();
+    let glare = a.glare.expect("glare result");
+    assert_eq!(glare.glare_hours.len(), 12);
+    let both: Vec<Sensor> = grid.iter().chain(&g.views).cloned().collect();
+    let b_opts = AnnualOptions { glare: None, hourly: true, ..opts.clone() };
+    let b = annual(&prep, &both, &weather, &b_opts, &mut |_, _| {}, &cancel).unwrap();
+    let hourly = b.hourly.unwrap();
+    for (v, &hours) in glare.glare_hours.iter().enumerate() {
+        let row = hourly.row(grid.len() + v);
+        let counted = (0..b.hours).filter(|h| (8..18).contains(&(h % 24)) && dgps(f64::from(row[*h])) > 0.35).count();
+        assert_eq!(hours as usize, counted, "view {v}");
+    }
+    // The grid metrics are those of a run without views.
+    let c = annual(&prep, &grid, &weather, &AnnualOptions { glare: None, ..opts.clone() }, &mut |_, _| {}, &cancel).unwrap();
+    assert_eq!(a.metrics, c.metrics);
+    // Front eye: direction 2 of 4 looks at the window (−Y), direction 0 at the back wall (+Y).
+    let (toward, away) = (glare.glare_hours[2], glare.glare_hours[0]);
+    eprintln!("front eye: {toward} glare hours toward the window, {away} away; all {:?}", glare.glare_hours);
+    assert!(toward > 200 && toward > 3 * away.max(1), "toward the window {toward} h, away {away} h");
+    // A view count that is not a whole number of positions is an error.
+    let bad = GlareViews { views: g.views[..5].to_vec(), options: g.options };
+    let e = annual(&prep, &grid, &weather, &AnnualOptions { glare: Some(bad), ..opts }, &mut |_, _| {}, &cancel);
+    assert!(e.is_err());
+}

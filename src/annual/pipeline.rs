@@ -19,13 +19,16 @@
 
 use super::coefficients::{DcOptions, SunOptions, SunStep, daylight_coefficients, direct_sun_rows, lux};
 use super::matrix::Matrix;
-use super::metrics::{AnnualMetrics, MetricsAccumulator, MetricsOptions, Occupancy};
+use super::metrics::{
+    AnnualGlare, AnnualGlareOptions, AnnualMetrics, GlareAccumulator, MetricsAccumulator, MetricsOptions, Occupancy,
+};
 use super::product::PhotopicSky;
 use super::skymtx::{PatchBasis, SkyMatrixOptions, sky_matrix, sky_only_matrix, time_steps};
 use crate::error::{Error, Result};
 use crate::trace::integrator::PreparedScene;
 use crate::trace::sensors::Sensor;
 use crate::weather::WeatherData;
+use glam::DVec3;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
@@ -44,6 +47,38 @@ pub struct AnnualOptions {
     pub hourly: bool,
     /// Hours per product block.
     pub block_hours: usize,
+    /// Annual glare (DGPs from vertical eye illuminance) at view sensors, if asked for.
+    pub glare: Option<GlareViews>,
+}
+
+/// View sensors for annual glare: eye positions, each with `options.directions` consecutive view
+/// directions. They are traced with the grid sensors (same coefficients, same direct sun) and
+/// reduced to glare hours only.
+#[derive(Clone, Debug)]
+pub struct GlareViews {
+    pub views: Vec<Sensor>,
+    pub options: AnnualGlareOptions,
+}
+
+impl GlareViews {
+    /// `directions` horizontal views at each position, the first toward +Y (north) and then
+    /// clockwise seen from above (east second for 4), as Honeybee's view grids turn.
+    pub fn horizontal(positions: &[DVec3], options: AnnualGlareOptions) -> Result<GlareViews> {
+        let n = options.directions;
+        if n == 0 {
+            return Err(Error::invalid("annual glare: at least one view direction per position"));
+        }
+        let views = positions
+            .iter()
+            .flat_map(|&p| {
+                (0..n).map(move |k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    Sensor { position: p, direction: DVec3::new(a.sin(), a.cos(), 0.0) }
+                })
+            })
+            .collect();
+        Ok(GlareViews { views, options })
+    }
 }
 
 impl Default for AnnualOptions {
@@ -56,6 +91,7 @@ impl Default for AnnualOptions {
             ground_reflectance: 0.2,
             hourly: false,
             block_hours: 256,
+            glare: None,
         }
     }
 }
@@ -71,6 +107,8 @@ pub struct AnnualTimings {
 
 pub struct AnnualResult {
     pub metrics: AnnualMetrics,
+    /// With [`AnnualOptions::glare`].
+    pub glare: Option<AnnualGlare>,
     /// Sensors × hours total illuminance (lux), with `AnnualOptions::hourly`.
     pub hourly: Option<Matrix>,
     pub hours: usize,
@@ -132,6 +170,21 @@ pub fn annual(
     drop((sky, sun_patches));
     timings.sky = t.elapsed();
 
+    // Grid sensors first, then the view sensors of annual glare: one set of coefficients and one
+    // stream; rows at or past `grid` go to the glare reducer.
+    let grid = sensors.len();
+    let all: Vec<Sensor>;
+    let sensors: &[Sensor] = match &opts.glare {
+        Some(g) if !g.views.is_empty() => {
+            all = sensors.iter().chain(&g.views).copied().collect();
+            &all
+        }
+        _ => sensors,
+    };
+    let mut glare = match &opts.glare {
+        Some(g) => Some(GlareAccumulator::new(g.views.len(), &occupancy, g.options)?),
+        None => None,
+    };
     let t = Instant::now();
     let dc = daylight_coefficients(scene, sensors, &opts.dc, &mut |f| progress(Stage::Coefficients, f), cancel)?;
     let mut combined = Vec::with_capacity(sensors.len() * 2 * patches * 3);
@@ -150,8 +203,8 @@ pub fn annual(
     let t = Instant::now();
     let product = PhotopicSky::new(&stacked, 3, opts.block_hours)?;
     drop(stacked);
-    let mut acc = MetricsAccumulator::new(sensors.len(), &occupancy, opts.metrics)?;
-    let mut hourly = if opts.hourly { Some(Matrix::zeros(sensors.len(), hours, 1)?) } else { None };
+    let mut acc = MetricsAccumulator::new(grid, &occupancy, opts.metrics)?;
+    let mut hourly = if opts.hourly { Some(Matrix::zeros(grid, hours, 1)?) } else { None };
     let mut done = 0usize;
     let total_cells = (sensors.len() * hours).max(1);
     let mut total = Vec::new();
@@ -175,13 +228,24 @@ pub fn annual(
             direct.extend_from_slice(sun_row);
             total.extend(values[r * width..(r + 1) * width].iter().zip(sun_row).map(|(a, b)| a + b));
         }
-        acc.add_total(srange.clone(), hrange.clone(), &total)?;
-        acc.add_direct(srange.clone(), hrange.clone(), &direct)?;
-        if let Some(m) = hourly.as_mut() {
-            let data = m.data_mut();
-            for (r, s) in srange.clone().enumerate() {
-                data[s * hours + hrange.start..s * hours + hrange.end].copy_from_slice(&total[r * width..(r + 1) * width]);
+        // Rows of this chunk that are grid sensors, and those that are view sensors.
+        let split = grid.clamp(srange.start, srange.end) - srange.start;
+        let grid_rows = srange.start..srange.start + split;
+        if !grid_rows.is_empty() {
+            acc.add_total(grid_rows.clone(), hrange.clone(), &total[..split * width])?;
+            acc.add_direct(grid_rows.clone(), hrange.clone(), &direct[..split * width])?;
+            if let Some(m) = hourly.as_mut() {
+                let data = m.data_mut();
+                for (r, s) in grid_rows.enumerate() {
+                    data[s * hours + hrange.start..s * hours + hrange.end]
+                        .copy_from_slice(&total[r * width..(r + 1) * width]);
+                }
             }
+        }
+        if split < srange.len()
+            && let Some(g) = glare.as_mut()
+        {
+            g.add_ev(srange.start + split - grid..srange.end - grid, hrange.clone(), &total[split * width..])?;
         }
         done += srange.len() * width;
         progress(Stage::SunAndProduct, done as f64 / total_cells as f64);
@@ -192,5 +256,6 @@ pub fn annual(
     })?;
     timings.direct_sun = sun_time;
     timings.product = t.elapsed() - sun_time;
-    Ok(AnnualResult { metrics: acc.finish()?, hourly, hours, timings })
+    let glare = glare.map(GlareAccumulator::finish).transpose()?;
+    Ok(AnnualResult { metrics: acc.finish()?, glare, hourly, hours, timings })
 }

@@ -2,7 +2,8 @@
 
 use crate::args::{Opts, load_scene, set_threads, trace_option};
 use solstice::annual::matrix::MatrixFormat;
-use solstice::annual::pipeline::{AnnualOptions, Stage, annual};
+use solstice::annual::metrics::AnnualGlareOptions;
+use solstice::annual::pipeline::{AnnualOptions, GlareViews, Stage, annual};
 use solstice::error::{Error, Result};
 use solstice::points::parse_points;
 use solstice::trace::PreparedScene;
@@ -19,6 +20,10 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
     let mut out = PathBuf::from("annual");
     let mut opts = AnnualOptions::default();
     let mut quiet = false;
+    // Annual glare: view sensors from a file, or horizontal directions at listed positions.
+    let mut glare_views: Option<PathBuf> = None;
+    let mut glare_positions: Option<PathBuf> = None;
+    let mut glare_opts = AnnualGlareOptions::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -49,6 +54,11 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
                     opts.metrics.udi_low = o.positive(a)? as f32;
                     opts.metrics.udi_high = o.positive(a)? as f32;
                 }
+                "--glare-views" => glare_views = Some(PathBuf::from(o.value(a)?)),
+                "--glare-positions" => glare_positions = Some(PathBuf::from(o.value(a)?)),
+                "--glare-directions" => glare_opts.directions = o.number(a, "a direction count")?,
+                "--glare-dgp" => glare_opts.dgp_threshold = o.positive(a)?,
+                "--glare-max-percent" => glare_opts.max_percent = o.number(a, "a percentage")?,
                 "--quiet" => quiet = true,
                 _ if a.starts_with('-') => return Err(Error::invalid(format!("unknown option '{a}' for 'solstice annual'"))),
                 _ => files.push(PathBuf::from(a)),
@@ -60,6 +70,19 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
     let weather = weather.ok_or_else(|| Error::invalid("missing --weather FILE (.epw or .wea)"))?;
     let text = std::fs::read_to_string(&points).map_err(|e| Error::io(format!("{}: {e}", points.display())))?;
     let sensors = parse_points(&text, &points.display().to_string())?;
+    opts.glare = match (glare_views, glare_positions) {
+        (Some(_), Some(_)) => return Err(Error::invalid("give --glare-views or --glare-positions, not both")),
+        (Some(p), None) => {
+            let text = std::fs::read_to_string(&p).map_err(|e| Error::io(format!("{}: {e}", p.display())))?;
+            Some(GlareViews { views: parse_points(&text, &p.display().to_string())?, options: glare_opts })
+        }
+        (None, Some(p)) => {
+            let text = std::fs::read_to_string(&p).map_err(|e| Error::io(format!("{}: {e}", p.display())))?;
+            let eyes: Vec<glam::DVec3> = parse_points(&text, &p.display().to_string())?.iter().map(|s| s.position).collect();
+            Some(GlareViews::horizontal(&eyes, glare_opts)?)
+        }
+        (None, None) => None,
+    };
     let weather = WeatherData::read(&weather)?;
     let scene = load_scene(&files)?;
     let prepared = PreparedScene::new(&scene);
@@ -97,6 +120,34 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
         "mf": opts.dc.mf, "samples_per_sensor": opts.dc.samples, "sun_rays": opts.sun.rays,
         "seed": opts.dc.seed, "ground_reflectance": opts.ground_reflectance,
     });
+    if let (Some(g), Some(views)) = (&result.glare, &opts.glare) {
+        let positions = g.positions();
+        let pct = g.glare_percent();
+        json["glare"] = serde_json::json!({
+            "views": pct.len(),
+            "directions_per_position": g.options.directions,
+            "dgps_threshold": g.options.dgp_threshold,
+            "max_percent_of_hours": g.options.max_percent,
+            "positions": positions.len(),
+            "positions_exceeding_percent": g.positions_exceeding_percent(),
+            "mean_glare_percent": pct.iter().sum::<f64>() / pct.len().max(1) as f64,
+        });
+        let mut csv = String::from("position,direction,x,y,z,dx,dy,dz,glare_hours,glare_percent,position_worst_percent,position_exceeds\n");
+        for (k, (v, (&h, p))) in views.views.iter().zip(g.glare_hours.iter().zip(&pct)).enumerate() {
+            let pos = &positions[k / g.options.directions];
+            let (a, d) = (v.position, v.direction);
+            csv += &format!(
+                "{},{},{},{},{},{},{},{},{h},{p:.4},{:.4},{}\n",
+                k / g.options.directions,
+                k % g.options.directions,
+                a.x, a.y, a.z, d.x, d.y, d.z,
+                pos.worst_percent,
+                u8::from(pos.exceeds)
+            );
+        }
+        let path = out.join("glare.csv");
+        std::fs::write(&path, csv).map_err(|e| Error::io(format!("{}: {e}", path.display())))?;
+    }
     let metrics_path = out.join("metrics.json");
     std::fs::write(&metrics_path, serde_json::to_string_pretty(&json).expect("JSON") + "\n")
         .map_err(|e| Error::io(format!("{}: {e}", metrics_path.display())))?;
