@@ -184,7 +184,7 @@ typedef struct SolAnnualOptions {
      */
     uint32_t mf;
     /**
-     * Paths per sensor for the daylight coefficients (default 2048).
+     * Paths per sensor for the daylight coefficients (default 4096).
      */
     uint32_t samples;
     /**

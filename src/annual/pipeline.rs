@@ -84,7 +84,9 @@ impl GlareViews {
 impl Default for AnnualOptions {
     fn default() -> Self {
         AnnualOptions {
-            dc: DcOptions { samples: 2048, ..DcOptions::default() },
+            // 4096: sDA within ~2 points of a converged run on the sample office, and a
+            // 10,000-sensor year in under 5 minutes on two cores (BENCHMARKS.md §8).
+            dc: DcOptions { samples: 4096, ..DcOptions::default() },
             sun: SunOptions::default(),
             metrics: MetricsOptions::default(),
             occupancy: None,

@@ -73,7 +73,7 @@ pub struct SolAnnualOptions {
     pub size: u32,
     /// Reinhart subdivision of the sky patches (gendaymtx `-m`): 1 = 145 patches + ground.
     pub mf: u32,
-    /// Paths per sensor for the daylight coefficients (default 2048).
+    /// Paths per sensor for the daylight coefficients (default 4096).
     pub samples: u32,
     /// Shadow rays per sensor and hour over the sun disc (default 8).
     pub sun_rays: u32,
