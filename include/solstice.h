@@ -696,7 +696,8 @@ SolStatus sol_annual_daylight_coefficients(struct SolScene *scene,
  * position, streamed hour block by hour block into the metrics (IES LM-83: occupied 8:00–18:00
  * standard time). Writes the grid figures to `*metrics`, and, where the pointers are not NULL,
  * per-sensor DA (%) into `sensor_da` and ASE hours into `sensor_ase_hours` (`n_sensors` each),
- * and the hourly illuminance (sensors × hours, lux) as a new matrix in `*hourly`.
+ * and the hourly illuminance (sensors × hours, lux) as a new matrix in `*hourly`. `progress`
+ * gets one fraction for the whole run, never decreasing, 1 at the end.
  *
  * # Safety
  * As `sol_annual_daylight_coefficients`; `weather` a weather handle; `metrics` a writable

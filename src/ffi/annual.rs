@@ -7,7 +7,7 @@ use super::status::{FfiError, SOL_STATUS_BUFFER_TOO_SMALL, SolStatus};
 use super::{boundary, guard};
 use crate::annual::coefficients::daylight_coefficients;
 use crate::annual::matrix::{Matrix, MatrixFormat};
-use crate::annual::pipeline::{AnnualOptions, annual};
+use crate::annual::pipeline::{AnnualOptions, Stage, annual};
 use crate::trace::sensors::Sensor;
 use crate::weather::WeatherData;
 use glam::DVec3;
@@ -210,6 +210,16 @@ unsafe fn sensors_arg(f: &str, rays: *const f64, n: usize) -> Result<Vec<Sensor>
     Ok(out)
 }
 
+/// One monotone fraction for the host's progress bar over the two stages of an annual run:
+/// the coefficients take about three quarters of its time (BENCHMARKS.md §8, scale run).
+fn overall_fraction(stage: Stage, f: f64) -> f64 {
+    let f = f.clamp(0.0, 1.0);
+    match stage {
+        Stage::Coefficients => 0.75 * f,
+        Stage::SunAndProduct => 0.75 + 0.25 * f,
+    }
+}
+
 /// The host's progress callback and cancel byte, polled between chunks of work.
 struct HostProgress {
     callback: SolProgressFn,
@@ -324,7 +334,8 @@ const _: () = assert!(std::mem::size_of::<SolAnnualMetrics>() == METRICS_V1_SIZE
 /// position, streamed hour block by hour block into the metrics (IES LM-83: occupied 8:00–18:00
 /// standard time). Writes the grid figures to `*metrics`, and, where the pointers are not NULL,
 /// per-sensor DA (%) into `sensor_da` and ASE hours into `sensor_ase_hours` (`n_sensors` each),
-/// and the hourly illuminance (sensors × hours, lux) as a new matrix in `*hourly`.
+/// and the hourly illuminance (sensors × hours, lux) as a new matrix in `*hourly`. `progress`
+/// gets one fraction for the whole run, never decreasing, 1 at the end.
 ///
 /// # Safety
 /// As `sol_annual_daylight_coefficients`; `weather` a weather handle; `metrics` a writable
@@ -364,7 +375,7 @@ pub unsafe extern "C" fn sol_annual_metrics(
         opts.hourly = !hourly.is_null();
         let host = HostProgress { callback: progress, user, cancel_byte: cancel, cancel: AtomicBool::new(false) };
         let prepared = scene.prepared();
-        let r = annual(&prepared, &sensors, &weather.weather, &opts, &mut |_, f| host.report(f), &host.cancel)
+        let r = annual(&prepared, &sensors, &weather.weather, &opts, &mut |stage, f| host.report(overall_fraction(stage, f)), &host.cancel)
             .map_err(|e| FfiError::from_error(F, e))?;
         host.check_cancelled(F)?;
         let s = r.metrics.spatial(None).map_err(|e| FfiError::from_error(F, e))?;

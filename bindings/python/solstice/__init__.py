@@ -16,7 +16,7 @@ or solstice.dll), else a copy inside this package, else the source checkout's
             print(session.glare().dgp)
 """
 
-from ._core import FrameInfo, Glare, RegionResult, Scene, Sensors, Session, View
+from ._core import AnnualResult, FrameInfo, Glare, RegionResult, Scene, Sensors, Session, View, Weather
 from ._ffi import (
     ABI_MAJOR,
     BufferTooSmallError,
@@ -35,6 +35,7 @@ from ._ffi import lib as _lib
 
 __all__ = [
     "ABI_MAJOR",
+    "AnnualResult",
     "BufferTooSmallError",
     "CancelledError",
     "ClosedError",
@@ -53,6 +54,7 @@ __all__ = [
     "SolsticeIOError",
     "UnsupportedError",
     "View",
+    "Weather",
     "abi_version",
     "library_path",
     "version",

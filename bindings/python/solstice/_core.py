@@ -20,8 +20,11 @@ from . import _ffi
 from ._ffi import (
     ClosedError,
     InvalidArgumentError,
+    SolAnnualMetrics,
+    SolAnnualOptions,
     SolFrameInfo,
     SolGlare,
+    SolProgressFn,
     SolRegion,
     SolRegionResult,
     SolSensorOptions,
@@ -209,6 +212,76 @@ class Sensors(NamedTuple):
 
     lux: Any
     std_error: Any
+
+
+@dataclass(frozen=True)
+class AnnualResult:
+    """A year of daylight on a sensor grid (IES LM-83). Grid figures are % of sensors (sDA,
+    ASE) or means over sensors (DA, cDA, UDI, %); ``da`` and ``ase_hours`` are per sensor;
+    ``hourly`` (sensors × hours, lux) only when asked for."""
+
+    sda: float
+    ase: float
+    da_mean: float
+    cda_mean: float
+    udi: tuple  # (below, within, above) the useful band, mean % of occupied hours
+    occupied_hours: int
+    da: Any
+    ase_hours: Any
+    hourly: Any = None
+
+
+class Weather:
+    """An EPW or RADIANCE ``.wea`` weather file, read once (errors name the file and line)."""
+
+    def __init__(self, path: PathLike):
+        h = c_void_p()
+        check(lib().sol_weather_load(_path(path, "path"), byref(h)))
+        self._handle: Optional[int] = h.value
+
+    def close(self) -> None:
+        h, self._handle = getattr(self, "_handle", None), None
+        if h and _ffi._LIB is not None:
+            _ffi._LIB.sol_weather_free(h)
+
+    @property
+    def closed(self) -> bool:
+        return self._handle is None
+
+    def __enter__(self) -> "Weather":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def _h(self, method: str) -> int:
+        if self._handle is None:
+            raise ClosedError(f"Weather.{method}: the weather is closed")
+        return self._handle
+
+
+def _read_matrix(m: int):
+    """Copy a library matrix (then freed) into a rows × cols (× ncomp) array."""
+    try:
+        rows, cols, comp = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
+        check(lib().sol_matrix_shape(m, byref(rows), byref(cols), byref(comp)))
+        n = rows.value * cols.value * comp.value
+        if np is not None:
+            a = np.empty(n, dtype=np.float32)
+            check(lib().sol_matrix_read(m, a.ctypes.data_as(POINTER(c_float)), n))
+            shape = (rows.value, cols.value) if comp.value == 1 else (rows.value, cols.value, comp.value)
+            return a.reshape(shape)
+        a = array.array("f", bytes(4 * n))
+        check(lib().sol_matrix_read(m, (c_float * n).from_buffer(a) if n else None, n))
+        return a
+    finally:
+        lib().sol_matrix_free(m)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -500,6 +573,88 @@ class Scene:
         se_p, se = _double_out(rays.rows)
         check(lib().sol_sensors_compute(h, rays.ptr, rays.rows, byref(o), lux_p, se_p))
         return Sensors(lux, se)
+
+    def annual(
+        self,
+        points: Any,
+        weather: "Weather",
+        *,
+        samples: Optional[int] = None,
+        mf: Optional[int] = None,
+        sun_rays: Optional[int] = None,
+        seed: Optional[int] = None,
+        max_diffuse_bounces: Optional[int] = None,
+        da_threshold: Optional[float] = None,
+        ase_threshold: Optional[float] = None,
+        ase_hours: Optional[int] = None,
+        udi: Optional[tuple] = None,
+        sda_percent: Optional[float] = None,
+        ground_reflectance: Optional[float] = None,
+        hourly: bool = False,
+        progress=None,
+    ) -> AnnualResult:
+        """Climate-based daylight metrics of sensors ``points`` (N×6, ``x y z dx dy dz``) for a
+        year of ``weather``: daylight coefficients by path tracing plus the direct sun at each
+        hour's true position, streamed into sDA, ASE, DA, cDA and UDI (occupied 8:00–18:00).
+        Unset options keep the library's defaults (``sol_annual_options_default``). The scene's
+        own sky is not used. ``progress(fraction)`` is called on this thread between chunks of
+        work; if it returns True the run stops with :class:`CancelledError`."""
+        h = self._h("annual")
+        rays = _Doubles(points, 6, "points")
+        o = SolAnnualOptions()
+        lib().sol_annual_options_default(byref(o))
+        for name, value, conv in (
+            ("samples", samples, lambda v: _u32(v, "samples")),
+            ("mf", mf, lambda v: _u32(v, "mf")),
+            ("sun_rays", sun_rays, lambda v: _u32(v, "sun_rays")),
+            ("seed", seed, lambda v: _u32(v, "seed")),
+            ("max_diffuse_bounces", max_diffuse_bounces, lambda v: _u32(v, "max_diffuse_bounces")),
+            ("da_threshold", da_threshold, float),
+            ("ase_threshold", ase_threshold, float),
+            ("ase_hours", ase_hours, lambda v: _u32(v, "ase_hours")),
+            ("sda_percent", sda_percent, float),
+            ("ground_reflectance", ground_reflectance, float),
+        ):
+            if value is not None:
+                setattr(o, name, conv(value))
+        if udi is not None:
+            o.udi_low, o.udi_high = (float(v) for v in udi)
+        cancel = c_uint8(0)
+        errors: list = []
+
+        def on_progress(fraction, _user):
+            try:
+                if progress is not None and progress(fraction):
+                    cancel.value = 1
+            except BaseException as e:  # noqa: BLE001 - re-raised after the call
+                errors.append(e)
+                cancel.value = 1
+
+        callback = SolProgressFn(on_progress)
+        m = SolAnnualMetrics()
+        m.size = ctypes.sizeof(SolAnnualMetrics)
+        da_p, da = _double_out(rays.rows)
+        if np is not None:
+            ase = np.empty(rays.rows, dtype=np.uint32)
+            ase_p = ase.ctypes.data_as(POINTER(c_uint32))
+        else:
+            ase = array.array("I", bytes(4 * rays.rows))
+            ase_p = (c_uint32 * rays.rows).from_buffer(ase) if rays.rows else None
+        hourly_h = c_void_p()
+        status = lib().sol_annual_metrics(
+            h, rays.ptr, rays.rows, weather._h("annual"), byref(o), callback, None, byref(cancel),
+            byref(m), da_p, ase_p, byref(hourly_h) if hourly else None,
+        )
+        if errors:
+            if hourly_h.value:
+                lib().sol_matrix_free(hourly_h.value)
+            raise errors[0]
+        check(status)
+        return AnnualResult(
+            sda=m.sda, ase=m.ase, da_mean=m.da_mean, cda_mean=m.cda_mean,
+            udi=(m.udi_low, m.udi_mid, m.udi_up), occupied_hours=m.occupied_hours,
+            da=da, ase_hours=ase, hourly=_read_matrix(hourly_h.value) if hourly else None,
+        )
 
     def __repr__(self) -> str:
         state = "closed" if self._handle is None else f"version {self.version}"

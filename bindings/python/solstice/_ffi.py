@@ -274,6 +274,42 @@ class SolSky(Structure):
     ]
 
 
+class SolAnnualOptions(Structure):
+    _fields_ = [
+        ("size", c_uint32),
+        ("mf", c_uint32),
+        ("samples", c_uint32),
+        ("sun_rays", c_uint32),
+        ("seed", c_uint32),
+        ("max_diffuse_bounces", c_uint32),
+        ("ase_hours", c_uint32),
+        ("reserved", c_uint32),
+        ("da_threshold", c_double),
+        ("ase_threshold", c_double),
+        ("udi_low", c_double),
+        ("udi_high", c_double),
+        ("sda_percent", c_double),
+        ("ground_reflectance", c_double),
+    ]
+
+
+class SolAnnualMetrics(Structure):
+    _fields_ = [
+        ("size", c_uint32),
+        ("occupied_hours", c_uint32),
+        ("sda", c_double),
+        ("ase", c_double),
+        ("da_mean", c_double),
+        ("cda_mean", c_double),
+        ("udi_low", c_double),
+        ("udi_mid", c_double),
+        ("udi_up", c_double),
+    ]
+
+
+#: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
+SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
+
 # The v1 sizes from the header; a mismatch means this file and solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 48),
@@ -284,6 +320,8 @@ for _s, _n in (
     (SolRegionResult, 32),
     (SolGlare, 96),
     (SolSky, 80),
+    (SolAnnualOptions, 80),
+    (SolAnnualMetrics, 64),
 ):
     assert ctypes.sizeof(_s) == _n, f"{_s.__name__} is {ctypes.sizeof(_s)} bytes, expected {_n}"
 
@@ -316,6 +354,17 @@ _PROTOTYPES = {
         c_int32,
         [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD],
     ),
+    "sol_weather_load": (c_int32, [c_char_p, POINTER(c_void_p)]),
+    "sol_weather_free": (None, [c_void_p]),
+    "sol_annual_options_default": (None, [POINTER(SolAnnualOptions)]),
+    "sol_annual_metrics": (
+        c_int32,
+        [c_void_p, _PD, c_size_t, c_void_p, POINTER(SolAnnualOptions), SolProgressFn, c_void_p,
+         POINTER(c_uint8), POINTER(SolAnnualMetrics), _PD, _PU32, POINTER(c_void_p)],
+    ),
+    "sol_matrix_shape": (c_int32, [c_void_p, POINTER(c_size_t), POINTER(c_size_t), POINTER(c_size_t)]),
+    "sol_matrix_read": (c_int32, [c_void_p, POINTER(c_float), c_size_t]),
+    "sol_matrix_free": (None, [c_void_p]),
     "sol_view_default": (None, [POINTER(SolView)]),
     "sol_view_parse": (c_int32, [c_char_p, POINTER(SolView)]),
     "sol_session_options_default": (None, [POINTER(SolSessionOptions)]),
