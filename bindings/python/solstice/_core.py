@@ -214,6 +214,43 @@ class Sensors(NamedTuple):
     std_error: Any
 
 
+class _Handle:
+    """An owned library handle: freed by :meth:`close`, the context manager or garbage
+    collection; a closed object raises :class:`ClosedError` instead of passing a freed handle on.
+    Subclasses name their free function and what they are."""
+
+    _FREE = ""
+    _WHAT = ""
+    _handle: Optional[int] = None
+
+    def close(self) -> None:
+        """Free the handle now (idempotent)."""
+        h, self._handle = getattr(self, "_handle", None), None
+        if h and _ffi._LIB is not None:
+            getattr(_ffi._LIB, self._FREE)(h)
+
+    @property
+    def closed(self) -> bool:
+        return self._handle is None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: nothing useful to do
+            pass
+
+    def _h(self, method: str) -> int:
+        if self._handle is None:
+            raise ClosedError(f"{type(self).__name__}.{method}: the {self._WHAT} is closed")
+        return self._handle
+
+
 @dataclass(frozen=True)
 class AnnualResult:
     """A year of daylight on a sensor grid (IES LM-83). Grid figures are % of sensors (sDA,
@@ -231,39 +268,16 @@ class AnnualResult:
     hourly: Any = None
 
 
-class Weather:
+class Weather(_Handle):
     """An EPW or RADIANCE ``.wea`` weather file, read once (errors name the file and line)."""
+
+    _FREE = "sol_weather_free"
+    _WHAT = "weather"
 
     def __init__(self, path: PathLike):
         h = c_void_p()
         check(lib().sol_weather_load(_path(path, "path"), byref(h)))
-        self._handle: Optional[int] = h.value
-
-    def close(self) -> None:
-        h, self._handle = getattr(self, "_handle", None), None
-        if h and _ffi._LIB is not None:
-            _ffi._LIB.sol_weather_free(h)
-
-    @property
-    def closed(self) -> bool:
-        return self._handle is None
-
-    def __enter__(self) -> "Weather":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def _h(self, method: str) -> int:
-        if self._handle is None:
-            raise ClosedError(f"Weather.{method}: the weather is closed")
-        return self._handle
+        self._handle = h.value
 
 
 def _read_matrix(m: int):
@@ -366,9 +380,12 @@ def _as_view(view: Union[View, str]) -> View:
 # Scene
 
 
-class Scene:
+class Scene(_Handle):
     """A Solstice scene: materials, meshes on layers, and a sky. Close it with :meth:`close` (or
     use it as a context manager); sessions of the scene keep its contents alive."""
+
+    _FREE = "sol_scene_free"
+    _WHAT = "scene"
 
     def __init__(self, path: Optional[PathLike] = None):
         h = c_void_p()
@@ -376,35 +393,6 @@ class Scene:
         self._handle: Optional[int] = h.value
         if path is not None:
             self.load(path)
-
-    # -- lifecycle --------------------------------------------------------------------------
-
-    def close(self) -> None:
-        """Free the scene now (idempotent). Sessions created from it keep working."""
-        h, self._handle = getattr(self, "_handle", None), None
-        if h and _ffi._LIB is not None:
-            _ffi._LIB.sol_scene_free(h)
-
-    @property
-    def closed(self) -> bool:
-        return self._handle is None
-
-    def __enter__(self) -> "Scene":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:  # interpreter shutdown: nothing useful to do
-            pass
-
-    def _h(self, method: str) -> int:
-        if self._handle is None:
-            raise ClosedError(f"Scene.{method}: the scene is closed")
-        return self._handle
 
     # -- loads and edits ---------------------------------------------------------------------
 
@@ -665,7 +653,7 @@ class Scene:
 # Session
 
 
-class Session:
+class Session(_Handle):
     """A progressive render of ``view`` in ``scene``, stepped with :meth:`step` or run in the
     background with :meth:`start`/:meth:`stop`. It keeps a reference to its :class:`Scene`.
 
@@ -673,6 +661,9 @@ class Session:
     seed 1, unlimited bounces, no frame limit, no stop rule, false colour 10–10,000 cd/m² log.
     ``stop_metric`` is ``"none"``, ``"dgp"``, ``"ev"`` or ``"ugr"`` (or its integer).
     """
+
+    _FREE = "sol_session_free"  # also stops background rendering
+    _WHAT = "session"
 
     def __init__(
         self,
@@ -717,35 +708,6 @@ class Session:
         h = c_void_p()
         check(lib().sol_session_new(scene._h("Session"), byref(v), byref(o), byref(h)))
         self._handle = h.value
-
-    # -- lifecycle --------------------------------------------------------------------------
-
-    def close(self) -> None:
-        """Stop background rendering and free the session now (idempotent)."""
-        h, self._handle = getattr(self, "_handle", None), None
-        if h and _ffi._LIB is not None:
-            _ffi._LIB.sol_session_free(h)
-
-    @property
-    def closed(self) -> bool:
-        return self._handle is None
-
-    def __enter__(self) -> "Session":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def _h(self, method: str) -> int:
-        if self._handle is None:
-            raise ClosedError(f"Session.{method}: the session is closed")
-        return self._handle
 
     # -- control -----------------------------------------------------------------------------
 
