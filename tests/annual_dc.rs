@@ -559,16 +559,19 @@ fn office_against_stored_rcontrib_reference() {
     assert!(checked >= 50, "only {checked} window patches checked");
 }
 
-/// rcontrib run live on a few office sensors at `-ab 2` (a different bounce limit from the stored
-/// reference, so the -ab semantics are checked too): each sensor is fed 16 times, giving 16
-/// independent estimates in one process; Solstice gives 16 batches.
+/// rcontrib run live on 8 office sensors at `-ab 2` (a different bounce limit from the stored
+/// reference, so the -ab semantics are checked too): each sensor is fed 32 times, giving 32
+/// independent estimates in one process; Solstice gives 32 batches. RADIANCE seeds from the
+/// clock, so its side differs run to run: with 5 sensors × 16 repeats the mean z² of a group
+/// crossed its bound about once in ten runs (the SEs of skewed interreflection estimates from
+/// 16 repeats are themselves noisy); 8 × 32 measured mean z² 0.3–2.2 over 7 runs (bound 3.2).
 #[test]
 fn office_against_live_rcontrib() {
     let Some(rad) = radiance() else { return };
     let (all, prep) = office(None);
-    let picked = [2usize, 20, 42, 85, 155];
+    let picked = [2usize, 20, 42, 60, 85, 101, 120, 155];
     let sensors: Vec<Sensor> = picked.iter().map(|&i| all[i]).collect();
-    const REPEATS: usize = 16;
+    const REPEATS: usize = 32;
     let dir = std::env::temp_dir().join(format!("solstice_dc_rc_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
