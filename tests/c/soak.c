@@ -184,7 +184,7 @@ typedef struct {
     float *rgb;
     uint8_t *rgba;
     uint64_t last_seen;   /* newest image version seen so far */
-    int reads, consistent_reads, dark_checks, bright_checks, torn, glare_reads;
+    int reads, consistent_reads, dark_checks, bright_checks, torn, glare_reads, glare_restarted;
 } Reader;
 
 static double luminance(const float *rgb) {
@@ -226,7 +226,22 @@ static int read_and_check(Reader *r, const History *hist, int with_glare) {
         SolGlare g;
         memset(&g, 0, sizeof g);
         g.size = sizeof g;
-        CHECK_STATUS(sol_session_glare(r->session, &g), SOL_OK);
+        SolStatus gs = sol_session_glare(r->session, &g);
+        if (gs == SOL_STATUS_INVALID_ARGUMENT) {
+            /* An edit between the reads restarted the image: until frame 0 of the new version
+             * is done there is no frame to evaluate (documented). Only acceptable if info now
+             * says so. */
+            SolFrameInfo now;
+            memset(&now, 0, sizeof now);
+            now.size = sizeof now;
+            CHECK_STATUS(sol_session_info(r->session, &now), SOL_OK);
+            CHECK(now.frames_total == 0 || now.scene_version != after.scene_version,
+                  "glare failed with %u frames of version %llu: %s", now.frames_total,
+                  (unsigned long long)now.scene_version, last_error());
+            r->glare_restarted++;
+            return 0;
+        }
+        CHECK_STATUS(gs, SOL_OK);
         CHECK(g.frames >= 1 && isfinite(g.ev) && g.ev >= 0 && isfinite(g.dgp) && g.dgp >= 0 &&
                   g.dgp <= 1 && isfinite(g.ugr) && isfinite(g.dgp_std_error) &&
                   g.ev_std_error >= 0,
@@ -467,9 +482,10 @@ static void soak(const char *root, int edits) {
            "adds %d, removes %d, skies %d), versions %llu…%llu\n",
            edits, elapsed, counts[0], counts[1], counts[2], counts[3], counts[4], counts[5],
            counts[6], counts[7], (unsigned long long)hist.first, (unsigned long long)hist.last);
-    printf("soak: %d reads, %d of a known version (%d box shown, %d hidden), %d glare reads, "
-           "%d inconsistent\n",
-           r.reads, r.consistent_reads, r.dark_checks, r.bright_checks, r.glare_reads, r.torn);
+    printf("soak: %d reads, %d of a known version (%d box shown, %d hidden), %d glare reads "
+           "(%d met a restarted image), %d inconsistent\n",
+           r.reads, r.consistent_reads, r.dark_checks, r.bright_checks, r.glare_reads,
+           r.glare_restarted, r.torn);
     CHECK(hist.last - hist.first == (uint64_t)edits, "%llu versions for %d edits",
           (unsigned long long)(hist.last - hist.first), edits);
     CHECK(r.dark_checks >= edits / 200 && r.bright_checks >= edits / 200,
