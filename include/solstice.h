@@ -983,7 +983,9 @@ void sol_session_options_default(struct SolSessionOptions *out);
  * How frames work: frame 0 traces direct and specular light only (a first image at once); each
  * later frame adds one full path sample per pixel and the image is their mean. After any edit
  * of the scene (a new `sol_scene_version`) or a new view, accumulation restarts at the next
- * frame; no image mixes two scene versions.
+ * frame; no image mixes two scene versions. After an edit the previous image stays readable
+ * (with its own `scene_version` in `SolFrameInfo`) until frame 0 of the new version is done;
+ * after a view change there is no image until then.
  *
  * # Safety
  * `scene` a scene handle; `view` NULL or a `SolView`; `options` NULL or a `SolSessionOptions`

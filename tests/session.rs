@@ -239,3 +239,42 @@ fn edits_rebuild_only_what_changed() {
     assert_eq!(same(&c, &d), 1, "a replace rebuilds that mesh only");
     assert_eq!(cache.len(), 2, "the cache holds only what the last build used");
 }
+
+/// While a background session renders frame 0 of a new version, the previous image stays on
+/// show: a host polling between edits never finds the session without a frame (no blank flash,
+/// no "no frame yet" from glare), and the version it shows only moves forward.
+#[test]
+fn previous_image_stays_until_the_new_frame_zero() {
+    let live = office("sky_clear.rad");
+    live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
+    let opts = SessionOptions { width: 256, height: 256, seed: 4, ..SessionOptions::default() };
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts).unwrap();
+    s.start().unwrap();
+    while s.info().frames_total == 0 {
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let (mut polls, mut last) = (0, 0);
+    for k in 0..12 {
+        live.edit(|sc| {
+            sc.set_layer_visible(1, k % 2 == 1);
+            Ok(())
+        })
+        .unwrap();
+        let target = live.version();
+        let t = std::time::Instant::now();
+        loop {
+            let i = s.info();
+            assert!(i.frames_total >= 1, "edit {k}: the session showed no frame (version {})", i.scene_version);
+            assert!(i.scene_version >= last, "versions went backwards");
+            last = i.scene_version;
+            s.glare().unwrap();
+            polls += 1;
+            if i.scene_version == target || t.elapsed() > Duration::from_secs(5) {
+                break;
+            }
+        }
+        assert_eq!(last, live.version(), "edit {k}: the new version never showed");
+    }
+    s.stop();
+    assert!(polls >= 12, "{polls} polls");
+}

@@ -358,7 +358,9 @@ impl Inner {
         let o = &self.options;
         // Under the lock: (re)start the image if the scene or the view changed, and take what
         // the frame needs.
-        let (generation, frame_no, camera, suns) = {
+        // A new image (after an edit or a view change) is installed only once its frame 0
+        // exists, so the previous one stays on show (and readable) until then.
+        let (generation, frame_no, camera, suns, fresh) = {
             let mut st = self.state.lock();
             let stale = st.image.as_ref().is_none_or(|i| i.version != snap.version || i.generation != st.generation);
             if stale {
@@ -374,32 +376,40 @@ impl Inner {
                         p
                     }
                 };
-                let n = camera.width * camera.height;
-                st.image = Some(Image {
-                    generation: st.generation,
-                    version: snap.version,
-                    camera,
-                    suns,
-                    preview: vec![[0.0; 3]; n],
-                    acc: Accumulation::new(camera.width, camera.height),
-                    frames: 0,
-                    glare: None,
-                    converged: false,
-                });
+                (st.generation, 0, camera, suns, true)
+            } else {
+                let img = st.image.as_ref().expect("not stale");
+                (img.generation, img.frames, img.camera, img.suns.clone(), false)
             }
-            let img = st.image.as_ref().expect("just made");
-            (img.generation, img.frames, img.camera, img.suns.clone())
         };
         let pixels = if frame_no == 0 {
             let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
-            Renderer::with_sun_pixels(&snap.prepared, camera, &trace, o.seed, suns).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
+            Renderer::with_sun_pixels(&snap.prepared, camera, &trace, o.seed, suns.clone()).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
         } else {
-            Renderer::with_sun_pixels(&snap.prepared, camera, &o.trace, o.seed, suns).pass(frame_no - 1)
+            Renderer::with_sun_pixels(&snap.prepared, camera, &o.trace, o.seed, suns.clone()).pass(frame_no - 1)
         };
         let mut st = self.state.lock();
-        let current = st.generation;
+        if st.generation != generation {
+            return Ok(false);
+        }
+        if fresh {
+            if st.image.as_ref().is_some_and(|old| old.generation == generation && old.version >= snap.version) {
+                return Ok(false);
+            }
+            st.image = Some(Image {
+                generation,
+                version: snap.version,
+                camera,
+                suns,
+                preview: Vec::new(),
+                acc: Accumulation::new(camera.width, camera.height),
+                frames: 0,
+                glare: None,
+                converged: false,
+            });
+        }
         let Some(img) = st.image.as_mut() else { return Ok(false) };
-        if img.generation != generation || current != generation || img.version != snap.version || img.frames != frame_no {
+        if img.generation != generation || img.version != snap.version || img.frames != frame_no {
             return Ok(false);
         }
         if frame_no == 0 {
