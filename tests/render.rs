@@ -162,9 +162,11 @@ fn office_fisheye_ev_matches_radiance() {
 
 
 /// A Solstice render of the sample office and its glare metrics (evalglare's defaults), with
-/// the mean luminance of a pixel rectangle given at 512² and scaled to the render's size.
-fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [usize; 4]) -> (f64, f64, f64) {
+/// the mean luminance of a pixel rectangle given at 512² and scaled to the render's size, and
+/// that mean's standard error.
+fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [usize; 4]) -> (f64, f64, f64, f64) {
     use solstice::metrics::regions::{Region, region_luminance};
+    use solstice::metrics::uncertainty::region_std_error;
     use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
     // The reference renders stop at -ab 6, which leaves a few per cent of the interreflected
     // light out in this deep room: compare like with like.
@@ -176,7 +178,8 @@ fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [u
     let s = |k: usize| rect512[k] * res / 512;
     let region = Region::PixelRect { x0: s(0), row0: s(1), x1: s(2), row1: s(3) };
     let lum = region_luminance(&img, &geom, &region).unwrap().mean;
-    (g.dgp, g.ev, lum)
+    let lum_se = region_std_error(&geom, &acc.variance_image(), &region);
+    (g.dgp, g.ev, lum, lum_se)
 }
 
 fn hq_reference(name: &str) -> Vec<f64> {
@@ -188,17 +191,25 @@ fn hq_reference(name: &str) -> Vec<f64> {
 
 #[test]
 fn office_glare_matches_radiance_renders() {
-    // 256² and 16 passes to keep the test short; the 512² × 64-pass figures are in BENCHMARKS.md.
+    // 256² and 32 passes to keep the test short; the 512² × 64-pass figures are in BENCHMARKS.md.
+    // The region means (100 pixels on the desk, 2,000 on the sill at 256²) are checked against
+    // their own standard error: 4 SE, plus 1 % for the reference render's noise (64 ambient
+    // samples per pixel-centre ray). The desk's SE is about 3 % here.
     for (name, sky, vf, rect) in [
         ("clear_sunlit", "sky_clear.rad", "sunlit.vf", [135, 237, 175, 246]),
         ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf", [150, 310, 350, 360]),
     ] {
         let r = hq_reference(name);
-        let (dgp, ev, lum) = office_glare(sky, vf, 256, 16, rect);
-        eprintln!("{name}: DGP {dgp:.4} vs {:.4}, Ev {ev:.1} vs {:.1}, region {lum:.2} vs {:.2} cd/m²", r[0], r[1], r[2]);
+        let (dgp, ev, lum, lum_se) = office_glare(sky, vf, 256, 32, rect);
+        eprintln!("{name}: DGP {dgp:.4} vs {:.4}, Ev {ev:.1} vs {:.1}, region {lum:.2} ± {lum_se:.2} vs {:.2} cd/m²", r[0], r[1], r[2]);
         assert!((dgp - r[0]).abs() <= 0.02, "{name}: DGP {dgp} vs RADIANCE {}", r[0]);
         assert!((ev / r[1] - 1.0).abs() <= 0.03, "{name}: Ev {ev} vs RADIANCE {}", r[1]);
-        assert!((lum / r[2] - 1.0).abs() <= 0.05, "{name}: region luminance {lum} vs RADIANCE {}", r[2]);
+        assert!(lum_se > 0.0 && lum_se < 0.05 * lum, "{name}: region standard error {lum_se} unusable");
+        assert!(
+            (lum - r[2]).abs() <= 4.0 * lum_se + 0.01 * r[2],
+            "{name}: region luminance {lum} ± {lum_se} vs RADIANCE {}",
+            r[2]
+        );
     }
 }
 
@@ -236,4 +247,45 @@ fn stated_uncertainties_match_seed_to_seed_spread() {
         assert!(sa > 0.0 && sb > 0.0 && sa < 0.15 * a && sb < 0.15 * b, "{name}: errors {sa}, {sb}");
         assert!((a - b).abs() <= 4.0 * (sa * sa + sb * sb).sqrt(), "{name}: {a} ± {sa} vs {b} ± {sb}");
     }
+}
+
+#[test]
+fn sun_landings_keep_the_image_unbiased() {
+    // The sunlit-patch strategy drawing from one set of pre-traced sun landings per pass against
+    // each pixel tracing its own: the same mean Ev on the sunlit view (64 passes each, per-pass
+    // Ev values, so the error also counts the pixels' shared use of a set within a pass), with
+    // the set actually in use (most portal points find a sunlit surface in this office).
+    use solstice::render::Renderer;
+    use solstice::trace::Tracer;
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
+    let mut scene = solstice::scene::Scene::new();
+    for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+        scene.load(std::path::Path::new(&format!("{dir}{f}"))).unwrap();
+    }
+    let prep = solstice::trace::PreparedScene::new(&scene);
+    let trace = solstice::session::session_trace();
+    let set = Tracer::new(&prep, &trace).trace_sun_landings(8192, 5, 0).expect("a sun and portals");
+    assert!(set.len() > 4096, "only {} of 8192 portal points reached a sunlit surface", set.len());
+    let mut v = View::default();
+    v.apply_view_file(&format!("{dir}views/sunlit.vf")).unwrap();
+    let camera = Camera::new(&v, 96, 96).unwrap();
+    let mut stats = Vec::new();
+    for landings in [true, false] {
+        let r = Renderer::new(&prep, camera, &trace, 9).with_sun_landings(landings);
+        let evs: Vec<f64> = (0..64)
+            .map(|p| {
+                let mut acc = Accumulation::new(camera.width, camera.height);
+                acc.add_pass(&r.pass(p));
+                eye_illuminance(&acc, &camera).0
+            })
+            .collect();
+        let n = evs.len() as f64;
+        let mean = evs.iter().sum::<f64>() / n;
+        let var = evs.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        stats.push((mean, (var / n).sqrt()));
+    }
+    let ((a, sa), (b, sb)) = (stats[0], stats[1]);
+    eprintln!("Ev with landings {a:.2} ± {sa:.2}, without {b:.2} ± {sb:.2}");
+    assert!(sa < 0.01 * a && sb < 0.01 * b, "errors {sa}, {sb} too large for the check");
+    assert!((a - b).abs() <= 4.0 * (sa * sa + sb * sb).sqrt(), "{a} ± {sa} vs {b} ± {sb}");
 }

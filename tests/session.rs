@@ -73,18 +73,29 @@ fn raw_evalglare_dgp(s: &Session, vf: &str) -> f64 {
 
 /// The remedy against evalglare's own detection on early frames of the sunlit view, where
 /// noisy wall pixels cross the 2000 cd/m² threshold: over five seeds, frame 1's DGP error with
-/// the remedy is smaller than without it, and never an under-prediction beyond 0.02.
+/// the remedy is smaller than without it, and never an under-prediction beyond 0.02. Errors
+/// are taken against the converged DGP of the same settings (32 frames), not RADIANCE's, whose
+/// 0.003 difference from it would otherwise dominate both errors. The session's own path
+/// tracer makes frame 1 of this office too quiet for the comparison to mean much, so the frames
+/// here are traced without portal sampling: the thesis' case, where wall pixels find the window
+/// by chance. 256² keeps it short.
 #[test]
 fn remedy_beats_plain_detection_on_early_frames() {
-    let reference = reference_dgp("clear_sunlit");
+    let noisy = solstice::trace::TraceSettings { use_portals: false, ..solstice::session::session_trace() };
+    let opts = |seed| SessionOptions { seed, width: 256, height: 256, trace: noisy.clone(), ..SessionOptions::default() };
+    let converged = Session::new(office("sky_clear.rad"), view("sunlit.vf"), opts(99)).unwrap();
+    for _ in 0..=32 {
+        converged.step(Duration::ZERO).unwrap();
+    }
+    let reference = converged.glare().unwrap().dgp;
     let (mut err_remedy, mut err_plain) = (0.0, 0.0);
     for seed in 21..26 {
-        let s = Session::new(office("sky_clear.rad"), view("sunlit.vf"), SessionOptions { seed, ..SessionOptions::default() }).unwrap();
+        let s = Session::new(office("sky_clear.rad"), view("sunlit.vf"), opts(seed)).unwrap();
         s.step(Duration::ZERO).unwrap();
         s.step(Duration::ZERO).unwrap();
         let g = s.glare().unwrap();
         let raw = raw_evalglare_dgp(&s, "sunlit.vf");
-        eprintln!("seed {seed}: frame 1 DGP {:.4} with the remedy, {raw:.4} with evalglare's detection, reference {reference:.4}", g.dgp);
+        eprintln!("seed {seed}: frame 1 DGP {:.4} with the remedy, {raw:.4} with evalglare's detection, converged {reference:.4}", g.dgp);
         assert!(g.dgp >= reference - 0.02);
         err_remedy += (g.dgp - reference).abs();
         err_plain += (raw - reference).abs();

@@ -119,6 +119,22 @@ pub struct Instance {
     pub bounds: Aabb,
 }
 
+impl Instance {
+    /// A scene-frame ray in the instance's local frame, over (0, tmax].
+    #[inline]
+    fn local_ray(&self, r: &Ray, tmax: f32) -> Ray {
+        if self.translation_only {
+            Ray::new(r.origin + self.to_local.translation, r.direction, 0.0, tmax)
+        } else {
+            Ray::new(self.to_local.transform_point3a(r.origin), self.to_local.transform_vector3a(r.direction), 0.0, tmax)
+        }
+    }
+}
+
+/// Up to this many instances, rays test the instances' boxes in turn instead of traversing
+/// the top level.
+const SMALL_TOP_LEVEL: usize = 8;
+
 /// What a cached bottom level was built from.
 #[derive(Clone, PartialEq, Eq, Hash, Debug)]
 pub enum BlasKey {
@@ -327,21 +343,10 @@ impl Accel {
         }
         let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
         let mut best = Hit { t: tmax, instance: u32::MAX, slot: 0, mesh: 0, material: 0, flat: false };
-        let mut tlas_hit = RayHit::none();
-        self.tlas.ray_traverse(ray, &mut tlas_hit, |r, id| {
-            let inst_index = self.tlas.primitive_indices[id];
+        let in_instance = |inst_index: u32, r: &Ray, best: &mut Hit| -> f32 {
             let inst = &self.instances[inst_index as usize];
             let blas = &self.blas[inst.blas as usize];
-            let local = if inst.translation_only {
-                Ray::new(r.origin + inst.to_local.translation, r.direction, 0.0, r.tmax)
-            } else {
-                Ray::new(
-                    inst.to_local.transform_point3a(r.origin),
-                    inst.to_local.transform_vector3a(r.direction),
-                    0.0,
-                    r.tmax,
-                )
-            };
+            let local = inst.local_ray(r, best.t);
             let mut h = RayHit::none();
             if blas.bvh.ray_traverse(local, &mut h, |lr, slot| blas.triangles[slot].intersect(lr)) && h.t < best.t {
                 best.t = h.t;
@@ -350,7 +355,34 @@ impl Accel {
                 return h.t;
             }
             f32::INFINITY
-        });
+        };
+        if self.instances.len() <= SMALL_TOP_LEVEL {
+            // A few instances (the static room and a host object or two): their boxes, nearest
+            // first, cost less than a top-level traversal.
+            let mut order = [(0.0f32, 0u32); SMALL_TOP_LEVEL];
+            let mut n = 0;
+            for (k, inst) in self.instances.iter().enumerate() {
+                let t = inst.bounds.intersect_ray(&ray);
+                if t < tmax {
+                    let mut j = n;
+                    while j > 0 && order[j - 1].0 > t {
+                        order[j] = order[j - 1];
+                        j -= 1;
+                    }
+                    order[j] = (t, k as u32);
+                    n += 1;
+                }
+            }
+            for &(t_box, k) in &order[..n] {
+                if t_box >= best.t {
+                    break;
+                }
+                in_instance(k, &ray, &mut best);
+            }
+        } else {
+            let mut tlas_hit = RayHit::none();
+            self.tlas.ray_traverse(ray, &mut tlas_hit, |r, id| in_instance(self.tlas.primitive_indices[id], r, &mut best));
+        }
         if best.instance == u32::MAX {
             return None;
         }
@@ -379,15 +411,13 @@ impl Accel {
     /// the query. Returns true when nothing opaque was found.
     #[inline]
     pub fn unoccluded<F: FnMut(u32, u32, u32, f32) -> bool>(&self, origin: Vec3, dir: Vec3, tmax: f32, mut visit: F) -> bool {
+        #[cfg(feature = "count-rays")]
+        SHADOWS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut clear = true;
         let mut one = |inst_index: u32, r: &Ray| {
             let inst = &self.instances[inst_index as usize];
             let blas = &self.blas[inst.blas as usize];
-            let local = if inst.translation_only {
-                Ray::new(r.origin + inst.to_local.translation, r.direction, 0.0, tmax)
-            } else {
-                Ray::new(inst.to_local.transform_point3a(r.origin), inst.to_local.transform_vector3a(r.direction), 0.0, tmax)
-            };
+            let local = inst.local_ray(r, tmax);
             blas.bvh.ray_traverse_miss(local, |lr, slot| {
                 let t = blas.triangles[slot].intersect(lr);
                 if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t) { t } else { f32::INFINITY }
@@ -396,6 +426,9 @@ impl Accel {
         let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
         if self.instances.len() == 1 {
             return one(0, &ray);
+        }
+        if self.instances.len() <= SMALL_TOP_LEVEL {
+            return self.instances.iter().enumerate().all(|(k, inst)| inst.bounds.intersect_ray(&ray) >= tmax || one(k as u32, &ray));
         }
         self.tlas.ray_traverse_anyhit(ray, |r, id| {
             if clear {
@@ -416,6 +449,16 @@ impl Accel {
 /// Number of closest-hit queries (only counted with the `count-rays` feature).
 #[cfg(feature = "count-rays")]
 pub static RAYS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+/// Number of shadow queries (`unoccluded`; only counted with the `count-rays` feature).
+#[cfg(feature = "count-rays")]
+pub static SHADOWS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// (closest-hit, shadow) queries so far (with the `count-rays` feature).
+#[cfg(feature = "count-rays")]
+pub fn ray_counts() -> (u64, u64) {
+    use std::sync::atomic::Ordering::Relaxed;
+    (RAYS.load(Relaxed), SHADOWS.load(Relaxed))
+}
 
 /// Offset a point off a surface along its normal far enough that a ray leaving it cannot hit the same
 /// surface (Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection", RT Gems ch. 6).

@@ -52,6 +52,13 @@ impl Camera {
     }
 }
 
+/// Sun landings traced per pass and sun for the sunlit-patch strategy of all its pixels (see
+/// `trace::integrator::SunLandings`): 1/16 of a 512² pass's pixels, about 2 % of its rays.
+/// Fewer make the pixels of a pass share more of their error: at 8192 the frame-to-frame
+/// variance of Ev on the sample office was still that of independent pixels (17.3 ± 3.6
+/// against 16.8 lx²), so this leaves a factor of two to spare; 131072 cost 15 % more time.
+const SUN_LANDINGS_PER_PASS: usize = 16384;
+
 /// Sub-pixel grid side for measuring how much of a pixel a sun covers.
 const COVERAGE_GRID: usize = 128;
 /// Directions traced per pass and sun pixel for its transmittance (glazing bars, mullions).
@@ -76,12 +83,21 @@ pub struct Renderer<'a> {
     /// Pixels that see a sun: their sun term is computed exactly (coverage × transmittance)
     /// instead of by jittered rays, which find a sun of a few pixels too rarely.
     suns: Arc<Vec<SunPixel>>,
+    /// Trace a set of sun landings per pass for the sunlit-patch strategy (on by default).
+    landings: bool,
 }
 
 impl<'a> Renderer<'a> {
     pub fn new(scene: &'a PreparedScene, camera: Camera, trace: &TraceSettings, seed: u32) -> Renderer<'a> {
         let suns = Arc::new(sun_pixels(scene, &camera));
-        Renderer { scene, camera, trace: trace.clone(), seed, suns }
+        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true }
+    }
+
+    /// Whether passes trace one shared set of sun landings for the sunlit-patch strategy (the
+    /// default) or let each pixel trace its own (for comparisons).
+    pub fn with_sun_landings(mut self, on: bool) -> Renderer<'a> {
+        self.landings = on;
+        self
     }
 
     /// A renderer reusing the sun pixels found by another one for the same scene and camera
@@ -93,7 +109,7 @@ impl<'a> Renderer<'a> {
         seed: u32,
         suns: Arc<Vec<SunPixel>>,
     ) -> Renderer<'a> {
-        Renderer { scene, camera, trace: trace.clone(), seed, suns }
+        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true }
     }
 
     pub fn sun_pixels(&self) -> Arc<Vec<SunPixel>> {
@@ -115,7 +131,11 @@ impl<'a> Renderer<'a> {
     /// pixel).
     pub fn pass_in_blocks(&self, pass: u32, block: usize) -> Vec<[f32; 3]> {
         let block = block.max(1);
-        let tracer = Tracer::new(self.scene, &self.trace);
+        let landings = match self.landings {
+            true => Tracer::new(self.scene, &self.trace).trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass),
+            false => None,
+        };
+        let tracer = Tracer::new(self.scene, &self.trace).with_sun_landings(landings.as_ref());
         let camera = &self.camera;
         let (w, h) = (camera.width, camera.height);
         let eye = |x: f64, y: f64| {

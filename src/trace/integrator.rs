@@ -11,9 +11,9 @@
 //! weight by direction instead (`annual::coefficients`). The tracer is generic over it, so the
 //! ordinary estimators are monomorphised and pay nothing for the choice.
 
-use super::rng::Sampler;
+use super::rng::{Sampler, hash_combine};
 use super::sampling::cosine_hemisphere;
-use super::sources::{Environment, Portals, SkyDistribution, SurfaceLights};
+use super::sources::{Distant, Environment, Portals, SkyDistribution, SurfaceLights};
 use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
 use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
@@ -192,6 +192,57 @@ pub struct Tracer<'a> {
     indirect_portal_fraction: f32,
     /// Last diffuse depth at which the sunlit-patch strategy runs.
     patch_depth: u32,
+    /// Pre-traced sun landings for the sunlit-patch strategy (a renderer's pass), if any.
+    landings: Option<&'a SunLandings>,
+}
+
+/// Where sunlight through the portals lands, traced once per pass for every pixel of it: the
+/// sunlit-patch strategy then draws one of these uniformly instead of tracing a portal point of
+/// its own (the inward ray and the sun's shadow ray), which leaves it one connection ray. Each
+/// set is a fresh uniform sample of portal points, so every pixel's estimate stays unbiased;
+/// pixels of one pass share the set (their errors correlate slightly within that pass, not
+/// across passes, so standard errors from pass-to-pass variance stay valid).
+pub struct SunLandings {
+    /// Per sun (in `Environment::suns` order): the landings whose sun was not blocked.
+    per_sun: Vec<Vec<SunLanding>>,
+    /// Portal points drawn per sun (blocked and escaping ones included).
+    drawn: usize,
+}
+
+impl SunLandings {
+    /// A uniform draw among the `drawn` portal points of sun `sun`: None for one that found no
+    /// sunlit surface.
+    #[inline]
+    fn pick(&self, sun: usize, u: f32) -> Option<&SunLanding> {
+        let k = ((u * self.drawn as f32) as usize).min(self.drawn - 1);
+        self.per_sun.get(sun)?.get(k)
+    }
+
+    /// Landings found (summed over suns).
+    pub fn len(&self) -> usize {
+        self.per_sun.iter().map(Vec::len).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Sampler key salt of the landing sets (kept apart from pixel keys).
+const LANDING_KEY: u32 = 0x5a17_1a4d;
+
+/// A surface point lit by the sun through a portal.
+#[derive(Clone, Copy)]
+struct SunLanding {
+    /// Direction toward the sun (within its disc).
+    l: Vec3,
+    p: Vec3,
+    /// Geometric normal (winding orientation).
+    ng: Vec3,
+    material: u32,
+    flat: bool,
+    /// The sun's transmittance to the point, once traced.
+    sun: Option<Transmission>,
 }
 
 /// Result of following a ray until it scatters diffusely or ends.
@@ -235,6 +286,7 @@ impl<'a> Tracer<'a> {
             portal_fraction,
             indirect_portal_fraction,
             patch_depth,
+            landings: None,
         }
     }
 
@@ -595,7 +647,7 @@ impl<'a> Tracer<'a> {
     ) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
-        for (sun, radiance) in scene.env.suns().filter(|_| R::SCENE_SOURCES) {
+        for (sun_index, (sun, radiance)) in scene.env.suns().filter(|_| R::SCENE_SOURCES).enumerate() {
             let (u1, u2) = sampler.next_2d();
             let l = Environment::sample_sun(sun, u1, u2);
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
@@ -614,7 +666,7 @@ impl<'a> Tracer<'a> {
                 }
             }
             if patch {
-                sum += self.sunlit_patch(v, sun, radiance, sampler);
+                sum += self.sunlit_patch(v, sun_index, sun, radiance, sampler);
             }
         }
         if let Some(lights) = scene.lights.as_ref().filter(|_| R::SCENE_SOURCES) {
@@ -703,34 +755,69 @@ impl<'a> Tracer<'a> {
     /// The sunlit-patch strategy: sample a point on the portals, follow the sun's ray inward to the
     /// surface it lights, and connect that point to `v`. It finds the small sunlit areas (floor
     /// patches, reveals) that a cosine-sampled indirect ray rarely hits, and is balanced against
-    /// that ray (whose next vertex samples the sun) by the balance heuristic.
-    fn sunlit_patch(&self, v: &Vertex, sun: &super::sources::Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
-        let scene = self.scene;
-        let Some(portals) = &scene.portals else { return Vec3::ZERO };
+    /// that ray (whose next vertex samples the sun) by the balance heuristic. With a per-pass
+    /// [`SunLandings`] set the landing point is drawn from it (one connection ray instead of
+    /// three); otherwise it is traced here.
+    fn sunlit_patch(&self, v: &Vertex, sun_index: usize, sun: &Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
+        if let Some(set) = self.landings {
+            let Some(landing) = set.pick(sun_index, sampler.next_1d()) else { return Vec3::ZERO };
+            return self.connect_landing(v, sun, radiance, landing);
+        }
         let (u1, u2) = sampler.next_2d();
-        let l = Environment::sample_sun(sun, u1, u2);
         let (u3, u4) = sampler.next_2d();
         let u5 = sampler.next_1d();
-        let (q, nq) = portals.sample_point(u3, u4, u5);
+        match self.land(sun, [u1, u2, u3, u4, u5]) {
+            Some(landing) => self.connect_landing(v, sun, radiance, &landing),
+            None => Vec3::ZERO,
+        }
+    }
+
+    /// Where a sun ray through a uniformly sampled portal point (`u[2..5]`; direction within
+    /// the disc from `u[0..2]`) first meets a normal material, past any further glass. The
+    /// sun's transmittance to that point is left for [`Tracer::connect_landing`] to trace.
+    fn land(&self, sun: &Distant, u: [f32; 5]) -> Option<SunLanding> {
+        let scene = self.scene;
+        let portals = scene.portals.as_ref()?;
+        let l = Environment::sample_sun(sun, u[0], u[1]);
+        let (q, nq) = portals.sample_point(u[2], u[3], u[4]);
         // Follow −l from the portal through any further glass to the first other surface.
         let mut origin = offset_point(q, if nq.dot(l) > 0.0 { -nq } else { nq });
-        let mut y = None;
         for _ in 0..8 {
-            let Some(hit) = scene.accel.intersect(origin, -l, f32::INFINITY) else { return Vec3::ZERO };
+            let hit = scene.accel.intersect(origin, -l, f32::INFINITY)?;
             let p = origin - l * hit.t;
             match &scene.materials[hit.material as usize].material {
                 Material::Glass(_) => {
                     let ng = scene.accel.normal(&hit);
                     origin = offset_point(p, if ng.dot(l) > 0.0 { -ng } else { ng });
                 }
-                Material::Normal(nm) => {
-                    y = Some((p, scene.accel.normal(&hit), nm, hit.flat, hit.material));
-                    break;
+                Material::Normal(_) => {
+                    return Some(SunLanding {
+                        l,
+                        p,
+                        ng: scene.accel.normal(&hit),
+                        material: hit.material,
+                        flat: hit.flat,
+                        sun: None,
+                    });
                 }
-                _ => return Vec3::ZERO,
+                _ => return None,
             }
         }
-        let Some((py, ng, nm, flat, mat_id)) = y else { return Vec3::ZERO };
+        None
+    }
+
+    /// The sun's transmittance from a landing point back out through the portals: None when
+    /// something opaque blocks it or it crosses no portal.
+    fn landing_sun(&self, landing: &SunLanding) -> Option<Transmission> {
+        self.transmit_from(landing.p, landing.ng, landing.l, f32::INFINITY).filter(|t| t.portal_inv_cos > 0.0)
+    }
+
+    /// A landing point's sunlight reflected to `v` (weighted against `v`'s diffuse event).
+    fn connect_landing(&self, v: &Vertex, sun: &Distant, radiance: Vec3, landing: &SunLanding) -> Vec3 {
+        let scene = self.scene;
+        let Some(portals) = &scene.portals else { return Vec3::ZERO };
+        let Material::Normal(nm) = &scene.materials[landing.material as usize].material else { return Vec3::ZERO };
+        let (py, ng, l) = (landing.p, landing.ng, landing.l);
         let to = py - v.p;
         let dist2 = to.length_squared();
         if dist2 <= 0.0 {
@@ -743,23 +830,66 @@ impl<'a> Tracer<'a> {
             return Vec3::ZERO;
         }
         let ny = if ng.dot(d_xy) < 0.0 { ng } else { -ng };
-        let mat = &scene.materials[mat_id as usize];
+        let mat = &scene.materials[landing.material as usize];
         let pattern = mat.pattern_at(d_xy);
-        let hit_y = nm.at_hit(Vec3::splat(pattern), ny.dot(-d_xy), flat);
+        let hit_y = nm.at_hit(Vec3::splat(pattern), ny.dot(-d_xy), landing.flat);
         let coef_y = hit_y.direct(ny, d_xy, l, sun.solid_angle);
         if coef_y.max_element() <= 0.0 {
             return Vec3::ZERO;
         }
-        let vy = Vertex { p: py, n: ny, d: d_xy, hit: hit_y, lobes: Lobes::default(), prev: None };
-        let Some(sun_tr) = self.transmit(&vy, l, f32::INFINITY) else { return Vec3::ZERO };
-        if sun_tr.portal_inv_cos <= 0.0 {
-            return Vec3::ZERO;
-        }
+        let sun_tr = match landing.sun {
+            Some(t) => t,
+            None => match self.landing_sun(landing) {
+                Some(t) => t,
+                None => return Vec3::ZERO,
+            },
+        };
         let Some(conn) = self.transmit(v, d_xy, dist * (1.0 - 1e-4)) else { return Vec3::ZERO };
         let p_area = ny.dot(l).abs() * sun_tr.portal_inv_cos / portals.total_area;
         let p_omega = p_area * dist2 / ny.dot(d_xy).abs().max(1e-6);
         let p_b = self.diffuse_pdf(v, d_xy, self.portal_pdf(v.p, d_xy));
         f * radiance * coef_y * sun_tr.t * conn.t / (p_omega + p_b)
+    }
+
+    /// Trace a pass's set of sun landings (see [`SunLandings`]): `count` per sun, stratified
+    /// over the portals by the sample sequence of (`seed`, `pass`). None when the strategy
+    /// never runs (no sun, no portals, a direct-only tracer).
+    pub fn trace_sun_landings(&self, count: usize, seed: u32, pass: u32) -> Option<SunLandings> {
+        use rayon::prelude::*;
+        if self.settings.direct_only || self.scene.portals.is_none() || count == 0 {
+            return None;
+        }
+        let suns: Vec<&Distant> = self.scene.env.suns().map(|(d, _)| d).collect();
+        if suns.is_empty() {
+            return None;
+        }
+        let per_sun = suns
+            .iter()
+            .enumerate()
+            .map(|(k, sun)| {
+                let key = hash_combine(LANDING_KEY ^ k as u32, pass);
+                let found: Vec<SunLanding> = (0..count as u32)
+                    .into_par_iter()
+                    .filter_map(|i| {
+                        let mut sampler = Sampler::new(seed, key, i);
+                        let (u1, u2) = sampler.next_2d();
+                        let (u3, u4) = sampler.next_2d();
+                        let u5 = sampler.next_1d();
+                        let mut landing = self.land(sun, [u1, u2, u3, u4, u5])?;
+                        landing.sun = Some(self.landing_sun(&landing)?);
+                        Some(landing)
+                    })
+                    .collect();
+                found
+            })
+            .collect();
+        Some(SunLandings { per_sun, drawn: count })
+    }
+
+    /// Use `set` for the sunlit-patch strategy instead of tracing each landing.
+    pub fn with_sun_landings(mut self, set: Option<&'a SunLandings>) -> Tracer<'a> {
+        self.landings = set;
+        self
     }
 
     /// A shadow ray from vertex `v` along `dir` up to `tmax`: passes glass and pure-specular trans
@@ -786,8 +916,14 @@ impl<'a> Tracer<'a> {
     }
 
     fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
+        self.transmit_from(v.p, v.n, dir, tmax)
+    }
+
+    /// [`Tracer::transmit`] from point `p` of a surface with normal `n` (either orientation: the
+    /// ray leaves on the side `dir` points to).
+    fn transmit_from(&self, p: Vec3, n: Vec3, dir: Vec3, tmax: f32) -> Option<Transmission> {
         let scene = self.scene;
-        let origin = offset_point(v.p, if dir.dot(v.n) >= 0.0 { v.n } else { -v.n });
+        let origin = offset_point(p, if dir.dot(n) >= 0.0 { n } else { -n });
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
         let mut only_glass = true;

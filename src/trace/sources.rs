@@ -183,6 +183,9 @@ impl SkyDistribution {
 
 /// Glass surfaces sampled by area: daylight reaches an interior through them. A BVH of their own
 /// gives the solid-angle density of portal sampling along any line.
+/// Up to this many portal triangles, portal pdfs test each triangle instead of traversing.
+const LINEAR_PORTALS: usize = 16;
+
 pub struct Portals {
     tris: Vec<[Vec3; 3]>,
     cdf: Vec<f32>,
@@ -246,13 +249,18 @@ impl Portals {
     pub fn pdf_along(&self, origin: Vec3, dir: Vec3) -> f32 {
         let ray = obvhs::ray::Ray::new(origin.into(), dir.into(), 1e-6, f32::INFINITY);
         let mut sum = 0.0f32;
-        self.bvh.ray_traverse_anyhit(ray, |r, slot| {
-            let (tri, n) = &self.bvh_tris[slot];
-            let t = tri.intersect(r);
+        let mut add = |(tri, n): &(obvhs::triangle::Triangle, Vec3)| {
+            let t = tri.intersect(&ray);
             if t.is_finite() {
                 sum += t * t / n.dot(dir).abs().max(1e-6);
             }
-        });
+        };
+        // A few panes (most rooms) are cheaper to test one by one than through the BVH.
+        if self.bvh_tris.len() <= LINEAR_PORTALS {
+            self.bvh_tris.iter().for_each(add);
+        } else {
+            self.bvh.ray_traverse_anyhit(ray, |_, slot| add(&self.bvh_tris[slot]));
+        }
         sum / self.total_area
     }
 

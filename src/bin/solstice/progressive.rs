@@ -156,11 +156,23 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let mut elapsed = 0.0;
         let mut dgp_2s = None;
         for _ in 0..frames {
+            #[cfg(feature = "count-rays")]
+            let rays0 = solstice::accel::ray_counts();
             let t = Instant::now();
             session.step(Duration::ZERO)?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
             elapsed += ms;
             frame_ms.push(ms);
+            #[cfg(feature = "count-rays")]
+            {
+                let (closest, shadow) = solstice::accel::ray_counts();
+                let px = (session.size().0 * session.size().1) as f64;
+                eprintln!(
+                    "{vf}: rays per pixel: closest-hit {:.2}, shadow {:.2}",
+                    (closest - rays0.0) as f64 / px,
+                    (shadow - rays0.1) as f64 / px
+                );
+            }
             let g = session.glare()?;
             if elapsed <= 2000.0 {
                 dgp_2s = Some(g.dgp);
