@@ -7,13 +7,10 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 RUNS="${1:-16}"
-P="${SOLSTICE_RADIANCE:-$ROOT/.venv/lib/python3.11/site-packages/pyradiance}"
-export PATH="$P/bin:$PATH" RAYPATH=".:$P/lib"
 OUT="$ROOT/bench/out/annual/ref_back"
 mkdir -p "$OUT"
 cd "$OUT"
-printf 'void glow skyglow\n0\n0\n4 1 1 1 0\n\nskyglow source skydome\n0\n0\n4 0 0 1 360\n' > skydome.rad
-oconv -f "$ROOT/samples/office/materials.rad" "$ROOT/samples/office/office.rad" skydome.rad > office_dc.oct
+. "$ROOT/tests/data/annual/dc_octree.sh"
 sed -n '81,160p' "$ROOT/samples/office/grid.pts" > back.pts
 CMD="rcontrib -h -I+ -ab 8 -ad 4096 -lw 1e-6 -n 1 -e MF:1 -f reinhart.cal -b rbin -bn Nrbins -m skyglow office_dc.oct"
 for k in $(seq 1 "$RUNS"); do

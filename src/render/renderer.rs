@@ -131,11 +131,9 @@ impl<'a> Renderer<'a> {
     /// pixel).
     pub fn pass_in_blocks(&self, pass: u32, block: usize) -> Vec<[f32; 3]> {
         let block = block.max(1);
-        let landings = match self.landings {
-            true => Tracer::new(self.scene, &self.trace).trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass),
-            false => None,
-        };
-        let tracer = Tracer::new(self.scene, &self.trace).with_sun_landings(landings.as_ref());
+        let tracer = Tracer::new(self.scene, &self.trace);
+        let landings = self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
+        let tracer = tracer.with_sun_landings(landings.as_ref());
         let camera = &self.camera;
         let (w, h) = (camera.width, camera.height);
         let eye = |x: f64, y: f64| {

@@ -582,11 +582,14 @@ impl<'a> Tracer<'a> {
     /// it pays where sunlit areas dominate the indirect light, i.e. the first bounces.
     #[inline]
     fn patch_active(&self, v: &Vertex, diffuse: u32) -> bool {
-        diffuse <= self.patch_depth
-            && !self.settings.direct_only
-            && diffuse < self.settings.max_diffuse_bounces
-            && self.scene.portals.is_some()
-            && v.lobes.has_diffuse()
+        diffuse <= self.patch_depth && diffuse < self.settings.max_diffuse_bounces && self.patch_possible() && v.lobes.has_diffuse()
+    }
+
+    /// Whether the sunlit-patch strategy can run at all (at primary surfaces, the first it
+    /// reaches): not in a direct-only tracer, not at -ab 0, not without portals.
+    #[inline]
+    fn patch_possible(&self) -> bool {
+        !self.settings.direct_only && self.settings.max_diffuse_bounces > 0 && self.scene.portals.is_some()
     }
 
     /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
@@ -853,10 +856,10 @@ impl<'a> Tracer<'a> {
 
     /// Trace a pass's set of sun landings (see [`SunLandings`]): `count` per sun, stratified
     /// over the portals by the sample sequence of (`seed`, `pass`). None when the strategy
-    /// never runs (no sun, no portals, a direct-only tracer).
+    /// never runs (no sun, see [`Tracer::patch_possible`]).
     pub fn trace_sun_landings(&self, count: usize, seed: u32, pass: u32) -> Option<SunLandings> {
         use rayon::prelude::*;
-        if self.settings.direct_only || self.scene.portals.is_none() || count == 0 {
+        if !self.patch_possible() || count == 0 {
             return None;
         }
         let suns: Vec<&Distant> = self.scene.env.suns().map(|(d, _)| d).collect();

@@ -61,6 +61,18 @@ def _u8(value: Any, what: str) -> int:
     return v
 
 
+def _f64(value: Any, what: str) -> float:
+    return float(value)
+
+
+def _set_options(struct: Any, entries) -> None:
+    """Set the options given (not None) on a C options struct that holds the library's
+    defaults: each entry is (field, value, convert), convert taking (value, field name)."""
+    for name, value, convert in entries:
+        if value is not None:
+            setattr(struct, name, convert(value, name))
+
+
 def _enum(value: Any, table: dict, what: str) -> int:
     """A C enum value from its name (case-insensitive) or an integer (passed on unchecked, so
     that the library reports unknown values)."""
@@ -545,18 +557,19 @@ class Scene(_Handle):
         rays = _Doubles(points, 6, "points")
         o = SolSensorOptions()
         lib().sol_sensor_options_default(byref(o))
-        for name, value, conv in (
-            ("seed", seed, lambda v: _u32(v, "seed")),
-            ("target_error", target_error, float),
-            ("absolute_error_lux", absolute_error_lux, float),
-            ("time_budget_s", time_budget_s, float),
-            ("max_diffuse_bounces", max_diffuse_bounces, lambda v: _u32(v, "max_diffuse_bounces")),
-            ("min_samples", min_samples, lambda v: _u32(v, "min_samples")),
-            ("max_samples", max_samples, lambda v: _u32(v, "max_samples")),
-            ("use_portals", use_portals, lambda v: _u8(v, "use_portals")),
-        ):
-            if value is not None:
-                setattr(o, name, conv(value))
+        _set_options(
+            o,
+            (
+                ("seed", seed, _u32),
+                ("target_error", target_error, _f64),
+                ("absolute_error_lux", absolute_error_lux, _f64),
+                ("time_budget_s", time_budget_s, _f64),
+                ("max_diffuse_bounces", max_diffuse_bounces, _u32),
+                ("min_samples", min_samples, _u32),
+                ("max_samples", max_samples, _u32),
+                ("use_portals", use_portals, _u8),
+            ),
+        )
         lux_p, lux = _double_out(rays.rows)
         se_p, se = _double_out(rays.rows)
         check(lib().sol_sensors_compute(h, rays.ptr, rays.rows, byref(o), lux_p, se_p))
@@ -591,20 +604,21 @@ class Scene(_Handle):
         rays = _Doubles(points, 6, "points")
         o = SolAnnualOptions()
         lib().sol_annual_options_default(byref(o))
-        for name, value, conv in (
-            ("samples", samples, lambda v: _u32(v, "samples")),
-            ("mf", mf, lambda v: _u32(v, "mf")),
-            ("sun_rays", sun_rays, lambda v: _u32(v, "sun_rays")),
-            ("seed", seed, lambda v: _u32(v, "seed")),
-            ("max_diffuse_bounces", max_diffuse_bounces, lambda v: _u32(v, "max_diffuse_bounces")),
-            ("da_threshold", da_threshold, float),
-            ("ase_threshold", ase_threshold, float),
-            ("ase_hours", ase_hours, lambda v: _u32(v, "ase_hours")),
-            ("sda_percent", sda_percent, float),
-            ("ground_reflectance", ground_reflectance, float),
-        ):
-            if value is not None:
-                setattr(o, name, conv(value))
+        _set_options(
+            o,
+            (
+                ("samples", samples, _u32),
+                ("mf", mf, _u32),
+                ("sun_rays", sun_rays, _u32),
+                ("seed", seed, _u32),
+                ("max_diffuse_bounces", max_diffuse_bounces, _u32),
+                ("da_threshold", da_threshold, _f64),
+                ("ase_threshold", ase_threshold, _f64),
+                ("ase_hours", ase_hours, _u32),
+                ("sda_percent", sda_percent, _f64),
+                ("ground_reflectance", ground_reflectance, _f64),
+            ),
+        )
         if udi is not None:
             o.udi_low, o.udi_high = (float(v) for v in udi)
         cancel = c_uint8(0)
@@ -689,22 +703,23 @@ class Session(_Handle):
         v = _as_view(view)._to_c()
         o = SolSessionOptions()
         lib().sol_session_options_default(byref(o))
-        for name, value, conv in (
-            ("width", width, lambda x: _u32(x, "width")),
-            ("height", height, lambda x: _u32(x, "height")),
-            ("seed", seed, lambda x: _u32(x, "seed")),
-            ("max_diffuse_bounces", max_diffuse_bounces, lambda x: _u32(x, "max_diffuse_bounces")),
-            ("max_frames", max_frames, lambda x: _u32(x, "max_frames")),
-            ("stop_metric", stop_metric, lambda x: _enum(x, _ffi.METRICS, "stop_metric")),
-            ("stop_target", stop_target, float),
-            ("falsecolor_min", falsecolor_min, float),
-            ("falsecolor_max", falsecolor_max, float),
-            ("falsecolor_log", falsecolor_log, lambda x: _u8(x, "falsecolor_log")),
-            ("use_portals", use_portals, lambda x: _u8(x, "use_portals")),
-            ("min_weight", min_weight, float),
-        ):
-            if value is not None:
-                setattr(o, name, conv(value))
+        _set_options(
+            o,
+            (
+                ("width", width, _u32),
+                ("height", height, _u32),
+                ("seed", seed, _u32),
+                ("max_diffuse_bounces", max_diffuse_bounces, _u32),
+                ("max_frames", max_frames, _u32),
+                ("stop_metric", stop_metric, lambda v, what: _enum(v, _ffi.METRICS, what)),
+                ("stop_target", stop_target, _f64),
+                ("falsecolor_min", falsecolor_min, _f64),
+                ("falsecolor_max", falsecolor_max, _f64),
+                ("falsecolor_log", falsecolor_log, _u8),
+                ("use_portals", use_portals, _u8),
+                ("min_weight", min_weight, _f64),
+            ),
+        )
         h = c_void_p()
         check(lib().sol_session_new(scene._h("Session"), byref(v), byref(o), byref(h)))
         self._handle = h.value

@@ -7,20 +7,17 @@
 #   rcontrib -h -I+ -ab 8 -ad AD -lw 1e-6 -n 2 -e MF:1 -f reinhart.cal -b rbin -bn Nrbins \
 #            -m skyglow office_dc.oct < samples/office/grid.pts
 # on an octree of samples/office/materials.rad + office.rad + a unit glow on a 360° source
-# (skydome.rad below: the ground is reinhart.cal's bin 0, Dz < 0). Raw runs go to
+# (skydome.rad, written by dc_octree.sh: the ground is reinhart.cal's bin 0, Dz < 0). Raw runs go to
 # bench/out/annual/ref_runs/ (not committed); combine_reference.py reduces them to the committed
 # office_groups_ab8.txt and office_patches_ab8.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../../.." && pwd)"
 RUNS="${1:-12}"
 AD="${2:-4096}"
-P="${SOLSTICE_RADIANCE:-$ROOT/.venv/lib/python3.11/site-packages/pyradiance}"
-export PATH="$P/bin:$PATH" RAYPATH=".:$P/lib"
 OUT="$ROOT/bench/out/annual/ref_runs"
 mkdir -p "$OUT"
 cd "$OUT"
-printf 'void glow skyglow\n0\n0\n4 1 1 1 0\n\nskyglow source skydome\n0\n0\n4 0 0 1 360\n' > skydome.rad
-oconv -f "$ROOT/samples/office/materials.rad" "$ROOT/samples/office/office.rad" skydome.rad > office_dc.oct
+. "$ROOT/tests/data/annual/dc_octree.sh"
 CMD="rcontrib -h -I+ -ab 8 -ad $AD -lw 1e-6 -n 2 -e MF:1 -f reinhart.cal -b rbin -bn Nrbins -m skyglow office_dc.oct"
 for k in $(seq 1 "$RUNS"); do
   f="rc_ab8_ad${AD}_r$k.txt"
