@@ -3,9 +3,9 @@
 //! of Ev (from the per-pixel variances, so it is precise after a few passes) and of the image
 //! (mean relative per-pixel variance), with the efficiency 1 / (variance × time) of each.
 //!
-//!     cargo run --release --example session_efficiency -- [PASSES] [pd=N] [db=N] [ds=X] [ab=N]
+//!     cargo run --release --example session_efficiency -- [PASSES] [pd=N] [db=N] [ds=X] [ab=N] [lw=X]
 //!
-//! pd: sunlit_patch_depth, db/ds: deep_bounces/deep_survival, ab: max_diffuse_bounces; the
+//! pd: sunlit_patch_depth, db/ds: deep_bounces/deep_survival, ab: max_diffuse_bounces, lw: min_weight; the
 //! default is the session's own settings.
 use solstice::image::View;
 use solstice::metrics::PixelGeometry;
@@ -28,6 +28,7 @@ fn main() {
             "db" => trace.deep_bounces = v.parse().unwrap(),
             "ds" => trace.deep_survival = v.parse().unwrap(),
             "ab" => trace.max_diffuse_bounces = v.parse().unwrap(),
+            "lw" => trace.min_weight = v.parse().unwrap(),
             _ => panic!("unknown setting {k}"),
         }
     }
@@ -45,11 +46,32 @@ fn main() {
         let renderer = Renderer::new(&prepared, camera, &trace, 1);
         let mut acc = Accumulation::new(camera.width, camera.height);
         let mut times = Vec::new();
+        // Ev of each pass, for its pass-to-pass variance (which, unlike the per-pixel
+        // variances, counts any correlation between the pixels of a pass).
+        let vd = geom.view().vdir;
+        let ev_weight: Vec<f64> = (0..camera.width * camera.height)
+            .map(|k| {
+                let (x, row) = (k % camera.width, k / camera.width);
+                let d = geom.direction(x, row).unwrap_or([0.0; 3]);
+                let cos = d[0] * vd.x + d[1] * vd.y + d[2] * vd.z;
+                if geom.is_valid(x, row) && cos > 0.0 { cos * geom.omega(x, row) } else { 0.0 }
+            })
+            .collect();
+        let mut ev_passes = Vec::new();
+        #[cfg(feature = "count-rays")]
+        let rays0 = solstice::accel::ray_counts();
         for p in 0..passes {
             let t = Instant::now();
             let pass = renderer.pass(p);
             times.push(t.elapsed().as_secs_f64());
+            ev_passes.push(pass.iter().zip(&ev_weight).map(|(c, w)| w * solstice::image::display::luminance(*c) as f64).sum::<f64>());
             acc.add_pass(&pass);
+        }
+        #[cfg(feature = "count-rays")]
+        {
+            let (c, s) = solstice::accel::ray_counts();
+            let per = (passes as usize * camera.width * camera.height) as f64;
+            println!("{vf:11} rays/px/pass: {:.2} closest-hit + {:.2} shadow", (c - rays0.0) as f64 / per, (s - rays0.1) as f64 / per);
         }
         times.sort_by(f64::total_cmp);
         let time = times[times.len() / 2];
@@ -65,6 +87,9 @@ fn main() {
             }
         }
         let rel = rel / count.max(1) as f64;
+        let ev_mean = ev_passes.iter().sum::<f64>() / n;
+        let ev_var_passes = ev_passes.iter().map(|e| (e - ev_mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        println!("{vf:11} Ev {ev_mean:.1} lx, pass-to-pass variance {ev_var_passes:.1} lx² ({} passes)", passes);
         println!(
             "{vf:11} pass {:6.1} ms  Ev var/pass {:9.1} lx²  eff {:8.3}  image rel var/pass {:.4}  eff {:8.3}",
             time * 1e3,

@@ -210,12 +210,36 @@ pub struct SunLandings {
 }
 
 impl SunLandings {
-    /// A uniform draw among the `drawn` portal points of sun `sun`: None for one that found no
-    /// sunlit surface.
+    /// Portal point `k` (of the `drawn`) of sun `sun`: None for one that found no sunlit
+    /// surface (the found ones come first).
     #[inline]
-    fn pick(&self, sun: usize, u: f32) -> Option<&SunLanding> {
-        let k = ((u * self.drawn as f32) as usize).min(self.drawn - 1);
+    fn get(&self, sun: usize, k: usize) -> Option<&SunLanding> {
         self.per_sun.get(sun)?.get(k)
+    }
+
+    /// The index that a uniform draw `u` picks.
+    #[inline]
+    fn index(&self, u: f32) -> usize {
+        ((u * self.drawn as f32) as usize).min(self.drawn - 1)
+    }
+
+    /// Start fetching landing `k` of sun `sun` into the cache: a pass's set (about a megabyte)
+    /// is drawn from at random, and waiting for the landing stalled its connection.
+    #[inline]
+    fn prefetch(&self, sun: usize, k: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(landing) = self.get(sun, k) {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let p = landing as *const SunLanding as *const i8;
+            // SAFETY: a prefetch is only a hint; `p` points into a live allocation.
+            #[allow(unused_unsafe)]
+            unsafe {
+                _mm_prefetch(p, _MM_HINT_T0);
+                _mm_prefetch(p.wrapping_add(std::mem::size_of::<SunLanding>() - 1), _MM_HINT_T0);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (sun, k);
     }
 
     /// Landings found (summed over suns).
@@ -653,6 +677,17 @@ impl<'a> Tracer<'a> {
         for (sun_index, (sun, radiance)) in scene.env.suns().filter(|_| R::SCENE_SOURCES).enumerate() {
             let (u1, u2) = sampler.next_2d();
             let l = Environment::sample_sun(sun, u1, u2);
+            // With a pass's landing set, the sunlit patch draws its landing now, so that it is
+            // fetched while the sun's shadow ray is traced (no other draw comes between, so the
+            // numbers are those of drawing it afterwards).
+            let landing = match (patch, self.landings) {
+                (true, Some(set)) => {
+                    let k = set.index(sampler.next_1d());
+                    set.prefetch(sun_index, k);
+                    Some(set.get(sun_index, k))
+                }
+                _ => None,
+            };
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
             if coef.max_element() > 0.0 {
                 if let Some(tr) = self.transmit(v, l, f32::INFINITY) {
@@ -668,8 +703,11 @@ impl<'a> Tracer<'a> {
                     sum += radiance * coef * tr.t * w;
                 }
             }
-            if patch {
-                sum += self.sunlit_patch(v, sun_index, sun, radiance, sampler);
+            match landing {
+                Some(Some(landing)) => sum += self.connect_landing(v, sun, radiance, landing),
+                Some(None) => {}
+                None if patch => sum += self.sunlit_patch(v, sun, radiance, sampler),
+                None => {}
             }
         }
         if let Some(lights) = scene.lights.as_ref().filter(|_| R::SCENE_SOURCES) {
@@ -760,12 +798,8 @@ impl<'a> Tracer<'a> {
     /// patches, reveals) that a cosine-sampled indirect ray rarely hits, and is balanced against
     /// that ray (whose next vertex samples the sun) by the balance heuristic. With a per-pass
     /// [`SunLandings`] set the landing point is drawn from it (one connection ray instead of
-    /// three); otherwise it is traced here.
-    fn sunlit_patch(&self, v: &Vertex, sun_index: usize, sun: &Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
-        if let Some(set) = self.landings {
-            let Some(landing) = set.pick(sun_index, sampler.next_1d()) else { return Vec3::ZERO };
-            return self.connect_landing(v, sun, radiance, landing);
-        }
+    /// three, drawn in [`Tracer::direct`]); otherwise it is traced here.
+    fn sunlit_patch(&self, v: &Vertex, sun: &Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
         let (u1, u2) = sampler.next_2d();
         let (u3, u4) = sampler.next_2d();
         let u5 = sampler.next_1d();
@@ -932,6 +966,15 @@ impl<'a> Tracer<'a> {
         let mut only_glass = true;
         let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, _t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
+            // Most surfaces met are opaque and end the query: no normal or pattern for them.
+            let see_through = match &mat.material {
+                Material::Glass(_) => true,
+                Material::Normal(nm) => nm.kind == NormalKind::Trans,
+                _ => false,
+            };
+            if !see_through {
+                return true;
+            }
             let ng = scene.accel.normal_of(instance, slot);
             let cos = ng.dot(dir);
             let pattern = mat.pattern_at(dir);

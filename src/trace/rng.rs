@@ -30,6 +30,7 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
 }
 
 #[inline]
+#[cfg(test)]
 fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
     laine_karras(x.reverse_bits(), seed).reverse_bits()
 }
@@ -65,7 +66,24 @@ static SOBOL_D1_BYTES: [[u32; 256]; 4] = {
     t
 };
 
+/// [`SOBOL_D1_BYTES`] bit-reversed: dimension 1 of an index, bit-reversed, as the XOR of
+/// these (reversal is linear over XOR).
+static SOBOL_D1_BYTES_REVERSED: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut x = 0;
+        while x < 256 {
+            t[b][x] = SOBOL_D1_BYTES[b][x].reverse_bits();
+            x += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
 /// Sobol dimension 0 (van der Corput) and dimension 1, as 32-bit fractions.
+#[cfg_attr(not(test), allow(dead_code))]
 #[inline]
 fn sobol_2d(index: u32) -> (u32, u32) {
     let d0 = index.reverse_bits();
@@ -118,7 +136,8 @@ const SOBOL_PAIRS: u32 = 12;
 /// Samples for one estimate (one path from one sensor or pixel).
 pub struct Sampler {
     key: u32,
-    index: u32,
+    /// The sample index, bit-reversed (the scrambles work on reversed values).
+    index_reversed: u32,
     pair: u32,
     pcg: Pcg32,
 }
@@ -127,7 +146,12 @@ impl Sampler {
     /// `key` identifies the sensor/pixel and run seed; `index` is the sample number for that key.
     pub fn new(seed: u32, key: u32, index: u32) -> Sampler {
         let k = hash_combine(hash_u32(seed), key);
-        Sampler { key: k, index, pair: 0, pcg: Pcg32::new(((k as u64) << 32) | index as u64, k as u64) }
+        Sampler {
+            key: k,
+            index_reversed: index.reverse_bits(),
+            pair: 0,
+            pcg: Pcg32::new(((k as u64) << 32) | index as u64, k as u64),
+        }
     }
 
     /// The next 2D point in [0,1)².
@@ -136,11 +160,20 @@ impl Sampler {
         if self.pair < SOBOL_PAIRS {
             let pair_seed = hash_combine(self.key, self.pair);
             self.pair += 1;
-            let shuffled = nested_uniform_scramble(self.index, pair_seed);
-            let (a, b) = sobol_2d(shuffled);
+            // nested_uniform_scramble(index) shuffles the index; Sobol dimension 0 of the
+            // shuffled index is its reversal, i.e. the Laine–Karras value itself, and the final
+            // scrambles start by reversing their input: written out, the same values with three
+            // bit reversals fewer (`next_2d_reference` in the tests).
+            let d0 = laine_karras(self.index_reversed, pair_seed);
+            let shuffled = d0.reverse_bits();
+            let t = &SOBOL_D1_BYTES_REVERSED;
+            let d1_reversed = t[0][(shuffled & 0xff) as usize]
+                ^ t[1][((shuffled >> 8) & 0xff) as usize]
+                ^ t[2][((shuffled >> 16) & 0xff) as usize]
+                ^ t[3][(shuffled >> 24) as usize];
             (
-                to_unit(nested_uniform_scramble(a, hash_combine(pair_seed, 1))),
-                to_unit(nested_uniform_scramble(b, hash_combine(pair_seed, 2))),
+                to_unit(laine_karras(shuffled, hash_combine(pair_seed, 1)).reverse_bits()),
+                to_unit(laine_karras(d1_reversed, hash_combine(pair_seed, 2)).reverse_bits()),
             )
         } else {
             (self.pcg.next_f32(), self.pcg.next_f32())
@@ -179,6 +212,30 @@ mod tests {
             assert_eq!(sobol_2d(x).1, sobol_d1_direct(x));
         }
         assert_eq!(sobol_2d(u32::MAX).1, sobol_d1_direct(u32::MAX));
+    }
+
+    /// The pair as first written: shuffle, Sobol, scramble each dimension.
+    fn next_2d_reference(key: u32, index: u32, pair: u32) -> (f32, f32) {
+        let pair_seed = hash_combine(key, pair);
+        let shuffled = nested_uniform_scramble(index, pair_seed);
+        let (a, b) = sobol_2d(shuffled);
+        (
+            to_unit(nested_uniform_scramble(a, hash_combine(pair_seed, 1))),
+            to_unit(nested_uniform_scramble(b, hash_combine(pair_seed, 2))),
+        )
+    }
+
+    #[test]
+    fn pairs_equal_the_reference_construction() {
+        let mut x = 99u32;
+        for _ in 0..2000 {
+            x = hash_u32(x);
+            let (seed, key, index) = (x, hash_u32(x ^ 1), hash_u32(x ^ 2));
+            let mut s = Sampler::new(seed, key, index);
+            for pair in 0..SOBOL_PAIRS {
+                assert_eq!(s.next_2d(), next_2d_reference(s.key, index, pair));
+            }
+        }
     }
 
     #[test]

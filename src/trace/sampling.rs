@@ -62,9 +62,83 @@ pub fn sample_cdf(cdf: &[f32], u: f32) -> usize {
     i.min(cdf.len().saturating_sub(1))
 }
 
+/// A cumulative distribution with a guide table (Chen & Asau): bucket g of G equal parts of
+/// [0, 1) starts the search at the first entry that any u in it can pick, so a sample costs a
+/// step or two instead of a binary search over thousands of cells (the sky's 8192, sampled at
+/// every vertex). It picks exactly the index [`sample_cdf`] picks.
+#[derive(Clone, Debug)]
+pub struct GuidedCdf {
+    cdf: Vec<f32>,
+    guide: Vec<u32>,
+}
+
+impl GuidedCdf {
+    /// `cdf`: non-decreasing, last entry the total, at least one entry.
+    pub fn new(cdf: Vec<f32>) -> GuidedCdf {
+        // A power of two, so that u·G and g/G are exact and a bucket's start never exceeds
+        // the target of a u inside it.
+        let buckets = cdf.len().next_power_of_two().max(1);
+        let total = *cdf.last().unwrap_or(&0.0);
+        let guide = (0..buckets)
+            .map(|g| {
+                let start = (g as f32 / buckets as f32) * total;
+                cdf.partition_point(|&c| c <= start).min(cdf.len().saturating_sub(1)) as u32
+            })
+            .collect();
+        GuidedCdf { cdf, guide }
+    }
+
+    pub fn entries(&self) -> &[f32] {
+        &self.cdf
+    }
+
+    pub fn total(&self) -> f32 {
+        *self.cdf.last().unwrap_or(&0.0)
+    }
+
+    /// Index for u in [0, 1): the first entry above u × total.
+    #[inline]
+    pub fn sample(&self, u: f32) -> usize {
+        let last = self.cdf.len().saturating_sub(1);
+        let target = u * self.total();
+        let g = ((u * self.guide.len() as f32) as usize).min(self.guide.len() - 1);
+        let mut i = self.guide[g] as usize;
+        while i < last && self.cdf[i] <= target {
+            i += 1;
+        }
+        i
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn guided_cdf_picks_what_a_binary_search_picks() {
+        // Steep, flat and zero-weight stretches, as a clear sky's cells have.
+        let mut cdf = Vec::new();
+        let mut acc = 0.0f32;
+        for k in 0..1000u32 {
+            let w = match k % 97 {
+                0 => 50.0,
+                1..=9 => 0.0,
+                _ => 0.01 + (k % 7) as f32 * 0.3,
+            };
+            acc += w;
+            cdf.push(acc);
+        }
+        let guided = GuidedCdf::new(cdf.clone());
+        let mut x = 1u32;
+        for _ in 0..200_000 {
+            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
+            let u = (x >> 8) as f32 / 16_777_216.0;
+            assert_eq!(guided.sample(u), sample_cdf(&cdf, u), "u = {u}");
+        }
+        for u in [0.0, 0.5, 1.0 - f32::EPSILON / 2.0] {
+            assert_eq!(guided.sample(u), sample_cdf(&cdf, u), "u = {u}");
+        }
+    }
 
     #[test]
     fn basis_is_orthonormal() {

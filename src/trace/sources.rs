@@ -2,7 +2,7 @@
 //! `sourcehit` order, a tabulated sky distribution for explicit sky sampling, window "portals"
 //! (glass surfaces, through which daylight enters), and emitting surfaces (`light` geometry).
 
-use super::sampling::{sample_cdf, triangle_point, uniform_cone};
+use super::sampling::{GuidedCdf, sample_cdf, triangle_point, uniform_cone};
 use crate::accel::Accel;
 use crate::color::bright_f32;
 use crate::material::Material;
@@ -108,7 +108,7 @@ impl Environment {
 /// Sky and ground radiance tabulated on an equal-solid-angle grid (uniform in z and φ), for
 /// sampling directions in proportion to brightness.
 pub struct SkyDistribution {
-    cdf: Vec<f32>,
+    cdf: GuidedCdf,
     total: f32,
 }
 
@@ -147,15 +147,16 @@ impl SkyDistribution {
             acc += w + 0.01 * mean; // a floor keeps every direction reachable
             cdf.push(acc);
         }
-        Some(SkyDistribution { total: acc, cdf })
+        Some(SkyDistribution { total: acc, cdf: GuidedCdf::new(cdf) })
     }
 
     /// Sample a direction; returns it and its solid-angle pdf.
     #[inline]
     pub fn sample(&self, u1: f32, u2: f32) -> (Vec3, f32) {
-        let cell = sample_cdf(&self.cdf, u1);
-        let lo = if cell == 0 { 0.0 } else { self.cdf[cell - 1] };
-        let w = self.cdf[cell] - lo;
+        let cell = self.cdf.sample(u1);
+        let cdf = self.cdf.entries();
+        let lo = if cell == 0 { 0.0 } else { cdf[cell - 1] };
+        let w = cdf[cell] - lo;
         // Reuse the remainder of u1 within the cell for z; u2 for φ.
         let frac = ((u1 * self.total - lo) / w.max(1e-30)).clamp(0.0, 0.9999999);
         let iz = cell / SKY_NPHI;
@@ -176,8 +177,9 @@ impl SkyDistribution {
         }
         let ip = ((phi / (2.0 * PI) * SKY_NPHI as f32) as usize).min(SKY_NPHI - 1);
         let cell = iz * SKY_NPHI + ip;
-        let lo = if cell == 0 { 0.0 } else { self.cdf[cell - 1] };
-        (self.cdf[cell] - lo) / self.total / CELL_SOLID_ANGLE
+        let cdf = self.cdf.entries();
+        let lo = if cell == 0 { 0.0 } else { cdf[cell - 1] };
+        (cdf[cell] - lo) / self.total / CELL_SOLID_ANGLE
     }
 }
 
@@ -186,15 +188,58 @@ impl SkyDistribution {
 /// Up to this many portal triangles, portal pdfs test each triangle instead of traversing.
 const LINEAR_PORTALS: usize = 16;
 
+/// A portal triangle set up for the line tests of portal pdfs: obvhs' Möller–Trumbore test
+/// (the same operations, so the same results) with its edges and normal computed once.
+#[derive(Clone, Copy, Debug)]
+struct PortalTri {
+    v0: glam::Vec3A,
+    /// v0 − v1 and v2 − v0, as obvhs orients them.
+    e1: glam::Vec3A,
+    e2: glam::Vec3A,
+    /// e1 × e2 (unnormalised).
+    n: glam::Vec3A,
+    unit_normal: Vec3,
+}
+
+impl PortalTri {
+    fn new(t: &obvhs::triangle::Triangle) -> PortalTri {
+        let (e1, e2) = (t.v0 - t.v1, t.v2 - t.v0);
+        let unit_normal = Vec3::from((t.v1 - t.v0).cross(t.v2 - t.v0)).normalize_or_zero();
+        PortalTri { v0: t.v0, e1, e2, n: e1.cross(e2), unit_normal }
+    }
+
+    /// Distance along o + t·d to the triangle for t ≥ `tmin`, or infinity.
+    #[inline]
+    fn intersect(&self, o: glam::Vec3A, d: glam::Vec3A, tmin: f32) -> f32 {
+        let c = self.v0 - o;
+        let r = d.cross(c);
+        let inv_det = 1.0 / self.n.dot(d);
+        let u = r.dot(self.e2) * inv_det;
+        let v = r.dot(self.e1) * inv_det;
+        let w = 1.0 - u - v;
+        // As obvhs: a negative zero counts as outside.
+        let signs = u.to_bits() | v.to_bits() | w.to_bits();
+        if inv_det != 0.0 && signs & 0x8000_0000 == 0 {
+            let t = self.n.dot(c) * inv_det;
+            if t >= tmin {
+                return t;
+            }
+        }
+        f32::INFINITY
+    }
+}
+
 pub struct Portals {
     tris: Vec<[Vec3; 3]>,
+    /// Unit normal of each of `tris`.
+    normals: Vec<Vec3>,
     cdf: Vec<f32>,
     pub total_area: f32,
     /// Per scene mesh: is it a portal?
     pub is_portal: Vec<bool>,
     bvh: obvhs::cwbvh::CwBvh,
     /// Portal triangles in BVH leaf order, with unit normals.
-    bvh_tris: Vec<(obvhs::triangle::Triangle, Vec3)>,
+    bvh_tris: Vec<PortalTri>,
 }
 
 impl Portals {
@@ -237,28 +282,30 @@ impl Portals {
             .iter()
             .map(|&i| {
                 let t = soup[i as usize];
-                (t, Vec3::from((t.v1 - t.v0).cross(t.v2 - t.v0)).normalize_or_zero())
+                PortalTri::new(&t)
             })
             .collect();
-        Some(Portals { tris, cdf, total_area: acc, is_portal, bvh, bvh_tris })
+        let normals = tris.iter().map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero()).collect();
+        Some(Portals { tris, normals, cdf, total_area: acc, is_portal, bvh, bvh_tris })
     }
 
     /// Solid-angle pdf at `origin` of the direction `dir` under uniform-area portal sampling:
     /// Σ t²/(A·|cos|) over every portal the line crosses (visibility plays no part).
     #[inline]
     pub fn pdf_along(&self, origin: Vec3, dir: Vec3) -> f32 {
-        let ray = obvhs::ray::Ray::new(origin.into(), dir.into(), 1e-6, f32::INFINITY);
+        let (o, d) = (glam::Vec3A::from(origin), glam::Vec3A::from(dir));
         let mut sum = 0.0f32;
-        let mut add = |(tri, n): &(obvhs::triangle::Triangle, Vec3)| {
-            let t = tri.intersect(&ray);
+        let mut add = |tri: &PortalTri| {
+            let t = tri.intersect(o, d, 1e-6);
             if t.is_finite() {
-                sum += t * t / n.dot(dir).abs().max(1e-6);
+                sum += t * t / tri.unit_normal.dot(dir).abs().max(1e-6);
             }
         };
         // A few panes (most rooms) are cheaper to test one by one than through the BVH.
         if self.bvh_tris.len() <= LINEAR_PORTALS {
             self.bvh_tris.iter().for_each(add);
         } else {
+            let ray = obvhs::ray::Ray::new(o, d, 1e-6, f32::INFINITY);
             self.bvh.ray_traverse_anyhit(ray, |_, slot| add(&self.bvh_tris[slot]));
         }
         sum / self.total_area
@@ -270,8 +317,7 @@ impl Portals {
     pub fn sample_point(&self, u1: f32, u2: f32, u3: f32) -> (Vec3, Vec3) {
         let i = sample_cdf(&self.cdf, u1);
         let t = &self.tris[i];
-        let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
-        (triangle_point(t[0], t[1], t[2], u2, u3), n)
+        (triangle_point(t[0], t[1], t[2], u2, u3), self.normals[i])
     }
 
     /// A uniformly distributed point on the portal set from one 2D sample: `u1` picks the
