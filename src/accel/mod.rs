@@ -124,7 +124,8 @@ impl Instance {
     #[inline]
     fn local_ray(&self, r: &Ray, tmax: f32) -> Ray {
         if self.translation_only {
-            Ray::new(r.origin + self.to_local.translation, r.direction, 0.0, tmax)
+            // Same direction, so the same inverse: no need to recompute it.
+            Ray { origin: r.origin + self.to_local.translation, tmin: 0.0, tmax, ..*r }
         } else {
             Ray::new(self.to_local.transform_point3a(r.origin), self.to_local.transform_vector3a(r.direction), 0.0, tmax)
         }
