@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::image::{View, ViewFrame};
 use crate::trace::integrator::{PreparedScene, TraceSettings, Tracer};
 use crate::trace::rng::Sampler;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -185,8 +185,56 @@ impl<'a> Renderer<'a> {
     }
 }
 
+/// Side in pixels of the blocks that the scan for sun pixels rules out as a whole.
+const SCAN_BLOCK: usize = 8;
+
+/// Angle between unit vectors, in radians.
+fn angle(a: DVec3, b: DVec3) -> f64 {
+    a.dot(b).clamp(-1.0, 1.0).acos()
+}
+
+/// Per block of SCAN_BLOCK² pixels (rows of blocks from the top): whether a pixel of it may see
+/// part of a sun (`suns`: direction, cosine of the disc's half-angle, radiance). The block's
+/// reach r (largest angle from its centre ray to its corner rays) bounds the angle from its
+/// centre to any pixel's centre (r) and each pixel's own reach (2r), so a block whose centre is
+/// more than half-angle + 3r from every sun holds no pixel that the per-pixel test keeps.
+fn sun_blocks(camera: &Camera, suns: &[(Vec3, f64, Vec3)]) -> Vec<bool> {
+    let (w, h) = (camera.width, camera.height);
+    let (bw, bh) = (w.div_ceil(SCAN_BLOCK), h.div_ceil(SCAN_BLOCK));
+    let ray = |x: f64, y: f64| camera.frame.ray(x, y).map(|(_, d)| d.normalize());
+    (0..bw * bh)
+        .into_par_iter()
+        .map(|k| {
+            let (bi, bj) = (k % bw, k / bw);
+            let (i0, j0) = (bi * SCAN_BLOCK, bj * SCAN_BLOCK);
+            let (cols, rows) = (SCAN_BLOCK.min(w - i0) as f64, SCAN_BLOCK.min(h - j0) as f64);
+            // Image coordinates of the block's corners and centre (x right, y up).
+            let x0 = i0 as f64 / w as f64;
+            let x1 = (i0 as f64 + cols) / w as f64;
+            let y1 = (h - j0) as f64 / h as f64;
+            let y0 = (h as f64 - j0 as f64 - rows) / h as f64;
+            let Some(c) = ray(0.5 * (x0 + x1), 0.5 * (y0 + y1)) else { return true };
+            let mut reach = 0.0f64;
+            for (x, y) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)] {
+                match ray(x, y) {
+                    Some(d) => reach = reach.max(angle(c, d)),
+                    None => return true, // part outside the view: leave it to the pixels
+                }
+            }
+            suns.iter().any(|&(sdir, cos_half, _)| {
+                angle(c, sdir.as_dvec3()) <= cos_half.clamp(-1.0, 1.0).acos() + 3.1 * reach + 1e-6
+            })
+        })
+        .collect()
+}
+
 /// The pixels of `camera` that see part of a distant `light` source, with their coverage.
 fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
+    scan_sun_pixels(scene, camera, true)
+}
+
+/// [`sun_pixels`], ruling out blocks first (`by_blocks`) or testing every pixel.
+fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> Vec<SunPixel> {
     // The disc's edge from its solid angle in f64 (the f32 cosine of a 0.27° half-angle is
     // off by up to 0.5 % in 1 − cos).
     let suns: Vec<_> = scene
@@ -205,11 +253,19 @@ fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
     const GATE: f64 = 0.087; // 5°
     const MIN_GATED: usize = 64;
     let gated = w.min(h) >= MIN_GATED;
-    let rows: Vec<Vec<SunPixel>> = (0..h)
+    // First the (pixel, sun) pairs whose pixel may see part of the disc, by rows in parallel;
+    // then each pair's sub-pixel grid, by grid rows in parallel (the pairs sit in a few image
+    // rows, so a pass by image rows alone left a core idle for most of the scan).
+    let near_block = if by_blocks { sun_blocks(camera, &suns) } else { vec![true; w.div_ceil(SCAN_BLOCK) * h.div_ceil(SCAN_BLOCK)] };
+    let blocks_across = w.div_ceil(SCAN_BLOCK);
+    let rows: Vec<Vec<(usize, usize, Vec3, DVec3, f64)>> = (0..h)
         .into_par_iter()
         .map(|j| {
             let mut found = Vec::new();
             for i in 0..w {
+                if !near_block[(j / SCAN_BLOCK) * blocks_across + i / SCAN_BLOCK] {
+                    continue;
+                }
                 let centre = camera.image_point(i, j, 0.5, 0.5);
                 let Some((_, c)) = camera.frame.ray(centre.0, centre.1) else { continue };
                 let c = c.normalize();
@@ -238,31 +294,33 @@ fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
                     if c.dot(sd).clamp(-1.0, 1.0).acos() > half + reach * 1.01 + 1e-9 {
                         continue;
                     }
-                    let mut dirs = Vec::new();
-                    let g = COVERAGE_GRID;
-                    for a in 0..g {
-                        for b in 0..g {
-                            let u = (a as f32 + 0.5) / g as f32;
-                            let v = (b as f32 + 0.5) / g as f32;
-                            let p = camera.image_point(i, j, u, v);
-                            if let Some((_, d)) = camera.frame.ray(p.0, p.1) {
-                                let d = d.normalize();
-                                if d.dot(sd) >= cos_half {
-                                    dirs.push(d.as_vec3());
-                                }
-                            }
-                        }
-                    }
-                    if !dirs.is_empty() {
-                        let coverage = dirs.len() as f32 / (g * g) as f32;
-                        found.push(SunPixel { pixel: j * w + i, radiance, coverage, dirs });
-                    }
+                    found.push((i, j, radiance, sd, cos_half));
                 }
             }
             found
         })
         .collect();
-    rows.into_iter().flatten().collect()
+    let g = COVERAGE_GRID;
+    rows.into_iter()
+        .flatten()
+        .filter_map(|(i, j, radiance, sd, cos_half)| {
+            let dirs: Vec<Vec3> = (0..g)
+                .into_par_iter()
+                .flat_map_iter(|a| {
+                    (0..g).filter_map(move |b| {
+                        let u = (a as f32 + 0.5) / g as f32;
+                        let v = (b as f32 + 0.5) / g as f32;
+                        let p = camera.image_point(i, j, u, v);
+                        let (_, d) = camera.frame.ray(p.0, p.1)?;
+                        let d = d.normalize();
+                        (d.dot(sd) >= cos_half).then(|| d.as_vec3())
+                    })
+                })
+                .collect();
+            let coverage = dirs.len() as f32 / (g * g) as f32;
+            (!dirs.is_empty()).then(|| SunPixel { pixel: j * w + i, radiance, coverage, dirs })
+        })
+        .collect()
 }
 
 /// When a render stops.
@@ -296,5 +354,41 @@ pub fn render(
         if passes_done || time_done || (budget.passes.is_none() && budget.time.is_none()) {
             return acc;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::View;
+    use crate::scene::Scene;
+    use std::path::Path;
+
+    #[test]
+    fn ruling_out_blocks_keeps_every_sun_pixel() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+        let mut scene = Scene::new();
+        for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+            scene.load(&dir.join(f)).expect("sample office");
+        }
+        let prepared = PreparedScene::new(&scene);
+        let mut views = Vec::new();
+        for vf in ["fisheye.vf", "sunlit.vf"] {
+            let mut v = View::default();
+            v.apply_view_file(&dir.join("views").join(vf).display().to_string()).unwrap();
+            views.push((v, 512));
+            views.push((v, 70)); // coarse pixels: blocks of 8 reach far
+        }
+        let mut found = 0;
+        for (view, side) in views {
+            let camera = Camera::new(&view, side, side).unwrap();
+            let fast = scan_sun_pixels(&prepared, &camera, true);
+            let all = scan_sun_pixels(&prepared, &camera, false);
+            let key = |p: &SunPixel| (p.pixel, p.coverage.to_bits(), p.dirs.len());
+            assert_eq!(fast.iter().map(key).collect::<Vec<_>>(), all.iter().map(key).collect::<Vec<_>>(), "{side}²");
+            found += all.len();
+        }
+        // The sun is in both views (seen through the window).
+        assert!(found >= 4, "{found} sun pixels");
     }
 }
