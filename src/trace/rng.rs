@@ -51,48 +51,39 @@ const fn sobol_d1_direct(mut i: u32) -> u32 {
 }
 
 /// Dimension 1 is linear over GF(2) in the index bits, so it is the XOR of four byte tables
-/// (one lookup per index byte instead of a loop over 32 bits).
-static SOBOL_D1_BYTES: [[u32; 256]; 4] = {
+/// (one lookup per index byte instead of a loop over 32 bits); bit-reversed or not, as
+/// reversal is linear over XOR too.
+const fn d1_byte_tables(reversed: bool) -> [[u32; 256]; 4] {
     let mut t = [[0u32; 256]; 4];
     let mut b = 0;
     while b < 4 {
         let mut x = 0;
         while x < 256 {
-            t[b][x] = sobol_d1_direct((x as u32) << (8 * b));
+            let d = sobol_d1_direct((x as u32) << (8 * b));
+            t[b][x] = if reversed { d.reverse_bits() } else { d };
             x += 1;
         }
         b += 1;
     }
     t
-};
+}
 
-/// [`SOBOL_D1_BYTES`] bit-reversed: dimension 1 of an index, bit-reversed, as the XOR of
-/// these (reversal is linear over XOR).
-static SOBOL_D1_BYTES_REVERSED: [[u32; 256]; 4] = {
-    let mut t = [[0u32; 256]; 4];
-    let mut b = 0;
-    while b < 4 {
-        let mut x = 0;
-        while x < 256 {
-            t[b][x] = SOBOL_D1_BYTES[b][x].reverse_bits();
-            x += 1;
-        }
-        b += 1;
-    }
-    t
-};
+#[cfg(test)]
+static SOBOL_D1_BYTES: [[u32; 256]; 4] = d1_byte_tables(false);
+/// Dimension 1 of an index, bit-reversed, by bytes (what the samplers use).
+static SOBOL_D1_BYTES_REVERSED: [[u32; 256]; 4] = d1_byte_tables(true);
 
 /// Sobol dimension 0 (van der Corput) and dimension 1, as 32-bit fractions.
-#[cfg_attr(not(test), allow(dead_code))]
+#[cfg(test)]
 #[inline]
 fn sobol_2d(index: u32) -> (u32, u32) {
-    let d0 = index.reverse_bits();
-    let t = &SOBOL_D1_BYTES;
-    let d1 = t[0][(index & 0xff) as usize]
-        ^ t[1][((index >> 8) & 0xff) as usize]
-        ^ t[2][((index >> 16) & 0xff) as usize]
-        ^ t[3][(index >> 24) as usize];
-    (d0, d1)
+    (index.reverse_bits(), by_bytes(&SOBOL_D1_BYTES, index))
+}
+
+/// The XOR of a byte table's entries for the four bytes of `x`.
+#[inline]
+fn by_bytes(t: &[[u32; 256]; 4], x: u32) -> u32 {
+    t[0][(x & 0xff) as usize] ^ t[1][((x >> 8) & 0xff) as usize] ^ t[2][((x >> 16) & 0xff) as usize] ^ t[3][(x >> 24) as usize]
 }
 
 #[inline]
@@ -166,11 +157,7 @@ impl Sampler {
             // bit reversals fewer (`next_2d_reference` in the tests).
             let d0 = laine_karras(self.index_reversed, pair_seed);
             let shuffled = d0.reverse_bits();
-            let t = &SOBOL_D1_BYTES_REVERSED;
-            let d1_reversed = t[0][(shuffled & 0xff) as usize]
-                ^ t[1][((shuffled >> 8) & 0xff) as usize]
-                ^ t[2][((shuffled >> 16) & 0xff) as usize]
-                ^ t[3][(shuffled >> 24) as usize];
+            let d1_reversed = by_bytes(&SOBOL_D1_BYTES_REVERSED, shuffled);
             (
                 to_unit(laine_karras(shuffled, hash_combine(pair_seed, 1)).reverse_bits()),
                 to_unit(laine_karras(d1_reversed, hash_combine(pair_seed, 2)).reverse_bits()),
