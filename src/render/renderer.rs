@@ -185,6 +185,16 @@ impl<'a> Renderer<'a> {
     }
 }
 
+/// A pixel (column `i`, row `j` from the top) that may see part of a sun's disc (direction
+/// `dir`, cosine of the half-angle `cos_half`).
+struct SunCandidate {
+    i: usize,
+    j: usize,
+    radiance: Vec3,
+    dir: DVec3,
+    cos_half: f64,
+}
+
 /// Side in pixels of the blocks that the scan for sun pixels rules out as a whole.
 const SCAN_BLOCK: usize = 8;
 
@@ -258,7 +268,7 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
     // rows, so a pass by image rows alone left a core idle for most of the scan).
     let near_block = if by_blocks { sun_blocks(camera, &suns) } else { vec![true; w.div_ceil(SCAN_BLOCK) * h.div_ceil(SCAN_BLOCK)] };
     let blocks_across = w.div_ceil(SCAN_BLOCK);
-    let rows: Vec<Vec<(usize, usize, Vec3, DVec3, f64)>> = (0..h)
+    let rows: Vec<Vec<SunCandidate>> = (0..h)
         .into_par_iter()
         .map(|j| {
             let mut found = Vec::new();
@@ -294,7 +304,7 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                     if c.dot(sd).clamp(-1.0, 1.0).acos() > half + reach * 1.01 + 1e-9 {
                         continue;
                     }
-                    found.push((i, j, radiance, sd, cos_half));
+                    found.push(SunCandidate { i, j, radiance, dir: sd, cos_half });
                 }
             }
             found
@@ -303,7 +313,7 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
     let g = COVERAGE_GRID;
     rows.into_iter()
         .flatten()
-        .filter_map(|(i, j, radiance, sd, cos_half)| {
+        .filter_map(|SunCandidate { i, j, radiance, dir: sd, cos_half }| {
             let dirs: Vec<Vec3> = (0..g)
                 .into_par_iter()
                 .flat_map_iter(|a| {
