@@ -263,9 +263,8 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
     const GATE: f64 = 0.087; // 5°
     const MIN_GATED: usize = 64;
     let gated = w.min(h) >= MIN_GATED;
-    // First the (pixel, sun) pairs whose pixel may see part of the disc, by rows in parallel;
-    // then each pair's sub-pixel grid, by grid rows in parallel (the pairs sit in a few image
-    // rows, so a pass by image rows alone left a core idle for most of the scan).
+    // First the (pixel, sun) pairs whose pixel may see part of the disc, then each pair's
+    // sub-pixel grid.
     let near_block = if by_blocks { sun_blocks(camera, &suns) } else { vec![true; w.div_ceil(SCAN_BLOCK) * h.div_ceil(SCAN_BLOCK)] };
     let blocks_across = w.div_ceil(SCAN_BLOCK);
     let rows: Vec<Vec<SunCandidate>> = (0..h)
@@ -293,7 +292,7 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                 for (u, v) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
                     let p = camera.image_point(i, j, u, v);
                     match camera.frame.ray(p.0, p.1) {
-                        Some((_, d)) => reach = reach.max(d.normalize().dot(c).clamp(-1.0, 1.0).acos()),
+                        Some((_, d)) => reach = reach.max(angle(d.normalize(), c)),
                         None => reach = reach.max(std::f64::consts::PI),
                     }
                 }
@@ -301,7 +300,7 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                 for &&(sdir, cos_half, radiance) in &near {
                     let half = cos_half.clamp(-1.0, 1.0).acos();
                     let sd = sdir.as_dvec3();
-                    if c.dot(sd).clamp(-1.0, 1.0).acos() > half + reach * 1.01 + 1e-9 {
+                    if angle(c, sd) > half + reach * 1.01 + 1e-9 {
                         continue;
                     }
                     found.push(SunCandidate { i, j, radiance, dir: sd, cos_half });

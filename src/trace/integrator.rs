@@ -800,23 +800,24 @@ impl<'a> Tracer<'a> {
     /// [`SunLandings`] set the landing point is drawn from it (one connection ray instead of
     /// three, drawn in [`Tracer::direct`]); otherwise it is traced here.
     fn sunlit_patch(&self, v: &Vertex, sun: &Distant, radiance: Vec3, sampler: &mut Sampler) -> Vec3 {
-        let (u1, u2) = sampler.next_2d();
-        let (u3, u4) = sampler.next_2d();
-        let u5 = sampler.next_1d();
-        match self.land(sun, [u1, u2, u3, u4, u5]) {
+        match self.land(sun, sampler) {
             Some(landing) => self.connect_landing(v, sun, radiance, &landing),
             None => Vec3::ZERO,
         }
     }
 
-    /// Where a sun ray through a uniformly sampled portal point (`u[2..5]`; direction within
-    /// the disc from `u[0..2]`) first meets a normal material, past any further glass. The
-    /// sun's transmittance to that point is left for [`Tracer::connect_landing`] to trace.
-    fn land(&self, sun: &Distant, u: [f32; 5]) -> Option<SunLanding> {
+    /// Where a sun ray through a uniformly sampled portal point first meets a normal material,
+    /// past any further glass (from `sampler`: two pairs, the direction within the disc and
+    /// the portal point, then one value for the point). The sun's transmittance to that point
+    /// is left for [`Tracer::connect_landing`] to trace.
+    fn land(&self, sun: &Distant, sampler: &mut Sampler) -> Option<SunLanding> {
+        let (u1, u2) = sampler.next_2d();
+        let (u3, u4) = sampler.next_2d();
+        let u5 = sampler.next_1d();
         let scene = self.scene;
         let portals = scene.portals.as_ref()?;
-        let l = Environment::sample_sun(sun, u[0], u[1]);
-        let (q, nq) = portals.sample_point(u[2], u[3], u[4]);
+        let l = Environment::sample_sun(sun, u1, u2);
+        let (q, nq) = portals.sample_point(u3, u4, u5);
         // Follow −l from the portal through any further glass to the first other surface.
         let mut origin = offset_point(q, if nq.dot(l) > 0.0 { -nq } else { nq });
         for _ in 0..8 {
@@ -908,11 +909,7 @@ impl<'a> Tracer<'a> {
                 let found: Vec<SunLanding> = (0..count as u32)
                     .into_par_iter()
                     .filter_map(|i| {
-                        let mut sampler = Sampler::new(seed, key, i);
-                        let (u1, u2) = sampler.next_2d();
-                        let (u3, u4) = sampler.next_2d();
-                        let u5 = sampler.next_1d();
-                        let mut landing = self.land(sun, [u1, u2, u3, u4, u5])?;
+                        let mut landing = self.land(sun, &mut Sampler::new(seed, key, i))?;
                         landing.sun = Some(self.landing_sun(&landing)?);
                         Some(landing)
                     })
@@ -966,27 +963,21 @@ impl<'a> Tracer<'a> {
         let mut only_glass = true;
         let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, _t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
-            // Most surfaces met are opaque and end the query: no normal or pattern for them.
-            let see_through = match &mat.material {
-                Material::Glass(_) => true,
-                Material::Normal(nm) => nm.kind == NormalKind::Trans,
-                _ => false,
-            };
-            if !see_through {
-                return true;
-            }
-            let ng = scene.accel.normal_of(instance, slot);
-            let cos = ng.dot(dir);
-            let pattern = mat.pattern_at(dir);
+            // Normal and pattern only where the ray may pass: most surfaces met are opaque and
+            // end the query.
             match &mat.material {
                 Material::Glass(g) => {
-                    t_total *= g.coefficients(cos.abs()).0 * pattern;
+                    let cos = scene.accel.normal_of(instance, slot).dot(dir);
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
                     if self.is_portal(mesh) {
                         portal_inv_cos += 1.0 / cos.abs().max(1e-6);
                     }
                     false
                 }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans => {
+                    let ng = scene.accel.normal_of(instance, slot);
+                    let cos = ng.dot(dir);
+                    let pattern = mat.pattern_at(dir);
                     let n = if cos < 0.0 { ng } else { -ng };
                     let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
                     if !h.pure || h.tspec <= crate::material::FTINY {
