@@ -3,4 +3,4 @@
 # no cbindgen binary needed) and include/cbindgen.toml. tests/header.rs checks it is up to date.
 set -euo pipefail
 cd "$(dirname "$0")"
-SOLSTICE_BLESS=1 cargo test --release --test header -- --nocapture "$@"
+SOLSTICE_BLESS=1 cargo test --release --test integration header:: -- --nocapture "$@"

@@ -22,12 +22,13 @@ fi
 
 # Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI
 # header check and a C client compiled with gcc against the built library).
-cargo build --release --lib --bin solstice
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 cargo test --release -- --test-threads=2 2>&1 | tee "$log"
-# Python binding (ctypes) tests against the release library (installs pytest and numpy into .venv).
-bindings/python/run_tests.sh target/release/libsolstice.so 2>&1 | tee -a "$log"
+# Python binding (ctypes) tests against the library that cargo test just built (installs pytest and
+# numpy into .venv). It lies in deps/: the test build unifies the dev-dependencies' features, so it
+# is not the same unit as `cargo build --release --lib`, and building that too cost minutes.
+bindings/python/run_tests.sh target/release/deps/libsolstice.so 2>&1 | tee -a "$log"
 # One closing line over all test binaries (the last binary cargo runs is the empty doc-test one).
 awk '/^test result:/ || /^[0-9]+ (passed|failed)/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "test.sh: %d passed, %d failed\n", p, f }' "$log"

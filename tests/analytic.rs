@@ -5,7 +5,7 @@
 //! about once in 16 000 runs for a Gaussian estimate) plus, where stated, a model tolerance for
 //! what the analytic formula leaves out.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::DVec3;

@@ -5,7 +5,7 @@
 //! Every Monte Carlo estimate has a fixed seed. Standard errors come from independent batches
 //! (different seeds) of the same estimator, and tolerances are k·SE.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::{DVec3, Vec3};

@@ -22,7 +22,7 @@ fn root() -> PathBuf {
 
 /// The cargo profile directory (target/release or target/debug) of this test binary.
 fn profile_dir() -> PathBuf {
-    // The test binary is <target>/<profile>/deps/c_abi-<hash>.
+    // The test binary is <target>/<profile>/deps/integration-<hash>.
     if let Ok(exe) = std::env::current_exe()
         && let Some(dir) = exe.parent().and_then(|deps| deps.parent())
         && dir.join("deps").is_dir()

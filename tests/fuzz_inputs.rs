@@ -1,7 +1,7 @@
 //! Mutation fuzzing of the picture and view parsers, deterministic and brief (the same
 //! seeded mutations every run): readers must return an error or a picture, never panic,
 //! never allocate beyond their stated limits, and never yield non-finite view values.
-//! Longer runs: `SOLSTICE_FUZZ_ITERS=1000000 cargo test --release --test fuzz_inputs`.
+//! Longer runs: `SOLSTICE_FUZZ_ITERS=1000000 cargo test --release --test integration fuzz_inputs::`.
 
 use solstice::image::{Picture, View, openexr, rgbe};
 

@@ -383,7 +383,7 @@ fn no_sources_gives_evalglare_zeros() {
 }
 
 /// Time of one evaluation of a 512² fisheye with a window and a sun, with a prebuilt
-/// geometry. Run with `cargo test --release --test glare -- --ignored --nocapture`.
+/// geometry. Run with `cargo test --release --test integration glare::timing_512 -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn timing_512() {

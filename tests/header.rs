@@ -3,7 +3,7 @@
 //!
 //! Regenerate after changing the ABI:
 //!
-//!     SOLSTICE_BLESS=1 cargo test --test header      (or ./build-header.sh)
+//!     SOLSTICE_BLESS=1 cargo test --test integration header::      (or ./build-header.sh)
 
 use std::path::{Path, PathBuf};
 
@@ -67,7 +67,7 @@ fn header_is_up_to_date() {
             "include/solstice.h is stale (it differs from what cbindgen 0.29.4 generates from src/ffi).\n\
              {}\n\
              See the whole difference with: diff -u include/solstice.h {}\n\
-             Regenerate with: SOLSTICE_BLESS=1 cargo test --test header   (or ./build-header.sh)",
+             Regenerate with: SOLSTICE_BLESS=1 cargo test --test integration header::   (or ./build-header.sh)",
             first_difference(&committed, &generated),
             fresh.display()
         );

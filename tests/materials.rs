@@ -10,7 +10,7 @@
 //!   16 repeats, whose standard error is stddev/4; tolerance 4·√(SE² + SE_ref²) + 1 % model (which
 //!   also covers the +0.3 % bias of RADIANCE's -as 512 that the `_as0` case documents).
 
-mod common;
+use crate::common;
 
 use common::lux;
 use glam::{DVec3, Vec3};

@@ -2,7 +2,7 @@
 //! Needs RADIANCE 6.0a from pyradiance: `test.sh` installs it and sets
 //! SOLSTICE_REQUIRE_RADIANCE=1, so there these tests fail rather than skip when it is missing.
 
-mod common;
+use crate::common;
 
 use common::prepare;
 use solstice::image::{View, rgbe};

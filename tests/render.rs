@@ -1,7 +1,7 @@
 //! Rendering against analytic cases and RADIANCE: the camera, the pass accumulation, the
 //! picture writers, and the vertical eye illuminance of rendered fisheyes.
 
-mod common;
+use crate::common;
 
 use common::prepare;
 use solstice::image::{View, openexr, rgbe};

@@ -4,7 +4,7 @@
 //! zero pattern (night columns, `-d`, `-s`) must match exactly. The first tests use the committed
 //! references in tests/data/skymtx (see its README for the commands); the others run gendaymtx
 //! and skip unless SOLSTICE_RADIANCE names the pyradiance directory (bin/, lib/), failing instead
-//! when SOLSTICE_REQUIRE_RADIANCE=1, as test.sh sets them. `cargo test --test skymtx --
+//! when SOLSTICE_REQUIRE_RADIANCE=1, as test.sh sets them. `cargo test --test integration skymtx:: --
 //! --nocapture` prints the measured errors.
 
 use solstice::annual::skymtx::{

@@ -2,7 +2,7 @@
 //! coordinates and a large dynamic range. Every Monte Carlo check uses a fixed seed and states its
 //! tolerance; k = 4 standard errors throughout (a false alarm about once in 16 000 runs).
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::DVec3;

@@ -435,13 +435,13 @@ def run_solstice(args):
 
 def run_components(args):
     """Solstice's direct-sun illuminance (and coefficients) per seed, by the ignored test
-    `annual_components_driver` of tests/annual_pipeline.rs (build it with
-    `cargo test --release --test annual_pipeline --no-run`)."""
+    `annual_pipeline::annual_components_driver` of tests/annual_pipeline.rs (build it with
+    `cargo test --release --test integration --no-run`)."""
     t = os.environ.get('CARGO_TARGET_DIR', '/work/target-annualval')
-    exes = [p for prof in ('release', 'debug') for p in glob.glob(os.path.join(t, prof, 'deps', 'annual_pipeline-*'))
+    exes = [p for prof in ('release', 'debug') for p in glob.glob(os.path.join(t, prof, 'deps', 'integration-*'))
             if os.access(p, os.X_OK) and not p.endswith('.d')]
     if not exes:
-        raise SystemExit('no annual_pipeline test binary: cargo test --release --test annual_pipeline --no-run')
+        raise SystemExit('no integration test binary: cargo test --release --test integration --no-run')
     exe = max(exes, key=os.path.getmtime)
     for case in case_list(args.case):
         for seed in [int(x) for x in args.seeds.split(',')]:
@@ -450,7 +450,7 @@ def run_components(args):
                 continue
             env = dict(os.environ, ANNUAL_DRIVER_OUT=d, CASE=case, SEED=str(seed), SAMPLES=args.samples.split(',')[-1])
             t0 = time.time()
-            subprocess.run([exe, '--ignored', '--exact', 'annual_components_driver', '--nocapture'], env=env,
+            subprocess.run([exe, '--ignored', '--exact', 'annual_pipeline::annual_components_driver', '--nocapture'], env=env,
                            check=True, capture_output=True)
             log(f'  {time.time() - t0:6.1f} s  components {case} seed {seed}')
 

@@ -14,7 +14,7 @@
 //!
 //! The header `include/solstice.h` is generated from this module by the pinned cbindgen
 //! (`include/cbindgen.toml`); `tests/header.rs` fails when it is stale and
-//! `SOLSTICE_BLESS=1 cargo test --test header` (or `./build-header.sh`) rewrites it.
+//! `SOLSTICE_BLESS=1 cargo test --test integration header::` (or `./build-header.sh`) rewrites it.
 
 pub mod annual;
 mod handles;

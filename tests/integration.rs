@@ -1,0 +1,27 @@
+//! Solstice's integration tests, one module per subject, built as one test binary.
+//!
+//! One binary instead of one per file: each test binary links the whole library with thin LTO,
+//! which cost 70–100 s apiece, most of CI's build time. Run one subject with a filter:
+//! `cargo test --release --test integration session::` (or any test name's part).
+
+mod common;
+
+mod analytic;
+mod annual_dc;
+mod annual_metrics;
+mod annual_pipeline;
+mod c_abi;
+mod fuzz_inputs;
+mod glare;
+mod header;
+mod image_views;
+mod input_errors;
+mod materials;
+mod office;
+mod radiance_interop;
+mod render;
+mod session;
+mod sky;
+mod skymtx;
+mod stability;
+mod weather;
