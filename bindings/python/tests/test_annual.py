@@ -43,9 +43,12 @@ def year(office, weather):
 
 
 def test_matches_the_command_line(year, tmp_path):
-    exe = Path(os.environ["SOLSTICE_LIB"]).resolve().parent / "solstice"
-    if not exe.exists():
-        pytest.skip(f"{exe} not built")
+    # The command line lies beside the library, or one folder up when the library is the one
+    # `cargo test` leaves in target/<profile>/deps/ (as test.sh passes it).
+    lib_dir = Path(os.environ["SOLSTICE_LIB"]).resolve().parent
+    exe = next((d / "solstice" for d in (lib_dir, lib_dir.parent) if (d / "solstice").exists()), None)
+    if exe is None:
+        pytest.skip(f"no solstice command line beside {lib_dir} or above it")
     subprocess.run(
         [str(exe), "annual", str(OFFICE / "materials.rad"), str(OFFICE / "office.rad"),
          "--points", str(OFFICE / "grid.pts"), "--weather", str(EPW), "--out", str(tmp_path),
