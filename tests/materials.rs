@@ -120,10 +120,10 @@ fn check_cases(mode: &str) -> Vec<String> {
                     failures.push(format!("{name}: solstice {mean:?} ± {se:?}, RADIANCE mean {want:?} (sd {sd:?})"));
                 }
                 // Where an analytic value exists, Solstice (no -as bias) must match it: 4·SE + 0.2 %.
-                if let Some(a) = analytic {
-                    if (mean[0] - a).abs() > K * se[0] + 0.002 * a {
-                        failures.push(format!("{name}: solstice {} vs analytic {a} (SE {})", mean[0], se[0]));
-                    }
+                if let Some(a) = analytic
+                    && (mean[0] - a).abs() > K * se[0] + 0.002 * a
+                {
+                    failures.push(format!("{name}: solstice {} vs analytic {a} (SE {})", mean[0], se[0]));
                 }
             }
             _ => unreachable!(),

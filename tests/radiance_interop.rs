@@ -9,7 +9,7 @@ use solstice::image::{View, rgbe};
 use solstice::metrics::{GlareOptions, LuminanceImage, PixelGeometry, evaluate};
 use solstice::render::{Budget, Camera, render};
 use solstice::trace::integrator::TraceSettings;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The pyradiance package directory (bin/ and lib/), or None to skip.
@@ -27,7 +27,7 @@ fn radiance() -> Option<PathBuf> {
     None
 }
 
-fn tool(rad: &PathBuf, name: &str, args: &[&str]) -> String {
+fn tool(rad: &Path, name: &str, args: &[&str]) -> String {
     let out = Command::new(rad.join("bin").join(name))
         .args(args)
         .env("RAYPATH", format!(".:{}", rad.join("lib").display()))

@@ -422,6 +422,7 @@ fn translated_10km_same_illuminance() {
 /// its two triangles) must hit it, from either side: RADIANCE's reference rays in
 /// tests/data/materials do exactly this. Deterministic.
 #[test]
+#[allow(clippy::approx_constant)] // the directions are the reference rays' digits, not constants
 fn rays_through_polygon_centre_hit_it() {
     let text = polygon("m", "sq", &[[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [5.0, 5.0, 0.0], [-5.0, 5.0, 0.0]]);
     let (_, prep) = prepare(&format!("void plastic m\n0\n0\n5 .5 .5 .5 0 0\n{text}"));
