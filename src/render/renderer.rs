@@ -217,12 +217,11 @@ fn sun_blocks(camera: &Camera, suns: &[(Vec3, f64, Vec3)]) -> Vec<bool> {
         .map(|k| {
             let (bi, bj) = (k % bw, k / bw);
             let (i0, j0) = (bi * SCAN_BLOCK, bj * SCAN_BLOCK);
-            let (cols, rows) = (SCAN_BLOCK.min(w - i0) as f64, SCAN_BLOCK.min(h - j0) as f64);
-            // Image coordinates of the block's corners and centre (x right, y up).
-            let x0 = i0 as f64 / w as f64;
-            let x1 = (i0 as f64 + cols) / w as f64;
-            let y1 = (h - j0) as f64 / h as f64;
-            let y0 = (h as f64 - j0 as f64 - rows) / h as f64;
+            let (i1, j1) = ((i0 + SCAN_BLOCK).min(w) - 1, (j0 + SCAN_BLOCK).min(h) - 1);
+            // Image coordinates of the block's corners and centre (x right, y up): the far
+            // corners of its first and last pixels.
+            let (x0, y1) = camera.image_point(i0, j0, 0.0, 0.0);
+            let (x1, y0) = camera.image_point(i1, j1, 1.0, 1.0);
             let Some(c) = ray(0.5 * (x0 + x1), 0.5 * (y0 + y1)) else { return true };
             let mut reach = 0.0f64;
             for (x, y) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)] {

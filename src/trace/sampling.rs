@@ -88,10 +88,13 @@ impl GuidedCdf {
         GuidedCdf { cdf, guide }
     }
 
-    pub fn entries(&self) -> &[f32] {
-        &self.cdf
+    /// Where entry `i`'s weight lies: from the entry before it (0 for the first) to its own.
+    #[inline]
+    pub fn range(&self, i: usize) -> (f32, f32) {
+        (if i == 0 { 0.0 } else { self.cdf[i - 1] }, self.cdf[i])
     }
 
+    #[inline]
     pub fn total(&self) -> f32 {
         *self.cdf.last().unwrap_or(&0.0)
     }

@@ -109,7 +109,6 @@ impl Environment {
 /// sampling directions in proportion to brightness.
 pub struct SkyDistribution {
     cdf: GuidedCdf,
-    total: f32,
 }
 
 const SKY_NZ: usize = 64;
@@ -147,24 +146,24 @@ impl SkyDistribution {
             acc += w + 0.01 * mean; // a floor keeps every direction reachable
             cdf.push(acc);
         }
-        Some(SkyDistribution { total: acc, cdf: GuidedCdf::new(cdf) })
+        Some(SkyDistribution { cdf: GuidedCdf::new(cdf) })
     }
 
     /// Sample a direction; returns it and its solid-angle pdf.
     #[inline]
     pub fn sample(&self, u1: f32, u2: f32) -> (Vec3, f32) {
         let cell = self.cdf.sample(u1);
-        let cdf = self.cdf.entries();
-        let lo = if cell == 0 { 0.0 } else { cdf[cell - 1] };
-        let w = cdf[cell] - lo;
+        let (lo, hi) = self.cdf.range(cell);
+        let w = hi - lo;
+        let total = self.cdf.total();
         // Reuse the remainder of u1 within the cell for z; u2 for φ.
-        let frac = ((u1 * self.total - lo) / w.max(1e-30)).clamp(0.0, 0.9999999);
+        let frac = ((u1 * total - lo) / w.max(1e-30)).clamp(0.0, 0.9999999);
         let iz = cell / SKY_NPHI;
         let ip = cell % SKY_NPHI;
         let z = -1.0 + 2.0 * (iz as f32 + frac) / SKY_NZ as f32;
         let phi = 2.0 * PI * (ip as f32 + u2) / SKY_NPHI as f32;
         let r = (1.0 - z * z).max(0.0).sqrt();
-        (Vec3::new(r * phi.cos(), r * phi.sin(), z), w / self.total / CELL_SOLID_ANGLE)
+        (Vec3::new(r * phi.cos(), r * phi.sin(), z), w / total / CELL_SOLID_ANGLE)
     }
 
     #[inline]
@@ -177,9 +176,8 @@ impl SkyDistribution {
         }
         let ip = ((phi / (2.0 * PI) * SKY_NPHI as f32) as usize).min(SKY_NPHI - 1);
         let cell = iz * SKY_NPHI + ip;
-        let cdf = self.cdf.entries();
-        let lo = if cell == 0 { 0.0 } else { cdf[cell - 1] };
-        (cdf[cell] - lo) / self.total / CELL_SOLID_ANGLE
+        let (lo, hi) = self.cdf.range(cell);
+        (hi - lo) / self.cdf.total() / CELL_SOLID_ANGLE
     }
 }
 
