@@ -9,6 +9,17 @@ if ! command -v gcc >/dev/null 2>&1; then
   apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev
 fi
 
+# The hosts the wrappers are tested in (Debian's Blender 3.4 and FreeCAD 0.20, Xvfb for their GUIs;
+# both embed the system Python 3.11, which also installs the wheel in bindings/python/install_test.sh).
+need=()
+command -v blender >/dev/null 2>&1 || need+=(blender)
+command -v freecadcmd >/dev/null 2>&1 || need+=(freecad)
+command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
+[ -x /usr/bin/python3 ] && /usr/bin/python3 -m pip --version >/dev/null 2>&1 || need+=(python3-pip)
+if [ ${#need[@]} -gt 0 ]; then
+  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${need[@]}"
+fi
+
 # RADIANCE 6.0a (pyradiance 1.3.1) for the tests that read Solstice's pictures with RADIANCE's own
 # tools (tests/radiance_interop.rs). Once installed, those tests must pass, not skip.
 if [ ! -x .venv/lib/python3.11/site-packages/pyradiance/bin/getinfo ]; then
@@ -29,6 +40,17 @@ cargo test --release -- --test-threads=2 2>&1 | tee "$log"
 # numpy into .venv). It lies in deps/: the test build unifies the dev-dependencies' features, so it
 # is not the same unit as `cargo build --release --lib`, and building that too cost minutes.
 bindings/python/run_tests.sh target/release/deps/libsolstice.so 2>&1 | tee -a "$log"
+# The package as users install it (a fresh venv, `pip install ./bindings/python` building the
+# library with cargo, a platform wheel), then installed by the hosts' own Python into a site folder
+# that the Blender and FreeCAD tests import it from.
+site="$PWD/target/host-site"
+# Each host runs even when another failed; the script fails at the end.
+hosts_failed=0
+bindings/python/install_test.sh "$site" 2>&1 | tee -a "$log" || hosts_failed=1
+for host in blender freecad; do
+  SOLSTICE_CLI="$PWD/target/release/solstice" "bindings/$host/run_tests.sh" "$site" 2>&1 | tee -a "$log" || hosts_failed=1
+done
 # One closing line over all test binaries (the last binary cargo runs is the empty doc-test one).
-awk '/^test result:/ || /^[0-9]+ (passed|failed)/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
+awk '/^test result:/ || /^[0-9]+ (passed|failed)/ || /^[a-z-]+: [0-9]+ passed/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "test.sh: %d passed, %d failed\n", p, f }' "$log"
+exit "$hosts_failed"

@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 1
+#define SOL_ABI_VERSION_MINOR 2
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -763,6 +763,19 @@ SolStatus sol_matrix_save(const struct SolMatrix *matrix, const char *path, uint
 void sol_matrix_free(struct SolMatrix *matrix);
 
 /**
+ * Writes to `*out` the RADIANCE `glass` transmissivity that gives a pane the normal-incidence
+ * visible transmittance `transmittance` a manufacturer quotes (clear glass, n = 1.52, RADIANCE's
+ * conversion tn = (sqrt(0.8402528435 + 0.0072522239 T²) − 0.9166530661) / 0.0036261119 / T; a
+ * 0.88 pane has transmissivity 0.958). Transmittance must be finite and in [0, T_max] where
+ * T_max ≈ 0.9166 is the most such a pane transmits (transmissivity 1); otherwise
+ * `SOL_STATUS_INVALID_ARGUMENT`.
+ *
+ * # Safety
+ * `out` NULL or writable.
+ */
+SolStatus sol_glass_transmissivity(double transmittance, double *out);
+
+/**
  * Creates an empty scene and stores its handle in `*out`. Free it with `sol_scene_free`.
  *
  * Returns `SOL_STATUS_NULL_ARGUMENT` if `out` is NULL (`*out` is written only on success).
@@ -1140,6 +1153,34 @@ void sol_sky_default(struct SolSky *out);
  * `scene` a scene handle; `sky` NULL or a `SolSky` of at least `sky->size` bytes.
  */
 SolStatus sol_sky_set(struct SolScene *scene, const struct SolSky *sky);
+
+/**
+ * Writes the sky `sky` describes as RADIANCE text into `buf` (NUL-terminated): exactly what
+ * `sol_sky_set` loads for it (gensky's or gendaylit's output as this library evaluates it, with
+ * the sky and ground glows), so that an exported scene file gives the same sky in Solstice and
+ * in RADIANCE. `*needed` receives the text's length in bytes plus 1 for the NUL, also when the
+ * buffer is too small: call with `buf` NULL and `len` 0 to query it, which returns
+ * `SOL_STATUS_BUFFER_TOO_SMALL`. Bad fields give `SOL_STATUS_INVALID_ARGUMENT` as in
+ * `sol_sky_set`.
+ *
+ * # Safety
+ * `sky` NULL or a `SolSky` of at least `sky->size` bytes; `buf` NULL or `len` writable bytes;
+ * `needed` NULL or writable.
+ */
+SolStatus sol_sky_rad(const struct SolSky *sky, char *buf, size_t len, size_t *needed);
+
+/**
+ * Fills `*out` with the Perez sky (`SOL_SKY_PEREZ`) of hour `hour` (1 to the file's number of
+ * records, 8760 for a typical year) of a weather file: the file's site and time zone, the
+ * record's month and day, the middle of the hour the irradiances were summed over (hour ending
+ * − 0.5, as gendaymtx evaluates it) and its direct-normal and diffuse-horizontal irradiance;
+ * ground reflectance 0.2. Pass it to `sol_sky_set` or `sol_sky_rad`. An hour out of range or
+ * missing an irradiance gives `SOL_STATUS_INVALID_ARGUMENT` naming the hour.
+ *
+ * # Safety
+ * `weather` a handle from `sol_weather_load`; `out` NULL or a writable `SolSky`.
+ */
+SolStatus sol_weather_sky(const struct SolWeather *weather, uint32_t hour, struct SolSky *out);
 
 /**
  * Returns the static, NUL-terminated name of `status` (`"SOL_OK"`, `"SOL_STATUS_PARSE_ERROR"`, ...),

@@ -19,6 +19,15 @@ pub struct SolWeather {
     weather: WeatherData,
 }
 
+/// The weather data behind a live handle, or an error naming the argument.
+///
+/// # Safety
+/// `weather` NULL or a pointer that may be a handle from `sol_weather_load`.
+pub(crate) unsafe fn weather_arg<'a>(f: &str, weather: *const SolWeather) -> Result<&'a WeatherData, FfiError> {
+    // SAFETY: forwarded from the caller's contract.
+    Ok(&unsafe { handles::get(f, "weather", Kind::Weather, weather) }?.weather)
+}
+
 /// An opaque matrix: rows × columns × components (1 or 3) of single-precision values.
 pub struct SolMatrix {
     matrix: Matrix,
@@ -361,7 +370,7 @@ pub unsafe extern "C" fn sol_annual_metrics(
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
         let scene = unsafe { scene_arg(F, scene) }?;
-        let weather = unsafe { handles::get(F, "weather", Kind::Weather, weather) }?;
+        let weather = unsafe { weather_arg(F, weather) }?;
         let sensors = unsafe { sensors_arg(F, rays, n_sensors) }?;
         let mut opts = unsafe { read_options(F, options) }?;
         if metrics.is_null() {
@@ -375,7 +384,7 @@ pub unsafe extern "C" fn sol_annual_metrics(
         opts.hourly = !hourly.is_null();
         let host = HostProgress { callback: progress, user, cancel_byte: cancel, cancel: AtomicBool::new(false) };
         let prepared = scene.prepared();
-        let r = annual(&prepared, &sensors, &weather.weather, &opts, &mut |stage, f| host.report(overall_fraction(stage, f)), &host.cancel)
+        let r = annual(&prepared, &sensors, weather, &opts, &mut |stage, f| host.report(overall_fraction(stage, f)), &host.cancel)
             .map_err(|e| FfiError::from_error(F, e))?;
         host.check_cancelled(F)?;
         let s = r.metrics.spatial(None).map_err(|e| FfiError::from_error(F, e))?;

@@ -18,6 +18,7 @@
 
 pub mod annual;
 mod handles;
+pub mod material;
 pub mod scene;
 pub mod sensors;
 pub mod session;
@@ -25,6 +26,7 @@ pub mod sky;
 pub mod status;
 
 pub use annual::*;
+pub use material::*;
 pub use scene::*;
 pub use session::*;
 pub use sky::*;
@@ -39,7 +41,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// Major version of the C ABI: a wrapper built against another major must refuse to load.
 pub const SOL_ABI_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C ABI: additions only (new functions, new trailing struct fields).
-pub const SOL_ABI_VERSION_MINOR: u32 = 1;
+pub const SOL_ABI_VERSION_MINOR: u32 = 2;
 
 static VERSION_STRING: &std::ffi::CStr = match std::ffi::CStr::from_bytes_with_nul(
     concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes(),

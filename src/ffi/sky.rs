@@ -1,6 +1,11 @@
-//! `sol_sky_set`: replace a scene's sky by a CIE, Perez or uniform sky for a site, date and time.
+//! Skies: `sol_sky_set` replaces a scene's sky by a CIE, Perez or uniform sky for a site, date and
+//! time; `sol_sky_rad` writes that sky as RADIANCE text; `sol_weather_sky` takes one from a weather
+//! file's hour.
 
-use super::guard;
+use super::annual::{SolWeather, weather_arg};
+use super::status::SOL_STATUS_BUFFER_TOO_SMALL;
+use super::{copy_message, guard};
+use std::ffi::c_char;
 use super::scene::{SolScene, scene_arg};
 use super::status::{FfiError, SolStatus};
 
@@ -178,20 +183,144 @@ pub unsafe extern "C" fn sol_sky_set(scene: *mut SolScene, sky: *const SolSky) -
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
         let scene = unsafe { scene_arg(F, scene) }?;
-        if sky.is_null() {
-            return Err(FfiError::null(F, "sky"));
-        }
-        // Read `size` first: a caller's older, shorter struct must not be over-read.
-        // SAFETY: non-NULL; every version starts with `size`.
-        let size = unsafe { std::ptr::read_unaligned(sky.cast::<u32>()) } as usize;
-        if size < SKY_V1_SIZE {
-            return Err(FfiError::invalid(F, format!("sky->size is {size} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)")));
-        }
-        // SAFETY: at least the v1 size is readable.
-        let sky = unsafe { std::ptr::read_unaligned(sky) };
-        let (program, args) = sky.command(F)?;
-        let out = crate::sky::run_sky_command(program, &args).map_err(|e| FfiError::invalid(F, format!("{program}: {e}")))?;
-        let text = out.to_rad() + SKY_GLOWS;
+        // SAFETY: forwarded from the caller's contract.
+        let text = sky_rad_text(F, unsafe { read_sky(F, sky) }?)?;
         scene.live.edit(|s| s.set_sky_text(&text)).map_err(|e| FfiError::from_error(F, e))
     })
+}
+
+/// Reads a caller's `SolSky`, checking its `size` first so that an older, shorter struct is
+/// never over-read.
+///
+/// # Safety
+/// `sky` NULL or a `SolSky` of at least `sky->size` bytes.
+unsafe fn read_sky(f: &str, sky: *const SolSky) -> Result<SolSky, FfiError> {
+    if sky.is_null() {
+        return Err(FfiError::null(f, "sky"));
+    }
+    // SAFETY: non-NULL; every version starts with `size`.
+    let size = unsafe { std::ptr::read_unaligned(sky.cast::<u32>()) } as usize;
+    if size < SKY_V1_SIZE {
+        return Err(FfiError::invalid(f, format!("sky->size is {size} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)")));
+    }
+    // SAFETY: at least the v1 size is readable.
+    Ok(unsafe { std::ptr::read_unaligned(sky) })
+}
+
+/// The RADIANCE text `sol_sky_set` loads for `sky`: a comment with the generator's command line,
+/// its evaluated output and the sky and ground glows.
+fn sky_rad_text(f: &str, sky: SolSky) -> Result<String, FfiError> {
+    let (program, args) = sky.command(f)?;
+    let out = crate::sky::run_sky_command(program, &args).map_err(|e| FfiError::invalid(f, format!("{program}: {e}")))?;
+    Ok(out.to_rad() + SKY_GLOWS)
+}
+
+/// Writes the sky `sky` describes as RADIANCE text into `buf` (NUL-terminated): exactly what
+/// `sol_sky_set` loads for it (gensky's or gendaylit's output as this library evaluates it, with
+/// the sky and ground glows), so that an exported scene file gives the same sky in Solstice and
+/// in RADIANCE. `*needed` receives the text's length in bytes plus 1 for the NUL, also when the
+/// buffer is too small: call with `buf` NULL and `len` 0 to query it, which returns
+/// `SOL_STATUS_BUFFER_TOO_SMALL`. Bad fields give `SOL_STATUS_INVALID_ARGUMENT` as in
+/// `sol_sky_set`.
+///
+/// # Safety
+/// `sky` NULL or a `SolSky` of at least `sky->size` bytes; `buf` NULL or `len` writable bytes;
+/// `needed` NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sky_rad(sky: *const SolSky, buf: *mut c_char, len: usize, needed: *mut usize) -> SolStatus {
+    const F: &str = "sol_sky_rad";
+    guard(F, || {
+        if needed.is_null() {
+            return Err(FfiError::null(F, "needed"));
+        }
+        // SAFETY: forwarded from the caller's contract.
+        let text = sky_rad_text(F, unsafe { read_sky(F, sky) }?)?;
+        // SAFETY: checked non-NULL, writable by contract.
+        unsafe { needed.write(text.len() + 1) };
+        if buf.is_null() || len < text.len() + 1 {
+            return Err(FfiError::new(
+                SOL_STATUS_BUFFER_TOO_SMALL,
+                format!("{F}: the sky text needs {} bytes but the buffer holds {len}", text.len() + 1),
+            ));
+        }
+        // SAFETY: `buf` holds `len` >= text + NUL bytes by contract.
+        unsafe { copy_message(&text, buf, len) };
+        Ok(())
+    })
+}
+
+/// Fills `*out` with the Perez sky (`SOL_SKY_PEREZ`) of hour `hour` (1 to the file's number of
+/// records, 8760 for a typical year) of a weather file: the file's site and time zone, the
+/// record's month and day, the middle of the hour the irradiances were summed over (hour ending
+/// − 0.5, as gendaymtx evaluates it) and its direct-normal and diffuse-horizontal irradiance;
+/// ground reflectance 0.2. Pass it to `sol_sky_set` or `sol_sky_rad`. An hour out of range or
+/// missing an irradiance gives `SOL_STATUS_INVALID_ARGUMENT` naming the hour.
+///
+/// # Safety
+/// `weather` a handle from `sol_weather_load`; `out` NULL or a writable `SolSky`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_weather_sky(weather: *const SolWeather, hour: u32, out: *mut SolSky) -> SolStatus {
+    const F: &str = "sol_weather_sky";
+    guard(F, || {
+        // SAFETY: forwarded from the caller's contract.
+        let w = unsafe { weather_arg(F, weather) }?;
+        if out.is_null() {
+            return Err(FfiError::null(F, "out"));
+        }
+        let n = w.records.len();
+        if hour == 0 || hour as usize > n {
+            return Err(FfiError::invalid(F, format!("hour {hour} is out of range (the file has hours 1 to {n})")));
+        }
+        let r = &w.records[hour as usize - 1];
+        let when = format!("hour {hour} ({:02}-{:02} hour ending {})", r.month, r.day, r.hour_ending);
+        let need = |v: Option<f64>, what: &str| v.ok_or_else(|| FfiError::invalid(F, format!("{when} has no {what} (missing in the file)")));
+        let sky = SolSky {
+            kind: SOL_SKY_PEREZ,
+            latitude: w.location.latitude,
+            longitude: w.location.longitude,
+            utc_offset_hours: w.location.time_zone,
+            month: r.month.into(),
+            day: r.day.into(),
+            hour: r.standard_time(),
+            direct_normal_irradiance: need(r.direct_normal, "direct normal irradiance")?,
+            diffuse_horizontal_irradiance: need(r.diffuse_horizontal, "diffuse horizontal irradiance")?,
+            ..SolSky::default()
+        };
+        // Validate now, so that a file's odd value is reported here, naming the hour.
+        sky.command(F).map_err(|e| FfiError::new(e.status, format!("{} ({when})", e.message)))?;
+        // SAFETY: checked non-NULL, writable by contract.
+        unsafe { out.write(sky) };
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ffi::{SOL_OK, sol_last_error};
+
+    fn last_error() -> String {
+        let mut buf = vec![0 as c_char; 512];
+        unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+    }
+
+    #[test]
+    fn sky_text_is_queried_then_written_whole() {
+        let sky = SolSky { kind: SOL_SKY_PEREZ, direct_normal_irradiance: 500.0, diffuse_horizontal_irradiance: 100.0, ..SolSky::default() };
+        let mut needed = 0usize;
+        assert_eq!(unsafe { sol_sky_rad(&sky, std::ptr::null_mut(), 0, &mut needed) }, SOL_STATUS_BUFFER_TOO_SMALL);
+        assert!(last_error().contains("needs"), "{}", last_error());
+        let mut short = vec![0 as c_char; needed - 1];
+        assert_eq!(unsafe { sol_sky_rad(&sky, short.as_mut_ptr(), short.len(), &mut needed) }, SOL_STATUS_BUFFER_TOO_SMALL);
+        let mut buf = vec![0 as c_char; needed];
+        assert_eq!(unsafe { sol_sky_rad(&sky, buf.as_mut_ptr(), buf.len(), &mut needed) }, SOL_OK);
+        let text = unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap().to_string();
+        assert_eq!(text.len() + 1, needed);
+        assert!(text.starts_with("# gendaylit 3 21 12 -a 42.36 -o 71.06 -m 75 -g 0.2 -W 500 100"), "{text}");
+        assert!(text.contains("source sun") && text.ends_with(SKY_GLOWS));
+        let bad = SolSky { latitude: 91.0, ..sky };
+        assert_eq!(unsafe { sol_sky_rad(&bad, buf.as_mut_ptr(), buf.len(), &mut needed) }, crate::ffi::SOL_STATUS_INVALID_ARGUMENT);
+        assert!(last_error().contains("sky->latitude is 91"), "{}", last_error());
+    }
 }

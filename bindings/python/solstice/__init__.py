@@ -16,7 +16,20 @@ or solstice.dll), else a copy inside this package, else the source checkout's
             print(session.glare().dgp)
 """
 
-from ._core import AnnualResult, FrameInfo, Glare, RegionResult, Scene, Sensors, Session, View, Weather
+from . import host
+from ._core import (
+    AnnualResult,
+    FrameInfo,
+    Glare,
+    RegionResult,
+    Scene,
+    Sensors,
+    Session,
+    View,
+    Weather,
+    glass_transmissivity,
+    sky_rad_text,
+)
 from ._ffi import (
     ABI_MAJOR,
     BufferTooSmallError,
@@ -56,7 +69,10 @@ __all__ = [
     "View",
     "Weather",
     "abi_version",
+    "glass_transmissivity",
+    "host",
     "library_path",
+    "sky_rad_text",
     "version",
 ]
 

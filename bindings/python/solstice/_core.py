@@ -291,6 +291,83 @@ class Weather(_Handle):
         check(lib().sol_weather_load(_path(path, "path"), byref(h)))
         self._handle = h.value
 
+    def sky(self, hour: int) -> dict:
+        """The Perez sky of EPW hour ``hour`` (1–8760 for a typical year) as keyword arguments
+        of :meth:`Scene.set_sky` and :func:`sky_rad_text`: the file's site and time zone, the
+        record's date, the middle of its hour (as gendaymtx takes it), DNI and DHI."""
+        c = SolSky()
+        lib().sol_sky_default(byref(c))
+        check(lib().sol_weather_sky(self._h("sky"), _u32(hour, "hour"), byref(c)))
+        return {
+            "kind": "perez",
+            "latitude": c.latitude,
+            "longitude": c.longitude,
+            "utc_offset_hours": c.utc_offset_hours,
+            "month": c.month,
+            "day": c.day,
+            "hour": c.hour,
+            "dni": c.direct_normal_irradiance,
+            "dhi": c.diffuse_horizontal_irradiance,
+            "ground_reflectance": c.ground_reflectance,
+        }
+
+
+_SKY_FIELDS = {
+    "latitude": "latitude",
+    "longitude": "longitude",
+    "utc_offset_hours": "utc_offset_hours",
+    "hour": "hour",
+    "dni": "direct_normal_irradiance",
+    "dhi": "diffuse_horizontal_irradiance",
+    "zenith_radiance": "zenith_radiance",
+    "ground_reflectance": "ground_reflectance",
+}
+
+
+def _sky_struct(
+    kind: Union[str, int],
+    *,
+    month: Optional[int] = None,
+    day: Optional[int] = None,
+    **fields: Optional[float],
+) -> SolSky:
+    """A ``SolSky`` from ``sol_sky_default`` with the given fields set (None keeps the default)."""
+    c = SolSky()
+    lib().sol_sky_default(byref(c))
+    c.kind = _enum(kind, _ffi.SKY_KINDS, "kind")
+    for name, value in fields.items():
+        if name not in _SKY_FIELDS:
+            raise TypeError(f"unknown sky field '{name}' (expected month, day or one of {', '.join(_SKY_FIELDS)})")
+        if value is not None:
+            setattr(c, _SKY_FIELDS[name], _f64(value, name))
+    if month is not None:
+        c.month = _u32(month, "month")
+    if day is not None:
+        c.day = _u32(day, "day")
+    return c
+
+
+def sky_rad_text(kind: Union[str, int], **fields: Any) -> str:
+    """The sky as RADIANCE text (the generator's evaluated output plus the sky and ground
+    glows): exactly what :meth:`Scene.set_sky` with the same arguments loads, for writing a
+    scene file that Solstice and RADIANCE read alike."""
+    c = _sky_struct(kind, **fields)
+    needed = ctypes.c_size_t()
+    status = lib().sol_sky_rad(byref(c), None, 0, byref(needed))
+    if status != _ffi.SOL_STATUS_BUFFER_TOO_SMALL:
+        check(status)
+    buf = ctypes.create_string_buffer(needed.value)
+    check(lib().sol_sky_rad(byref(c), buf, needed.value, byref(needed)))
+    return buf.value.decode("utf-8")
+
+
+def glass_transmissivity(transmittance: float) -> float:
+    """RADIANCE ``glass`` transmissivity for a pane of the given normal-incidence visible
+    transmittance (the figure manufacturers quote; 0.88 gives 0.958), computed in the library."""
+    out = ctypes.c_double()
+    check(lib().sol_glass_transmissivity(_f64(transmittance, "transmittance"), byref(out)))
+    return out.value
+
 
 def _read_matrix(m: int):
     """Copy a library matrix (then freed) into a rows × cols (× ncomp) array."""
@@ -486,46 +563,16 @@ class Scene(_Handle):
             )
         )
 
-    def set_sky(
-        self,
-        kind: Union[str, int] = "cie_clear_sun",
-        *,
-        latitude: Optional[float] = None,
-        longitude: Optional[float] = None,
-        utc_offset_hours: Optional[float] = None,
-        month: Optional[int] = None,
-        day: Optional[int] = None,
-        hour: Optional[float] = None,
-        dni: Optional[float] = None,
-        dhi: Optional[float] = None,
-        zenith_radiance: Optional[float] = None,
-        ground_reflectance: Optional[float] = None,
-    ) -> None:
+    def set_sky(self, kind: Union[str, int] = "cie_clear_sun", **fields: Any) -> None:
         """Replace the sky (gensky/gendaylit computed in the library). ``kind`` is one of
         ``cie_clear_sun``, ``cie_clear``, ``cie_intermediate_sun``, ``cie_intermediate``,
-        ``cie_overcast``, ``uniform``, ``perez`` (or its ``SOL_SKY_*`` integer). ``longitude`` is
-        degrees **east**; ``utc_offset_hours`` hours east of UTC; ``dni``/``dhi`` in W/m².
-        Unset fields keep ``sol_sky_default``'s values (Boston, 21 March, noon EST)."""
+        ``cie_overcast``, ``uniform``, ``perez`` (or its ``SOL_SKY_*`` integer). Keyword fields:
+        ``latitude``, ``longitude`` (degrees **east**), ``utc_offset_hours`` (hours east of UTC),
+        ``month``, ``day``, ``hour`` (local standard time), ``dni``/``dhi`` (W/m²),
+        ``zenith_radiance``, ``ground_reflectance``. Unset fields keep ``sol_sky_default``'s values
+        (Boston, 21 March, noon EST). ``Weather.sky(hour)`` gives the fields of a weather file's hour."""
         h = self._h("set_sky")
-        c = SolSky()
-        lib().sol_sky_default(byref(c))
-        c.kind = _enum(kind, _ffi.SKY_KINDS, "kind")
-        for name, value in (
-            ("latitude", latitude),
-            ("longitude", longitude),
-            ("utc_offset_hours", utc_offset_hours),
-            ("hour", hour),
-            ("direct_normal_irradiance", dni),
-            ("diffuse_horizontal_irradiance", dhi),
-            ("zenith_radiance", zenith_radiance),
-            ("ground_reflectance", ground_reflectance),
-        ):
-            if value is not None:
-                setattr(c, name, float(value))
-        if month is not None:
-            c.month = _u32(month, "month")
-        if day is not None:
-            c.day = _u32(day, "day")
+        c = _sky_struct(kind, **fields)
         check(lib().sol_sky_set(h, byref(c)))
 
     @property

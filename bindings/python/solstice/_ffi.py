@@ -386,6 +386,9 @@ _PROTOTYPES = {
     "sol_session_save_hdr": (c_int32, [c_void_p, c_char_p]),
     "sol_sky_default": (None, [POINTER(SolSky)]),
     "sol_sky_set": (c_int32, [c_void_p, POINTER(SolSky)]),
+    "sol_sky_rad": (c_int32, [POINTER(SolSky), c_void_p, c_size_t, POINTER(c_size_t)]),
+    "sol_weather_sky": (c_int32, [c_void_p, c_uint32, POINTER(SolSky)]),
+    "sol_glass_transmissivity": (c_int32, [c_double, POINTER(c_double)]),
 }
 
 # ------------------------------------------------------------------------------------------------
