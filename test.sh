@@ -10,11 +10,14 @@ if ! command -v gcc >/dev/null 2>&1; then
 fi
 
 # The hosts the wrappers are tested in (Debian's Blender 3.4 and FreeCAD 0.20, Xvfb for their GUIs;
-# both embed the system Python 3.11, which also installs the wheel in bindings/python/install_test.sh).
+# both embed the system Python 3.11, which also installs the wheel in bindings/python/install_test.sh;
+# mono for the .NET binding that Rhino and Grasshopper plug-ins use).
 need=()
 command -v blender >/dev/null 2>&1 || need+=(blender)
 command -v freecadcmd >/dev/null 2>&1 || need+=(freecad)
 command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
+command -v mcs >/dev/null 2>&1 || need+=(mono-mcs)
+command -v mono >/dev/null 2>&1 || need+=(mono-runtime)
 [ -x /usr/bin/python3 ] && /usr/bin/python3 -m pip --version >/dev/null 2>&1 || need+=(python3-pip)
 if [ ${#need[@]} -gt 0 ]; then
   apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${need[@]}"
@@ -47,9 +50,11 @@ site="$PWD/target/host-site"
 # Each host runs even when another failed; the script fails at the end.
 hosts_failed=0
 bindings/python/install_test.sh "$site" 2>&1 | tee -a "$log" || hosts_failed=1
-for host in blender freecad; do
-  SOLSTICE_CLI="$PWD/target/release/solstice" "bindings/$host/run_tests.sh" "$site" 2>&1 | tee -a "$log" || hosts_failed=1
+export SOLSTICE_CLI="$PWD/target/release/solstice"
+for host in blender freecad rhino; do
+  "bindings/$host/run_tests.sh" "$site" 2>&1 | tee -a "$log" || hosts_failed=1
 done
+bindings/dotnet/run_tests.sh "$site/solstice/libsolstice.so" 2>&1 | tee -a "$log" || hosts_failed=1
 # One closing line over all test binaries (the last binary cargo runs is the empty doc-test one).
 awk '/^test result:/ || /^[0-9]+ (passed|failed)/ || /^[a-z-]+: [0-9]+ passed/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "test.sh: %d passed, %d failed\n", p, f }' "$log"
