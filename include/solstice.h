@@ -375,7 +375,15 @@ typedef struct SolSessionOptions {
      * 1 = sample glazing as portals (the default), 0 = not.
      */
     uint8_t use_portals;
-    uint8_t reserved[2];
+    /**
+     * 0 = the session's path settings (the default: deeper bounces continued at half the rate,
+     * 25–30 % less time per frame for the same converged image); 1 = `solstice render`'s
+     * (RADIANCE's defaults), so that the image after frame N + 1 is the one
+     * `solstice render --passes N` gives with the same seed, pixel for pixel: for a host's final
+     * render that must equal the command line's. (ABI 1.2; a reserved byte before.)
+     */
+    uint8_t render_paths;
+    uint8_t reserved[1];
     /**
      * Standard error at which `stop_metric` stops refinement (DGP units, lux or UGR units).
      */

@@ -172,7 +172,7 @@ fn group_blas(scene: &Scene, members: &[(u32, u64)]) -> (Arc<Blas>, DVec3) {
             hi = hi.max(w);
         }
     }
-    let origin = (lo + hi) * 0.5;
+    let origin = crate::scene::anchor(lo, hi);
     let mut tris = Vec::new();
     let mut mesh_of_tri = Vec::new();
     for &(i, _) in members {

@@ -9,6 +9,7 @@ use crate::image::display::FalseColorScale;
 use crate::image::{View, ViewType};
 use crate::metrics::Region;
 use crate::session::{Session, SessionOptions, SessionRegion, StopMetric, StopRule};
+use crate::trace::integrator::TraceSettings;
 use glam::DVec3;
 use std::ffi::c_char;
 use std::time::Duration;
@@ -187,7 +188,13 @@ pub struct SolSessionOptions {
     pub falsecolor_log: u8,
     /// 1 = sample glazing as portals (the default), 0 = not.
     pub use_portals: u8,
-    pub reserved: [u8; 2],
+    /// 0 = the session's path settings (the default: deeper bounces continued at half the rate,
+    /// 25–30 % less time per frame for the same converged image); 1 = `solstice render`'s
+    /// (RADIANCE's defaults), so that the image after frame N + 1 is the one
+    /// `solstice render --passes N` gives with the same seed, pixel for pixel: for a host's final
+    /// render that must equal the command line's. (ABI 1.2; a reserved byte before.)
+    pub render_paths: u8,
+    pub reserved: [u8; 1],
     /// Standard error at which `stop_metric` stops refinement (DGP units, lux or UGR units).
     pub stop_target: f64,
     /// False-colour legend range, cd/m² (default 10 to 10,000).
@@ -213,7 +220,8 @@ impl Default for SolSessionOptions {
             stop_metric: SOL_METRIC_NONE,
             falsecolor_log: d.falsecolor.log as u8,
             use_portals: 1,
-            reserved: [0; 2],
+            render_paths: 0,
+            reserved: [0; 1],
             stop_target: 0.0,
             falsecolor_min: d.falsecolor.min,
             falsecolor_max: d.falsecolor.max,
@@ -232,6 +240,11 @@ impl SolSessionOptions {
         o.width = self.width as usize;
         o.height = self.height as usize;
         o.seed = self.seed;
+        o.trace = match self.render_paths {
+            0 => o.trace,
+            1 => TraceSettings::default(),
+            v => return Err(bad("render_paths", "must be 0 or 1", &v)),
+        };
         o.trace.max_diffuse_bounces = self.max_diffuse_bounces;
         o.max_frames = self.max_frames;
         if !(self.min_weight.is_finite() && self.min_weight > 0.0 && self.min_weight < 1.0) {
@@ -263,7 +276,7 @@ impl SolSessionOptions {
             }
             o.stop = Some(StopRule { metric, target: self.stop_target, min_frames: 3 });
         }
-        if self.reserved != [0; 2] {
+        if self.reserved != [0; 1] {
             return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
         }
         Ok(o)

@@ -59,7 +59,7 @@ impl Scene {
                 return Err(Error::invalid(format!("triangle {t} index {bad} is out of range (the mesh has {n} vertices)")));
             }
         }
-        let origin = if n > 0 { (lo + hi) * 0.5 } else { DVec3::ZERO };
+        let origin = if n > 0 { super::anchor(lo, hi) } else { DVec3::ZERO };
         let positions: Vec<glam::Vec3> =
             xyz.chunks_exact(3).map(|v| (DVec3::new(v[0], v[1], v[2]) - origin).as_vec3()).collect();
         let mut triangles = Vec::with_capacity(indices.len() / 3);

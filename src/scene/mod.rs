@@ -17,6 +17,19 @@ use glam::{DMat4, DVec3, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
 
+/// Edge of the cells that mesh origins snap to (metres, a power of two so that snapping is exact).
+const ANCHOR_CELL: f64 = 256.0;
+
+/// The local origin of geometry spanning `lo`–`hi`: its centre snapped to a 256 m grid. Snapping,
+/// instead of the centre itself, gives every mesh of a building (within ±128 m of a cell's
+/// corner) the same origin and so the same single-precision offsets, however the surfaces are
+/// split into meshes: a host's meshes and the `.rad` file exported from them give the same
+/// triangles, bit for bit. Offsets stay below a few hundred metres, where f32 still resolves
+/// 30 µm, so a building 10 km from the world origin keeps its millimetres.
+pub fn anchor(lo: DVec3, hi: DVec3) -> DVec3 {
+    ((lo + hi) * (0.5 / ANCHOR_CELL)).round() * ANCHOR_CELL
+}
+
 /// Index into `Scene::materials` (a resolved material: model + patterns).
 pub type MaterialId = u32;
 

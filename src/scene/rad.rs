@@ -386,7 +386,7 @@ fn shape_bounds(s: &Shape) -> (DVec3, DVec3) {
     }
 }
 
-/// Build a mesh with vertices stored relative to the triangles' bounding-box centre.
+/// Build a mesh with vertices stored relative to its anchor ([`super::anchor`]).
 pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: MaterialId, flat: bool) -> Option<Mesh> {
     if tris.is_empty() {
         return None;
@@ -399,7 +399,7 @@ pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: Material
             hi = hi.max(*p);
         }
     }
-    let origin = (lo + hi) * 0.5;
+    let origin = super::anchor(lo, hi);
     let mut positions = Vec::with_capacity(tris.len() * 3);
     let mut triangles = Vec::with_capacity(tris.len());
     let mut index: HashMap<[u64; 3], u32> = HashMap::new();

@@ -227,6 +227,19 @@ impl PortalTri {
     }
 }
 
+/// An order of world triangles by centroid, then corners: sampling tables built in this order,
+/// not in the order of meshes and BVH slots, give the same samples however a host split the
+/// surfaces into meshes (one mesh per object, or one polygon per triangle in a .rad file), so
+/// that a scene file exported from a host gives the host's own numbers.
+fn world_order(a: &[Vec3; 3], b: &[Vec3; 3]) -> std::cmp::Ordering {
+    let key = |t: &[Vec3; 3]| {
+        let c = (t[0] + t[1] + t[2]) / 3.0;
+        [c.x, c.y, c.z, t[0].x, t[0].y, t[0].z, t[1].x, t[1].y, t[1].z]
+    };
+    let (ka, kb) = (key(a), key(b));
+    ka.iter().zip(&kb).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+}
+
 pub struct Portals {
     tris: Vec<[Vec3; 3]>,
     /// Unit normal of each of `tris`.
@@ -253,15 +266,15 @@ impl Portals {
         for (ii, inst) in accel.instances.iter().enumerate() {
             let blas = &accel.blas[inst.blas as usize];
             for slot in 0..blas.triangles.len() {
-                if !is_portal[blas.mesh_of_slot[slot] as usize] {
-                    continue;
+                if is_portal[blas.mesh_of_slot[slot] as usize] {
+                    tris.push(accel.triangle_world(ii as u32, slot as u32));
                 }
-                let t = accel.triangle_world(ii as u32, slot as u32);
-                let area = 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
-                acc += area;
-                cdf.push(acc);
-                tris.push(t);
             }
+        }
+        tris.sort_by(world_order);
+        for t in &tris {
+            acc += 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length();
+            cdf.push(acc);
         }
         if tris.is_empty() || acc <= 0.0 {
             return None;
@@ -371,6 +384,7 @@ impl SurfaceLights {
                 }
             }
         }
+        tris.sort_by(|a, b| world_order(&a.v, &b.v));
         let mut acc = 0.0;
         let cdf: Vec<f32> = tris
             .iter()

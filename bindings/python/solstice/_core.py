@@ -721,6 +721,10 @@ class Session(_Handle):
     Options left as None keep the library's defaults (``sol_session_options_default``): 512×512,
     seed 1, unlimited bounces, no frame limit, no stop rule, false colour 10–10,000 cd/m² log.
     ``stop_metric`` is ``"none"``, ``"dgp"``, ``"ev"`` or ``"ugr"`` (or its integer).
+    ``render_paths=True`` traces paths as ``solstice render`` does, so that the image after
+    ``N + 1`` frames equals ``solstice render --passes N`` with the same seed (for a host's final
+    render); the default session settings are 25–30 % faster per frame for the same converged
+    image, but not the same samples.
     """
 
     _FREE = "sol_session_free"  # also stops background rendering
@@ -743,6 +747,7 @@ class Session(_Handle):
         falsecolor_log: Optional[bool] = None,
         use_portals: Optional[bool] = None,
         min_weight: Optional[float] = None,
+        render_paths: Optional[bool] = None,
     ):
         self._handle: Optional[int] = None
         self.scene = scene
@@ -765,6 +770,7 @@ class Session(_Handle):
                 ("falsecolor_log", falsecolor_log, _u8),
                 ("use_portals", use_portals, _u8),
                 ("min_weight", min_weight, _f64),
+                ("render_paths", render_paths, _u8),
             ),
         )
         h = c_void_p()

@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
+from typing import Optional
 
 ROOT = Path(__file__).resolve().parents[3]
 OFFICE = ROOT / "samples" / "office"
+
+
+def cli_path() -> Optional[Path]:
+    """The solstice command line built with the library under test: beside it, or one folder
+    up when the library is the one `cargo test` leaves in target/<profile>/deps/ (as test.sh
+    passes it). None when there is none."""
+    lib_dir = Path(os.environ["SOLSTICE_LIB"]).resolve().parent
+    return next((d / "solstice" for d in (lib_dir, lib_dir.parent) if (d / "solstice").exists()), None)
 
 
 def read_obj_groups(path: Path):

@@ -5,15 +5,13 @@ that name the line."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import solstice
-from conftest import OFFICE
+from conftest import OFFICE, cli_path
 
 EPW = OFFICE / "weather" / "USA_NC_Greensboro.723170_TMY3.epw"
 SAMPLES = 256  # a fast run: these tests check plumbing and parity, not accuracy
@@ -43,12 +41,9 @@ def year(office, weather):
 
 
 def test_matches_the_command_line(year, tmp_path):
-    # The command line lies beside the library, or one folder up when the library is the one
-    # `cargo test` leaves in target/<profile>/deps/ (as test.sh passes it).
-    lib_dir = Path(os.environ["SOLSTICE_LIB"]).resolve().parent
-    exe = next((d / "solstice" for d in (lib_dir, lib_dir.parent) if (d / "solstice").exists()), None)
+    exe = cli_path()
     if exe is None:
-        pytest.skip(f"no solstice command line beside {lib_dir} or above it")
+        pytest.skip("no solstice command line beside the library or above it")
     subprocess.run(
         [str(exe), "annual", str(OFFICE / "materials.rad"), str(OFFICE / "office.rad"),
          "--points", str(OFFICE / "grid.pts"), "--weather", str(EPW), "--out", str(tmp_path),

@@ -200,3 +200,40 @@ def test_colour_scale_is_the_library_palette():
     assert [v for v, _ in legend] == [0, 25, 50, 75, 100]
     with pytest.raises(solstice.InvalidArgumentError):
         host.colour_scale(float("nan"), 0, 1)
+
+
+def test_render_paths_give_solstice_render_pixel_for_pixel(tmp_path):
+    """A host's final render: a session with render_paths and N + 1 frames is `solstice render
+    --passes N` of the same file and seed (the default session paths are another, faster
+    estimator of the same image)."""
+    import json
+    import subprocess
+
+    from conftest import cli_path
+
+    exe = cli_path()
+    if exe is None:
+        pytest.skip("no solstice command line beside the library or above it")
+    files = [OFFICE / "materials.rad", OFFICE / "office.rad", OFFICE / "sky_clear.rad"]
+    view = solstice.View.from_file(OFFICE / "views" / "fisheye.vf")
+    passes, seed = 4, 9
+    with solstice.Scene(files[0]) as scene:
+        for f in files[1:]:
+            scene.load(f)
+        figures = {}
+        for render_paths in (True, False):
+            with solstice.Session(scene, view, width=64, height=64, seed=seed, max_frames=passes + 1, render_paths=render_paths) as s:
+                while not s.info.converged:
+                    s.step(1000)
+                figures[render_paths] = s.glare()
+    out = subprocess.run(
+        [str(exe), "render", *map(str, files), *view.to_string().split(), "-x", "64", "-y", "64", "--passes", str(passes),
+         "--seed", str(seed), "-o", str(tmp_path / "r.hdr"), "--metrics", "--json", "--quiet"],
+        check=True, capture_output=True, text=True,
+    )
+    cli = json.loads(out.stdout)
+    assert figures[True].ev == pytest.approx(cli["ev"], rel=1e-12)
+    assert figures[True].ev != figures[False].ev  # the session's own paths are other samples
+    assert figures[False].ev == pytest.approx(cli["ev"], abs=4 * figures[False].ev_std_error)
+    with pytest.raises(solstice.InvalidArgumentError, match="render_paths"):
+        solstice.Session(solstice.Scene(), view, render_paths=2)
