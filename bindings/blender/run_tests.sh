@@ -18,6 +18,11 @@ export SOLSTICE_CLI="${SOLSTICE_CLI:-$HERE/../../target/release/solstice}"
 export PYTHONPATH="$SITE_DIR"
 unset SOLSTICE_LIB
 TIMEOUT="${SOLSTICE_BLENDER_TEST_TIMEOUT:-150}"
+# Everything the tests and Blender write to temporary folders goes under one folder, removed at
+# the end (Blender's own blender_* session folders included: it follows TMPDIR).
+WORK="$(mktemp -d "${TMPDIR:-/tmp}/solstice-blender.XXXXXX")"
+trap 'rm -rf "$WORK"' EXIT
+export TMPDIR="$WORK"
 
 passed=0 failed=0 skipped=0
 failures=()

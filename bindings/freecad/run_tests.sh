@@ -23,6 +23,8 @@ export SOLSTICE_FC_EPW=${SOLSTICE_FC_EPW:-$REPO/samples/office/weather/USA_NC_Gr
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/solstice-freecad.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
+mkdir -p "$WORK/tmp"
+export TMPDIR=$WORK/tmp  # FreeCAD's start-page thumbnails and the tests' folders go away with it
 export HOME=$WORK/home  # a clean FreeCAD user config, with only this workbench added
 MOD=$HOME/.local/share/FreeCAD/Mod
 mkdir -p "$MOD"

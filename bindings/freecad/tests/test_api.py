@@ -239,37 +239,30 @@ def test_materials_from_property_and_clashing_names():
 
 
 @test
-def test_glare_view_equals_cli_session():
+def test_glare_view_equals_cli_render():
     doc = new_doc("Glare")
     room.build(doc)
     sky = solstice.Weather(EPW).sky(4213)  # 26 June, 12:30
     assert sky["dni"] > 0
     view = SolsticeFC.fisheye_view((2000, 3500, 1200), (0, -1, 0))
-    g = SolsticeFC.glare_view(doc, view, sky, size=64, passes=2, seed=SEED, warn=lambda _: None)
-    assert g.frames == 3 and g.size == (64, 64)
+    # 16 passes: from then on the session's glare is evalglare's on the mean image (before, its
+    # source detection is denoised), so DGP too is the command line's.
+    passes = 16
+    g = SolsticeFC.glare_view(doc, view, sky, size=64, passes=passes, seed=SEED, warn=lambda _: None)
+    assert g.frames == passes + 1 and g.size == (64, 64)
     assert 0 < g.glare.dgp < 1 and g.glare.ev > 0 and math.isfinite(g.glare.dgp_std_error)
     rad = os.path.join(OUT, "glare room.rad")
     SolsticeFC.export_scene(doc, rad, sky=sky, warn=lambda _: None)
     vf = os.path.join(OUT, "glare.vf")
     with open(vf, "w", encoding="utf-8") as f:
         f.write("rview " + view.to_string() + "\n")
-    # `solstice session` is the same progressive computation: its frame N line (Ev to 1 lux,
-    # DGP to 4 decimals) is the state after frame 0 + N passes. (`solstice render --passes N`
-    # does not give the session's image in this build: checked within 3 standard errors only.)
-    cmd = [CLI, "session", rad, "-vf", vf, "-x", "64", "-y", "64", "--frames", "3", "--seed", str(SEED)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    rows = [line.split() for line in p.stdout.splitlines() if line.split()[:1] == ["2"]]
-    assert rows, p.stdout
-    ev, dgp = float(rows[0][3]), float(rows[0][6])
-    close(g.glare.ev, ev, abs_tol=0.5, what="Ev vs solstice session")
-    close(g.glare.dgp, dgp, abs_tol=5e-5, what="DGP vs solstice session")
-    cmd = [CLI, "render", rad, "-vf", vf, "-x", "64", "-y", "64", "--passes", "2", "--seed", str(SEED),
+    cmd = [CLI, "render", rad, "-vf", vf, "-x", "64", "-y", "64", "--passes", str(passes), "--seed", str(SEED),
            "-o", os.path.join(OUT, "glare.hdr"), "--metrics", "--json"]
     p = subprocess.run(cmd, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     m = json.loads(p.stdout[p.stdout.index("{"):])
-    close(g.glare.ev, m["ev"], abs_tol=3 * g.glare.ev_std_error, what="Ev vs solstice render")
+    close(g.glare.ev, m["ev"], rel=1e-9, what="Ev vs solstice render")
+    close(g.glare.dgp, m["dgp"], abs_tol=1e-9, what="DGP vs solstice render")
     note(f"glare: DGP {g.glare.dgp:.3f} ± {g.glare.dgp_std_error:.3f}, Ev {g.glare.ev:.0f} lx")
 
 

@@ -129,8 +129,10 @@ def glare_view(doc, view, sky: dict, size: int = 256, passes: int = 8, seed: int
     # The sky goes into the scene as the exported file's text, so that the image is the one
     # `solstice render` gives on export_scene(doc, path, sky)'s file.
     with fcscene.build_scene(collected, _sky_text(sky)) as scene:
+        # render_paths: traced as `solstice render` traces, so the image is its image pixel for pixel.
         with solstice.Session(scene, view, width=size, height=size, seed=seed, max_frames=passes + 1,
-                              falsecolor_min=falsecolor_min, falsecolor_max=falsecolor_max) as session:
+                              falsecolor_min=falsecolor_min, falsecolor_max=falsecolor_max,
+                              render_paths=True) as session:
             while True:
                 info = session.step(250.0)
                 if progress is not None and progress(info.frames_total / (passes + 1)):
