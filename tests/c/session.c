@@ -678,7 +678,11 @@ static void test_null_and_invalid(const char *root) {
     CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
               "options->use_portals");
     bad = o;
-    bad.reserved[1] = 1;
+    bad.render_paths = 2;
+    CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
+              "options->render_paths");
+    bad = o;
+    bad.reserved[0] = 1;
     CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
               "options->reserved");
     bad = o;

@@ -118,3 +118,20 @@ def test_model_units_give_the_metre_models_lux(tmp_path, unit):
     # the same triangles up to rounding in the coordinates' last digits: the same numbers
     assert lux_u == pytest.approx(lux_m, rel=1e-9)
     assert err_u == pytest.approx(err_m, rel=1e-6)
+
+
+def test_fixed_samples_give_the_rads_numbers_to_1e4(room_3dm):
+    """With a fixed sample count both scenes take the same random paths: the converted scene
+    and the library's reading of the .rad agree to 1e-4 relative (they differ only where a
+    converted desk face is split along its other diagonal, about 1e-5 here), far inside the
+    1 % standard errors."""
+    path, _ = room_3dm
+    rad = path.parent / "room fixed.rad"
+    room.write_rad(rad)
+    with solstice.Scene() as scene:
+        convert.load_3dm(path, scene)
+        scene.set_sky(**room.SKY)
+        conv = scene.sensors(room.POINTS, seed=SEED, min_samples=1024, max_samples=1024)
+    with solstice.Scene(rad) as scene:
+        ref = scene.sensors(room.POINTS, seed=SEED, min_samples=1024, max_samples=1024)
+    assert list(conv.lux) == pytest.approx(list(ref.lux), rel=1e-4)
