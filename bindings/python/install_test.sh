@@ -46,7 +46,10 @@ make_wheel() {
   w=$(ls "$work/wheels"/solstice-*.whl) || return 1
   echo "$(basename "$w")"
   case "$(basename "$w")" in *-py3-none-any.whl) echo "wheel is not platform-tagged" >&2; return 1 ;; *-py3-none-*.whl) ;; *) return 1 ;; esac
-  "$venv/bin/python" -m zipfile -l "$w" | grep -q 'solstice/libsolstice\.' || { echo "wheel has no library" >&2; return 1; }
+  # Listed first, then searched: `grep -q` ending a pipe early would break the lister's pipe.
+  local listing
+  listing=$("$venv/bin/python" -m zipfile -l "$w") || return 1
+  grep -q 'solstice/libsolstice\.' <<<"$listing" || { echo "wheel has no library" >&2; return 1; }
 }
 check "pip wheel gives a py3-none-<platform> wheel with the library" make_wheel
 
