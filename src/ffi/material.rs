@@ -10,7 +10,7 @@ use crate::scene::obj::transmissivity_from_transmittance;
 /// visible transmittance `transmittance` a manufacturer quotes (clear glass, n = 1.52, RADIANCE's
 /// conversion tn = (sqrt(0.8402528435 + 0.0072522239 T²) − 0.9166530661) / 0.0036261119 / T; a
 /// 0.88 pane has transmissivity 0.958). Transmittance must be finite and in [0, T_max] where
-/// T_max ≈ 0.9166 is the most such a pane transmits (transmissivity 1); otherwise
+/// T_max ≈ 0.9183 is the most such a pane transmits (transmissivity 1); otherwise
 /// `SOL_STATUS_INVALID_ARGUMENT`.
 ///
 /// # Safety
@@ -29,7 +29,7 @@ pub unsafe extern "C" fn sol_glass_transmissivity(transmittance: f64, out: *mut 
         if tn > 1.0 {
             return Err(FfiError::invalid(
                 F,
-                format!("transmittance {transmittance} exceeds what a clear pane (n = 1.52) can transmit (about 0.9166): transmissivity would be {tn:.4} > 1"),
+                format!("transmittance {transmittance} exceeds what a clear pane (n = 1.52) can transmit (about 0.9183): transmissivity would be {tn:.4} > 1"),
             ));
         }
         // SAFETY: checked non-NULL, writable by contract.

@@ -274,7 +274,7 @@ def principled_text(material, name: str, warnings: list) -> str:
     rgb = tuple(float(c) for c in _input(node, "Base Color", default=(0.8, 0.8, 0.8, 1.0))[:3])
     roughness = float(_input(node, "Roughness", default=0.5)) ** 2
     if float(_input(node, "Transmission Weight", "Transmission")) >= 0.5:
-        return host.glass(name, rgb)
+        return host.glass(name, rgb, warnings)
     if float(_input(node, "Metallic")) >= 0.5:
         return host.metal(name, rgb, specularity=0.9, roughness=roughness)
     specular = float(_input(node, "Specular IOR Level", "Specular", default=0.5))

@@ -70,11 +70,26 @@ def metal(name: str, rgb: Sequence[float], specularity: float = 0.9, roughness: 
     return f"void metal {radiance_name(name)} 0 0 5 {_fmt(r)} {_fmt(g)} {_fmt(b)} {_fmt(s)} {_fmt(a)}"
 
 
-def glass(name: str, transmittance_rgb: Sequence[float]) -> str:
+#: The most a clear pane (n = 1.52) transmits at normal incidence: RADIANCE transmissivity 1
+#: (0.91832 by the library's conversion, rounded down so that it converts).
+GLASS_MAX_TRANSMITTANCE = 0.9183
+
+
+def glass(name: str, transmittance_rgb: Sequence[float], warnings: Optional[List[str]] = None) -> str:
     """``void glass NAME 0 0 3 tr tg tb``: the colour is read as the normal-incidence visible
     *transmittance* a manufacturer quotes (per channel) and converted to RADIANCE's
-    transmissivity by the library (:func:`solstice.glass_transmissivity`; 0.88 → 0.958)."""
-    t = _rgb(transmittance_rgb, f"material '{name}' transmittance")
+    transmissivity by the library (:func:`solstice.glass_transmissivity`; 0.88 → 0.958).
+    A channel above :data:`GLASS_MAX_TRANSMITTANCE` (a white "glass" colour) is more than glass
+    transmits: with a ``warnings`` list it is lowered to that maximum and a warning naming the
+    material is added; without one it raises :class:`solstice.InvalidArgumentError`."""
+    t = list(_rgb(transmittance_rgb, f"material '{name}' transmittance"))
+    if max(t) > GLASS_MAX_TRANSMITTANCE:
+        why = (f"material '{name}': transmittance {max(t):g} is more than a clear pane transmits "
+               f"({GLASS_MAX_TRANSMITTANCE})")
+        if warnings is None:
+            raise InvalidArgumentError(why)
+        warnings.append(f"{why}: using {GLASS_MAX_TRANSMITTANCE}")
+        t = [min(c, GLASS_MAX_TRANSMITTANCE) for c in t]
     tn = [glass_transmissivity(c) for c in t]
     return f"void glass {radiance_name(name)} 0 0 3 {' '.join(_fmt(c) for c in tn)}"
 

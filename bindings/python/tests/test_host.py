@@ -104,6 +104,12 @@ def test_material_texts():
     assert tn[2] == pytest.approx(solstice.glass_transmissivity(0.7), rel=1e-5)
     with pytest.raises(solstice.InvalidArgumentError, match="colour"):
         host.plastic("bad", (1.5, 0, 0))
+    # White "glass" is more than a pane transmits: lowered with a warning naming it, or refused.
+    warnings = []
+    assert host.glass("Clear", (1.0, 1.0, 0.5), warnings).startswith("void glass Clear 0 0 3 0.99998 0.99998 0.545")
+    assert warnings == ["material 'Clear': transmittance 1 is more than a clear pane transmits (0.9183): using 0.9183"]
+    with pytest.raises(solstice.InvalidArgumentError, match="material 'Clear': transmittance 1 is more"):
+        host.glass("Clear", (1.0, 1.0, 1.0))
     assert host.srgb_to_linear(1.0) == 1.0 and host.srgb_to_linear(0.5) == pytest.approx(0.21404, abs=1e-5)
     with solstice.Scene() as s:  # every text is a material the library accepts
         for text in (host.DEFAULT_MATERIAL, g, host.metal("m", (0.5, 0.5, 0.5), 0.95, 0.05)):

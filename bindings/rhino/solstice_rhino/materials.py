@@ -21,7 +21,7 @@ USER_TEXT_KEY = "radiance"
 #: Render materials at least this transparent become glass.
 GLASS_TRANSPARENCY = 0.5
 #: The most a clear pane can transmit (RADIANCE transmissivity 1; `sol_glass_transmissivity`).
-GLASS_T_MAX = 0.9166
+GLASS_T_MAX = host.GLASS_MAX_TRANSMITTANCE
 
 
 @dataclass

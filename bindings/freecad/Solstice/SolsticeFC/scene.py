@@ -170,7 +170,11 @@ def material_of(obj):
     transparency = int(getattr(vo, "Transparency", 0))
     if transparency >= GLASS_TRANSPARENCY:
         name = f"fc_glass_{_hex(colour)}_t{transparency}"
-        text = host.glass(name, [c * transparency / 100.0 for c in linear])
+        lowered = []  # a white pane transmits more than glass can: lowered, with a warning
+        text = host.glass(name, [c * transparency / 100.0 for c in linear], lowered)
+        if lowered:
+            notes = [f"{describe(obj)}: {w}" for w in lowered] + ([f"{fallback}: its colour is used"] if fallback else [])
+            return name, text, "; ".join(notes)
     else:
         name = f"fc_plastic_{_hex(colour)}"
         text = host.plastic(name, linear)
