@@ -73,8 +73,8 @@ fn unknown_type() {
 
 #[test]
 fn unsupported_features_are_errors_not_silently_ignored() {
-    let e = rad_err("# a comment\n!xform -t 1 0 0 other.rad\n");
-    has(&e, &["bad.rad:2", "!xform", "not supported"]);
+    let e = rad_err("# a comment\n!genrev m r 0 0 1 8\n");
+    has(&e, &["bad.rad:2", "!genrev", "not supported"]);
     assert_eq!(e.kind, ErrorKind::Unsupported);
     let e = rad_err(&format!("{MAT}white instance chair\n1 chair.oct\n0\n0\n"));
     has(&e, &["bad.rad:5", "instance 'chair'", "not supported"]);

@@ -12,6 +12,7 @@ mod annual_metrics;
 mod annual_pipeline;
 mod c_abi;
 mod fuzz_inputs;
+mod generators;
 mod glare;
 mod header;
 mod image_views;

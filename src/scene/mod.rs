@@ -6,9 +6,11 @@
 //! Accelerad documents). Instance transforms are f64.
 
 pub mod edit;
+pub mod generators;
 pub mod obj;
 pub mod rad;
 pub mod tessellate;
+pub mod xform;
 
 use crate::error::{Error, Result};
 use crate::material::Material;

@@ -1,6 +1,7 @@
 //! RADIANCE scene description reader (.rad): primitives `modifier type identifier` + string, integer
-//! and real argument lists, `#` comments, `!command` lines (gensky and gendaylit are evaluated by
-//! Solstice's own sky code), free-form whitespace. Every error names file:line and the primitive.
+//! and real argument lists, `#` comments, `!command` lines (gensky and gendaylit by Solstice's own sky
+//! code; xform, genbox and genprism by [`super::xform`]), free-form whitespace. Every error names
+//! file:line and the primitive.
 
 use super::tessellate::{self, Triangles};
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
@@ -9,27 +10,28 @@ use crate::material::Material;
 use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3};
 use std::collections::HashMap;
-use std::path::Path;
+use super::xform::Expander;
+use std::path::{Path, PathBuf};
 
 /// A word and the line it starts on.
-struct Token {
-    text: String,
-    line: usize,
+pub(super) struct Token {
+    pub(super) text: String,
+    pub(super) line: usize,
 }
 
 /// Splits RADIANCE text into primitives' words, comments and commands.
-struct Lexer<'a> {
+pub(super) struct Lexer<'a> {
     chars: std::iter::Peekable<std::str::Chars<'a>>,
     line: usize,
 }
 
-enum Item {
+pub(super) enum Item {
     Word(Token),
     Command(Token),
 }
 
 impl<'a> Lexer<'a> {
-    fn new(text: &'a str) -> Self {
+    pub(super) fn new(text: &'a str) -> Self {
         Lexer { chars: text.chars().peekable(), line: 1 }
     }
 
@@ -63,7 +65,7 @@ impl<'a> Lexer<'a> {
     }
 
     /// Next item at a primitive boundary: comments are skipped, commands returned whole.
-    fn next_at_start(&mut self) -> Option<Item> {
+    pub(super) fn next_at_start(&mut self) -> Option<Item> {
         loop {
             self.skip_space();
             match self.chars.peek() {
@@ -112,13 +114,13 @@ impl<'a> Lexer<'a> {
 }
 
 /// One parsed primitive before it is turned into scene content.
-struct Primitive {
-    modifier: String,
-    kind: String,
-    name: String,
-    strings: Vec<String>,
-    reals: Vec<f64>,
-    line: usize,
+pub(super) struct Primitive {
+    pub(super) modifier: String,
+    pub(super) kind: String,
+    pub(super) name: String,
+    pub(super) strings: Vec<String>,
+    pub(super) reals: Vec<f64>,
+    pub(super) line: usize,
 }
 
 /// Surfaces waiting for tessellation (the tolerance depends on the finished scene's size).
@@ -140,11 +142,14 @@ pub struct RadReader<'s> {
     scene: &'s mut Scene,
     pending: Vec<PendingSurface>,
     degenerate: usize,
+    /// Directory `!` commands run in (that of the file being read).
+    dir: PathBuf,
+    commands: Expander,
 }
 
 impl<'s> RadReader<'s> {
     pub fn new(scene: &'s mut Scene) -> Self {
-        RadReader { scene, pending: Vec::new(), degenerate: 0 }
+        RadReader { scene, pending: Vec::new(), degenerate: 0, dir: PathBuf::new(), commands: Expander::new() }
     }
 
     /// Parse RADIANCE text; `source_name` is used in messages (a path or "gensky output").
@@ -164,21 +169,9 @@ impl<'s> RadReader<'s> {
     }
 
     fn run_command(&mut self, command: &str, location: &str) -> Result<()> {
-        let words: Vec<String> = command.split_whitespace().map(str::to_string).collect();
-        let Some(program) = words.first() else {
-            return Err(Error::parse(format!("{location}: empty '!' command")));
-        };
-        match program.as_str() {
-            "gensky" | "gendaylit" => {
-                let sky = crate::sky::run_sky_command(program, &words[1..])
-                    .map_err(|e| Error::parse(format!("{location}: {e}")))?;
-                let text = sky.to_rad();
-                self.read_text(&text, &format!("{location} ({program} output)"))
-            }
-            other => Err(Error::unsupported(format!(
-                "{location}: command '!{other}' is not supported (only !gensky and !gendaylit are evaluated)"
-            ))),
-        }
+        let program = command.split_whitespace().next().unwrap_or("").to_string();
+        let text = self.commands.command(command, &self.dir).map_err(|e| e.at(location))?;
+        self.read_text(&text, &format!("{location} (!{program} output)"))
     }
 
     fn add_primitive(&mut self, p: Primitive, location: &str) -> Result<()> {
@@ -417,7 +410,7 @@ pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: Material
     Some(Mesh { name, local_origin: origin, positions, triangles, transform: DMat4::IDENTITY, material, layer: 0, flat, revision: 0, removed: false, grouped: false })
 }
 
-fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> Result<Primitive> {
+pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> Result<Primitive> {
     let at = |line: usize| format!("{source}:{line}");
     let line = modifier.line;
     let kind = lex.word().ok_or_else(|| Error::parse(format!("{}: unexpected end of file after modifier '{}'", at(line), modifier.text)))?;
@@ -477,7 +470,12 @@ fn is_known_radiance_type(kind: &str) -> bool {
 pub fn load_rad_file(scene: &mut Scene, path: &Path) -> Result<()> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::io(format!("{}: cannot read scene file: {e}", path.display())))?;
-    load_rad_text(scene, &text, &path.display().to_string())
+    let mut reader = RadReader::new(scene);
+    reader.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    reader.commands.enter_file(path);
+    let name = path.display().to_string();
+    reader.read_text(&text, &name)?;
+    reader.finish(&name)
 }
 
 /// Load RADIANCE text into the scene; `source_name` names it in messages.
@@ -521,8 +519,8 @@ mod tests {
     #[test]
     fn unsupported_things_are_errors() {
         let mut s = Scene::new();
-        let e = load_rad_text(&mut s, "!xform -t 1 0 0 other.rad\n", "a.rad").unwrap_err();
-        assert!(e.message.contains("a.rad:1") && e.message.contains("!xform"), "{}", e.message);
+        let e = load_rad_text(&mut s, "!rtrace -h scene.oct\n", "a.rad").unwrap_err();
+        assert!(e.message.contains("a.rad:1") && e.message.contains("!rtrace"), "{}", e.message);
         let e = load_rad_text(&mut s, "void texfunc wave 0 0 0\n", "a.rad").unwrap_err();
         assert!(e.message.contains("texfunc"), "{}", e.message);
     }
