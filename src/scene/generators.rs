@@ -310,14 +310,14 @@ pub fn genprism(args: &[&str], dir: &Path) -> Result<String> {
                 let at = |i: usize| if top { offl(i) } else { off(i) };
                 let cl = at(nv - 1);
                 let mut c0 = [cl[0], cl[1], z];
-                for i in 0..nv {
+                for (i, &ai) in a.iter().enumerate() {
                     let c1 = if i < nv - 1 {
                         let p = at(i);
                         [p[0], p[1], z]
                     } else {
                         [cl[0], cl[1], z]
                     };
-                    if lvdir * a[i] > 0.0 {
+                    if lvdir * ai > 0.0 {
                         out.push_str(&format!(
                             "\n{material} sphere {pname}.{tag}c{}\n0\n0\n4 {} {} {} {}\n",
                             i + 1,

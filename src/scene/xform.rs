@@ -371,7 +371,7 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
             out.push_str(&format!("0\n0\n4 {} {} {} {}\n", g18(c[0]), g18(c[1]), g18(c[2]), g18(r[3] * sca)));
         }
         "polygon" => {
-            if !no_strings || r.len() % 3 != 0 {
+            if !no_strings || !r.len().is_multiple_of(3) {
                 return Err(bad());
             }
             let n = r.len();
@@ -771,10 +771,7 @@ impl Expander {
                     self.transform_text(&inner, &format!("{loc} (!{program} output)"), dir, st, out)?;
                 }
                 Item::Word(modifier) => {
-                    let prim = read_primitive(&mut lex, modifier, name).map_err(|e| {
-                        self.located = true;
-                        e
-                    })?;
+                    let prim = read_primitive(&mut lex, modifier, name).inspect_err(|_| self.located = true)?;
                     let loc = format!("{name}:{}", prim.line);
                     self.count(1).map_err(|e| self.locate(e, &loc))?;
                     emit(&prim, st, out).map_err(|e| self.locate(e, &loc))?;
