@@ -17,6 +17,7 @@
 //! - [`weather`]: EPW and `.wea` weather readers, NREL solar position (SPA)
 
 pub mod accel;
+pub mod atomic;
 pub mod annual;
 pub mod bench;
 pub mod color;

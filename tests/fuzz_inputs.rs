@@ -1,9 +1,19 @@
-//! Mutation fuzzing of the picture and view parsers, deterministic and brief (the same
-//! seeded mutations every run): readers must return an error or a picture, never panic,
-//! never allocate beyond their stated limits, and never yield non-finite view values.
+//! Mutation fuzzing of every reader, deterministic and brief (the same seeded mutations every run):
+//! pictures (RGBE, EXR), view files, `.rad` scene text, OBJ/MTL, EPW and `.wea` weather, RADIANCE
+//! matrices, sensor points, and `.rad` text through the C ABI. Readers must return an error or a
+//! value, never panic, never allocate beyond their stated limits, never yield non-finite values,
+//! and never take more than 1 s for 10 kB of input (`fuzz`, below, times every input and keeps a
+//! watchdog for hangs). Seeds are the sample office's files and small hand-made ones.
 //! Longer runs: `SOLSTICE_FUZZ_ITERS=1000000 cargo test --release --test integration fuzz_inputs::`.
+//! A failing input is written to `target/fuzz-failures/` and named in the panic message.
 
+use solstice::annual::matrix::{Matrix, MatrixFormat, ReadOptions, WriteOptions};
 use solstice::image::{Picture, View, openexr, rgbe};
+use solstice::scene::Scene;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 /// A small xorshift generator: the mutations are reproducible from the seed.
 struct Rng(u64);
@@ -28,6 +38,16 @@ const DICTIONARY: &[&[u8]] = &[
     b"\n", b"\n\n", b"-Y ", b"+X ", b"-X ", b"+Y ", b"FORMAT=32-bit_rle_xyze\n", b"EXPOSURE=0\n",
     b"EXPOSURE=-1\n", b"EXPOSURE=nan\n", b"VIEW= -vta -vh 400\n", b"99999999", b"-0", b"1e308",
     b"\x02\x02", b"\x02\x02\x7f\xff", b"\x80", b"\xff", b"\x00", b"-vf", b"-vt", b"-vtq", b"nan", b"inf",
+    // scene text, OBJ/MTL, weather, matrices
+    b" 0 ", b" 1e-300 ", b" -1 ", b" 4294967296 ", b"18446744073709551616", b"!gensky 3 21 12 +s\n",
+    b"!xform -t 1 0 0 ", b"!xform -a 1000000 -t 1 0 0 ", b"!genbox m b 1 1 1\n", b"!genbox m b 1 1 1 -r .1\n",
+    b"!genprism m p 3 0 0 1 0 0 1 -l 0 0 1\n", b"-rx 90 ", b"-s 0 ", b"-i 3 ", b"-e ", b"-n n ", b"void ", b"alias ",
+    b"inherit ", b"sphere ", b"polygon ", b"cone ", b"ring ", b"cylinder ", b"source ", b"mirror ", b"glass ",
+    b"antimatter ", b"illum ", b"brightfunc ", b"mixfunc ", b"trans ", b"plastic ", b"light ", b"glow ",
+    b"v 0 0 0\n", b"f 1 2 3\n", b"f -1 -2 -3\n", b"f 1/1/1 2/2/2 3/3/3\n", b"f 0 0 0\n", b"vt 0 0\n",
+    b"vn 0 0 1\n", b"usemtl a\n", b"mtllib office.mtl\n", b"newmtl a\n", b"Kd 1 1 1\n", b"d 0.5\n", b"Tr x\n",
+    b"o x\n", b"g x\n", b",", b",,", b"9999", b"-9999", b"NROWS=", b"NCOLS=", b"NCOMP=", b"FORMAT=float\n",
+    b"FORMAT=double\n", b"FORMAT=ascii\n", b"BigEndian=1\n", b"\t", b"\r\n", b"#", b"\xef\xbb\xbf", b"2/29", b"12/31",
 ];
 
 fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
@@ -67,6 +87,93 @@ fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
         }
     }
     b
+}
+
+/// Runs `check` on `iters` mutations of the seeds. A panic or an input that takes more than 1 s per
+/// 10 kB (at least 1 s) fails the test and names the input, saved under `target/fuzz-failures/`; a
+/// watchdog aborts the process with the same report if one input runs for over 20 s (a hang).
+/// Returns how many inputs `check` accepted.
+fn fuzz(name: &str, seeds: &[Vec<u8>], rng_seed: u64, iters: usize, mut check: impl FnMut(&[u8]) -> bool) -> usize {
+    struct Current {
+        input: Vec<u8>,
+        since: Option<Instant>,
+        done: bool,
+    }
+    let current = Arc::new(Mutex::new(Current { input: Vec::new(), since: None, done: false }));
+    let watchdog = {
+        let current = Arc::clone(&current);
+        let name = name.to_string();
+        std::thread::spawn(move || {
+            loop {
+                std::thread::sleep(Duration::from_millis(500));
+                let c = current.lock().unwrap();
+                if c.done {
+                    return;
+                }
+                if c.since.is_some_and(|t| t.elapsed() > Duration::from_secs(20)) {
+                    let path = save_failure(&name, "hang", &c.input);
+                    eprintln!("fuzz {name}: an input ran for over 20 s (hang), saved as {}", path.display());
+                    std::process::abort();
+                }
+            }
+        })
+    };
+    let mut rng = Rng(rng_seed);
+    let mut ok = 0;
+    for _ in 0..iters {
+        let seed = &seeds[rng.below(seeds.len())];
+        let input = mutate(&mut rng, seed);
+        {
+            let mut c = current.lock().unwrap();
+            c.input.clear();
+            c.input.extend_from_slice(&input);
+            c.since = Some(Instant::now());
+        }
+        let start = Instant::now();
+        let result = catch_unwind(AssertUnwindSafe(|| check(&input)));
+        let took = start.elapsed();
+        current.lock().unwrap().since = None;
+        match result {
+            Ok(accepted) => ok += accepted as usize,
+            Err(payload) => {
+                current.lock().unwrap().done = true;
+                let msg = payload
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default();
+                let path = save_failure(name, "panic", &input);
+                panic!("fuzz {name}: panic '{msg}' on input saved as {}: {:?}", path.display(), escaped(&input));
+            }
+        }
+        let allowed = Duration::from_secs_f64((input.len() as f64 / 10_000.0).max(1.0));
+        if took > allowed {
+            current.lock().unwrap().done = true;
+            let path = save_failure(name, "slow", &input);
+            panic!("fuzz {name}: {took:?} for {} bytes, saved as {}: {:?}", input.len(), path.display(), escaped(&input));
+        }
+    }
+    current.lock().unwrap().done = true;
+    watchdog.join().unwrap();
+    ok
+}
+
+fn escaped(input: &[u8]) -> String {
+    let s: String = input.iter().take(2000).flat_map(|&b| std::ascii::escape_default(b)).map(char::from).collect();
+    if input.len() > 2000 { format!("{s}…") } else { s }
+}
+
+fn save_failure(name: &str, what: &str, input: &[u8]) -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-failures");
+    let _ = std::fs::create_dir_all(&dir);
+    let hash = input.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3));
+    let path = dir.join(format!("{name}-{what}-{hash:016x}"));
+    let _ = std::fs::write(&path, input);
+    path
+}
+
+fn sample(name: &str) -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/office").join(name)).unwrap()
 }
 
 fn sample_picture(w: usize, h: usize) -> Picture {
@@ -148,4 +255,281 @@ fn view_parser_survives_mutations() {
         let _ = View::parse_args(&args);
     }
     assert!(ok > 0);
+}
+
+/// Known rad.rs defect, reported to the lead (rad.rs is being changed by another engineer): its
+/// `read_primitive` reserves `Vec::with_capacity(count)` for a declared string or real argument
+/// count before reading them, so text such as `void plastic p 0 0 103079215104` makes the
+/// allocation fail, which aborts the process (no panic to catch: across the C ABI it kills the
+/// host). Until it is fixed the fuzzer skips inputs with a count word that large (2^27: at 8 bytes
+/// per value a 1 GiB reservation), and `huge_argument_count_is_an_error` below is ignored.
+fn has_huge_count(text: &str) -> bool {
+    text.split_whitespace().any(|w| w.parse::<u128>().is_ok_and(|n| n >= 1 << 27))
+}
+
+#[test]
+#[ignore = "rad.rs read_primitive: Vec::with_capacity(declared count) aborts the process; reported to the lead"]
+fn huge_argument_count_is_an_error() {
+    for text in ["void plastic p 0 0 103079215104 .5", "void plastic p 103079215104 a b", "void plastic p 0 0 18446744073709551615"] {
+        let mut scene = Scene::new();
+        assert!(solstice::scene::rad::load_rad_text(&mut scene, text, "huge.rad").is_err(), "{text}");
+    }
+}
+
+#[test]
+fn rad_reader_survives_mutations() {
+    let seeds = rad_seeds();
+    let ok = fuzz("rad", &seeds, 0x13198a2e03707344, iterations(), |input| {
+        let text = String::from_utf8_lossy(input);
+        if has_huge_count(&text) {
+            return false;
+        }
+        let mut scene = Scene::new();
+        let accepted = solstice::scene::rad::load_rad_text(&mut scene, &text, "fuzz.rad").is_ok();
+        if accepted {
+            check_scene(&scene);
+        }
+        accepted
+    });
+    assert!(ok > 0, "no mutated scene loaded");
+}
+
+fn rad_seeds() -> Vec<Vec<u8>> {
+    vec![
+        sample("office.rad"),
+        sample("materials.rad"),
+        sample("blinds.rad"),
+        sample("sky_clear.rad"),
+        sample("sky_overcast.rad"),
+        sample("sky_uniform.rad"),
+        [sample("materials.rad"), sample("office.rad")].concat(),
+        b"void plastic w 0 0 5 .5 .5 .5 0 0\nw polygon f 0 0 12 0 0 0 1 0 0 1 1 0 0 1 0\nw sphere s 0 0 4 0 0 0 1\n\
+          w cone c 0 0 8 0 0 0 0 0 1 1 .5\nw ring r 0 0 8 0 0 0 0 0 1 0 1\nw cylinder y 0 0 7 0 0 0 0 0 1 .2\n\
+          void glass g 0 0 3 .9 .9 .9\nvoid mirror m 0 0 3 .9 .9 .9\nvoid alias a w\na polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n"
+            .to_vec(),
+        b"void brightfunc b 2 skybright skybright.cal 0 0\nb glow g 0 0 4 1 1 1 0\ng source s 0 0 4 0 0 1 180\n\
+          void light sun 0 0 3 1e6 1e6 1e6\nsun source sol 0 0 4 .3 .3 .9 .53\n"
+            .to_vec(),
+        b"!gensky 3 21 12 +s -a 36.1 -o 79.95 -m 75\nskyfunc glow sky 0 0 4 1 1 1 0\nsky source s 0 0 4 0 0 1 180\n"
+            .to_vec(),
+        b"void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w box 1 2 3\n!genbox w box2 1 1 1 -r .2\n\
+          !xform -n a -t 1 0 0 -rz 30 -s 2 -a 3 -t 0 2 0 -e -c void plastic q 0 0 5 .1 .1 .1 0 0\n"
+            .to_vec(),
+    ]
+}
+
+/// What an accepted scene must satisfy: finite geometry, triangles indexing their own vertices.
+fn check_scene(scene: &Scene) {
+    for mesh in &scene.meshes {
+        for i in 0..mesh.positions.len() {
+            assert!(mesh.world_vertex(i).is_finite(), "non-finite vertex in {}", mesh.name);
+        }
+        assert!(mesh.triangles.iter().flatten().all(|&v| (v as usize) < mesh.positions.len()), "{}", mesh.name);
+    }
+}
+
+#[test]
+fn obj_and_mtl_readers_survive_mutations() {
+    let obj_seeds = vec![
+        sample("office.obj"),
+        b"mtllib m.mtl\no tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nvt 0 0\nusemtl a\nf 1 2 3\nf 2/1/1 4/1/1 3/1/1\n\
+          usemtl glass\nf -1 -2 -3\no quad\nusemtl b\nf 1 2 4 3\n"
+            .to_vec(),
+    ];
+    let mtl_seeds = vec![
+        sample("office.mtl"),
+        b"newmtl a\nKd 0.5 0.5 0.5\nnewmtl glass\nKd 1 1 1\nd 0.2\nnewmtl b\nKd .1 .2 .3\nTr 0.5\nillum 2\n".to_vec(),
+    ];
+    // Half the inputs mutate the OBJ with a fixed .mtl, half the .mtl with a fixed OBJ.
+    let materials = sample("materials.rad");
+    let mut which = Rng(0x3f84d5b5b5470917);
+    let mut pick = 0usize;
+    let both: Vec<Vec<u8>> = obj_seeds.iter().chain(&mtl_seeds).cloned().collect();
+    let ok = fuzz("obj", &both, 0xa4093822299f31d0, iterations(), |input| {
+        pick += 1;
+        let mutate_mtl = which.below(2) == 1;
+        let (obj, mtl): (Vec<u8>, Vec<u8>) = if mutate_mtl {
+            (obj_seeds[pick % 2].clone(), input.to_vec())
+        } else {
+            (input.to_vec(), mtl_seeds[pick % 2].clone())
+        };
+        let mut scene = Scene::new();
+        if pick % 3 == 0 {
+            // usemtl names resolved against RADIANCE materials loaded first (the obj2rad convention)
+            solstice::scene::rad::load_rad_text(&mut scene, &String::from_utf8_lossy(&materials), "m.rad").unwrap();
+        }
+        let text = String::from_utf8_lossy(&obj);
+        let mtl = String::from_utf8_lossy(&mtl).into_owned();
+        let accepted =
+            solstice::scene::obj::load_obj_text(&mut scene, &text, "fuzz.obj", &|_| Ok(mtl.clone())).is_ok();
+        if accepted {
+            check_scene(&scene);
+        }
+        accepted
+    });
+    assert!(ok > 0, "no mutated OBJ loaded");
+}
+
+/// The sample EPW cut to two days (a seed the size of a real file would make each input take ms).
+fn epw_seed() -> Vec<u8> {
+    let text = String::from_utf8(sample("weather/USA_NC_Greensboro.723170_TMY3.epw")).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().take(8 + 48).enumerate() {
+        let line = if i == 7 { "DATA PERIODS,1,1,Data,Sunday,1/1,1/2" } else { line };
+        out.push_str(line);
+        out.push('\n');
+    }
+    out.into_bytes()
+}
+
+fn wea_seed() -> Vec<u8> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/weather/greensboro.wea"))
+        .unwrap();
+    text.lines().take(6 + 60).flat_map(|l| [l, "\n"]).collect::<String>().into_bytes()
+}
+
+#[test]
+fn weather_readers_survive_mutations() {
+    let epw = epw_seed();
+    let wea = wea_seed();
+    assert!(solstice::weather::WeatherData::parse(std::str::from_utf8(&epw).unwrap(), "seed.epw").is_ok());
+    assert!(solstice::weather::WeatherData::parse(std::str::from_utf8(&wea).unwrap(), "seed.wea").is_ok());
+    let seeds = vec![
+        epw,
+        wea,
+        b"place x\nlatitude 40\nlongitude -10\ntime_zone -15\nsite_elevation 0\nweather_data_file_units 1\n\
+          2 29 12.5 800 100\n12 31 23.5 0 0\n"
+            .to_vec(),
+    ];
+    let ok = fuzz("weather", &seeds, 0x082efa98ec4e6c89, iterations(), |input| {
+        let text = String::from_utf8_lossy(input);
+        match solstice::weather::WeatherData::parse(&text, "fuzz") {
+            Ok(w) => {
+                assert!(w.location.latitude.is_finite() && w.location.longitude.is_finite());
+                let _ = w.gendaymtx_day_numbers();
+                for r in &w.records {
+                    let _ = r.julian_day_utc(&w.location, 2025);
+                }
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(ok > 0, "no mutated weather file parsed");
+}
+
+#[test]
+fn matrix_reader_survives_mutations() {
+    let m = Matrix::from_vec(3, 4, 3, (0..36).map(|k| k as f32 * 0.25 - 2.0).collect()).unwrap();
+    let grey = Matrix::from_vec(2, 3, 1, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
+    let mut seeds = Vec::new();
+    for (mat, format) in [(&m, MatrixFormat::Ascii), (&m, MatrixFormat::Float), (&grey, MatrixFormat::Double)] {
+        let mut out = Vec::new();
+        mat.write(&mut out, &WriteOptions::new(format)).unwrap();
+        seeds.push(out);
+        let mut bare = Vec::new();
+        mat.write(&mut bare, &WriteOptions { header: false, ..WriteOptions::new(format) }).unwrap();
+        seeds.push(bare);
+    }
+    seeds.push(b"#?RADIANCE\ngendaymtx -m 1\nLATLONG= 36.1 79.95\nNROWS=2\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n\
+                 1 2 3\t4 5 6\n\n7 8 9\t1e-3 2e3 -0\n"
+        .to_vec());
+    let mut k = 0usize;
+    let ok = fuzz("matrix", &seeds, 0x452821e638d01377 ^ 0x77, iterations(), |input| {
+        k += 1;
+        let options = match k % 4 {
+            0 => ReadOptions::default(),
+            1 => ReadOptions { cols: Some(4), ..Default::default() },
+            2 => ReadOptions { cols: Some(3), ncomp: Some(1), format: Some(MatrixFormat::Double), ..Default::default() },
+            _ => ReadOptions { rows: Some(3), cols: Some(4), format: Some(MatrixFormat::Float), ..Default::default() },
+        };
+        match Matrix::parse(input, "fuzz", &options) {
+            Ok(mat) => {
+                let (r, c, n) = mat.shape();
+                assert_eq!(mat.data().len(), r * c * n);
+                assert!(r > 0 && c > 0 && (n == 1 || n == 3));
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(ok > 0, "no mutated matrix parsed");
+}
+
+#[test]
+fn points_reader_survives_mutations() {
+    let seeds = vec![
+        sample("grid.pts"),
+        b"# sensors\n0 0 0 0 0 1\n\n1.5 -2 3e2\t0 0 -1  # desk\r\n1 1 1 1 1 1\n".to_vec(),
+    ];
+    let ok = fuzz("points", &seeds, 0xbe5466cf34e90c6c, iterations(), |input| {
+        let text = String::from_utf8_lossy(input);
+        match solstice::points::parse_points(&text, "fuzz.pts") {
+            Ok(sensors) => {
+                for s in &sensors {
+                    assert!(s.position.is_finite() && s.direction.is_finite() && s.direction.length() > 0.0);
+                }
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(ok > 0, "no mutated sensor file parsed");
+}
+
+/// Scene text through the C ABI: `sol_material_define` on mutated text and `sol_scene_load` on
+/// mutated files (fewer: each loads a file and builds the BVH). No call may return
+/// `SOL_STATUS_PANIC`, which would mean a panic reached the boundary.
+#[test]
+fn c_abi_scene_text_survives_mutations() {
+    use solstice::ffi::*;
+    use std::ffi::CString;
+    let mut scene: *mut SolScene = std::ptr::null_mut();
+    // SAFETY: a valid out pointer; the scene is freed below.
+    assert_eq!(unsafe { sol_scene_new(&mut scene) }, SOL_OK);
+    let seeds = vec![
+        b"void plastic grey 0 0 5 .5 .5 .5 0 0".to_vec(),
+        b"void glass pane 0 0 3 .86 .86 .86".to_vec(),
+        b"void trans t 0 0 7 .5 .5 .5 0 0 .3 .1".to_vec(),
+        b"void light l 0 0 3 10 10 10".to_vec(),
+        b"void metal m 0 0 5 .8 .8 .8 .9 .05".to_vec(),
+        b"void mirror mi 0 0 3 .9 .9 .9".to_vec(),
+    ];
+    let mut id = 0u32;
+    let ok = fuzz("abi-material", &seeds, 0xc0ac29b7c97c50dd, iterations(), |input| {
+        let text: Vec<u8> = input.iter().copied().filter(|&b| b != 0).collect();
+        if has_huge_count(&String::from_utf8_lossy(&text)) {
+            return false;
+        }
+        let text = CString::new(text).unwrap();
+        // SAFETY: a live scene, a NUL-terminated string and a writable id.
+        let status = unsafe { sol_material_define(scene, text.as_ptr(), &mut id) };
+        assert_ne!(status, SOL_STATUS_PANIC, "sol_material_define panicked: {:?}", text);
+        status == SOL_OK
+    });
+    assert!(ok > 0, "no mutated material text was accepted");
+
+    let dir = std::env::temp_dir().join(format!("solstice-fuzz-abi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fuzz.rad");
+    let path = CString::new(file.to_str().unwrap()).unwrap();
+    let seeds = rad_seeds();
+    fuzz("abi-scene", &seeds, 0x7ef84f78fd955cb1, iterations() / 30, |input| {
+        if has_huge_count(&String::from_utf8_lossy(input)) {
+            return false;
+        }
+        std::fs::write(&file, input).unwrap();
+        let mut s: *mut SolScene = std::ptr::null_mut();
+        // SAFETY: valid pointers; the scene is freed before returning.
+        unsafe {
+            assert_eq!(sol_scene_new(&mut s), SOL_OK);
+            let status = sol_scene_load(s, path.as_ptr());
+            sol_scene_free(s);
+            assert_ne!(status, SOL_STATUS_PANIC, "sol_scene_load panicked");
+            status == SOL_OK
+        }
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    // SAFETY: created above, freed once.
+    unsafe { sol_scene_free(scene) };
 }

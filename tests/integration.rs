@@ -16,6 +16,7 @@ mod glare;
 mod header;
 mod image_views;
 mod input_errors;
+mod json_output;
 mod materials;
 mod office;
 mod radiance_interop;

@@ -315,10 +315,7 @@ impl Matrix {
         let path = path.as_ref();
         let err =
             |e: std::io::Error| Error::io(format!("cannot write matrix '{}': {e}", path.display()));
-        let file = std::fs::File::create(path).map_err(err)?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
-        self.write(&mut w, options).map_err(err)?;
-        w.flush().map_err(err)
+        crate::atomic::write_with(path, |w| self.write(w, options).map_err(err))
     }
 
     /// Write to any stream.

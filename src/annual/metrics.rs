@@ -607,13 +607,7 @@ impl AnnualMetrics {
         path: impl AsRef<Path>,
         positions: Option<&[[f64; 3]]>,
     ) -> Result<()> {
-        let path = path.as_ref();
-        let file = std::fs::File::create(path)
-            .map_err(|e| Error::io(format!("cannot create '{}': {e}", path.display())))?;
-        let mut w = std::io::BufWriter::new(file);
-        self.write_sensors_csv(&mut w, positions)?;
-        w.flush()
-            .map_err(|e| Error::io(format!("cannot write '{}': {e}", path.display())))
+        crate::atomic::write_with(path, |w| self.write_sensors_csv(w, positions))
     }
 }
 

@@ -208,15 +208,16 @@ pub fn write_png(path: &str, width: usize, height: usize, rgba: &[u8]) -> Result
     if width == 0 || height == 0 || rgba.len() != width * height * 4 || width > u32::MAX as usize {
         return Err(Error::invalid(format!("PNG '{path}': {width}×{height} does not match {} bytes", rgba.len())));
     }
-    let file = std::fs::File::create(path).map_err(|e| Error::io(format!("cannot create '{path}': {e}")))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width as u32, height as u32);
-    enc.set_color(png::ColorType::Rgba);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    let io = |e: png::EncodingError| Error::io(format!("cannot write PNG '{path}': {e}"));
-    let mut w = enc.write_header().map_err(io)?;
-    w.write_image_data(rgba).map_err(io)?;
-    w.finish().map_err(io)
+    crate::atomic::write_with(path, |file| {
+        let mut enc = png::Encoder::new(file, width as u32, height as u32);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let io = |e: png::EncodingError| Error::io(format!("cannot write PNG '{path}': {e}"));
+        let mut w = enc.write_header().map_err(io)?;
+        w.write_image_data(rgba).map_err(io)?;
+        w.finish().map_err(io)
+    })
 }
 
 #[cfg(test)]

@@ -48,7 +48,7 @@ pub fn write(pic: &Picture) -> Result<Vec<u8>> {
 /// Write a picture as an OpenEXR file.
 pub fn write_file(path: &str, pic: &Picture) -> Result<()> {
     let bytes = write(pic).map_err(|e| e.at(path))?;
-    std::fs::write(path, bytes).map_err(|e| Error::io(format!("cannot write '{path}': {e}")))
+    crate::atomic::write(path, &bytes)
 }
 
 fn check_size(w: usize, h: usize) -> Result<()> {

@@ -473,8 +473,7 @@ pub fn read_file(path: &str) -> Result<Picture> {
 
 /// Write a picture file.
 pub fn write_file(path: &str, pic: &Picture) -> Result<()> {
-    std::fs::write(path, write(pic))
-        .map_err(|e| Error::io(format!("cannot write picture '{path}': {e}")))
+    crate::atomic::write(path, &write(pic)).map_err(|e| Error::io(format!("cannot write picture: {}", e.message)))
 }
 
 #[cfg(test)]

@@ -24,6 +24,19 @@ pub fn transmissivity_from_transmittance(tn: f64) -> f64 {
 pub fn load_obj(scene: &mut Scene, path: &Path) -> Result<()> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(format!("{shown}: cannot read OBJ file: {e}")))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_obj_text(scene, &text, &shown, &|p| std::fs::read_to_string(dir.join(p)))
+}
+
+/// [`load_obj`] on text in memory; `shown` names it in messages and `read_mtl` gives the text of a
+/// `mtllib` file (named as the OBJ names it). The fuzz tests feed both from memory.
+pub fn load_obj_text(
+    scene: &mut Scene,
+    text: &str,
+    shown: &str,
+    read_mtl: &dyn Fn(&Path) -> std::io::Result<String>,
+) -> Result<()> {
+    let shown = shown.to_string();
     // Pre-scan: check vertices (tobj reports no line numbers) and collect the material names in use.
     let mut used_names: Vec<String> = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -47,17 +60,30 @@ pub fn load_obj(scene: &mut Scene, path: &Path) -> Result<()> {
         }
     }
     let source = format!("mtllib {NAME_KEEPER}\n{text}");
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let opts = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
-    let (models, materials) = tobj::load_obj_buf(&mut BufReader::new(source.as_bytes()), &opts, |p| {
-        if p.to_str() == Some(NAME_KEEPER) {
-            // Empty entries for every name in use; a real .mtl loaded later overrides them.
-            let names: String = used_names.iter().map(|n| format!("newmtl {n}\n")).collect();
-            return tobj::load_mtl_buf(&mut BufReader::new(names.as_bytes()));
-        }
-        tobj::load_mtl(dir.join(p))
-    })
-    .map_err(|e| Error::parse(format!("{shown}: OBJ parse error: {e}")))?;
+    // A .mtl problem found before tobj sees the text (tobj panics on some), with its file and line.
+    let mtl_error: std::cell::RefCell<Option<Error>> = std::cell::RefCell::new(None);
+    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut BufReader::new(source.as_bytes()), &opts, |p| {
+            if p.to_str() == Some(NAME_KEEPER) {
+                // Empty entries for every name in use; a real .mtl loaded later overrides them.
+                let names: String = used_names.iter().map(|n| format!("newmtl {n}\n")).collect();
+                return tobj::load_mtl_buf(&mut BufReader::new(names.as_bytes()));
+            }
+            let mtl = read_mtl(p).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+            if let Err(e) = check_mtl(&mtl, &p.display().to_string()) {
+                mtl_error.borrow_mut().get_or_insert(e);
+                return Err(tobj::LoadError::MaterialParseError);
+            }
+            tobj::load_mtl_buf(&mut BufReader::new(mtl.as_bytes()))
+        })
+    }));
+    // tobj is a third-party parser: a panic in it is a parse error of this file, not a crash.
+    let parsed = parsed.map_err(|_| Error::parse(format!("{shown}: OBJ parse error (the OBJ reader failed)")))?;
+    if let Some(e) = mtl_error.into_inner() {
+        return Err(e.at(&shown));
+    }
+    let (models, materials) = parsed.map_err(|e| Error::parse(format!("{shown}: OBJ parse error: {e}")))?;
     let materials = materials.map_err(|e| Error::parse(format!("{shown}: material library: {e}")))?;
 
     for model in &models {
@@ -97,6 +123,21 @@ pub fn load_obj(scene: &mut Scene, path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Checks what tobj's .mtl reader would panic on: a colour (`Ka`, `Kd`, `Ks`, `Ke`) with fewer
+/// than three values.
+fn check_mtl(text: &str, source: &str) -> Result<()> {
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {
+            let n = words.take(3).count();
+            if n < 3 {
+                return Err(Error::parse(format!("{source}:{}: `{key}` needs 3 values, got {n}", i + 1)));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The scene material for an OBJ material: a RADIANCE definition of that name, else its .mtl values.
 fn material_for(scene: &mut Scene, mat: &tobj::Material, shown: &str) -> Result<Option<MaterialId>> {
     if scene.modifiers.contains_key(&mat.name) || mat.name == "void" {
@@ -130,6 +171,21 @@ fn material_for(scene: &mut Scene, mat: &tobj::Material, shown: &str) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Fuzz finding: tobj's .mtl reader panicked (`unwrap` on a short array) on a colour with fewer
+    /// than three values, e.g. a file cut off after `Kd 0.4 0.4`.
+    #[test]
+    fn short_mtl_colour_is_a_parse_error() {
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl desk\nf 1 2 3\n";
+        for mtl in ["newmtl desk\nKd 0.4 0.4", "newmtl desk\nKd 1 1 1\nKs\n", "newmtl desk\nKa 1\nKd 1 1 1\n"] {
+            let mut s = Scene::new();
+            let e = load_obj_text(&mut s, obj, "t.obj", &|_| Ok(mtl.to_string())).unwrap_err();
+            assert!(e.message.contains("t.obj: m.mtl:") && e.message.contains("needs 3 values"), "{}", e.message);
+        }
+        let mut s = Scene::new();
+        load_obj_text(&mut s, obj, "t.obj", &|_| Ok("newmtl desk\nKd 0.4 0.4 0.4\n".into())).unwrap();
+        assert_eq!(s.meshes.len(), 1);
+    }
 
     #[test]
     fn transmissivity_conversion_matches_rule_of_thumb() {

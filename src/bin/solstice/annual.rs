@@ -146,11 +146,10 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
             );
         }
         let path = out.join("glare.csv");
-        std::fs::write(&path, csv).map_err(|e| Error::io(format!("{}: {e}", path.display())))?;
+        solstice::atomic::write(&path, csv.as_bytes())?;
     }
     let metrics_path = out.join("metrics.json");
-    std::fs::write(&metrics_path, serde_json::to_string_pretty(&json).expect("JSON") + "\n")
-        .map_err(|e| Error::io(format!("{}: {e}", metrics_path.display())))?;
+    solstice::atomic::write(&metrics_path, (serde_json::to_string_pretty(&json).expect("JSON") + "\n").as_bytes())?;
     let positions: Vec<[f64; 3]> = sensors.iter().map(|s| s.position.to_array()).collect();
     result.metrics.save_sensors_csv(out.join("sensors.csv"), Some(&positions))?;
     if let Some(h) = &result.hourly {

@@ -195,19 +195,30 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             session.step(Duration::ZERO)?;
             moved.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        println!(
-            "{{\"view\":\"{vf}\",\"size\":{:?},\"prepare_scene_ms\":{prepare:.1},\"first_frame0_ms\":{first:.1},\"frame_ms_median\":{:.1},\"frames_per_s\":{:.2},\"frames\":{frames},\"dgp_at_2s\":{},\"dgp_final\":{:.4},\"dgp_final_se\":{:.4},\"ev_final\":{:.1},\"ev_final_se\":{:.1},\"toggle_to_frame0_ms_median\":{:.1},\"transform_to_frame0_ms_median\":{:.1}}}",
-            session.size(),
-            median(frame_ms.clone()),
-            1e3 / median(frame_ms),
-            dgp_2s.map_or("null".to_string(), |d| format!("{d:.4}")),
-            g.dgp,
-            g.dgp_se,
-            g.ev,
-            g.ev_se,
-            median(toggle),
-            median(moved)
-        );
+        // serde_json writes the line: the view path quoted and escaped, the size as [w, h], non-finite
+        // values as null.
+        let round = |x: f64, digits: i32| {
+            let k = 10f64.powi(digits);
+            (x * k).round() / k
+        };
+        let (w, h) = session.size();
+        let line = serde_json::json!({
+            "view": vf.to_string(),
+            "size": [w, h],
+            "prepare_scene_ms": round(prepare, 1),
+            "first_frame0_ms": round(first, 1),
+            "frame_ms_median": round(median(frame_ms.clone()), 1),
+            "frames_per_s": round(1e3 / median(frame_ms), 2),
+            "frames": frames,
+            "dgp_at_2s": dgp_2s.map(|d| round(d, 4)),
+            "dgp_final": round(g.dgp, 4),
+            "dgp_final_se": round(g.dgp_se, 4),
+            "ev_final": round(g.ev, 1),
+            "ev_final_se": round(g.ev_se, 1),
+            "toggle_to_frame0_ms_median": round(median(toggle), 1),
+            "transform_to_frame0_ms_median": round(median(moved), 1),
+        });
+        println!("{line}");
     }
     Ok(())
 }
