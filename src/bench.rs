@@ -93,16 +93,22 @@ pub fn trace_benchmark(mesh: &Path, rays_path: &Path, repeats: usize) -> Result<
         trace_all(&accel, &rays, true);
         all.push(n_rays as f64 / t.elapsed().as_secs_f64() / 1e6);
     }
-    println!(
-        "{{\"tracer\":\"solstice\",\"triangles\":{},\"rays\":{},\"build_ms\":{:.1},\"threads\":{},\"mrays_per_s_1thread_median\":{:.3},\"mrays_per_s_all_median\":{:.3},\"hits\":{},\"hit_t_sum\":{:.3}}}",
-        soup.len() / 9,
-        n_rays,
-        build_ms,
-        rayon::current_num_threads(),
-        median(single),
-        median(all),
-        checksum.0,
-        checksum.1
-    );
+    // Through serde_json, so that a non-finite figure prints as null rather than invalid JSON.
+    let round = |x: f64, digits: i32| {
+        let k = 10f64.powi(digits);
+        (x * k).round() / k
+    };
+    let line = serde_json::json!({
+        "tracer": "solstice",
+        "triangles": soup.len() / 9,
+        "rays": n_rays,
+        "build_ms": round(build_ms, 1),
+        "threads": rayon::current_num_threads(),
+        "mrays_per_s_1thread_median": round(median(single), 3),
+        "mrays_per_s_all_median": round(median(all), 3),
+        "hits": checksum.0,
+        "hit_t_sum": round(checksum.1, 3),
+    });
+    println!("{line}");
     Ok(())
 }

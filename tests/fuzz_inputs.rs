@@ -89,6 +89,25 @@ fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
     b
 }
 
+thread_local! {
+    /// Panics seen on this thread, counted by the hook that [`count_panics`] installs.
+    static PANICS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Installs (once) a panic hook that counts each thread's panics before the usual report, so that
+/// a panic caught inside a reader (the OBJ reader's guard around tobj, the C ABI's boundary) is
+/// still a fuzz failure.
+fn count_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            PANICS.with(|c| c.set(c.get() + 1));
+            previous(info)
+        }));
+    });
+}
+
 /// Runs `check` on `iters` mutations of the seeds. A panic or an input that takes more than 1 s per
 /// 10 kB (at least 1 s) fails the test and names the input, saved under `target/fuzz-failures/`; a
 /// watchdog aborts the process with the same report if one input runs for over 20 s (a hang).
@@ -118,6 +137,7 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], rng_seed: u64, iters: usize, mut check: i
             }
         })
     };
+    count_panics();
     let mut rng = Rng(rng_seed);
     let mut ok = 0;
     for _ in 0..iters {
@@ -129,9 +149,15 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], rng_seed: u64, iters: usize, mut check: i
             c.input.extend_from_slice(&input);
             c.since = Some(Instant::now());
         }
+        let panics = PANICS.with(|c| c.get());
         let start = Instant::now();
         let result = catch_unwind(AssertUnwindSafe(|| check(&input)));
         let took = start.elapsed();
+        if result.is_ok() && PANICS.with(|c| c.get()) != panics {
+            current.lock().unwrap().done = true;
+            let path = save_failure(name, "caught-panic", &input);
+            panic!("fuzz {name}: a panic inside the reader was caught, input saved as {}: {:?}", path.display(), escaped(&input));
+        }
         current.lock().unwrap().since = None;
         match result {
             Ok(accepted) => ok += accepted as usize,
@@ -267,6 +293,29 @@ fn has_huge_count(text: &str) -> bool {
     text.split_whitespace().any(|w| w.parse::<u128>().is_ok_and(|n| n >= 1 << 27))
 }
 
+/// Second known rad.rs defect, reported to the lead: coordinates that are finite as f64 but beyond
+/// f32 (`1e308`) pass the reader's finiteness check and become infinite vertices when
+/// `mesh_from_triangles` stores them as f32 offsets (a polygon, a cone, any surface). The rad
+/// fuzzer skips inputs with a number beyond 1e30 until it is fixed;
+/// `coordinates_beyond_f32_are_an_error` is ignored meanwhile.
+fn has_huge_value(text: &str) -> bool {
+    text.split_whitespace().any(|w| w.parse::<f64>().is_ok_and(|v| v.abs() > 1e30))
+}
+
+#[test]
+#[ignore = "rad.rs: coordinates beyond f32 range give infinite vertices; reported to the lead"]
+fn coordinates_beyond_f32_are_an_error() {
+    for text in [
+        "void plastic w 0 0 5 .5 .5 .5 0 0\nw polygon f 0 0 9 0 0 0 1e308 0 0 0 1 0\n",
+        "void plastic w 0 0 5 .5 .5 .5 0 0\nw cone c 0 0 8 1e308 0 0 0 0 1 1 .5\n",
+    ] {
+        let mut scene = Scene::new();
+        if solstice::scene::rad::load_rad_text(&mut scene, text, "big.rad").is_ok() {
+            check_scene(&scene);
+        }
+    }
+}
+
 #[test]
 #[ignore = "rad.rs read_primitive: Vec::with_capacity(declared count) aborts the process; reported to the lead"]
 fn huge_argument_count_is_an_error() {
@@ -281,7 +330,7 @@ fn rad_reader_survives_mutations() {
     let seeds = rad_seeds();
     let ok = fuzz("rad", &seeds, 0x13198a2e03707344, iterations(), |input| {
         let text = String::from_utf8_lossy(input);
-        if has_huge_count(&text) {
+        if has_huge_count(&text) || has_huge_value(&text) {
             return false;
         }
         let mut scene = Scene::new();

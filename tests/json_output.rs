@@ -40,7 +40,7 @@ fn json_values(what: &str, text: &str) -> Vec<serde_json::Value> {
 fn render_and_glare_json_parse() {
     let d = scratch("render");
     let hdr = d.join("f.hdr").display().to_string();
-    let mut args = vec![office("materials.rad"), office("office.rad"), office("sky_clear.rad")];
+    let mut args = vec!["render".to_string(), office("materials.rad"), office("office.rad"), office("sky_clear.rad")];
     args.extend(["-vf", &office("views/fisheye.vf"), "-x", "48", "-y", "48", "--passes", "1", "--quiet"].map(String::from));
     args.extend(["-o", &hdr, "--metrics", "--json", "--region", "r \"q\\", "rect", "0", "0", "24", "24"].map(String::from));
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
