@@ -379,7 +379,7 @@ fn check_scene(scene: &Scene) {
 
 #[test]
 fn obj_and_mtl_readers_survive_mutations() {
-    let obj_seeds = vec![
+    let obj_seeds = [
         sample("office.obj"),
         b"mtllib m.mtl\no tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nvt 0 0\nusemtl a\nf 1 2 3\nf 2/1/1 4/1/1 3/1/1\n\
           usemtl glass\nf -1 -2 -3\no quad\nusemtl b\nf 1 2 4 3\n"
@@ -403,7 +403,7 @@ fn obj_and_mtl_readers_survive_mutations() {
             (input.to_vec(), mtl_seeds[pick % 2].clone())
         };
         let mut scene = Scene::new();
-        if pick % 3 == 0 {
+        if pick.is_multiple_of(3) {
             // usemtl names resolved against RADIANCE materials loaded first (the obj2rad convention)
             solstice::scene::rad::load_rad_text(&mut scene, &String::from_utf8_lossy(&materials), "m.rad").unwrap();
         }
