@@ -283,41 +283,23 @@ fn view_parser_survives_mutations() {
     assert!(ok > 0);
 }
 
-/// Known rad.rs defect, reported to the lead (rad.rs is being changed by another engineer): its
-/// `read_primitive` reserves `Vec::with_capacity(count)` for a declared string or real argument
-/// count before reading them, so text such as `void plastic p 0 0 103079215104` makes the
-/// allocation fail, which aborts the process (no panic to catch: across the C ABI it kills the
-/// host). Until it is fixed the fuzzer skips inputs with a count word that large (2^27: at 8 bytes
-/// per value a 1 GiB reservation), and `huge_argument_count_is_an_error` below is ignored.
-fn has_huge_count(text: &str) -> bool {
-    text.split_whitespace().any(|w| w.parse::<u128>().is_ok_and(|n| n >= 1 << 27))
-}
-
-/// Second known rad.rs defect, reported to the lead: coordinates that are finite as f64 but beyond
-/// f32 (`1e308`) pass the reader's finiteness check and become infinite vertices when
-/// `mesh_from_triangles` stores them as f32 offsets (a polygon, a cone, any surface). The rad
-/// fuzzer skips inputs with a number beyond 1e30 until it is fixed;
-/// `coordinates_beyond_f32_are_an_error` is ignored meanwhile.
-fn has_huge_value(text: &str) -> bool {
-    text.split_whitespace().any(|w| w.parse::<f64>().is_ok_and(|v| v.abs() > 1e30))
-}
-
+/// Coordinates finite in f64 but beyond single precision (1e308) are refused, not stored as
+/// infinite vertices (found by the fuzzer).
 #[test]
-#[ignore = "rad.rs: coordinates beyond f32 range give infinite vertices; reported to the lead"]
 fn coordinates_beyond_f32_are_an_error() {
     for text in [
         "void plastic w 0 0 5 .5 .5 .5 0 0\nw polygon f 0 0 9 0 0 0 1e308 0 0 0 1 0\n",
         "void plastic w 0 0 5 .5 .5 .5 0 0\nw cone c 0 0 8 1e308 0 0 0 0 1 1 .5\n",
     ] {
         let mut scene = Scene::new();
-        if solstice::scene::rad::load_rad_text(&mut scene, text, "big.rad").is_ok() {
-            check_scene(&scene);
-        }
+        let e = solstice::scene::rad::load_rad_text(&mut scene, text, "big.rad").unwrap_err();
+        assert!(e.message.contains("big.rad:2") && e.message.contains("1e7"), "{}", e.message);
     }
 }
 
+/// A huge declared argument count ends in a parse error, not in an allocation that aborts the
+/// process (found by the fuzzer through sol_material_define).
 #[test]
-#[ignore = "rad.rs read_primitive: Vec::with_capacity(declared count) aborts the process; reported to the lead"]
 fn huge_argument_count_is_an_error() {
     for text in ["void plastic p 0 0 103079215104 .5", "void plastic p 103079215104 a b", "void plastic p 0 0 18446744073709551615"] {
         let mut scene = Scene::new();
@@ -330,9 +312,6 @@ fn rad_reader_survives_mutations() {
     let seeds = rad_seeds();
     let ok = fuzz("rad", &seeds, 0x13198a2e03707344, iterations(), |input| {
         let text = String::from_utf8_lossy(input);
-        if has_huge_count(&text) || has_huge_value(&text) {
-            return false;
-        }
         let mut scene = Scene::new();
         let accepted = solstice::scene::rad::load_rad_text(&mut scene, &text, "fuzz.rad").is_ok();
         if accepted {
@@ -547,9 +526,6 @@ fn c_abi_scene_text_survives_mutations() {
     let mut id = 0u32;
     let ok = fuzz("abi-material", &seeds, 0xc0ac29b7c97c50dd, iterations(), |input| {
         let text: Vec<u8> = input.iter().copied().filter(|&b| b != 0).collect();
-        if has_huge_count(&String::from_utf8_lossy(&text)) {
-            return false;
-        }
         let text = CString::new(text).unwrap();
         // SAFETY: a live scene, a NUL-terminated string and a writable id.
         let status = unsafe { sol_material_define(scene, text.as_ptr(), &mut id) };
@@ -564,9 +540,6 @@ fn c_abi_scene_text_survives_mutations() {
     let path = CString::new(file.to_str().unwrap()).unwrap();
     let seeds = rad_seeds();
     fuzz("abi-scene", &seeds, 0x7ef84f78fd955cb1, iterations() / 30, |input| {
-        if has_huge_count(&String::from_utf8_lossy(input)) {
-            return false;
-        }
         std::fs::write(&file, input).unwrap();
         let mut s: *mut SolScene = std::ptr::null_mut();
         // SAFETY: valid pointers; the scene is freed before returning.

@@ -3,12 +3,12 @@
 //! validates all of its input before it changes anything (a failed edit leaves the scene as it
 //! was) and bumps `Scene::version`, which sessions watch.
 
+use super::MAX_COORDINATE;
 use super::{Mesh, MaterialId, ModifierDef, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DVec3};
 
 /// Largest accepted coordinate magnitude (metres): beyond this f32 offsets lose all precision.
-const MAX_COORDINATE: f64 = 1e7;
 
 impl Scene {
     fn check_mesh_id(&self, id: usize) -> Result<()> {

@@ -19,6 +19,10 @@ use glam::{DMat4, DVec3, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
 
+/// Largest |coordinate| (metres) of any surface: far beyond any building or site, and well inside
+/// what single-precision offsets and their products can hold.
+pub(crate) const MAX_COORDINATE: f64 = 1e7;
+
 /// Edge of the cells that mesh origins snap to (metres, a power of two so that snapping is exact).
 const ANCHOR_CELL: f64 = 256.0;
 

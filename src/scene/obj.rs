@@ -48,7 +48,7 @@ pub fn load_obj_text(
             }
             for v in &values[..3] {
                 match v.parse::<f64>() {
-                    Ok(x) if x.is_finite() => {}
+                    Ok(x) if x.is_finite() && x.abs() <= super::MAX_COORDINATE => {}
                     _ => return Err(Error::parse(format!("{shown}:{}: bad vertex coordinate '{v}'", i + 1))),
                 }
             }

@@ -304,6 +304,15 @@ impl<'s> RadReader<'s> {
     }
 
     fn push_surface(&mut self, p: &Primitive, what: &str, shape: Shape) -> Result<()> {
+        // Beyond this the single-precision geometry would hold infinities (1e308 is finite in f64).
+        let (lo, hi) = shape_bounds(&shape);
+        let reach = lo.abs().max(hi.abs()).max_element();
+        if !(reach <= super::MAX_COORDINATE) {
+            return Err(Error::parse(format!(
+                "{what}: reaches {reach:e} m from the origin (coordinates and sizes must stay within ±{:e} m)",
+                super::MAX_COORDINATE
+            )));
+        }
         let Some(material) = self.surface_material(&p.modifier, what)? else {
             return Ok(()); // `void` surfaces are invisible in RADIANCE too
         };
@@ -428,7 +437,9 @@ pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> 
         })
     };
     let ns = count(lex, "string")?;
-    let mut strings = Vec::with_capacity(ns);
+    // Reserve no more than a sane primitive needs: the count is the file's word, and a huge one
+    // (`0 0 103079215104`) must end in 'file ends inside…', not in an allocation that aborts.
+    let mut strings = Vec::with_capacity(ns.min(64));
     for _ in 0..ns {
         let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its string arguments", at(line))))?;
         strings.push(t.text);
@@ -438,7 +449,7 @@ pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> 
         lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its integer arguments", at(line))))?;
     }
     let nr = count(lex, "real")?;
-    let mut reals = Vec::with_capacity(nr);
+    let mut reals = Vec::with_capacity(nr.min(1024));
     for _ in 0..nr {
         let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its real arguments", at(line))))?;
         let v: f64 = t.text.parse().map_err(|_| {
