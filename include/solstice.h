@@ -775,7 +775,7 @@ void sol_matrix_free(struct SolMatrix *matrix);
  * visible transmittance `transmittance` a manufacturer quotes (clear glass, n = 1.52, RADIANCE's
  * conversion tn = (sqrt(0.8402528435 + 0.0072522239 T²) − 0.9166530661) / 0.0036261119 / T; a
  * 0.88 pane has transmissivity 0.958). Transmittance must be finite and in [0, T_max] where
- * T_max ≈ 0.9166 is the most such a pane transmits (transmissivity 1); otherwise
+ * T_max ≈ 0.9183 is the most such a pane transmits (transmissivity 1); otherwise
  * `SOL_STATUS_INVALID_ARGUMENT`.
  *
  * # Safety
