@@ -8,8 +8,6 @@ use super::{Mesh, MaterialId, ModifierDef, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DVec3};
 
-/// Largest accepted coordinate magnitude (metres): beyond this f32 offsets lose all precision.
-
 impl Scene {
     fn check_mesh_id(&self, id: usize) -> Result<()> {
         match self.meshes.get(id) {

@@ -307,7 +307,7 @@ impl<'s> RadReader<'s> {
         // Beyond this the single-precision geometry would hold infinities (1e308 is finite in f64).
         let (lo, hi) = shape_bounds(&shape);
         let reach = lo.abs().max(hi.abs()).max_element();
-        if !(reach <= super::MAX_COORDINATE) {
+        if reach.is_nan() || reach > super::MAX_COORDINATE {
             return Err(Error::parse(format!(
                 "{what}: reaches {reach:e} m from the origin (coordinates and sizes must stay within ±{:e} m)",
                 super::MAX_COORDINATE
