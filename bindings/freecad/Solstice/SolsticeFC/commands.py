@@ -107,6 +107,20 @@ class _RunningPanel:
         self.status.setText(text)
         (App.Console.PrintError if error else App.Console.PrintMessage)(f"Solstice: {text}\n")
 
+    def compute(self, work):
+        """``work()``'s result, or None after saying why there is none (cancelled, or the
+        library's or the file system's error): a failed run claims no result."""
+        import solstice
+
+        try:
+            return work()
+        except solstice.CancelledError:
+            self.progress.setValue(0)
+            self.say(translate("Solstice", "Cancelled: no result."))
+        except (solstice.SolsticeError, OSError, ValueError, TypeError) as e:
+            self.say(str(e), error=True)
+        return None
+
     def getStandardButtons(self):
         return int(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
 
@@ -187,8 +201,6 @@ class DaylightAutonomyPanel(_RunningPanel):
                     legend=(self.legend_min.value(), self.legend_max.value()))
 
     def run(self) -> bool:
-        import solstice
-
         v = self.values()
         lo, hi = v.pop("legend")
         if not hi > lo:
@@ -198,14 +210,9 @@ class DaylightAutonomyPanel(_RunningPanel):
             self.say(translate("Solstice", "Choose a weather file (EPW)."), error=True)
             return False
         self.say(translate("Solstice", "Computing a year of daylight…"))
-        try:
-            result = daylight_autonomy(self.doc, self.faces, v.pop("epw"), progress=self.on_progress, **v)
-        except solstice.CancelledError:
-            self.progress.setValue(0)
-            self.say(translate("Solstice", "Cancelled: no result."))
-            return False
-        except (solstice.SolsticeError, OSError, ValueError, TypeError) as e:
-            self.say(str(e), error=True)
+        epw = v.pop("epw")
+        result = self.compute(lambda: daylight_autonomy(self.doc, self.faces, epw, progress=self.on_progress, **v))
+        if result is None:
             return False
         self.result = result
         self.doc.openTransaction("Solstice daylight autonomy")  # one undo step for all results
@@ -340,22 +347,18 @@ class GlareViewPanel(_RunningPanel):
                     hour=self.hour.value())
 
     def run(self) -> bool:
-        import solstice
-
         pos, d, up, _ = self.camera
-        try:
+
+        def render():
             sky = self.sky()
             view = fisheye_view(pos, d, up)
             self.say(translate("Solstice", "Rendering…"))
-            result = glare_view(self.doc, view, sky, size=self.size.value(), passes=self.passes.value(),
-                                progress=self.on_progress, falsecolor_min=self.fc_min.value(),
-                                falsecolor_max=self.fc_max.value())
-        except solstice.CancelledError:
-            self.progress.setValue(0)
-            self.say(translate("Solstice", "Cancelled: no result."))
-            return False
-        except (solstice.SolsticeError, OSError, ValueError, TypeError) as e:
-            self.say(str(e), error=True)
+            return glare_view(self.doc, view, sky, size=self.size.value(), passes=self.passes.value(),
+                              progress=self.on_progress, falsecolor_min=self.fc_min.value(),
+                              falsecolor_max=self.fc_max.value())
+
+        result = self.compute(render)
+        if result is None:
             return False
         self.result = result
         g = result.glare
