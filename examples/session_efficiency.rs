@@ -64,14 +64,23 @@ fn main() {
             let t = Instant::now();
             let pass = renderer.pass(p);
             times.push(t.elapsed().as_secs_f64());
-            ev_passes.push(pass.iter().zip(&ev_weight).map(|(c, w)| w * solstice::image::display::luminance(*c) as f64).sum::<f64>());
+            ev_passes.push(
+                pass.iter()
+                    .zip(&ev_weight)
+                    .map(|(c, w)| w * solstice::image::display::luminance(*c) as f64)
+                    .sum::<f64>(),
+            );
             acc.add_pass(&pass);
         }
         #[cfg(feature = "count-rays")]
         {
             let (c, s) = solstice::accel::ray_counts();
             let per = (passes as usize * camera.width * camera.height) as f64;
-            println!("{vf:11} rays/px/pass: {:.2} closest-hit + {:.2} shadow", (c - rays0.0) as f64 / per, (s - rays0.1) as f64 / per);
+            println!(
+                "{vf:11} rays/px/pass: {:.2} closest-hit + {:.2} shadow",
+                (c - rays0.0) as f64 / per,
+                (s - rays0.1) as f64 / per
+            );
         }
         times.sort_by(f64::total_cmp);
         let time = times[times.len() / 2];

@@ -16,10 +16,7 @@ static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// The temporary path beside `path`, unique to this process and call.
 fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "output".into());
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     path.with_file_name(format!(".{name}.{}.{n}.part", std::process::id()))
 }
@@ -49,10 +46,7 @@ pub fn write_with(path: impl AsRef<Path>, body: impl FnOnce(&mut BufWriter<File>
 /// Writes `bytes` to `path` atomically (see [`write_with`]).
 pub fn write(path: impl AsRef<Path>, bytes: &[u8]) -> Result<()> {
     let path = path.as_ref();
-    write_with(path, |w| {
-        w.write_all(bytes)
-            .map_err(|e| Error::io(format!("cannot write '{}': {e}", path.display())))
-    })
+    write_with(path, |w| w.write_all(bytes).map_err(|e| Error::io(format!("cannot write '{}': {e}", path.display()))))
 }
 
 #[cfg(test)]
@@ -67,10 +61,8 @@ mod tests {
     }
 
     fn entries(d: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
+        let mut v: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
         v.sort();
         v
     }

@@ -17,8 +17,8 @@
 //! - [`weather`]: EPW and `.wea` weather readers, NREL solar position (SPA)
 
 pub mod accel;
-pub mod atomic;
 pub mod annual;
+pub mod atomic;
 pub mod bench;
 pub mod color;
 pub mod error;

@@ -23,9 +23,11 @@ pub fn parse_points(text: &str, source: &str) -> Result<Vec<Sensor>> {
         }
         let mut v = [0.0f64; 6];
         for (k, s) in values.iter().enumerate() {
-            v[k] = s.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                Error::parse(format!("{source}:{}: '{s}' is not a finite number", i + 1))
-            })?;
+            v[k] = s
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| Error::parse(format!("{source}:{}: '{s}' is not a finite number", i + 1)))?;
         }
         let direction = DVec3::new(v[3], v[4], v[5]);
         if direction.length() == 0.0 {

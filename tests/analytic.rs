@@ -25,15 +25,22 @@ fn uniform_sky_hand_written() {
     let expected = 179.0 * PI * l;
     for r in &res {
         let rel = (r.lux - expected) / expected;
-        println!("uniform sky: E = {:.3} lux, expected {expected:.3}, rel {rel:+.5}, SE {:.4} ({} samples)", r.lux, r.std_error_lux, r.samples);
+        println!(
+            "uniform sky: E = {:.3} lux, expected {expected:.3}, rel {rel:+.5}, SE {:.4} ({} samples)",
+            r.lux, r.std_error_lux, r.samples
+        );
         // The SE must be small enough that the 0.5 % acceptance means something.
         assert!(r.std_error_lux < 0.001 * expected, "SE {} too large for a 0.5 % test", r.std_error_lux);
         // Acceptance: within 0.5 % (the formula is exact here).
         assert!((r.lux - expected).abs() <= 0.005 * expected, "uniform sky E = {} lux, expected {expected}", r.lux);
         // Statistical consistency: the formula is exact, so the error must also be within 4·SE
         // (+0.05 % for single-precision accumulation), which is stricter than 0.5 % here.
-        assert!((r.lux - expected).abs() <= K * r.std_error_lux + 5e-4 * expected,
-            "uniform sky E = {} lux, expected {expected} (SE {})", r.lux, r.std_error_lux);
+        assert!(
+            (r.lux - expected).abs() <= K * r.std_error_lux + 5e-4 * expected,
+            "uniform sky E = {} lux, expected {expected} (SE {})",
+            r.lux,
+            r.std_error_lux
+        );
     }
 }
 
@@ -78,7 +85,10 @@ fn uniform_gensky_sky() {
     let reference = integrate_upper(&|d| f.eval(d));
     let pi_l = 179.0 * PI * zenith;
     let blend = (reference - pi_l) / pi_l;
-    println!("gensky -u: zenith {zenith}, ground {}, ∫ = {reference:.2} lux, π·L·179 = {pi_l:.2} (blend effect {blend:+.4})", args[2]);
+    println!(
+        "gensky -u: zenith {zenith}, ground {}, ∫ = {reference:.2} lux, π·L·179 = {pi_l:.2} (blend effect {blend:+.4})",
+        args[2]
+    );
     let res = run(&prep, &[sensor([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])], &options(12, 0.001));
     let r = &res[0];
     println!("gensky -u: E = {:.2} lux ± {:.2}", r.lux, r.std_error_lux);
@@ -107,12 +117,25 @@ fn cie_overcast_sky() {
     assert!((pure - cie).abs() < 1e-5 * cie, "quadrature {pure} vs 7π/9·Lz {cie}");
     let reference = integrate_upper(&|d| f.eval(d));
     let blend = (reference - cie) / cie;
-    println!("CIE overcast: Lz = {lz:.1} cd/m², 7π/9·Lz = {cie:.1} lux, ∫ skybr = {reference:.1} lux (blend effect {blend:+.5})");
+    println!(
+        "CIE overcast: Lz = {lz:.1} cd/m², 7π/9·Lz = {cie:.1} lux, ∫ skybr = {reference:.1} lux (blend effect {blend:+.5})"
+    );
     let res = run(&prep, &[sensor([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])], &options(13, 0.001));
     let r = &res[0];
-    println!("CIE overcast: E = {:.1} lux ± {:.1} ({} samples), rel to 7π/9·Lz {:+.5}", r.lux, r.std_error_lux, r.samples, (r.lux - cie) / cie);
+    println!(
+        "CIE overcast: E = {:.1} lux ± {:.1} ({} samples), rel to 7π/9·Lz {:+.5}",
+        r.lux,
+        r.std_error_lux,
+        r.samples,
+        (r.lux - cie) / cie
+    );
     assert!(r.std_error_lux < 0.001 * cie);
-    assert!((r.lux - reference).abs() <= K * r.std_error_lux + 1e-5 * reference, "E {} vs ∫ {reference} (SE {})", r.lux, r.std_error_lux);
+    assert!(
+        (r.lux - reference).abs() <= K * r.std_error_lux + 1e-5 * reference,
+        "E {} vs ∫ {reference} (SE {})",
+        r.lux,
+        r.std_error_lux
+    );
     assert!((r.lux - cie).abs() <= 0.005 * cie + blend.abs() * cie + K * r.std_error_lux);
 }
 
@@ -146,11 +169,7 @@ fn integrating_sphere() {
         )
     };
     // Sensors 1 cm inside the wall (the tessellated wall lies at most 0.4 mm inside R), facing the centre.
-    let dirs = [
-        DVec3::new(1.0, 0.0, 0.0),
-        DVec3::new(0.0, -1.0, 0.0),
-        DVec3::new(-0.48, 0.6, 0.64),
-    ];
+    let dirs = [DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, -1.0, 0.0), DVec3::new(-0.48, 0.6, 0.64)];
     let d = big_r - 0.01;
     let sensors: Vec<_> = dirs.iter().map(|u| sensor((*u * d).into(), (-*u).into())).collect();
 
@@ -163,7 +182,10 @@ fn integrating_sphere() {
         // The tessellated light sphere is a polyhedron inscribed in the sphere: its projected
         // area is smaller than πr² by about the area deficit (a/4πr² − 1), allowed here.
         let deficit = 1.0 - a_light / (4.0 * PI * r * r);
-        println!("sphere direct[{i}]: {:.2} ± {:.3} lux, analytic {e_direct_analytic:.2} (area deficit {deficit:.4})", e.lux, e.std_error_lux);
+        println!(
+            "sphere direct[{i}]: {:.2} ± {:.3} lux, analytic {e_direct_analytic:.2} (area deficit {deficit:.4})",
+            e.lux, e.std_error_lux
+        );
         assert!((e.lux - e_direct_analytic).abs() <= (deficit + 0.002) * e_direct_analytic + K * e.std_error_lux);
     }
     for rho in [0.5, 0.8] {
@@ -190,7 +212,10 @@ fn integrating_sphere() {
         let n = pooled.len() as f64;
         let mean = pooled.iter().map(|p| p.0).sum::<f64>() / n;
         let se = pooled.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt() / n;
-        println!("sphere ρ={rho}: mean indirect {mean:.2} ± {se:.2}, analytic {e_ind:.2} (rel {:+.4})", (mean - e_ind) / e_ind);
+        println!(
+            "sphere ρ={rho}: mean indirect {mean:.2} ± {se:.2}, analytic {e_ind:.2} (rel {:+.4})",
+            (mean - e_ind) / e_ind
+        );
         assert!(se < 0.003 * e_ind, "pooled SE {se} too large for a 1 % test");
         assert!((mean - e_ind).abs() <= 0.01 * e_ind, "ρ={rho}: mean indirect {mean} vs {e_ind}");
     }

@@ -58,7 +58,14 @@ fn office(blinds: bool) -> (PreparedScene, Vec<Sensor>, WeatherData) {
     (PreparedScene::new(&scene), sensors, weather)
 }
 
-fn run(prep: &PreparedScene, sensors: &[Sensor], weather: &WeatherData, samples: u32, seed: u32, hourly: bool) -> AnnualResult {
+fn run(
+    prep: &PreparedScene,
+    sensors: &[Sensor],
+    weather: &WeatherData,
+    samples: u32,
+    seed: u32,
+    hourly: bool,
+) -> AnnualResult {
     let mut opts = AnnualOptions { hourly, ..AnnualOptions::default() };
     opts.dc.samples = samples;
     opts.dc.seed = seed;
@@ -160,7 +167,12 @@ fn compare(case: &str, r: &AnnualResult, reference: &Reference) -> Diff {
         da_mean: da.iter().sum::<f64>() / n,
         bias: bias(&reference.mean_lux),
         bias_true: bias(&reference.mean_lux_true),
-        ase_hours_mean_true: hours.iter().zip(&reference.ase_hours_true).map(|(a, b)| f64::from(*a) - f64::from(*b)).sum::<f64>() / n,
+        ase_hours_mean_true: hours
+            .iter()
+            .zip(&reference.ase_hours_true)
+            .map(|(a, b)| f64::from(*a) - f64::from(*b))
+            .sum::<f64>()
+            / n,
         ase_hours_max_true: hours.iter().zip(&reference.ase_hours_true).map(|(a, b)| a.abs_diff(*b)).max().unwrap(),
     };
     eprintln!(
@@ -186,7 +198,12 @@ fn office_annual_against_radiance_pipeline() {
     let r = run(&prep, &sensors, &weather, SAMPLES, 1, true);
     let d = compare("office", &r, &reference("plain"));
     // Acceptance: mean bias ≤ 2 %. Met with a wide margin against both references.
-    assert!(d.bias.abs() <= 2.0 && d.bias_true.abs() <= 2.0, "mean bias {:.2} % / {:.2} % (acceptance 2 %)", d.bias, d.bias_true);
+    assert!(
+        d.bias.abs() <= 2.0 && d.bias_true.abs() <= 2.0,
+        "mean bias {:.2} % / {:.2} % (acceptance 2 %)",
+        d.bias,
+        d.bias_true
+    );
     // Acceptance: sDA within 2 points. HONEST TOLERANCE 3: at 4096 paths the sDA of a single
     // seed scatters by ±1.3 points (seed 2 is −2.5); at 16384 paths every seed measured is within
     // 0.6 of RADIANCE's, so the criterion holds where the noise allows it to be tested.
@@ -200,7 +217,12 @@ fn office_annual_against_radiance_pipeline() {
     // 8–13 points at 4096 paths, 4.6–8.6 at 16384, with DA RMS 1.3–1.5 and mean +0.4 points —
     // consistent with the combined noise (BENCHMARKS.md §8). HONEST TOLERANCES: max |Δ| ≤ 16 (the
     // largest of the seeds plus a noise margin), RMS ≤ 3.0, |mean| ≤ 1.0 (a bias check).
-    assert!(d.da_max <= 16.0, "DA of sensor {} differs by {:.2} points (noise-widened tolerance 16)", d.da_max_at, d.da_max);
+    assert!(
+        d.da_max <= 16.0,
+        "DA of sensor {} differs by {:.2} points (noise-widened tolerance 16)",
+        d.da_max_at,
+        d.da_max
+    );
     assert!(d.da_rms <= 3.0, "DA RMS difference {:.2} points (noise-widened tolerance 3)", d.da_rms);
     assert!(d.da_mean.abs() <= 1.0, "mean DA difference {:.2} points", d.da_mean);
     // The direct sun (ASE's input) against RADIANCE's sun at the true position: Solstice traces
@@ -278,7 +300,10 @@ fn annual_components_driver() {
     let dc = daylight_coefficients(&prep, &sensors, &opts.dc, &mut |_| {}, &cancel).unwrap();
     let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
     for (name, m) in [("dc_total.mtx", &dc.total), ("dc_indirect.mtx", &dc.indirect)] {
-        Matrix::from_vec(sensors.len(), dc.patches, 3, flat(m)).unwrap().save(out.join(name), MatrixFormat::Float).unwrap();
+        Matrix::from_vec(sensors.len(), dc.patches, 3, flat(m))
+            .unwrap()
+            .save(out.join(name), MatrixFormat::Float)
+            .unwrap();
     }
     let steps = time_steps(&weather, &SkyMatrixOptions::default()).unwrap();
     let suns: Vec<SunStep> = steps.iter().map(|s| SunStep::from_time_step(s, [1.0; 3])).collect();
@@ -302,7 +327,8 @@ fn annual_glare_counts_the_hours_of_the_hourly_illuminance() {
     let (prep, sensors, weather) = office(false);
     let grid: Vec<Sensor> = sensors.iter().step_by(20).cloned().collect();
     let eyes = [glam::DVec3::new(1.2, 0.9, 1.2), glam::DVec3::new(1.8, 4.0, 1.2), glam::DVec3::new(2.4, 7.5, 1.2)];
-    let g = GlareViews::horizontal(&eyes, AnnualGlareOptions { directions: 4, ..AnnualGlareOptions::default() }).unwrap();
+    let g =
+        GlareViews::horizontal(&eyes, AnnualGlareOptions { directions: 4, ..AnnualGlareOptions::default() }).unwrap();
     let mut opts = AnnualOptions { glare: Some(g.clone()), ..AnnualOptions::default() };
     opts.dc.samples = 256;
     let cancel = AtomicBool::new(false);
@@ -319,7 +345,8 @@ fn annual_glare_counts_the_hours_of_the_hourly_illuminance() {
         assert_eq!(hours as usize, counted, "view {v}");
     }
     // The grid metrics are those of a run without views.
-    let c = annual(&prep, &grid, &weather, &AnnualOptions { glare: None, ..opts.clone() }, &mut |_, _| {}, &cancel).unwrap();
+    let c = annual(&prep, &grid, &weather, &AnnualOptions { glare: None, ..opts.clone() }, &mut |_, _| {}, &cancel)
+        .unwrap();
     assert_eq!(a.metrics, c.metrics);
     // Front eye: direction 2 of 4 looks at the window (−Y), direction 0 at the back wall (+Y).
     let (toward, away) = (glare.glare_hours[2], glare.glare_hours[0]);

@@ -30,11 +30,7 @@ fn profile_dir() -> PathBuf {
         return dir.to_path_buf();
     }
     let target = root().join("target");
-    if cfg!(debug_assertions) {
-        target.join("debug")
-    } else {
-        target.join("release")
-    }
+    if cfg!(debug_assertions) { target.join("debug") } else { target.join("release") }
 }
 
 /// The freshest libsolstice.so of this profile. `cargo test` rebuilds the library into
@@ -59,18 +55,10 @@ fn find_library() -> PathBuf {
     if release {
         cmd.arg("--release");
     }
-    eprintln!(
-        "libsolstice.so not found in {}; running {cmd:?}",
-        dir.display()
-    );
+    eprintln!("libsolstice.so not found in {}; running {cmd:?}", dir.display());
     let status = cmd.status().expect("cannot run cargo to build the library");
     assert!(status.success(), "cargo build --lib failed");
-    newest(&dir).unwrap_or_else(|| {
-        panic!(
-            "cargo build did not produce {}/libsolstice.so",
-            dir.display()
-        )
-    })
+    newest(&dir).unwrap_or_else(|| panic!("cargo build did not produce {}/libsolstice.so", dir.display()))
 }
 
 /// Copy the library into its own directory so that gcc's `-L`/rpath see exactly that file.
@@ -95,12 +83,7 @@ enum Checker {
 }
 
 fn have(program: &str, arg: &str) -> bool {
-    Command::new(program)
-        .arg(arg)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+    Command::new(program).arg(arg).stdout(Stdio::null()).stderr(Stdio::null()).status().is_ok_and(|s| s.success())
 }
 
 /// ASan when a sanitized probe compiles and runs (and catches a leak), else valgrind.
@@ -126,16 +109,9 @@ fn choose_checker(work: &Path) -> Checker {
         .status()
         .is_ok_and(|s| s.success());
     if compiled {
-        let clean = Command::new(&exe)
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
+        let clean = Command::new(&exe).stderr(Stdio::null()).status().is_ok_and(|s| s.success());
         // With an argument the probe leaks: LeakSanitizer must notice (it fails under ptrace limits).
-        let leak_caught = Command::new(&exe)
-            .arg("leak")
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| !s.success());
+        let leak_caught = Command::new(&exe).arg("leak").stderr(Stdio::null()).status().is_ok_and(|s| !s.success());
         if clean && leak_caught {
             return Checker::Asan;
         }
@@ -143,9 +119,7 @@ fn choose_checker(work: &Path) -> Checker {
     if have("valgrind", "--version") {
         return Checker::Valgrind;
     }
-    eprintln!(
-        "warning: neither AddressSanitizer nor valgrind works here; running the C tests unchecked"
-    );
+    eprintln!("warning: neither AddressSanitizer nor valgrind works here; running the C tests unchecked");
     Checker::None
 }
 
@@ -187,28 +161,19 @@ fn run_with_timeout(mut cmd: Command, what: &str) -> (bool, String) {
     match status {
         Some(s) if s.success() => (true, text),
         Some(s) => (false, format!("{what} exited with {s}\n{text}")),
-        None => (
-            false,
-            format!("{what} ran longer than {RUN_TIMEOUT:?} and was killed\n{text}"),
-        ),
+        None => (false, format!("{what} ran longer than {RUN_TIMEOUT:?} and was killed\n{text}")),
     }
 }
 
 #[test]
 fn c_clients_pass() {
     let root = root();
-    assert!(
-        have("gcc", "--version"),
-        "gcc is needed for the C ABI tests (apt-get install gcc libc6-dev)"
-    );
+    assert!(have("gcc", "--version"), "gcc is needed for the C ABI tests (apt-get install gcc libc6-dev)");
     let work = profile_dir().join("c-tests");
     std::fs::create_dir_all(&work).unwrap();
     let lib_dir = library_dir(&work);
     let checker = choose_checker(&work);
-    eprintln!(
-        "C ABI tests: library {}/libsolstice.so, checker {checker:?}",
-        lib_dir.display()
-    );
+    eprintln!("C ABI tests: library {}/libsolstice.so, checker {checker:?}", lib_dir.display());
 
     let mut sources: Vec<PathBuf> = std::fs::read_dir(root.join("tests/c"))
         .expect("tests/c is missing")
@@ -264,26 +229,13 @@ fn c_clients_pass() {
         };
         cmd.arg(&root)
             .env("LD_LIBRARY_PATH", &lib_dir)
-            .env(
-                "ASAN_OPTIONS",
-                "detect_leaks=1:abort_on_error=0:exitcode=98",
-            )
-            .env(
-                "UBSAN_OPTIONS",
-                "print_stacktrace=1:halt_on_error=1:exitcode=97",
-            );
+            .env("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=98")
+            .env("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1:exitcode=97");
         let (ok, text) = run_with_timeout(cmd, &format!("tests/c/{name}.c ({checker:?})"));
-        eprintln!(
-            "tests/c/{name}.c ({checker:?}): {}\n{text}",
-            if ok { "ok" } else { "FAILED" }
-        );
+        eprintln!("tests/c/{name}.c ({checker:?}): {}\n{text}", if ok { "ok" } else { "FAILED" });
         if !ok {
             failures.push(text);
         }
     }
-    assert!(
-        failures.is_empty(),
-        "C ABI tests failed:\n{}",
-        failures.join("\n\n")
-    );
+    assert!(failures.is_empty(), "C ABI tests failed:\n{}", failures.join("\n\n"));
 }

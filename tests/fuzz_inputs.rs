@@ -35,19 +35,98 @@ fn iterations() -> usize {
 
 /// Tokens that parsers treat specially, spliced in by the mutator.
 const DICTIONARY: &[&[u8]] = &[
-    b"\n", b"\n\n", b"-Y ", b"+X ", b"-X ", b"+Y ", b"FORMAT=32-bit_rle_xyze\n", b"EXPOSURE=0\n",
-    b"EXPOSURE=-1\n", b"EXPOSURE=nan\n", b"VIEW= -vta -vh 400\n", b"99999999", b"-0", b"1e308",
-    b"\x02\x02", b"\x02\x02\x7f\xff", b"\x80", b"\xff", b"\x00", b"-vf", b"-vt", b"-vtq", b"nan", b"inf",
+    b"\n",
+    b"\n\n",
+    b"-Y ",
+    b"+X ",
+    b"-X ",
+    b"+Y ",
+    b"FORMAT=32-bit_rle_xyze\n",
+    b"EXPOSURE=0\n",
+    b"EXPOSURE=-1\n",
+    b"EXPOSURE=nan\n",
+    b"VIEW= -vta -vh 400\n",
+    b"99999999",
+    b"-0",
+    b"1e308",
+    b"\x02\x02",
+    b"\x02\x02\x7f\xff",
+    b"\x80",
+    b"\xff",
+    b"\x00",
+    b"-vf",
+    b"-vt",
+    b"-vtq",
+    b"nan",
+    b"inf",
     // scene text, OBJ/MTL, weather, matrices
-    b" 0 ", b" 1e-300 ", b" -1 ", b" 4294967296 ", b"18446744073709551616", b"!gensky 3 21 12 +s\n",
-    b"!xform -t 1 0 0 ", b"!xform -a 1000000 -t 1 0 0 ", b"!genbox m b 1 1 1\n", b"!genbox m b 1 1 1 -r .1\n",
-    b"!genprism m p 3 0 0 1 0 0 1 -l 0 0 1\n", b"-rx 90 ", b"-s 0 ", b"-i 3 ", b"-e ", b"-n n ", b"void ", b"alias ",
-    b"inherit ", b"sphere ", b"polygon ", b"cone ", b"ring ", b"cylinder ", b"source ", b"mirror ", b"glass ",
-    b"antimatter ", b"illum ", b"brightfunc ", b"mixfunc ", b"trans ", b"plastic ", b"light ", b"glow ",
-    b"v 0 0 0\n", b"f 1 2 3\n", b"f -1 -2 -3\n", b"f 1/1/1 2/2/2 3/3/3\n", b"f 0 0 0\n", b"vt 0 0\n",
-    b"vn 0 0 1\n", b"usemtl a\n", b"mtllib office.mtl\n", b"newmtl a\n", b"Kd 1 1 1\n", b"d 0.5\n", b"Tr x\n",
-    b"o x\n", b"g x\n", b",", b",,", b"9999", b"-9999", b"NROWS=", b"NCOLS=", b"NCOMP=", b"FORMAT=float\n",
-    b"FORMAT=double\n", b"FORMAT=ascii\n", b"BigEndian=1\n", b"\t", b"\r\n", b"#", b"\xef\xbb\xbf", b"2/29", b"12/31",
+    b" 0 ",
+    b" 1e-300 ",
+    b" -1 ",
+    b" 4294967296 ",
+    b"18446744073709551616",
+    b"!gensky 3 21 12 +s\n",
+    b"!xform -t 1 0 0 ",
+    b"!xform -a 1000000 -t 1 0 0 ",
+    b"!genbox m b 1 1 1\n",
+    b"!genbox m b 1 1 1 -r .1\n",
+    b"!genprism m p 3 0 0 1 0 0 1 -l 0 0 1\n",
+    b"-rx 90 ",
+    b"-s 0 ",
+    b"-i 3 ",
+    b"-e ",
+    b"-n n ",
+    b"void ",
+    b"alias ",
+    b"inherit ",
+    b"sphere ",
+    b"polygon ",
+    b"cone ",
+    b"ring ",
+    b"cylinder ",
+    b"source ",
+    b"mirror ",
+    b"glass ",
+    b"antimatter ",
+    b"illum ",
+    b"brightfunc ",
+    b"mixfunc ",
+    b"trans ",
+    b"plastic ",
+    b"light ",
+    b"glow ",
+    b"v 0 0 0\n",
+    b"f 1 2 3\n",
+    b"f -1 -2 -3\n",
+    b"f 1/1/1 2/2/2 3/3/3\n",
+    b"f 0 0 0\n",
+    b"vt 0 0\n",
+    b"vn 0 0 1\n",
+    b"usemtl a\n",
+    b"mtllib office.mtl\n",
+    b"newmtl a\n",
+    b"Kd 1 1 1\n",
+    b"d 0.5\n",
+    b"Tr x\n",
+    b"o x\n",
+    b"g x\n",
+    b",",
+    b",,",
+    b"9999",
+    b"-9999",
+    b"NROWS=",
+    b"NCOLS=",
+    b"NCOMP=",
+    b"FORMAT=float\n",
+    b"FORMAT=double\n",
+    b"FORMAT=ascii\n",
+    b"BigEndian=1\n",
+    b"\t",
+    b"\r\n",
+    b"#",
+    b"\xef\xbb\xbf",
+    b"2/29",
+    b"12/31",
 ];
 
 fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
@@ -156,7 +235,11 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], rng_seed: u64, iters: usize, mut check: i
         if result.is_ok() && PANICS.with(|c| c.get()) != panics {
             current.lock().unwrap().done = true;
             let path = save_failure(name, "caught-panic", &input);
-            panic!("fuzz {name}: a panic inside the reader was caught, input saved as {}: {:?}", path.display(), escaped(&input));
+            panic!(
+                "fuzz {name}: a panic inside the reader was caught, input saved as {}: {:?}",
+                path.display(),
+                escaped(&input)
+            );
         }
         current.lock().unwrap().since = None;
         match result {
@@ -176,7 +259,12 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], rng_seed: u64, iters: usize, mut check: i
         if took > allowed {
             current.lock().unwrap().done = true;
             let path = save_failure(name, "slow", &input);
-            panic!("fuzz {name}: {took:?} for {} bytes, saved as {}: {:?}", input.len(), path.display(), escaped(&input));
+            panic!(
+                "fuzz {name}: {took:?} for {} bytes, saved as {}: {:?}",
+                input.len(),
+                path.display(),
+                escaped(&input)
+            );
         }
     }
     current.lock().unwrap().done = true;
@@ -221,8 +309,8 @@ fn check_picture(p: &Picture) {
 #[test]
 fn rgbe_reader_survives_mutations() {
     let seeds = [
-        rgbe::write(&sample_picture(40, 6)),  // new-style RLE
-        rgbe::write(&sample_picture(8, 3)),   // flat scanlines
+        rgbe::write(&sample_picture(40, 6)), // new-style RLE
+        rgbe::write(&sample_picture(8, 3)),  // flat scanlines
         b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n+Y 2 -X 3\n\x01\x01\x01\x80\x01\x01\x01\x05\x10\x20\x30\x81".to_vec(),
     ];
     let mut rng = Rng(0x9e3779b97f4a7c15);
@@ -301,7 +389,11 @@ fn coordinates_beyond_f32_are_an_error() {
 /// process (found by the fuzzer through sol_material_define).
 #[test]
 fn huge_argument_count_is_an_error() {
-    for text in ["void plastic p 0 0 103079215104 .5", "void plastic p 103079215104 a b", "void plastic p 0 0 18446744073709551615"] {
+    for text in [
+        "void plastic p 0 0 103079215104 .5",
+        "void plastic p 103079215104 a b",
+        "void plastic p 0 0 18446744073709551615",
+    ] {
         let mut scene = Scene::new();
         assert!(solstice::scene::rad::load_rad_text(&mut scene, text, "huge.rad").is_err(), "{text}");
     }
@@ -388,8 +480,7 @@ fn obj_and_mtl_readers_survive_mutations() {
         }
         let text = String::from_utf8_lossy(&obj);
         let mtl = String::from_utf8_lossy(&mtl).into_owned();
-        let accepted =
-            solstice::scene::obj::load_obj_text(&mut scene, &text, "fuzz.obj", &|_| Ok(mtl.clone())).is_ok();
+        let accepted = solstice::scene::obj::load_obj_text(&mut scene, &text, "fuzz.obj", &|_| Ok(mtl.clone())).is_ok();
         if accepted {
             check_scene(&scene);
         }
@@ -459,16 +550,20 @@ fn matrix_reader_survives_mutations() {
         mat.write(&mut bare, &WriteOptions { header: false, ..WriteOptions::new(format) }).unwrap();
         seeds.push(bare);
     }
-    seeds.push(b"#?RADIANCE\ngendaymtx -m 1\nLATLONG= 36.1 79.95\nNROWS=2\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n\
+    seeds.push(
+        b"#?RADIANCE\ngendaymtx -m 1\nLATLONG= 36.1 79.95\nNROWS=2\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n\
                  1 2 3\t4 5 6\n\n7 8 9\t1e-3 2e3 -0\n"
-        .to_vec());
+            .to_vec(),
+    );
     let mut k = 0usize;
     let ok = fuzz("matrix", &seeds, 0x452821e638d01377 ^ 0x77, iterations(), |input| {
         k += 1;
         let options = match k % 4 {
             0 => ReadOptions::default(),
             1 => ReadOptions { cols: Some(4), ..Default::default() },
-            2 => ReadOptions { cols: Some(3), ncomp: Some(1), format: Some(MatrixFormat::Double), ..Default::default() },
+            2 => {
+                ReadOptions { cols: Some(3), ncomp: Some(1), format: Some(MatrixFormat::Double), ..Default::default() }
+            }
             _ => ReadOptions { rows: Some(3), cols: Some(4), format: Some(MatrixFormat::Float), ..Default::default() },
         };
         match Matrix::parse(input, "fuzz", &options) {
@@ -486,10 +581,8 @@ fn matrix_reader_survives_mutations() {
 
 #[test]
 fn points_reader_survives_mutations() {
-    let seeds = vec![
-        sample("grid.pts"),
-        b"# sensors\n0 0 0 0 0 1\n\n1.5 -2 3e2\t0 0 -1  # desk\r\n1 1 1 1 1 1\n".to_vec(),
-    ];
+    let seeds =
+        vec![sample("grid.pts"), b"# sensors\n0 0 0 0 0 1\n\n1.5 -2 3e2\t0 0 -1  # desk\r\n1 1 1 1 1 1\n".to_vec()];
     let ok = fuzz("points", &seeds, 0xbe5466cf34e90c6c, iterations(), |input| {
         let text = String::from_utf8_lossy(input);
         match solstice::points::parse_points(&text, "fuzz.pts") {

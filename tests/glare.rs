@@ -12,9 +12,7 @@ use solstice::image::{View, rgbe};
 use solstice::metrics::{GlareOptions, GlareResult, LuminanceImage, PixelGeometry, evaluate};
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/glare")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/glare").join(name)
 }
 
 struct Case {
@@ -31,12 +29,7 @@ fn cases() -> Vec<Case> {
             let mut f = l.split('\t');
             let id = f.next().unwrap().to_string();
             let picture = f.next().expect("picture column").to_string();
-            let args = f
-                .next()
-                .unwrap_or("")
-                .split_whitespace()
-                .map(String::from)
-                .collect();
+            let args = f.next().unwrap_or("").split_whitespace().map(String::from).collect();
             Case { id, picture, args }
         })
         .collect()
@@ -101,11 +94,7 @@ fn parse(text: &str) -> Printed {
         }
     }
     assert_eq!(names.len(), values.len(), "malformed line in\n{text}");
-    Printed {
-        sources,
-        names,
-        values,
-    }
+    Printed { sources, names, values }
 }
 
 /// Two printed numbers agree up to the last printed digit (and a little more for the
@@ -159,11 +148,7 @@ fn matches_evalglare_reference_outputs() {
         let reference = std::fs::read_to_string(data(&format!("{}.out", case.id)))
             .unwrap_or_else(|e| panic!("{}.out: {e}", case.id));
         let (r, detailed) = run(case);
-        let ours = if detailed {
-            r.evalglare_detailed()
-        } else {
-            r.evalglare_line() + "\n"
-        };
+        let ours = if detailed { r.evalglare_detailed() } else { r.evalglare_line() + "\n" };
         if ours == reference {
             exact += 1;
         }
@@ -174,34 +159,20 @@ fn matches_evalglare_reference_outputs() {
                 failures.push(format!("{}: {} = {a}, evalglare {b}", case.id, e.names[j]));
             }
         }
-        assert_eq!(
-            e.sources.len(),
-            o.sources.len(),
-            "{}: number of sources",
-            case.id
-        );
+        assert_eq!(e.sources.len(), o.sources.len(), "{}: number of sources", case.id);
         for (i, (rs, es)) in o.sources.iter().zip(&e.sources).enumerate() {
             for (j, (a, b)) in rs.iter().zip(es).enumerate() {
                 // evalglare 3.06 sums r_contrast's denominator into an uninitialised
                 // variable, so that column is not reproducible
                 if SOURCE_COLUMNS[j] != "r_contrast" && !close(*a, *b) {
-                    failures.push(format!(
-                        "{}: source {} {} = {a}, evalglare {b}",
-                        case.id,
-                        i + 1,
-                        SOURCE_COLUMNS[j]
-                    ));
+                    failures.push(format!("{}: source {} {} = {a}, evalglare {b}", case.id, i + 1, SOURCE_COLUMNS[j]));
                 }
             }
         }
         // the struct fields carry the printed numbers
         let field = |name: &str| e.values[e.names.iter().position(|n| n == name).unwrap()];
         let diff = |a: f64, b: f64| {
-            if a.is_nan() && b.is_nan() {
-                0.0
-            } else {
-                (a - b).abs()
-            }
+            if a.is_nan() && b.is_nan() { 0.0 } else { (a - b).abs() }
         };
         worst.dgp = worst.dgp.max(diff(r.dgp, field("dgp")));
         worst.ugr = worst.ugr.max(diff(r.ugr, field("ugr")));
@@ -216,11 +187,7 @@ fn matches_evalglare_reference_outputs() {
             assert!(rel <= 0.005, "{}: E_v {} vs {ev}", case.id, r.ev);
             for (s, row) in r.sources.iter().zip(&e.sources) {
                 assert!(close(s.luminance, row[4]), "{}: source luminance", case.id);
-                assert!(
-                    (s.omega - row[5]).abs() <= 1e-10,
-                    "{}: source solid angle",
-                    case.id
-                );
+                assert!((s.omega - row[5]).abs() <= 1e-10, "{}: source solid angle", case.id);
                 assert_eq!(s.npix as f64, row[1], "{}: source size", case.id);
             }
         }
@@ -233,18 +200,11 @@ fn matches_evalglare_reference_outputs() {
         worst.dgi,
         worst.ev_rel
     );
-    assert!(
-        failures.is_empty(),
-        "differences from evalglare:\n{}",
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "differences from evalglare:\n{}", failures.join("\n"));
 }
 
 fn fisheye() -> solstice::image::ViewFrame {
-    let args: Vec<String> = "-vta -vh 180 -vv 180"
-        .split(' ')
-        .map(String::from)
-        .collect();
+    let args: Vec<String> = "-vta -vh 180 -vv 180".split(' ').map(String::from).collect();
     View::parse_args(&args).unwrap().0.frame().unwrap()
 }
 
@@ -280,11 +240,7 @@ fn geometry_is_reusable_across_images() {
         assert_eq!(r.sources.len(), 1);
         // the source lies right of and above the line of sight
         let s = &r.sources[0];
-        assert!(
-            s.direction[0] > 0.0 && s.direction[2] > 0.0,
-            "{:?}",
-            s.direction
-        );
+        assert!(s.direction[0] > 0.0 && s.direction[2] > 0.0, "{:?}", s.direction);
         results.push(r);
     }
     assert!(results[1].dgp > results[0].dgp && results[1].ugr > results[0].ugr);
@@ -323,14 +279,8 @@ fn bad_pixels_and_views_are_errors() {
     assert!(LuminanceImage::from_picture(&pic, None).is_err());
     // options evalglare would reject
     let img = LuminanceImage::new(w, h, vec![100.0; w * h], f).unwrap();
-    let opts = GlareOptions {
-        task: Some(solstice::metrics::TaskArea {
-            x: 40,
-            y: 3,
-            angle: 0.5,
-        }),
-        ..Default::default()
-    };
+    let opts =
+        GlareOptions { task: Some(solstice::metrics::TaskArea { x: 40, y: 3, angle: 0.5 }), ..Default::default() };
     assert!(evaluate(&img, &geom, &opts).is_err());
 }
 
@@ -338,10 +288,7 @@ fn bad_pixels_and_views_are_errors() {
 fn perspective_with_black_corners_needs_force() {
     // a fisheye rendering labelled -vtv: black corners, as evalglare refuses
     let (w, h) = (64, 64);
-    let args: Vec<String> = "-vtv -vh 100 -vv 100"
-        .split(' ')
-        .map(String::from)
-        .collect();
+    let args: Vec<String> = "-vtv -vh 100 -vv 100".split(' ').map(String::from).collect();
     let f = View::parse_args(&args).unwrap().0.frame().unwrap();
     let mut lum = vec![0.0f32; w * h];
     for row in 0..h {
@@ -355,10 +302,7 @@ fn perspective_with_black_corners_needs_force() {
     let img = LuminanceImage::new(w, h, lum, f).unwrap();
     let geom = PixelGeometry::for_image(&img).unwrap();
     assert!(evaluate(&img, &geom, &GlareOptions::default()).is_err());
-    let forced = GlareOptions {
-        force: true,
-        ..Default::default()
-    };
+    let forced = GlareOptions { force: true, ..Default::default() };
     let r = evaluate(&img, &geom, &forced).unwrap();
     assert!(r.notices.iter().any(|n| n.contains("perspective")));
 }
@@ -374,11 +318,7 @@ fn no_sources_gives_evalglare_zeros() {
     assert_eq!((r.dgi, r.ugr, r.cgi, r.vcp), (0.0, 0.0, 0.0, 100.0));
     assert!((r.dgp - (5.87e-5 * r.ev + 0.159)).abs() < 1e-12);
     // a uniform hemisphere of L gives E_v ≈ πL
-    assert!(
-        (r.ev / (std::f64::consts::PI * 300.0) - 1.0).abs() < 0.02,
-        "{}",
-        r.ev
-    );
+    assert!((r.ev / (std::f64::consts::PI * 300.0) - 1.0).abs() < 0.02, "{}", r.ev);
     assert!(r.evalglare_detailed().starts_with("0 No pixels"));
 }
 
@@ -408,11 +348,7 @@ fn timing_512() {
     for _ in 0..n {
         std::hint::black_box(evaluate(&img, &geom, &opts).unwrap());
     }
-    println!(
-        "512x512: geometry {:?} (once per view), evaluate {:?} per image",
-        tg,
-        t1.elapsed() / n
-    );
+    println!("512x512: geometry {:?} (once per view), evaluate {:?} per image", tg, t1.elapsed() / n);
 }
 
 #[test]
@@ -437,11 +373,7 @@ fn tiny_and_extreme_images_do_not_panic() {
                     GlareOptions::from_evalglare_args(&["-t", "0", "0", "1", "-q", "1"]).unwrap(),
                     GlareOptions::from_evalglare_args(&["-r", "3", "-Y", "10"]).unwrap(),
                 ] {
-                    let opts = GlareOptions {
-                        force: true,
-                        pixel_statistics: true,
-                        ..opts
-                    };
+                    let opts = GlareOptions { force: true, pixel_statistics: true, ..opts };
                     let r = evaluate(&img, &geom, &opts).unwrap();
                     let _ = (r.evalglare_line(), r.evalglare_detailed());
                 }

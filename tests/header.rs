@@ -48,10 +48,7 @@ fn first_difference(a: &str, b: &str) -> String {
 fn header_is_up_to_date() {
     let path: PathBuf = root().join("include/solstice.h");
     let generated = generate();
-    assert!(
-        generated.contains("sol_sensors_compute"),
-        "generated header lacks sol_sensors_compute"
-    );
+    assert!(generated.contains("sol_sensors_compute"), "generated header lacks sol_sensors_compute");
     if std::env::var_os("SOLSTICE_BLESS").is_some_and(|v| v != "0") {
         std::fs::write(&path, &generated).expect("cannot write include/solstice.h");
         eprintln!("wrote {}", path.display());

@@ -11,10 +11,7 @@ fn args(s: &str) -> Vec<String> {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -22,29 +19,15 @@ impl Lcg {
 #[test]
 fn view_defaults_and_round_trip() {
     let d = View::default();
-    assert_eq!(
-        d.to_options_string(),
-        " -vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45 -vv 45 -vo 0 -va 0 -vs 0 -vl 0"
-    );
-    let (v, n) = View::parse_args(&args(
-        "-vta -vp 1 2 3 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180 -x 5",
-    ))
-    .unwrap();
+    assert_eq!(d.to_options_string(), " -vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45 -vv 45 -vo 0 -va 0 -vs 0 -vl 0");
+    let (v, n) = View::parse_args(&args("-vta -vp 1 2 3 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180 -x 5")).unwrap();
     assert_eq!(n, 17);
     assert_eq!(v.kind, ViewType::Angular);
     let s = v.to_options_string();
-    assert_eq!(
-        s,
-        " -vta -vp 1 2 3 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180 -vo 0 -va 0 -vs 0 -vl 0"
-    );
+    assert_eq!(s, " -vta -vp 1 2 3 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180 -vo 0 -va 0 -vs 0 -vl 0");
     let v2 = View::parse_header_line(&format!("VIEW={s}")).unwrap();
     assert_eq!(v, v2);
-    let odd = View {
-        vp: DVec3::new(0.1, -2.5e-7, 1234567.0),
-        vs: 0.25,
-        vl: -0.125,
-        ..View::default()
-    };
+    let odd = View { vp: DVec3::new(0.1, -2.5e-7, 1234567.0), vs: 0.25, vl: -0.125, ..View::default() };
     let back = View::parse_header_line(&format!("VIEW={}", odd.to_options_string())).unwrap();
     assert!((back.vp - odd.vp).length() < 1e-5 * odd.vp.length()); // %.6g precision
     assert_eq!((back.vs, back.vl), (0.25, -0.125));
@@ -53,19 +36,8 @@ fn view_defaults_and_round_trip() {
 #[test]
 fn view_file() {
     let p = std::env::temp_dir().join(format!("solstice_view_{}.vf", std::process::id()));
-    std::fs::write(
-        &p,
-        "rvu -vth -vp 1 1 1 -vd 1 0 0 -vu 0 0 1 -vh 180 -vv 180\n",
-    )
-    .unwrap();
-    let a = vec![
-        "-vf".to_string(),
-        p.to_string_lossy().into_owned(),
-        "-vp".into(),
-        "2".into(),
-        "2".into(),
-        "2".into(),
-    ];
+    std::fs::write(&p, "rvu -vth -vp 1 1 1 -vd 1 0 0 -vu 0 0 1 -vh 180 -vv 180\n").unwrap();
+    let a = vec!["-vf".to_string(), p.to_string_lossy().into_owned(), "-vp".into(), "2".into(), "2".into(), "2".into()];
     let (v, n) = View::parse_args(&a).unwrap();
     std::fs::remove_file(&p).ok();
     assert_eq!(n, 6);
@@ -78,30 +50,10 @@ fn view_file() {
 fn view_errors() {
     let e = View::parse_args(&args("-vtx")).unwrap_err();
     assert!(e.message.contains("-vtx"), "{}", e.message);
-    assert!(
-        View::parse_args(&args("-vd 0 0 0"))
-            .unwrap_err()
-            .message
-            .contains("zero view direction")
-    );
-    assert!(
-        View::parse_args(&args("-vd 0 0 1"))
-            .unwrap_err()
-            .message
-            .contains("parallel")
-    );
-    assert!(
-        View::parse_args(&args("-vtv -vh 180"))
-            .unwrap_err()
-            .message
-            .contains("-vh")
-    );
-    assert!(
-        View::parse_args(&args("-vth -vv 190"))
-            .unwrap_err()
-            .message
-            .contains("-vv")
-    );
+    assert!(View::parse_args(&args("-vd 0 0 0")).unwrap_err().message.contains("zero view direction"));
+    assert!(View::parse_args(&args("-vd 0 0 1")).unwrap_err().message.contains("parallel"));
+    assert!(View::parse_args(&args("-vtv -vh 180")).unwrap_err().message.contains("-vh"));
+    assert!(View::parse_args(&args("-vth -vv 190")).unwrap_err().message.contains("-vv"));
     assert!(View::parse_args(&args("-vta -vh 360")).is_ok());
     assert!(View::parse_args(&args("-vta -vh 361")).is_err());
     assert!(View::parse_args(&args("-vts -vh 360")).is_err());
@@ -155,11 +107,7 @@ fn rgbe_round_trip() {
         let mut pic = Picture::new(w, h);
         for (k, p) in pic.pixels.iter_mut().enumerate() {
             let s = (10f64).powf(r.next() * 8.0 - 4.0);
-            *p = [
-                (r.next() * s) as f32,
-                (r.next() * s) as f32,
-                (r.next() * s) as f32,
-            ];
+            *p = [(r.next() * s) as f32, (r.next() * s) as f32, (r.next() * s) as f32];
             if k % 7 < 3 {
                 *p = [1.5, 0.25, 0.0]; // runs
             }
@@ -214,11 +162,7 @@ fn old_style_rle_and_flat() {
     let mut b = header("-Y 1 +X 258");
     b.extend_from_slice(&[200, 100, 100, 130, 1, 1, 1, 1, 1, 1, 1, 1]);
     let p = rgbe::read(&b).unwrap();
-    assert!(
-        p.pixels
-            .iter()
-            .all(|&c| rgbe::encode_rgbe(c) == [200, 100, 100, 130])
-    );
+    assert!(p.pixels.iter().all(|&c| rgbe::encode_rgbe(c) == [200, 100, 100, 130]));
 }
 
 #[test]
@@ -231,11 +175,7 @@ fn all_orientations() {
             for &yd in &[false, true] {
                 let sx = if xd { '-' } else { '+' };
                 let sy = if yd { '-' } else { '+' };
-                let res = if ymaj {
-                    format!("{sy}Y {h} {sx}X {w}")
-                } else {
-                    format!("{sx}X {w} {sy}Y {h}")
-                };
+                let res = if ymaj { format!("{sy}Y {h} {sx}X {w}") } else { format!("{sx}X {w} {sy}Y {h}") };
                 let mut b = header(&res);
                 let (nsl, sl) = if ymaj { (h, w) } else { (w, h) };
                 for s in 0..nsl {
@@ -251,10 +191,7 @@ fn all_orientations() {
                 for top in 0..h {
                     for x in 0..w {
                         let got = p.get(x, top)[0];
-                        assert!(
-                            (got - val(x, top)[0]).abs() < 0.05,
-                            "{res}: ({x},{top}) = {got}"
-                        );
+                        assert!((got - val(x, top)[0]).abs() < 0.05, "{res}: ({x},{top}) = {got}");
                     }
                 }
             }

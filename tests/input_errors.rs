@@ -171,7 +171,11 @@ fn rad_degenerate_polygons_dropped_and_counted() {
     rad::load_rad_text(&mut s, &text, "d.rad").unwrap();
     assert_eq!(s.triangle_count(), 1);
     assert!(s.warnings.iter().any(|w| w.contains("degenerate")), "warnings: {:?}", s.warnings);
-    assert!(s.warnings.iter().any(|w| w.contains("line") || w.contains("dot")), "the dropped polygons are named: {:?}", s.warnings);
+    assert!(
+        s.warnings.iter().any(|w| w.contains("line") || w.contains("dot")),
+        "the dropped polygons are named: {:?}",
+        s.warnings
+    );
 }
 
 #[test]

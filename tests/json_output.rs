@@ -6,11 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn office(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("samples/office")
-        .join(name)
-        .display()
-        .to_string()
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/office").join(name).display().to_string()
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -21,15 +17,8 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn solstice(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_solstice"))
-        .args(args)
-        .output()
-        .expect("run solstice");
-    assert!(
-        out.status.success(),
-        "solstice {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = Command::new(env!("CARGO_BIN_EXE_solstice")).args(args).output().expect("run solstice");
+    assert!(out.status.success(), "solstice {args:?}: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -39,64 +28,26 @@ fn json_values(what: &str, text: &str) -> Vec<serde_json::Value> {
     if let Ok(v) = serde_json::from_str(trimmed) {
         return vec![v];
     }
-    let lines: Vec<&str> = text
-        .lines()
-        .filter(|l| l.starts_with('{') || l.starts_with('['))
-        .collect();
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with('{') || l.starts_with('[')).collect();
     assert!(!lines.is_empty(), "{what}: no JSON in {text:?}");
-    lines
-        .iter()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{what}: not JSON ({e}): {l}")))
-        .collect()
+    lines.iter().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{what}: not JSON ({e}): {l}"))).collect()
 }
 
 #[test]
 fn render_and_glare_json_parse() {
     let d = scratch("render");
     let hdr = d.join("f.hdr").display().to_string();
-    let mut args = vec![
-        "render".to_string(),
-        office("materials.rad"),
-        office("office.rad"),
-        office("sky_clear.rad"),
-    ];
+    let mut args = vec!["render".to_string(), office("materials.rad"), office("office.rad"), office("sky_clear.rad")];
     args.extend(
-        [
-            "-vf",
-            &office("views/fisheye.vf"),
-            "-x",
-            "48",
-            "-y",
-            "48",
-            "--passes",
-            "1",
-            "--quiet",
-        ]
-        .map(String::from),
+        ["-vf", &office("views/fisheye.vf"), "-x", "48", "-y", "48", "--passes", "1", "--quiet"].map(String::from),
     );
     args.extend(
-        [
-            "-o",
-            &hdr,
-            "--metrics",
-            "--json",
-            "--region",
-            "r \"q\\",
-            "rect",
-            "0",
-            "0",
-            "24",
-            "24",
-        ]
-        .map(String::from),
+        ["-o", &hdr, "--metrics", "--json", "--region", "r \"q\\", "rect", "0", "0", "24", "24"].map(String::from),
     );
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let v = json_values("render --metrics --json", &solstice(&args));
     assert!(v[0].get("dgp").is_some(), "{:?}", v[0]);
-    let v = json_values(
-        "glare --json",
-        &solstice(&["glare", &hdr, "--json", "--task", "24", "24", "30"]),
-    );
+    let v = json_values("glare --json", &solstice(&["glare", &hdr, "--json", "--task", "24", "24", "30"]));
     assert!(v[0].get("dgp").is_some(), "{:?}", v[0]);
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -143,16 +94,10 @@ fn annual_json_parses_and_outputs_are_replaced_whole() {
     let text = std::fs::read_to_string(out.join("metrics.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).expect("metrics.json is JSON");
     assert!(v.is_object());
-    let mut names: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    assert_eq!(
-        names,
-        ["illuminance.mtx", "metrics.json", "sensors.csv"],
-        "no temporary files left"
-    );
+    assert_eq!(names, ["illuminance.mtx", "metrics.json", "sensors.csv"], "no temporary files left");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -179,14 +124,8 @@ fn failed_writes_leave_the_old_file_and_no_temporary() {
     let blocked_c = CString::new(blocked.to_str().unwrap()).unwrap();
     // SAFETY: valid strings and out pointer; the handle is freed below.
     unsafe {
-        assert_eq!(
-            solstice::ffi::sol_matrix_load(path.as_ptr(), &mut handle),
-            solstice::ffi::SOL_OK
-        );
-        assert_eq!(
-            solstice::ffi::sol_matrix_save(handle, blocked_c.as_ptr(), 0),
-            solstice::ffi::SOL_STATUS_IO_ERROR
-        );
+        assert_eq!(solstice::ffi::sol_matrix_load(path.as_ptr(), &mut handle), solstice::ffi::SOL_OK);
+        assert_eq!(solstice::ffi::sol_matrix_save(handle, blocked_c.as_ptr(), 0), solstice::ffi::SOL_STATUS_IO_ERROR);
         solstice::ffi::sol_matrix_free(handle);
     }
     let pic = solstice::image::Picture::new(4, 3);
@@ -203,21 +142,9 @@ fn failed_writes_leave_the_old_file_and_no_temporary() {
 
     assert_eq!(std::fs::read(&good).unwrap(), before);
     assert_eq!(std::fs::read(&hdr).unwrap(), hdr_before);
-    let mut names: Vec<String> = std::fs::read_dir(&d)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    assert_eq!(
-        names,
-        [
-            "blocked.exr",
-            "blocked.hdr",
-            "blocked.mtx",
-            "blocked.png",
-            "m.mtx",
-            "p.hdr"
-        ]
-    );
+    assert_eq!(names, ["blocked.exr", "blocked.hdr", "blocked.mtx", "blocked.png", "m.mtx", "p.hdr"]);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -82,12 +82,18 @@ fn check_cases(mode: &str) -> Vec<String> {
                     let origin = prep.accel.to_frame(DVec3::new(v[0], v[1], v[2]));
                     let dir = DVec3::new(v[3], v[4], v[5]).normalize().as_vec3();
                     let key = (ci * 1000 + ri) as u32;
-                    let (mean, se) = estimate(4096, |i| tracer.radiance_sample(origin, dir, &mut Sampler::new(3, key, i)));
+                    let (mean, se) =
+                        estimate(4096, |i| tracer.radiance_sample(origin, dir, &mut Sampler::new(3, key, i)));
                     let want = vec3(res);
-                    let ok = (0..3).all(|c| (mean[c] - want[c]).abs() <= K * se[c] + MODEL * want[c].abs() + 1e-6 * want[c].abs() + 1e-9);
+                    let ok = (0..3).all(|c| {
+                        (mean[c] - want[c]).abs() <= K * se[c] + MODEL * want[c].abs() + 1e-6 * want[c].abs() + 1e-9
+                    });
                     println!(
                         "{name} ray {ri:2}: solstice {:.6} ± {:.6}  radiance {:.6}  {}",
-                        mean[0], se[0], want[0], if ok { "ok" } else { "MISMATCH" }
+                        mean[0],
+                        se[0],
+                        want[0],
+                        if ok { "ok" } else { "MISMATCH" }
                     );
                     if !ok {
                         failures.push(format!("{name} ray {ri} {v:?}: solstice {mean:?} ± {se:?}, RADIANCE {want:?}"));
@@ -95,13 +101,15 @@ fn check_cases(mode: &str) -> Vec<String> {
                 }
             }
             "irradiance" => {
-                let ab: u32 = opts.split("-ab ").nth(1).and_then(|s| s.split_whitespace().next()).unwrap().parse().unwrap();
+                let ab: u32 =
+                    opts.split("-ab ").nth(1).and_then(|s| s.split_whitespace().next()).unwrap().parse().unwrap();
                 let settings = TraceSettings { max_diffuse_bounces: ab, ..TraceSettings::default() };
                 let tracer = Tracer::new(&prep, &settings);
                 let ray: Vec<f64> = case["rays"][0].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
                 let p = prep.accel.to_frame(DVec3::new(ray[0], ray[1], ray[2]));
                 let n = DVec3::new(ray[3], ray[4], ray[5]).normalize().as_vec3();
-                let (mean, se) = estimate(65536, |i| tracer.irradiance_sample(p, n, &mut Sampler::new(4, ci as u32, i)));
+                let (mean, se) =
+                    estimate(65536, |i| tracer.irradiance_sample(p, n, &mut Sampler::new(4, ci as u32, i)));
                 let want = vec3(&case["mean"]);
                 let repeats = case["repeats"].as_f64().unwrap_or(1.0);
                 let sd = vec3(&case["stddev"]);
@@ -114,7 +122,13 @@ fn check_cases(mode: &str) -> Vec<String> {
                 let analytic = case["analytic"]["value"].as_f64();
                 println!(
                     "{name}: solstice {:.5} ± {:.5} W/m² ({:.2} lux)  radiance mean {:.5} ± {:.5}  analytic {:?}  {}",
-                    mean[0], se[0], lux(mean), want[0], sd[0] / repeats.sqrt(), analytic, if ok { "ok" } else { "MISMATCH" }
+                    mean[0],
+                    se[0],
+                    lux(mean),
+                    want[0],
+                    sd[0] / repeats.sqrt(),
+                    analytic,
+                    if ok { "ok" } else { "MISMATCH" }
                 );
                 if !ok {
                     failures.push(format!("{name}: solstice {mean:?} ± {se:?}, RADIANCE mean {want:?} (sd {sd:?})"));

@@ -78,7 +78,12 @@ fn getinfo_and_pvalue_read_our_pictures() {
     for (k, px) in floats.chunks_exact(3).enumerate() {
         let ours = pic.pixels[k];
         for c in 0..3 {
-            assert!((px[c] - ours[c]).abs() <= 1e-6 * ours[c].abs(), "pixel {k} channel {c}: pvalue {} vs {}", px[c], ours[c]);
+            assert!(
+                (px[c] - ours[c]).abs() <= 1e-6 * ours[c].abs(),
+                "pixel {k} channel {c}: pvalue {} vs {}",
+                px[c],
+                ours[c]
+            );
         }
         n += 1;
     }

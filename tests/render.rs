@@ -108,7 +108,8 @@ fn camera_rejects_bad_sizes_and_fits_aspect() {
 
 /// RADIANCE's Ev at the sample office's glare views (tests/data/render/ev_reference.txt).
 fn ev_reference(name: &str) -> f64 {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/ev_reference.txt")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/ev_reference.txt")).unwrap();
     text.lines()
         .filter(|l| !l.starts_with('#'))
         .find(|l| l.split_whitespace().next() == Some(name))
@@ -160,7 +161,6 @@ fn office_fisheye_ev_matches_radiance() {
     }
 }
 
-
 /// A Solstice render of the sample office and its glare metrics (evalglare's defaults), with
 /// the mean luminance of a pixel rectangle given at 512² and scaled to the render's size, and
 /// that mean's standard error.
@@ -183,7 +183,8 @@ fn office_glare(sky: &str, view_file: &str, res: usize, passes: u32, rect512: [u
 }
 
 fn hq_reference(name: &str) -> Vec<f64> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
     let line = text.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap();
     let t: Vec<&str> = line.split_whitespace().collect();
     vec![t[1].parse().unwrap(), t[2].parse().unwrap(), t[6].parse().unwrap()]
@@ -201,7 +202,10 @@ fn office_glare_matches_radiance_renders() {
     ] {
         let r = hq_reference(name);
         let (dgp, ev, lum, lum_se) = office_glare(sky, vf, 256, 32, rect);
-        eprintln!("{name}: DGP {dgp:.4} vs {:.4}, Ev {ev:.1} vs {:.1}, region {lum:.2} ± {lum_se:.2} vs {:.2} cd/m²", r[0], r[1], r[2]);
+        eprintln!(
+            "{name}: DGP {dgp:.4} vs {:.4}, Ev {ev:.1} vs {:.1}, region {lum:.2} ± {lum_se:.2} vs {:.2} cd/m²",
+            r[0], r[1], r[2]
+        );
         assert!((dgp - r[0]).abs() <= 0.02, "{name}: DGP {dgp} vs RADIANCE {}", r[0]);
         assert!((ev / r[1] - 1.0).abs() <= 0.03, "{name}: Ev {ev} vs RADIANCE {}", r[1]);
         assert!(lum_se > 0.0 && lum_se < 0.05 * lum, "{name}: region standard error {lum_se} unusable");

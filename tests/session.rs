@@ -28,7 +28,8 @@ fn view(file: &str) -> View {
 
 /// evalglare 3.06 on RADIANCE 6.0a's converged 512² renders (tests/data/render/hq_reference.txt).
 fn reference_dgp(case: &str) -> f64 {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/render/hq_reference.txt")).unwrap();
     let line = text.lines().find(|l| l.starts_with(case)).unwrap();
     line.split_whitespace().nth(1).unwrap().parse().unwrap()
 }
@@ -40,7 +41,9 @@ fn reference_dgp(case: &str) -> f64 {
 /// −0.003 and +0.0004 (BENCHMARKS.md §5), inside the tolerances.
 #[test]
 fn early_frame_dgp_stays_near_converged() {
-    for (case, sky, vf) in [("clear_sunlit", "sky_clear.rad", "sunlit.vf"), ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf")] {
+    for (case, sky, vf) in
+        [("clear_sunlit", "sky_clear.rad", "sunlit.vf"), ("overcast_fisheye", "sky_overcast.rad", "fisheye.vf")]
+    {
         let reference = reference_dgp(case);
         let opts = SessionOptions { seed: 11, ..SessionOptions::default() };
         let s = Session::new(office(sky), view(vf), opts).unwrap();
@@ -49,7 +52,10 @@ fn early_frame_dgp_stays_near_converged() {
             assert_eq!(info.frames_total, frame + 1);
             let g = s.glare().unwrap();
             let raw = raw_evalglare_dgp(&s, vf);
-            eprintln!("{case} frame {frame}: DGP {:.4} ± {:.4} (reference {reference:.4}; evalglare on the same image {raw:.4}), Ev {:.1} ± {:.1}, {} sources", g.dgp, g.dgp_se, g.ev, g.ev_se, g.sources);
+            eprintln!(
+                "{case} frame {frame}: DGP {:.4} ± {:.4} (reference {reference:.4}; evalglare on the same image {raw:.4}), Ev {:.1} ± {:.1}, {} sources",
+                g.dgp, g.dgp_se, g.ev, g.ev_se, g.sources
+            );
             if frame >= 1 {
                 assert!(g.dgp >= reference - 0.02, "{case} frame {frame}: DGP {} under-predicts {reference}", g.dgp);
                 assert!((g.dgp - reference).abs() <= 0.05, "{case} frame {frame}: DGP {} vs {reference}", g.dgp);
@@ -82,7 +88,8 @@ fn raw_evalglare_dgp(s: &Session, vf: &str) -> f64 {
 #[test]
 fn remedy_beats_plain_detection_on_early_frames() {
     let noisy = solstice::trace::TraceSettings { use_portals: false, ..solstice::session::session_trace() };
-    let opts = |seed| SessionOptions { seed, width: 256, height: 256, trace: noisy.clone(), ..SessionOptions::default() };
+    let opts =
+        |seed| SessionOptions { seed, width: 256, height: 256, trace: noisy.clone(), ..SessionOptions::default() };
     let converged = Session::new(office("sky_clear.rad"), view("sunlit.vf"), opts(99)).unwrap();
     for _ in 0..=32 {
         converged.step(Duration::ZERO).unwrap();
@@ -95,7 +102,10 @@ fn remedy_beats_plain_detection_on_early_frames() {
         s.step(Duration::ZERO).unwrap();
         let g = s.glare().unwrap();
         let raw = raw_evalglare_dgp(&s, "sunlit.vf");
-        eprintln!("seed {seed}: frame 1 DGP {:.4} with the remedy, {raw:.4} with evalglare's detection, converged {reference:.4}", g.dgp);
+        eprintln!(
+            "seed {seed}: frame 1 DGP {:.4} with the remedy, {raw:.4} with evalglare's detection, converged {reference:.4}",
+            g.dgp
+        );
         assert!(g.dgp >= reference - 0.02);
         err_remedy += (g.dgp - reference).abs();
         err_plain += (raw - reference).abs();
@@ -107,7 +117,9 @@ fn remedy_beats_plain_detection_on_early_frames() {
 /// with the sun in view (the exact sun term) and for the sunlit view.
 #[test]
 fn ev_after_frame_one() {
-    for (sky, vf, reference) in [("sky_clear.rad", "fisheye.vf", 48107.0197), ("sky_clear.rad", "sunlit.vf", 586.347436)] {
+    for (sky, vf, reference) in
+        [("sky_clear.rad", "fisheye.vf", 48107.0197), ("sky_clear.rad", "sunlit.vf", 586.347436)]
+    {
         let s = Session::new(office(sky), view(vf), SessionOptions { seed: 5, ..SessionOptions::default() }).unwrap();
         s.step(Duration::ZERO).unwrap();
         s.step(Duration::ZERO).unwrap();
@@ -158,7 +170,11 @@ fn background_frames_never_mix_versions() {
     let (c, r) = ([0.8, 6.0, 1.5], 0.3);
     let mut xyz = Vec::new();
     for k in 0..8 {
-        xyz.extend([c[0] + if k & 1 == 0 { -r } else { r }, c[1] + if k & 2 == 0 { -r } else { r }, c[2] + if k & 4 == 0 { -r } else { r }]);
+        xyz.extend([
+            c[0] + if k & 1 == 0 { -r } else { r },
+            c[1] + if k & 2 == 0 { -r } else { r },
+            c[2] + if k & 4 == 0 { -r } else { r },
+        ]);
     }
     let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
     let tris: Vec<u32> = quads.iter().flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]]).collect();
@@ -173,7 +189,10 @@ fn background_frames_never_mix_versions() {
             .edit(|sc| {
                 sc.set_layer_visible(7, visible);
                 if i % 5 == 0 {
-                    sc.set_mesh_transform(cage, glam::DMat4::from_translation(glam::DVec3::new(0.0, 0.0, 0.001 * i as f64)))?;
+                    sc.set_mesh_transform(
+                        cage,
+                        glam::DMat4::from_translation(glam::DVec3::new(0.0, 0.0, 0.001 * i as f64)),
+                    )?;
                 }
                 Ok(sc.version)
             })

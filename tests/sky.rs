@@ -30,12 +30,7 @@ fn cases() -> Vec<Case> {
         if name == "end" {
             continue;
         }
-        let command = lines
-            .next()
-            .unwrap()
-            .strip_prefix("command: ")
-            .unwrap()
-            .to_string();
+        let command = lines.next().unwrap().strip_prefix("command: ").unwrap().to_string();
         assert_eq!(lines.next(), Some("--- output"));
         let mut output = String::new();
         for l in lines.by_ref() {
@@ -53,18 +48,9 @@ fn cases() -> Vec<Case> {
             let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
             evals.push((DVec3::new(v[0], v[1], v[2]), v[3]));
         }
-        out.push(Case {
-            name: name.to_string(),
-            command,
-            output,
-            evals,
-        });
+        out.push(Case { name: name.to_string(), command, output, evals });
     }
-    assert!(
-        out.len() >= 40,
-        "reference file has only {} cases",
-        out.len()
-    );
+    assert!(out.len() >= 40, "reference file has only {} cases", out.len());
     out
 }
 
@@ -80,19 +66,8 @@ struct Parsed {
 
 fn parse_rad(text: &str) -> Parsed {
     let lines: Vec<&str> = text.lines().collect();
-    let nums = |l: &str| -> Vec<f64> {
-        l.split_whitespace()
-            .skip(1)
-            .map(|x| x.parse().unwrap())
-            .collect()
-    };
-    let mut p = Parsed {
-        sun_radiance: None,
-        sun: None,
-        func: String::new(),
-        file: String::new(),
-        args: vec![],
-    };
+    let nums = |l: &str| -> Vec<f64> { l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect() };
+    let mut p = Parsed { sun_radiance: None, sun: None, func: String::new(), file: String::new(), args: vec![] };
     for (i, l) in lines.iter().enumerate() {
         if l.starts_with("void light solar") {
             p.sun_radiance = Some(nums(lines[i + 3])[0]);
@@ -133,18 +108,10 @@ fn text_matches_radiance_exactly() {
     for c in cases() {
         let ours = run(&c.command).to_rad();
         if ours != c.output {
-            mismatches.push(format!(
-                "--- {} ({})\nRADIANCE:\n{}ours:\n{}",
-                c.name, c.command, c.output, ours
-            ));
+            mismatches.push(format!("--- {} ({})\nRADIANCE:\n{}ours:\n{}", c.name, c.command, c.output, ours));
         }
     }
-    assert!(
-        mismatches.is_empty(),
-        "{} cases differ:\n{}",
-        mismatches.len(),
-        mismatches.join("\n")
-    );
+    assert!(mismatches.is_empty(), "{} cases differ:\n{}", mismatches.len(), mismatches.join("\n"));
 }
 
 #[test]
@@ -163,33 +130,17 @@ fn sun_and_parameters_within_tolerance() {
                     worst = worst.max(d);
                     assert!(d < REL_TOL, "{}: sun radiance {ch} vs {r}", c.name);
                 }
-                assert!(
-                    (sun.direction - dir).abs().max_element() < 1e-3,
-                    "{}: sun dir",
-                    c.name
-                );
-                assert!(
-                    (sun.angle_deg - angle).abs() < 1e-6,
-                    "{}: sun angle",
-                    c.name
-                );
+                assert!((sun.direction - dir).abs().max_element() < 1e-3, "{}: sun dir", c.name);
+                assert!((sun.angle_deg - angle).abs() < 1e-6, "{}: sun angle", c.name);
             }
-            (a, b) => panic!(
-                "{}: sun presence differs: ours {a:?}, RADIANCE {b:?}",
-                c.name
-            ),
+            (a, b) => panic!("{}: sun presence differs: ours {a:?}, RADIANCE {b:?}", c.name),
         }
         // the brightfunc
         let expected_kind = match &ours.sky {
             SkyFunction::SkyBright { .. } => ("skybr", "skybright.cal"),
             SkyFunction::PerezLum { .. } => ("skybright", "perezlum.cal"),
         };
-        assert_eq!(
-            (theirs.func.as_str(), theirs.file.as_str()),
-            expected_kind,
-            "{}",
-            c.name
-        );
+        assert_eq!((theirs.func.as_str(), theirs.file.as_str()), expected_kind, "{}", c.name);
         let args = sky_args(&ours.sky);
         assert_eq!(args.len(), theirs.args.len(), "{}: argument count", c.name);
         let printed_e = |i: usize| match &ours.sky {
@@ -207,12 +158,7 @@ fn sun_and_parameters_within_tolerance() {
                 rel_diff(a, b, 1e-9)
             };
             worst = worst.max(d);
-            assert!(
-                d < REL_TOL,
-                "{}: argument {} is {a}, RADIANCE {b}",
-                c.name,
-                i + 1
-            );
+            assert!(d < REL_TOL, "{}: argument {} is {a}, RADIANCE {b}", c.name, i + 1);
         }
     }
     eprintln!("worst relative difference of sun/brightfunc values: {worst:.2e}");
@@ -230,35 +176,18 @@ fn sky_functions_match_rtrace() {
         let func = SkyFunction::from_rad(&theirs.func, &theirs.file, &theirs.args)
             .unwrap_or_else(|e| panic!("{}: {e}", c.name));
         // the largest value seen sets the absolute floor for this sky
-        let scale = c
-            .evals
-            .iter()
-            .map(|e| e.1.abs())
-            .fold(0.0, f64::max)
-            .max(1e-30);
+        let scale = c.evals.iter().map(|e| e.1.abs()).fold(0.0, f64::max).max(1e-30);
         for &(dir, value) in &c.evals {
             let f = rel_diff(func.eval(dir), value, 1e-6 * scale);
-            assert!(
-                f < REL_TOL,
-                "{}: {dir} skyfunc {} vs rtrace {value}",
-                c.name,
-                func.eval(dir)
-            );
+            assert!(f < REL_TOL, "{}: {dir} skyfunc {} vs rtrace {value}", c.name, func.eval(dir));
             let o = rel_diff(ours.sky.eval(dir), value, 1e-6 * scale);
-            assert!(
-                o < REL_TOL,
-                "{}: {dir} ours {} vs rtrace {value}",
-                c.name,
-                ours.sky.eval(dir)
-            );
+            assert!(o < REL_TOL, "{}: {dir} ours {} vs rtrace {value}", c.name, ours.sky.eval(dir));
             worst_func = worst_func.max(f);
             worst_ours = worst_ours.max(o);
             n += 1;
         }
     }
-    eprintln!(
-        "{n} directions: worst relative difference, RADIANCE args {worst_func:.2e}, our args {worst_ours:.2e}"
-    );
+    eprintln!("{n} directions: worst relative difference, RADIANCE args {worst_func:.2e}, our args {worst_ours:.2e}");
 }
 
 #[test]
@@ -270,12 +199,7 @@ fn output_round_trips_through_from_rad() {
             SkyFunction::SkyBright { .. } => ("skybr", "skybright.cal"),
             SkyFunction::PerezLum { .. } => ("skybright", "perezlum.cal"),
         };
-        assert_eq!(
-            SkyFunction::from_rad(func, file, args).unwrap(),
-            ours.sky,
-            "{}",
-            c.name
-        );
+        assert_eq!(SkyFunction::from_rad(func, file, args).unwrap(), ours.sky, "{}", c.name);
     }
 }
 
@@ -287,10 +211,7 @@ fn errors_are_reported_not_panicked() {
         ("gensky", &["3", "21", "10XYZ"]),
         ("gensky", &["-ang", "x", "0"]),
         ("gendaylit", &["3", "21", "10", "-W", "800"]),
-        (
-            "gendaylit",
-            &["3", "21", "10", "-O", "7", "-W", "800", "100"],
-        ),
+        ("gendaylit", &["3", "21", "10", "-O", "7", "-W", "800", "100"]),
         ("gendaylit", &["3", "21"]),
         ("genfoo", &["3", "21", "10"]),
     ];

@@ -8,8 +8,7 @@
 //! --nocapture` prints the measured errors.
 
 use solstice::annual::skymtx::{
-    Output, PatchBasis, SkyMatrix, SkyMatrixOptions, TimeStep, sky_matrix, time_steps,
-    write_gendaymtx_ascii,
+    Output, PatchBasis, SkyMatrix, SkyMatrixOptions, TimeStep, sky_matrix, time_steps, write_gendaymtx_ascii,
 };
 use solstice::weather::WeatherData;
 use std::path::{Path, PathBuf};
@@ -38,89 +37,49 @@ struct Matrix {
 
 impl Matrix {
     fn parse(bytes: &[u8]) -> Matrix {
-        let split = bytes
-            .windows(2)
-            .position(|w| w == b"\n\n")
-            .expect("a header ending in a blank line");
-        let header: Vec<String> = String::from_utf8_lossy(&bytes[..split])
-            .lines()
-            .map(str::to_string)
-            .collect();
-        let key = |k: &str| -> Option<String> {
-            header
-                .iter()
-                .find_map(|l| l.strip_prefix(k).map(|v| v.trim().to_string()))
-        };
+        let split = bytes.windows(2).position(|w| w == b"\n\n").expect("a header ending in a blank line");
+        let header: Vec<String> = String::from_utf8_lossy(&bytes[..split]).lines().map(str::to_string).collect();
+        let key =
+            |k: &str| -> Option<String> { header.iter().find_map(|l| l.strip_prefix(k).map(|v| v.trim().to_string())) };
         let rows: usize = key("NROWS=").expect("NROWS").parse().unwrap();
         let cols: usize = key("NCOLS=").expect("NCOLS").parse().unwrap();
         let body = &bytes[split + 2..];
         let values: Vec<f32> = match key("FORMAT=").as_deref() {
             Some("float") => {
-                assert_eq!(
-                    key("BigEndian=").as_deref(),
-                    Some("0"),
-                    "little-endian float data"
-                );
-                body.chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    .collect()
+                assert_eq!(key("BigEndian=").as_deref(), Some("0"), "little-endian float data");
+                body.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
             }
             Some("ascii") => std::str::from_utf8(body)
                 .unwrap()
                 .split_ascii_whitespace()
-                .map(|v| {
-                    v.parse::<f32>()
-                        .unwrap_or_else(|_| panic!("bad number '{v}'"))
-                })
+                .map(|v| v.parse::<f32>().unwrap_or_else(|_| panic!("bad number '{v}'")))
                 .collect(),
             other => panic!("unexpected FORMAT {other:?}"),
         };
         assert_eq!(values.len(), rows * cols * 3, "NROWS × NCOLS × 3 values");
-        Matrix {
-            header,
-            rows,
-            cols,
-            values,
-        }
+        Matrix { header, rows, cols, values }
     }
 
     /// The columns-side-by-side layout of tests/data/skymtx/epw_*column*.txt.
     fn parse_columns(text: &str, rows: usize) -> Matrix {
         let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
         assert_eq!(lines.len(), rows);
-        let values: Vec<f32> = lines
-            .iter()
-            .flat_map(|l| l.split_whitespace().map(|v| v.parse::<f32>().unwrap()))
-            .collect();
-        Matrix {
-            header: Vec::new(),
-            rows,
-            cols: values.len() / rows / 3,
-            values,
-        }
+        let values: Vec<f32> =
+            lines.iter().flat_map(|l| l.split_whitespace().map(|v| v.parse::<f32>().unwrap())).collect();
+        Matrix { header: Vec::new(), rows, cols: values.len() / rows / 3, values }
     }
 }
 
 /// Compare our values with a reference; panics on a zero-pattern mismatch or a relative error
 /// over `tol`. Returns the largest and mean relative errors over nonzero values.
-fn compare(
-    what: &str,
-    ours: impl Iterator<Item = [f32; 3]>,
-    reference: &[f32],
-    tol: f64,
-) -> (f64, f64) {
+fn compare(what: &str, ours: impl Iterator<Item = [f32; 3]>, reference: &[f32], tol: f64) -> (f64, f64) {
     let (mut max, mut sum, mut n, mut count) = (0f64, 0f64, 0usize, 0usize);
     let mut worst = (0, 0.0, 0.0);
     for (i, v) in ours.enumerate() {
         for k in 0..3 {
             let (a, b) = (f64::from(v[k]), f64::from(reference[3 * i + k]));
             count += 1;
-            assert_eq!(
-                a == 0.0,
-                b == 0.0,
-                "{what}: value {} channel {k}: ours {a}, gendaymtx {b} (zero pattern)",
-                i
-            );
+            assert_eq!(a == 0.0, b == 0.0, "{what}: value {} channel {k}: ours {a}, gendaymtx {b} (zero pattern)", i);
             if b != 0.0 {
                 let rel = (a - b).abs() / b.abs();
                 if rel > max {
@@ -135,13 +94,7 @@ fn compare(
     assert_eq!(count, reference.len(), "{what}: number of values");
     let mean = if n > 0 { sum / n as f64 } else { 0.0 };
     eprintln!("{what}: {n} nonzero values, relative error max {max:.2e}, mean {mean:.2e}");
-    assert!(
-        max <= tol,
-        "{what}: value {} is {} but gendaymtx has {} (rel error {max})",
-        worst.0,
-        worst.1,
-        worst.2
-    );
+    assert!(max <= tol, "{what}: value {} is {} but gendaymtx has {} (rel error {max})", worst.0, worst.1, worst.2);
     (max, mean)
 }
 
@@ -155,18 +108,11 @@ fn columns<'a>(m: &'a SkyMatrix, cols: &'a [usize]) -> impl Iterator<Item = [f32
 }
 
 fn solstice(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_solstice"))
-        .args(args)
-        .output()
-        .expect("run solstice")
+    Command::new(env!("CARGO_BIN_EXE_solstice")).args(args).output().expect("run solstice")
 }
 
 fn options(mf: u32, output: Output) -> SkyMatrixOptions {
-    SkyMatrixOptions {
-        basis: PatchBasis::new(mf).unwrap(),
-        output,
-        ..SkyMatrixOptions::default()
-    }
+    SkyMatrixOptions { basis: PatchBasis::new(mf).unwrap(), output, ..SkyMatrixOptions::default() }
 }
 
 // ----- committed references ---------------------------------------------------------------
@@ -195,10 +141,7 @@ fn sample_wea_matches_committed_gendaymtx() {
         compare(file, matrix_values(&m), &reference.values, TOLERANCE);
         // the first column is night, the Feb 29 record is day 60 and shifts the later ones
         assert!(m.steps[0].night && m.column(0).iter().all(|v| *v == [0.0; 3]));
-        assert_eq!(
-            m.steps.iter().map(|s| s.julian_day).collect::<Vec<_>>(),
-            [1, 8, 10, 60, 81, 173, 197, 255]
-        );
+        assert_eq!(m.steps.iter().map(|s| s.julian_day).collect::<Vec<_>>(), [1, 8, 10, 60, 81, 173, 197, 255]);
     }
     // gendaymtx's two "unusually bright" warnings (direct light with the sun down)
     let m = sky_matrix(&weather, &SkyMatrixOptions::default()).unwrap();
@@ -207,17 +150,8 @@ fn sample_wea_matches_committed_gendaymtx() {
 
     // the command line tool writes the same numbers under the same header keys
     let out = solstice(&["skymtx", "-m", "1", data("sample.wea").to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_eq!(
-        String::from_utf8_lossy(&out.stderr)
-            .matches("unusually bright")
-            .count(),
-        2
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).matches("unusually bright").count(), 2);
     let ours = Matrix::parse(&out.stdout);
     let reference = Matrix::parse(&std::fs::read(data("sample_m1.mtx")).unwrap());
     assert_eq!(ours.header.len(), reference.header.len());
@@ -229,12 +163,7 @@ fn sample_wea_matches_committed_gendaymtx() {
         }
     }
     let ours_rgb = ours.values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]);
-    compare(
-        "solstice skymtx -m 1 sample.wea",
-        ours_rgb,
-        &reference.values,
-        TOLERANCE,
-    );
+    compare("solstice skymtx -m 1 sample.wea", ours_rgb, &reference.values, TOLERANCE);
     // and gendaymtx's layout to the byte: %.3g triples, a blank line after each patch row
     let text = String::from_utf8(out.stdout).unwrap();
     let reference_text = std::fs::read_to_string(data("sample_m1.mtx")).unwrap();
@@ -248,16 +177,8 @@ fn epw_columns_match_committed_gendaymtx() {
     let m = sky_matrix(&weather, &options(1, Output::Solar)).unwrap();
     assert_eq!((m.patches, m.hours), (146, 8760));
     let cols = [179, 1908, 4117, 4696, 6090, 8508];
-    let reference = Matrix::parse_columns(
-        &std::fs::read_to_string(data("epw_m1_solar_columns.txt")).unwrap(),
-        146,
-    );
-    compare(
-        "EPW -m 1 -O1, 6 columns",
-        columns(&m, &cols),
-        &reference.values,
-        TOLERANCE,
-    );
+    let reference = Matrix::parse_columns(&std::fs::read_to_string(data("epw_m1_solar_columns.txt")).unwrap(), 146);
+    compare("EPW -m 1 -O1, 6 columns", columns(&m, &cols), &reference.values, TOLERANCE);
     // the 3-hour dew point reaches the sky through the precipitable water
     let s = &m.steps[1908];
     assert!((s.dew_point - m.steps[1907].dew_point).abs() < 5.0 && s.dew_point != 11.0);
@@ -267,16 +188,8 @@ fn epw_columns_match_committed_gendaymtx() {
     excerpt.records = weather.records[1906..=1908].to_vec();
     let m = sky_matrix(&excerpt, &options(4, Output::Visible)).unwrap();
     assert_eq!(m.patches, 2306);
-    let reference = Matrix::parse_columns(
-        &std::fs::read_to_string(data("epw_m4_column.txt")).unwrap(),
-        2306,
-    );
-    compare(
-        "EPW -m 4, column 1908",
-        columns(&m, &[2]),
-        &reference.values,
-        TOLERANCE,
-    );
+    let reference = Matrix::parse_columns(&std::fs::read_to_string(data("epw_m4_column.txt")).unwrap(), 2306);
+    compare("EPW -m 4, column 1908", columns(&m, &[2]), &reference.values, TOLERANCE);
 }
 
 #[test]
@@ -304,10 +217,7 @@ fn cli_names_bad_arguments() {
         (&["-5", "0", sample], "option -5"),
         (&["-d", "-s", sample], "-d (sun only) and -s (sky only)"),
         (&["-Q", sample], "unknown option '-Q'"),
-        (
-            &["-A", sample],
-            "option -A (gendaymtx's average sky) is not supported",
-        ),
+        (&["-A", sample], "option -A (gendaymtx's average sky) is not supported"),
         (&["-m", "1"], "no WEATHER file"),
         (&[sample, "extra"], "unexpected argument 'extra'"),
     ];
@@ -315,10 +225,7 @@ fn cli_names_bad_arguments() {
         let out = solstice(&[&["skymtx"], args].concat());
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains(message),
-            "{args:?}: '{err}' should contain '{message}'"
-        );
+        assert!(err.contains(message), "{args:?}: '{err}' should contain '{message}'");
         assert!(out.stdout.is_empty());
     }
 }
@@ -327,18 +234,14 @@ fn cli_names_bad_arguments() {
 fn weather_errors_name_the_line() {
     let dir = std::env::temp_dir().join(format!("solstice_skymtx_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(data("sample.wea"))
-        .unwrap()
-        .replace("3 21 12.500 984 88", "3 21 12.500 984 -88");
+    let text =
+        std::fs::read_to_string(data("sample.wea")).unwrap().replace("3 21 12.500 984 88", "3 21 12.500 984 -88");
     let bad = dir.join("bad.wea");
     std::fs::write(&bad, text).unwrap();
     let out = solstice(&["skymtx", bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        err.contains("bad.wea:11:") && err.contains("value 2"),
-        "{err}"
-    );
+    assert!(err.contains("bad.wea:11:") && err.contains("value 2"), "{err}");
     let out = solstice(&["skymtx", dir.join("missing.epw").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.epw"));
     std::fs::remove_dir_all(&dir).ok();
@@ -356,9 +259,7 @@ fn radiance() -> Option<PathBuf> {
     if std::env::var("SOLSTICE_REQUIRE_RADIANCE").as_deref() == Ok("1") {
         panic!("gendaymtx not found under SOLSTICE_RADIANCE (SOLSTICE_REQUIRE_RADIANCE=1)");
     }
-    eprintln!(
-        "skipping: set SOLSTICE_RADIANCE to the pyradiance directory to compare with gendaymtx"
-    );
+    eprintln!("skipping: set SOLSTICE_RADIANCE to the pyradiance directory to compare with gendaymtx");
     None
 }
 
@@ -369,11 +270,7 @@ fn gendaymtx(rad: &Path, args: &[&str], weather: &Path) -> Vec<u8> {
         .env("RAYPATH", format!(".:{}", rad.join("lib").display()))
         .output()
         .expect("run gendaymtx");
-    assert!(
-        out.status.success(),
-        "gendaymtx {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "gendaymtx {args:?}: {}", String::from_utf8_lossy(&out.stderr));
     out.stdout
 }
 
@@ -386,46 +283,20 @@ fn check_cases(rad: &Path, mf: u32, cases: &[(&str, PathBuf, &[&str], SkyMatrixO
         let mut full = vec!["-of", "-m", &mf];
         full.extend_from_slice(args);
         let reference = Matrix::parse(&gendaymtx(rad, &full, weather_path));
-        assert_eq!(
-            (m.patches, m.hours),
-            (reference.rows, reference.cols),
-            "{name}"
-        );
-        compare(
-            &format!("{name} {}", full.join(" ")),
-            matrix_values(&m),
-            &reference.values,
-            TOLERANCE,
-        );
+        assert_eq!((m.patches, m.hours), (reference.rows, reference.cols), "{name}");
+        compare(&format!("{name} {}", full.join(" ")), matrix_values(&m), &reference.values, TOLERANCE);
     }
 }
 
 /// EPW and .wea input, visible and solar, then -d and -s.
-fn main_cases(
-    mf: u32,
-) -> Vec<(
-    &'static str,
-    PathBuf,
-    &'static [&'static str],
-    SkyMatrixOptions,
-)> {
+fn main_cases(mf: u32) -> Vec<(&'static str, PathBuf, &'static [&'static str], SkyMatrixOptions)> {
     vec![
         ("EPW", epw(), &[], options(mf, Output::Visible)),
         ("EPW", epw(), &["-O1"], options(mf, Output::Solar)),
         ("WEA", wea(), &[], options(mf, Output::Visible)),
         ("WEA", wea(), &["-O1"], options(mf, Output::Solar)),
-        (
-            "EPW",
-            epw(),
-            &["-d"],
-            options(mf, Output::Visible).sun_only(),
-        ),
-        (
-            "EPW",
-            epw(),
-            &["-s", "-O1"],
-            options(mf, Output::Solar).sky_only(),
-        ),
+        ("EPW", epw(), &["-d"], options(mf, Output::Visible).sun_only()),
+        ("EPW", epw(), &["-s", "-O1"], options(mf, Output::Solar).sky_only()),
     ]
 }
 
@@ -450,9 +321,7 @@ fn matches_gendaymtx_options() {
         (
             "EPW",
             epw(),
-            &[
-                "-O1", "-r", "37.5", "-g", "0.1", "0.3", "0.5", "-c", "1", "1", "1", "-u",
-            ][..],
+            &["-O1", "-r", "37.5", "-g", "0.1", "0.3", "0.5", "-c", "1", "1", "1", "-u"][..],
             SkyMatrixOptions {
                 rotation: 37.5,
                 ground_reflectance: [0.1, 0.3, 0.5],
@@ -465,10 +334,7 @@ fn matches_gendaymtx_options() {
             "EPW",
             epw(),
             &["-O1", "-d", "-5", "0.533"][..],
-            SkyMatrixOptions {
-                sun_disc_diameter: Some(0.533),
-                ..base.sun_only()
-            },
+            SkyMatrixOptions { sun_disc_diameter: Some(0.533), ..base.sun_only() },
         ),
     ];
     check_cases(&rad, 2, &cases);
@@ -499,24 +365,9 @@ fn matches_gendaymtx_wea_units_2_and_3() {
         path
     };
     let cases = [
-        (
-            "WEA units 2",
-            units("2", [0.6, 1.0]),
-            &[][..],
-            options(1, Output::Visible),
-        ),
-        (
-            "WEA units 3",
-            units("3", [95.3, 118.7]),
-            &[][..],
-            options(1, Output::Visible),
-        ),
-        (
-            "WEA units 3",
-            units("3", [95.3, 118.7]),
-            &["-O1"][..],
-            options(1, Output::Solar),
-        ),
+        ("WEA units 2", units("2", [0.6, 1.0]), &[][..], options(1, Output::Visible)),
+        ("WEA units 3", units("3", [95.3, 118.7]), &[][..], options(1, Output::Visible)),
+        ("WEA units 3", units("3", [95.3, 118.7]), &["-O1"][..], options(1, Output::Solar)),
     ];
     check_cases(&rad, 1, &cases);
     std::fs::remove_dir_all(&dir).ok();
@@ -529,11 +380,7 @@ fn cli_ascii_matches_gendaymtx() {
     let epw = epw();
     let reference = gendaymtx(&rad, &args, &epw);
     let out = solstice(&[&["skymtx"], &args[..], &[epw.to_str().unwrap()]].concat());
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (ours, theirs) = (Matrix::parse(&out.stdout), Matrix::parse(&reference));
     assert_eq!(ours.header.len(), theirs.header.len());
     for (a, b) in ours.header.iter().zip(&theirs.header) {
@@ -543,12 +390,7 @@ fn cli_ascii_matches_gendaymtx() {
     }
     let ours_rgb = ours.values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]);
     // both sides rounded to 3 digits: up to 0.5% each, so a flip across a digit can reach 1%
-    let (max, _) = compare(
-        "solstice skymtx -m 2 -O1 -r 30 -g (ASCII)",
-        ours_rgb,
-        &theirs.values,
-        2.0 * TOLERANCE,
-    );
+    let (max, _) = compare("solstice skymtx -m 2 -O1 -r 30 -g (ASCII)", ours_rgb, &theirs.values, 2.0 * TOLERANCE);
     eprintln!("ASCII output identical to gendaymtx's: {}", max == 0.0);
 }
 
@@ -562,19 +404,8 @@ fn time_steps_match_gendaymtx_suns() {
     let Some(rad) = radiance() else { return };
     for (weather_path, solar) in [(epw(), false), (wea(), true)] {
         let weather = WeatherData::read(&weather_path).unwrap();
-        let output = if solar {
-            Output::Solar
-        } else {
-            Output::Visible
-        };
-        let steps = time_steps(
-            &weather,
-            &SkyMatrixOptions {
-                output,
-                ..SkyMatrixOptions::default()
-            },
-        )
-        .unwrap();
+        let output = if solar { Output::Solar } else { Output::Visible };
+        let steps = time_steps(&weather, &SkyMatrixOptions { output, ..SkyMatrixOptions::default() }).unwrap();
         let mut args = vec!["-n", "-D", "-"];
         if solar {
             args.push("-O1");
@@ -588,10 +419,7 @@ fn time_steps_match_gendaymtx_suns() {
                 let id: i64 = words[i + 1].trim_start_matches("solar").parse().unwrap();
                 let radiance: f64 = words[i + 5].parse().unwrap();
                 let source = words[i + 6..].iter().position(|w| *w == "source").unwrap() + i + 6;
-                let dir: Vec<f64> = words[source + 5..source + 8]
-                    .iter()
-                    .map(|v| v.parse().unwrap())
-                    .collect();
+                let dir: Vec<f64> = words[source + 5..source + 8].iter().map(|v| v.parse().unwrap()).collect();
                 suns.insert(id, (radiance, dir));
             }
         }
@@ -605,14 +433,7 @@ fn time_steps_match_gendaymtx_suns() {
                 max_dir = max_dir.max((a - b).abs());
             }
             let ours = s.direct_normal / 179.0 / omega;
-            assert_eq!(
-                ours == 0.0,
-                *radiance == 0.0,
-                "{}/{} {}",
-                s.month,
-                s.day,
-                s.hour
-            );
+            assert_eq!(ours == 0.0, *radiance == 0.0, "{}/{} {}", s.month, s.day, s.hour);
             if *radiance > 0.0 {
                 max_rel = max_rel.max((ours - radiance).abs() / radiance);
             }

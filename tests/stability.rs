@@ -135,7 +135,9 @@ fn coplanar_overlapping_polygons() {
             sum += l.x as f64;
         }
         let mean_rel = (sum / n as f64 - expected_l) / expected_l;
-        println!("floor variant {variant}: {dark} dark samples of {n}, worst relative deviation {worst:.5}, mean {mean_rel:+.6}");
+        println!(
+            "floor variant {variant}: {dark} dark samples of {n}, worst relative deviation {worst:.5}, mean {mean_rel:+.6}"
+        );
         assert_eq!(dark, 0, "variant {variant}: black speckle");
         assert!(worst < 0.006, "variant {variant}: radiance deviates by {worst}");
         assert!(mean_rel.abs() < 5e-4, "variant {variant}: mean radiance off by {mean_rel}");
@@ -164,7 +166,11 @@ fn thin_box_text(with_outdoors: bool) -> String {
         box_inward("wall", "inner", [-1.0 + t, -1.0 + t, t], [1.0 - t, 1.0 - t, 2.0 - t]),
     );
     if with_outdoors {
-        s.push_str(&polygon("ground", "g", &[[-20.0, -20.0, 0.0], [20.0, -20.0, 0.0], [20.0, 20.0, 0.0], [-20.0, 20.0, 0.0]]));
+        s.push_str(&polygon(
+            "ground",
+            "g",
+            &[[-20.0, -20.0, 0.0], [20.0, -20.0, 0.0], [20.0, 20.0, 0.0], [-20.0, 20.0, 0.0]],
+        ));
         s.push_str(&sun(sun_radiance_for(1.0e5), SUN_DIR));
         s.push_str(&uniform_sky(20.0, 2.0));
     }
@@ -235,7 +241,9 @@ fn closed_box_intersection_is_watertight_at_edges() {
     use solstice::trace::rng::Pcg32;
     let (_, prep) = prepare(&thin_box_text(false));
     let mut rng = Pcg32::new(7, 9);
-    for (label, src) in [("from 0.5 mm", DVec3::new(0.9985, -0.9985, 1.0)), ("from the centre", DVec3::new(0.0, 0.0, 1.0))] {
+    for (label, src) in
+        [("from 0.5 mm", DVec3::new(0.9985, -0.9985, 1.0)), ("from the centre", DVec3::new(0.0, 0.0, 1.0))]
+    {
         let o = prep.accel.to_frame(src);
         let (mut missed, mut through) = (0, 0);
         let n = 200_000;
@@ -263,9 +271,21 @@ fn slot_scene(offset: DVec3) -> String {
     let o = |p: [f64; 3]| -> [f64; 3] { (DVec3::from(p) + offset).into() };
     let w = 0.025;
     let mut s = String::from("void plastic black\n0\n0\n5 0 0 0 0 0\n");
-    s.push_str(&polygon("black", "roof_w", &[o([-20.0, -20.0, 3.0]), o([-w, -20.0, 3.0]), o([-w, 20.0, 3.0]), o([-20.0, 20.0, 3.0])]));
-    s.push_str(&polygon("black", "roof_e", &[o([w, -20.0, 3.0]), o([20.0, -20.0, 3.0]), o([20.0, 20.0, 3.0]), o([w, 20.0, 3.0])]));
-    s.push_str(&polygon("black", "floor", &[o([-20.0, -20.0, 0.0]), o([20.0, -20.0, 0.0]), o([20.0, 20.0, 0.0]), o([-20.0, 20.0, 0.0])]));
+    s.push_str(&polygon(
+        "black",
+        "roof_w",
+        &[o([-20.0, -20.0, 3.0]), o([-w, -20.0, 3.0]), o([-w, 20.0, 3.0]), o([-20.0, 20.0, 3.0])],
+    ));
+    s.push_str(&polygon(
+        "black",
+        "roof_e",
+        &[o([w, -20.0, 3.0]), o([20.0, -20.0, 3.0]), o([20.0, 20.0, 3.0]), o([w, 20.0, 3.0])],
+    ));
+    s.push_str(&polygon(
+        "black",
+        "floor",
+        &[o([-20.0, -20.0, 0.0]), o([20.0, -20.0, 0.0]), o([20.0, 20.0, 0.0]), o([-20.0, 20.0, 0.0])],
+    ));
     s.push_str(&sun(sun_radiance_for(1.0e5), [0.0, -0.5, 0.866025404]));
     s
 }
@@ -273,7 +293,16 @@ fn slot_scene(offset: DVec3) -> String {
 fn check_slot(offset: DVec3, label: &str) {
     let (_, prep) = prepare(&slot_scene(offset));
     let at = |x: f64, y: f64| sensor((DVec3::new(x, y, 0.0) + offset).into(), [0.0, 0.0, 1.0]);
-    let sensors = [at(0.0, 0.0), at(0.0, 3.0), at(-0.003, -2.0), at(0.06, 0.0), at(-0.06, 0.0), at(0.3, 1.0), at(-2.0, 0.0), at(0.025, 0.0)];
+    let sensors = [
+        at(0.0, 0.0),
+        at(0.0, 3.0),
+        at(-0.003, -2.0),
+        at(0.06, 0.0),
+        at(-0.06, 0.0),
+        at(0.3, 1.0),
+        at(-2.0, 0.0),
+        at(0.025, 0.0),
+    ];
     let mut o = options(44, 0.001);
     o.min_samples = 1024;
     let res = run(&prep, &sensors, &o);
@@ -321,8 +350,14 @@ fn dark_box_scene(offset: DVec3) -> String {
     walls.replace_range(top_start..top_end, "");
     s.push_str(&offset_text(&walls, offset));
     let z = 2.0;
-    for (i, (x0, y0, x1, y1)) in [(-1.0, -1.0, -h, 1.0), (h, -1.0, 1.0, 1.0), (-h, -1.0, h, -h), (-h, h, h, 1.0)].iter().enumerate() {
-        s.push_str(&polygon("black", &format!("roof{i}"), &[o([*x0, *y0, z]), o([*x1, *y0, z]), o([*x1, *y1, z]), o([*x0, *y1, z])]));
+    for (i, (x0, y0, x1, y1)) in
+        [(-1.0, -1.0, -h, 1.0), (h, -1.0, 1.0, 1.0), (-h, -1.0, h, -h), (-h, h, h, 1.0)].iter().enumerate()
+    {
+        s.push_str(&polygon(
+            "black",
+            &format!("roof{i}"),
+            &[o([*x0, *y0, z]), o([*x1, *y0, z]), o([*x1, *y1, z]), o([*x0, *y1, z])],
+        ));
     }
     s.push_str(&polygon("pane", "opening", &[o([-h, -h, z]), o([h, -h, z]), o([h, h, z]), o([-h, h, z])]));
     s.push_str(&sun(sun_radiance_for(1.5e5), SUN_DIR));
@@ -367,7 +402,13 @@ fn dynamic_range_shade_and_sun() {
     let dark = 179.0 * l_sky * pi_f_centred_square(0.05, 2.0 - 1.1e-4) * glass_t_normal(0.96, 1.52);
     let bright = 1.5e5 * SUN_DIR[2] + 20_000.0;
     for (r, e, what) in [(&res[0], dark, "shade"), (&res[1], bright, "sun")] {
-        println!("{what}: {:.4} ± {:.4} lux ({} samples), analytic {e:.4}, rel {:+.4}", r.lux, r.std_error_lux, r.samples, (r.lux - e) / e);
+        println!(
+            "{what}: {:.4} ± {:.4} lux ({} samples), analytic {e:.4}, rel {:+.4}",
+            r.lux,
+            r.std_error_lux,
+            r.samples,
+            (r.lux - e) / e
+        );
         assert!(r.std_error_lux <= 0.02 * r.lux * 1.0001, "{what}: target error not reached");
         assert!(r.samples < (1 << 20), "{what}: hit the sample cap");
         assert!((r.lux - e).abs() <= 0.002 * e + K * r.std_error_lux, "{what}: {} vs {e}", r.lux);
@@ -393,8 +434,14 @@ fn translated_10km_same_illuminance() {
         let s3 = b.find("wall polygon room_3").unwrap();
         let s4 = b.find("wall polygon room_4").unwrap();
         b.replace_range(s3..s4, "");
-        for (i, (x0, z0, x1, z1)) in [(0.0, 0.0, 1.0, 2.5), (2.0, 0.0, 3.0, 2.5), (1.0, 0.0, 2.0, 1.0), (1.0, 2.0, 2.0, 2.5)].iter().enumerate() {
-            b.push_str(&polygon("wall", &format!("w{i}"), &[[*x0, 4.0, *z0], [*x0, 4.0, *z1], [*x1, 4.0, *z1], [*x1, 4.0, *z0]]));
+        for (i, (x0, z0, x1, z1)) in
+            [(0.0, 0.0, 1.0, 2.5), (2.0, 0.0, 3.0, 2.5), (1.0, 0.0, 2.0, 1.0), (1.0, 2.0, 2.0, 2.5)].iter().enumerate()
+        {
+            b.push_str(&polygon(
+                "wall",
+                &format!("w{i}"),
+                &[[*x0, 4.0, *z0], [*x0, 4.0, *z1], [*x1, 4.0, *z1], [*x1, 4.0, *z0]],
+            ));
         }
         s.push_str(&offset_text(&b, off));
         s.push_str(&sun(sun_radiance_for(1.0e5), [0.0, 0.766044443, 0.64278761]));
@@ -416,7 +463,6 @@ fn translated_10km_same_illuminance() {
         assert!((x.lux - y.lux).abs() <= K * se, "room sensor {i}: {} vs {}", y.lux, x.lux);
     }
 }
-
 
 /// Rays aimed exactly at the centre of a square polygon (which lies on the diagonal shared by
 /// its two triangles) must hit it, from either side: RADIANCE's reference rays in

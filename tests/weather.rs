@@ -8,18 +8,12 @@
 use solstice::ErrorKind;
 use solstice::sky::solar;
 use solstice::weather::{
-    Observer, WeaUnits, WeatherData, WeatherFormat, parse_epw, parse_wea, read_epw, read_wea,
-    sun_position,
+    Observer, WeaUnits, WeatherData, WeatherFormat, parse_epw, parse_wea, read_epw, read_wea, sun_position,
 };
 
-const SAMPLE_EPW: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/samples/office/weather/USA_NC_Greensboro.723170_TMY3.epw"
-);
-const SAMPLE_WEA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/weather/greensboro.wea"
-);
+const SAMPLE_EPW: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/weather/USA_NC_Greensboro.723170_TMY3.epw");
+const SAMPLE_WEA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/weather/greensboro.wea");
 const SPA_REFERENCE: &str = include_str!("data/weather/spa_reference.csv");
 
 fn sample_text() -> String {
@@ -42,10 +36,7 @@ fn epw_error(text: &str, line: usize, words: &[&str]) -> String {
     let e = parse_epw(text, "t.epw").expect_err("bad input was accepted");
     assert_eq!(e.kind, ErrorKind::Parse, "{e}");
     let prefix = format!("t.epw:{line}: ");
-    assert!(
-        e.message.starts_with(&prefix),
-        "expected '{prefix}…', got '{e}'"
-    );
+    assert!(e.message.starts_with(&prefix), "expected '{prefix}…', got '{e}'");
     for w in words {
         assert!(e.message.contains(w), "'{e}' does not mention '{w}'");
     }
@@ -61,19 +52,13 @@ fn sample_epw_reads_every_hour() {
     let text = sample_text();
     let loc: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let l = &w.location;
-    assert_eq!(
-        [&l.name, &l.state, &l.country, &l.source, &l.wmo],
-        [loc[1], loc[2], loc[3], loc[4], loc[5]]
-    );
+    assert_eq!([&l.name, &l.state, &l.country, &l.source, &l.wmo], [loc[1], loc[2], loc[3], loc[4], loc[5]]);
     let num = |s: &str| s.parse::<f64>().unwrap();
     assert_eq!(
         (l.latitude, l.longitude, l.time_zone, l.elevation),
         (num(loc[6]), num(loc[7]), num(loc[8]), num(loc[9]))
     );
-    assert_eq!(
-        (l.latitude, l.longitude, l.time_zone, l.elevation),
-        (36.10, -79.95, -5.0, 273.0)
-    );
+    assert_eq!((l.latitude, l.longitude, l.time_zone, l.elevation), (36.10, -79.95, -5.0, 273.0));
 
     // Every record against the raw text, field numbers as in the EPW definition.
     for (r, line) in w.records.iter().zip(text.lines().skip(8)) {
@@ -102,19 +87,8 @@ fn sample_epw_reads_every_hour() {
         assert_eq!((r.aerosol_optical_depth, r.albedo), (None, None));
     }
     let (first, last) = (&w.records[0], &w.records[8759]);
-    assert_eq!(
-        (
-            first.month,
-            first.day,
-            first.hour_ending,
-            first.standard_time()
-        ),
-        (1, 1, 1, 0.5)
-    );
-    assert_eq!(
-        (last.month, last.day, last.hour_ending, last.standard_time()),
-        (12, 31, 24, 23.5)
-    );
+    assert_eq!((first.month, first.day, first.hour_ending, first.standard_time()), (1, 1, 1, 0.5));
+    assert_eq!((last.month, last.day, last.hour_ending, last.standard_time()), (12, 31, 24, 23.5));
     let days = w.gendaymtx_day_numbers();
     assert_eq!((days[0], days[8759]), (1, 365));
 }
@@ -123,15 +97,9 @@ fn sample_epw_reads_every_hour() {
 fn epw2wea_output_matches_the_epw() {
     let epw = read_epw(SAMPLE_EPW).unwrap();
     let wea = read_wea(SAMPLE_WEA).unwrap();
-    assert_eq!(
-        wea.format,
-        WeatherFormat::Wea(WeaUnits::DirectNormalIrradiance)
-    );
+    assert_eq!(wea.format, WeatherFormat::Wea(WeaUnits::DirectNormalIrradiance));
     let (a, b) = (&epw.location, &wea.location);
-    assert_eq!(
-        (b.name.as_str(), b.country.as_str()),
-        (a.name.as_str(), a.country.as_str())
-    );
+    assert_eq!((b.name.as_str(), b.country.as_str()), (a.name.as_str(), a.country.as_str()));
     assert_eq!(
         (b.latitude, b.longitude, b.time_zone, b.elevation),
         (a.latitude, a.longitude, a.time_zone, a.elevation)
@@ -140,27 +108,11 @@ fn epw2wea_output_matches_the_epw() {
 
     assert_eq!(wea.records.len(), epw.records.len());
     for (e, w) in epw.records.iter().zip(&wea.records) {
-        assert_eq!(
-            (w.month, w.day, w.hour_ending),
-            (e.month, e.day, e.hour_ending)
-        );
-        assert_eq!(
-            w.standard_time(),
-            e.standard_time(),
-            "{}/{} hour {}",
-            e.month,
-            e.day,
-            e.hour_ending
-        );
+        assert_eq!((w.month, w.day, w.hour_ending), (e.month, e.day, e.hour_ending));
+        assert_eq!(w.standard_time(), e.standard_time(), "{}/{} hour {}", e.month, e.day, e.hour_ending);
         // epw2wea prints %.0f; the sample's irradiances are whole numbers.
-        assert_eq!(
-            (w.direct_normal, w.diffuse_horizontal),
-            (e.direct_normal, e.diffuse_horizontal)
-        );
-        assert_eq!(
-            (w.year, w.global_horizontal, w.dew_point),
-            (None, None, None)
-        );
+        assert_eq!((w.direct_normal, w.diffuse_horizontal), (e.direct_normal, e.diffuse_horizontal));
+        assert_eq!((w.year, w.global_horizontal, w.dew_point), (None, None, None));
     }
     // Both files through the format-sniffing entry point.
     assert_eq!(WeatherData::read(SAMPLE_EPW).unwrap(), epw);
@@ -231,94 +183,40 @@ fn bad_epw_input_names_line_and_field() {
     let lines: Vec<&str> = sample.lines().collect();
 
     // Truncated: header only, a cut header, a file cut between rows, a row cut short.
-    epw_error(
-        &(lines[..8].join("\n") + "\n"),
-        9,
-        &["truncated", "no data records"],
-    );
-    epw_error(
-        &(lines[..5].join("\n") + "\n"),
-        6,
-        &["truncated", "COMMENTS 1"],
-    );
+    epw_error(&(lines[..8].join("\n") + "\n"), 9, &["truncated", "no data records"]);
+    epw_error(&(lines[..5].join("\n") + "\n"), 6, &["truncated", "COMMENTS 1"]);
     epw_error(
         &(lines[..8750].join("\n") + "\n"),
         8750,
-        &[
-            "truncated",
-            "data end at 12/31 hour 6",
-            "ends on 12/31 (hour 24)",
-        ],
+        &["truncated", "data end at 12/31 hour 6", "ends on 12/31 (hour 24)"],
     );
     let mut cut = lines[..8768].join("\n");
     cut.truncate(cut.len() - 40);
     epw_error(&cut, 8768, &["fields", "expected 35"]);
 
     // Wrong field count.
-    epw_error(
-        &with_field(100, 35, "1,2"),
-        100,
-        &["36 comma-separated fields"],
-    );
+    epw_error(&with_field(100, 35, "1,2"), 100, &["36 comma-separated fields"]);
     // Non-numeric values.
-    epw_error(
-        &with_field(20, 15, "abc"),
-        20,
-        &["direct normal irradiance (field 15)", "'abc'"],
-    );
-    epw_error(
-        &with_field(20, 4, "x"),
-        20,
-        &["hour (field 4)", "not a whole number"],
-    );
+    epw_error(&with_field(20, 15, "abc"), 20, &["direct normal irradiance (field 15)", "'abc'"]);
+    epw_error(&with_field(20, 4, "x"), 20, &["hour (field 4)", "not a whole number"]);
     // Out of range.
-    epw_error(
-        &with_field(20, 16, "-1"),
-        20,
-        &[
-            "diffuse horizontal irradiance (field 16)",
-            "-1",
-            "9999 for missing",
-        ],
-    );
-    epw_error(
-        &with_field(20, 17, "-3"),
-        20,
-        &["global horizontal illuminance (field 17)"],
-    );
+    epw_error(&with_field(20, 16, "-1"), 20, &["diffuse horizontal irradiance (field 16)", "-1", "9999 for missing"]);
+    epw_error(&with_field(20, 17, "-3"), 20, &["global horizontal illuminance (field 17)"]);
     epw_error(&with_field(20, 2, "13"), 20, &["month (field 2)", "13"]);
     epw_error(&with_field(20, 3, "32"), 20, &["day (field 3)", "32"]);
     epw_error(&with_field(20, 4, "0"), 20, &["hour (field 4)", "is 0"]);
     epw_error(&with_field(20, 4, "25"), 20, &["hour (field 4)", "is 25"]);
-    epw_error(
-        &with_field(20, 23, "11"),
-        20,
-        &["total sky cover (field 23)"],
-    );
+    epw_error(&with_field(20, 23, "11"), 20, &["total sky cover (field 23)"]);
     epw_error(&with_field(1, 7, "91"), 1, &["latitude 91"]);
     epw_error(&with_field(1, 8, "-181"), 1, &["longitude -181"]);
     epw_error(&with_field(1, 9, "-14.5"), 1, &["time zone -14.5"]);
-    epw_error(
-        &with_field(1, 9, "EST"),
-        1,
-        &["time zone (field 9)", "'EST'"],
-    );
+    epw_error(&with_field(1, 9, "EST"), 1, &["time zone (field 9)", "'EST'"]);
     // Time zones up to ±14 h are legal (Kiribati), although loadEPW stops at ±12.
-    assert_eq!(
-        parse_epw(&with_field(1, 9, "14"), "t.epw")
-            .unwrap()
-            .location
-            .time_zone,
-        14.0
-    );
+    assert_eq!(parse_epw(&with_field(1, 9, "14"), "t.epw").unwrap().location.time_zone, 14.0);
     // A missing or repeated hour.
     let mut gap: Vec<&str> = lines.clone();
     gap.remove(1000);
-    epw_error(
-        &(gap.join("\n") + "\n"),
-        1001,
-        &["does not follow", "hours are missing"],
-    );
+    epw_error(&(gap.join("\n") + "\n"), 1001, &["does not follow", "hours are missing"]);
     epw_error(&with_field(20, 4, "11"), 20, &["does not follow"]);
     // Header keywords.
     let bad_header = sample.replacen("GROUND TEMPERATURES", "GROUND TEMPS", 1);
@@ -327,33 +225,22 @@ fn bad_epw_input_names_line_and_field() {
     let sub = sample.replacen("DATA PERIODS,1,1,", "DATA PERIODS,1,4,", 1);
     let e = parse_epw(&sub, "t.epw").unwrap_err();
     assert_eq!(e.kind, ErrorKind::Unsupported);
-    assert!(
-        e.message
-            .starts_with("t.epw:8: DATA PERIODS records per hour (field 3) is 4"),
-        "{e}"
-    );
+    assert!(e.message.starts_with("t.epw:8: DATA PERIODS records per hour (field 3) is 4"), "{e}");
 }
 
 #[test]
 fn bad_wea_input_names_the_line() {
-    let head = "place X_Y\nlatitude 36.1\nlongitude 79.95\ntime_zone 75\nsite_elevation 273\nweather_data_file_units 1\n";
+    let head =
+        "place X_Y\nlatitude 36.1\nlongitude 79.95\ntime_zone 75\nsite_elevation 273\nweather_data_file_units 1\n";
     let err = |text: &str| parse_wea(text, "t.wea").unwrap_err().message;
-    assert!(
-        err(&format!("{head}1 1 0.5 0 0\n1 1 25 0 0\n"))
-            .starts_with("t.wea:8: hour (column 3) is 25")
-    );
-    assert!(
-        err(&format!("{head}1 1 12.5 -2 0\n")).starts_with("t.wea:7: value 1 (column 4) is -2")
-    );
+    assert!(err(&format!("{head}1 1 0.5 0 0\n1 1 25 0 0\n")).starts_with("t.wea:8: hour (column 3) is 25"));
+    assert!(err(&format!("{head}1 1 12.5 -2 0\n")).starts_with("t.wea:7: value 1 (column 4) is -2"));
     assert!(err(&format!("{head}1 1 12.5 0\n")).starts_with("t.wea:7: expected 'month day hour"));
     assert!(err(&format!("{head}1 x 12.5 0 0\n")).starts_with("t.wea:7: day (column 2) 'x'"));
     assert!(err(head).starts_with("t.wea:7: truncated"));
     assert!(err("place X_Y\nlatitude 36.1\n").starts_with("t.wea:3: truncated"));
     assert!(err(&head.replace("latitude 36.1", "latitude 95")).starts_with("t.wea:2: latitude 95"));
-    assert!(
-        err(&head.replace("units 1", "units 4"))
-            .starts_with("t.wea:6: weather_data_file_units '4'")
-    );
+    assert!(err(&head.replace("units 1", "units 4")).starts_with("t.wea:6: weather_data_file_units '4'"));
 }
 
 #[test]
@@ -365,10 +252,7 @@ fn wea_leap_day_and_time_stamps() {
     assert_eq!((noon.hour_ending, noon.standard_time()), (13, 12.5));
     // 12:30 EST is 17:30 UTC.
     assert_eq!(noon.utc_hour(&w.location), 17.5);
-    assert_eq!(
-        noon.julian_day_utc(&w.location, 2024),
-        solstice::weather::julian_day(2024, 2, 29, 17.5)
-    );
+    assert_eq!(noon.julian_day_utc(&w.location, 2024), solstice::weather::julian_day(2024, 2, 29, 17.5));
 }
 
 struct SiteRef {
@@ -401,16 +285,9 @@ fn spa_matches_pvlib() {
             });
             continue;
         }
-        let site = sites
-            .iter_mut()
-            .find(|s| s.name == f[0])
-            .expect("data row before its site row");
-        let jd = solstice::weather::julian_day(
-            f[1].parse().unwrap(),
-            f[2].parse().unwrap(),
-            f[3].parse().unwrap(),
-            num(4),
-        );
+        let site = sites.iter_mut().find(|s| s.name == f[0]).expect("data row before its site row");
+        let jd =
+            solstice::weather::julian_day(f[1].parse().unwrap(), f[2].parse().unwrap(), f[3].parse().unwrap(), num(4));
         let p = sun_position(jd, &site.observer).unwrap();
         let dz = (p.zenith - num(5)).abs();
         let da = (p.azimuth - num(6)).rem_euclid(360.0);
@@ -426,11 +303,7 @@ fn spa_matches_pvlib() {
             s.name, s.rows, s.below_horizon, s.max_zenith, s.max_azimuth
         );
         assert!(s.rows > 600, "{}", s.name);
-        assert!(
-            s.max_zenith <= 0.01 && s.max_azimuth <= 0.01,
-            "{}: SPA differs from pvlib",
-            s.name
-        );
+        assert!(s.max_zenith <= 0.01 && s.max_azimuth <= 0.01, "{}: SPA differs from pvlib", s.name);
     }
 }
 
@@ -439,9 +312,7 @@ fn spa_matches_pvlib() {
 #[test]
 fn spa_polar_day_and_night() {
     let obs = Observer::new(69.6492, 18.9553, 10.0);
-    let at = |m, d, utc_hour| {
-        sun_position(solstice::weather::julian_day(2025, m, d, utc_hour), &obs).unwrap()
-    };
+    let at = |m, d, utc_hour| sun_position(solstice::weather::julian_day(2025, m, d, utc_hour), &obs).unwrap();
     assert!(at(6, 21, 23.0).zenith < 90.0);
     assert!(at(12, 15, 11.0).zenith > 90.0);
     // Near local solar noon the sun is due south.
@@ -473,8 +344,6 @@ fn radiance_solar_position_vs_spa() {
             max_az = max_az.max(d.min(360.0 - d));
         }
     }
-    println!(
-        "IES vs SPA above 5 deg: max |daltitude| {max_alt:.3} deg, max |dazimuth| {max_az:.3} deg"
-    );
+    println!("IES vs SPA above 5 deg: max |daltitude| {max_alt:.3} deg, max |dazimuth| {max_az:.3} deg");
     assert!(max_alt < 2.0 && max_az < 2.0, "{max_alt} {max_az}");
 }

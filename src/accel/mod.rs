@@ -127,7 +127,12 @@ impl Instance {
             // Same direction, so the same inverse: no need to recompute it.
             Ray { origin: r.origin + self.to_local.translation, tmin: 0.0, tmax, ..*r }
         } else {
-            Ray::new(self.to_local.transform_point3a(r.origin), self.to_local.transform_vector3a(r.direction), 0.0, tmax)
+            Ray::new(
+                self.to_local.transform_point3a(r.origin),
+                self.to_local.transform_vector3a(r.direction),
+                0.0,
+                tmax,
+            )
         }
     }
 }
@@ -177,7 +182,8 @@ fn group_blas(scene: &Scene, members: &[(u32, u64)]) -> (Arc<Blas>, DVec3) {
     let mut mesh_of_tri = Vec::new();
     for &(i, _) in members {
         let m = &scene.meshes[i as usize];
-        let local = |k: u32| -> Vec3A { (m.local_origin + m.positions[k as usize].as_dvec3() - origin).as_vec3().into() };
+        let local =
+            |k: u32| -> Vec3A { (m.local_origin + m.positions[k as usize].as_dvec3() - origin).as_vec3().into() };
         for t in &m.triangles {
             tris.push(Triangle { v0: local(t[0]), v1: local(t[1]), v2: local(t[2]) });
             mesh_of_tri.push(i);
@@ -283,9 +289,11 @@ impl Accel {
     pub fn set_instances(&mut self, blas: Vec<Arc<Blas>>, placements: Vec<DAffine3>) {
         let mut instances = Vec::new();
         for (i, to_scene_d) in placements.iter().enumerate() {
-            let to_scene = Affine3A::from_mat3_translation(to_scene_d.matrix3.as_mat3(), to_scene_d.translation.as_vec3());
+            let to_scene =
+                Affine3A::from_mat3_translation(to_scene_d.matrix3.as_mat3(), to_scene_d.translation.as_vec3());
             let to_local_d = to_scene_d.inverse();
-            let to_local = Affine3A::from_mat3_translation(to_local_d.matrix3.as_mat3(), to_local_d.translation.as_vec3());
+            let to_local =
+                Affine3A::from_mat3_translation(to_local_d.matrix3.as_mat3(), to_local_d.translation.as_vec3());
             let translation_only = to_scene_d.matrix3 == glam::DMat3::IDENTITY;
             let normal_matrix = Mat3A::from(to_local.matrix3).transpose();
             let b = &blas[i].local_bounds;
@@ -382,7 +390,8 @@ impl Accel {
             }
         } else {
             let mut tlas_hit = RayHit::none();
-            self.tlas.ray_traverse(ray, &mut tlas_hit, |r, id| in_instance(self.tlas.primitive_indices[id], r, &mut best));
+            self.tlas
+                .ray_traverse(ray, &mut tlas_hit, |r, id| in_instance(self.tlas.primitive_indices[id], r, &mut best));
         }
         if best.instance == u32::MAX {
             return None;
@@ -411,7 +420,13 @@ impl Accel {
     /// along the segment (in no particular order) and returns true for an opaque one, which ends
     /// the query. Returns true when nothing opaque was found.
     #[inline]
-    pub fn unoccluded<F: FnMut(u32, u32, u32, f32) -> bool>(&self, origin: Vec3, dir: Vec3, tmax: f32, mut visit: F) -> bool {
+    pub fn unoccluded<F: FnMut(u32, u32, u32, f32) -> bool>(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        mut visit: F,
+    ) -> bool {
         #[cfg(feature = "count-rays")]
         SHADOWS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut clear = true;
@@ -421,7 +436,11 @@ impl Accel {
             let local = inst.local_ray(r, tmax);
             blas.bvh.ray_traverse_miss(local, |lr, slot| {
                 let t = blas.triangles[slot].intersect(lr);
-                if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t) { t } else { f32::INFINITY }
+                if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t) {
+                    t
+                } else {
+                    f32::INFINITY
+                }
             })
         };
         let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
@@ -429,7 +448,11 @@ impl Accel {
             return one(0, &ray);
         }
         if self.instances.len() <= SMALL_TOP_LEVEL {
-            return self.instances.iter().enumerate().all(|(k, inst)| inst.bounds.intersect_ray(&ray) >= tmax || one(k as u32, &ray));
+            return self
+                .instances
+                .iter()
+                .enumerate()
+                .all(|(k, inst)| inst.bounds.intersect_ray(&ray) >= tmax || one(k as u32, &ray));
         }
         self.tlas.ray_traverse_anyhit(ray, |r, id| {
             if clear {

@@ -103,11 +103,7 @@ pub struct WriteOptions {
 impl WriteOptions {
     /// A header and native byte order, in `format`.
     pub fn new(format: MatrixFormat) -> WriteOptions {
-        WriteOptions {
-            format,
-            header: true,
-            big_endian: cfg!(target_endian = "big"),
-        }
+        WriteOptions { format, header: true, big_endian: cfg!(target_endian = "big") }
     }
 }
 
@@ -132,13 +128,7 @@ impl Matrix {
     /// A matrix of zeros; `ncomp` must be 1 or 3.
     pub fn zeros(rows: usize, cols: usize, ncomp: usize) -> Result<Matrix> {
         let n = checked_len(rows, cols, ncomp)?;
-        Ok(Matrix {
-            rows,
-            cols,
-            ncomp,
-            data: vec![0.0; n],
-            info: Vec::new(),
-        })
+        Ok(Matrix { rows, cols, ncomp, data: vec![0.0; n], info: Vec::new() })
     }
 
     /// Wrap row-major data; `ncomp` must be 1 or 3 and `data.len()` must be
@@ -146,18 +136,9 @@ impl Matrix {
     pub fn from_vec(rows: usize, cols: usize, ncomp: usize, data: Vec<f32>) -> Result<Matrix> {
         let n = checked_len(rows, cols, ncomp)?;
         if data.len() != n {
-            return Err(Error::invalid(format!(
-                "matrix {rows}×{cols}×{ncomp} needs {n} values, got {}",
-                data.len()
-            )));
+            return Err(Error::invalid(format!("matrix {rows}×{cols}×{ncomp} needs {n} values, got {}", data.len())));
         }
-        Ok(Matrix {
-            rows,
-            cols,
-            ncomp,
-            data,
-            info: Vec::new(),
-        })
+        Ok(Matrix { rows, cols, ncomp, data, info: Vec::new() })
     }
 
     /// From RGB triples (e.g. a [`super::skymtx::SkyMatrix`]'s `data`), row-major.
@@ -226,51 +207,32 @@ impl Matrix {
     pub fn read_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Matrix> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let bytes = std::fs::read(path)
-            .map_err(|e| Error::io(format!("cannot read matrix '{name}': {e}")))?;
+        let bytes = std::fs::read(path).map_err(|e| Error::io(format!("cannot read matrix '{name}': {e}")))?;
         Matrix::parse(&bytes, &name, options)
     }
 
     /// Parse a matrix from memory; `source` names it in error messages.
     pub fn parse(bytes: &[u8], source: &str, options: &ReadOptions) -> Result<Matrix> {
-        let header = if bytes.starts_with(b"#?") {
-            parse_header(bytes, source)?
-        } else {
-            Header::default()
-        };
+        let header = if bytes.starts_with(b"#?") { parse_header(bytes, source)? } else { Header::default() };
         let ncomp = agree(source, "NCOMP", header.ncomp, options.ncomp)?.unwrap_or(3);
         if ncomp != 1 && ncomp != 3 {
-            return Err(Error::unsupported(format!(
-                "{source}: NCOMP={ncomp}; only 1 or 3 components are supported"
-            )));
+            return Err(Error::unsupported(format!("{source}: NCOMP={ncomp}; only 1 or 3 components are supported")));
         }
         let cols = agree(source, "NCOLS", header.cols, options.cols)?.ok_or_else(|| {
-            Error::parse(format!(
-                "{source}: the number of columns is unknown (no NCOLS= in the header)"
-            ))
+            Error::parse(format!("{source}: the number of columns is unknown (no NCOLS= in the header)"))
         })?;
         let rows = agree(source, "NROWS", header.rows, options.rows)?;
         let format = match (header.format, options.format) {
             (Some(h), Some(o)) if h != o => {
-                return Err(Error::parse(format!(
-                    "{source}: header says FORMAT={}, expected {}",
-                    h.name(),
-                    o.name()
-                )));
+                return Err(Error::parse(format!("{source}: header says FORMAT={}, expected {}", h.name(), o.name())));
             }
             (h, o) => h.or(o).unwrap_or(MatrixFormat::Ascii),
         };
         if cols == 0 || rows == Some(0) {
-            return Err(Error::parse(format!(
-                "{source}: empty matrix ({} rows, {cols} columns)",
-                rows.unwrap_or(0)
-            )));
+            return Err(Error::parse(format!("{source}: empty matrix ({} rows, {cols} columns)", rows.unwrap_or(0))));
         }
         let body = &bytes[header.data_start..];
-        let row_values = cols
-            .checked_mul(ncomp)
-            .filter(|&n| n <= MAX_VALUES)
-            .ok_or_else(|| too_big(source))?;
+        let row_values = cols.checked_mul(ncomp).filter(|&n| n <= MAX_VALUES).ok_or_else(|| too_big(source))?;
         let expected = match rows {
             Some(r) => Some(checked_len(r, cols, ncomp).map_err(|e| e.at(source))?),
             None => None,
@@ -281,28 +243,12 @@ impl Matrix {
                 (data.len() / row_values, data)
             }
             MatrixFormat::Float | MatrixFormat::Double => {
-                let swap = header
-                    .big_endian
-                    .is_some_and(|be| be != cfg!(target_endian = "big"));
-                parse_binary(
-                    body,
-                    source,
-                    header.data_start,
-                    format,
-                    rows,
-                    row_values,
-                    swap,
-                )?
+                let swap = header.big_endian.is_some_and(|be| be != cfg!(target_endian = "big"));
+                parse_binary(body, source, header.data_start, format, rows, row_values, swap)?
             }
         };
         checked_len(rows, cols, ncomp).map_err(|e| e.at(source))?;
-        Ok(Matrix {
-            rows,
-            cols,
-            ncomp,
-            data,
-            info: header.info,
-        })
+        Ok(Matrix { rows, cols, ncomp, data, info: header.info })
     }
 
     /// Write to a file (the C ABI's `sol_matrix_save`).
@@ -313,8 +259,7 @@ impl Matrix {
     /// Write to a file with explicit options.
     pub fn save_with(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<()> {
         let path = path.as_ref();
-        let err =
-            |e: std::io::Error| Error::io(format!("cannot write matrix '{}': {e}", path.display()));
+        let err = |e: std::io::Error| Error::io(format!("cannot write matrix '{}': {e}", path.display()));
         crate::atomic::write_with(path, |w| self.write(w, options).map_err(err))
     }
 
@@ -326,19 +271,11 @@ impl Matrix {
         match options.format {
             MatrixFormat::Ascii => self.write_ascii(w),
             MatrixFormat::Float => write_binary(w, &self.data, 4, |v, out| {
-                out.copy_from_slice(&if options.big_endian {
-                    v.to_be_bytes()
-                } else {
-                    v.to_le_bytes()
-                })
+                out.copy_from_slice(&if options.big_endian { v.to_be_bytes() } else { v.to_le_bytes() })
             }),
             MatrixFormat::Double => write_binary(w, &self.data, 8, |v, out| {
                 let d = f64::from(v);
-                out.copy_from_slice(&if options.big_endian {
-                    d.to_be_bytes()
-                } else {
-                    d.to_le_bytes()
-                })
+                out.copy_from_slice(&if options.big_endian { d.to_be_bytes() } else { d.to_le_bytes() })
             }),
         }
     }
@@ -352,17 +289,10 @@ impl Matrix {
             h.push_str(&line.replace(['\n', '\r'], " "));
             h.push('\n');
         }
-        h.push_str(&format!(
-            "NROWS={}\nNCOLS={}\nNCOMP={}\n",
-            self.rows, self.cols, self.ncomp
-        ));
+        h.push_str(&format!("NROWS={}\nNCOLS={}\nNCOMP={}\n", self.rows, self.cols, self.ncomp));
         let align = options.format.value_size();
         if align > 0 {
-            h.push_str(if options.big_endian {
-                "BigEndian=1\n"
-            } else {
-                "BigEndian=0\n"
-            });
+            h.push_str(if options.big_endian { "BigEndian=1\n" } else { "BigEndian=0\n" });
         }
         h.push_str("FORMAT=");
         h.push_str(options.format.name());
@@ -401,16 +331,12 @@ impl Matrix {
 }
 
 fn too_big(source: &str) -> Error {
-    Error::parse(format!(
-        "{source}: matrix too large (more than {MAX_VALUES} values)"
-    ))
+    Error::parse(format!("{source}: matrix too large (more than {MAX_VALUES} values)"))
 }
 
 fn checked_len(rows: usize, cols: usize, ncomp: usize) -> Result<usize> {
     if ncomp != 1 && ncomp != 3 {
-        return Err(Error::invalid(format!(
-            "a matrix has 1 or 3 components, not {ncomp}"
-        )));
+        return Err(Error::invalid(format!("a matrix has 1 or 3 components, not {ncomp}")));
     }
     rows.checked_mul(cols)
         .and_then(|n| n.checked_mul(ncomp))
@@ -419,16 +345,9 @@ fn checked_len(rows: usize, cols: usize, ncomp: usize) -> Result<usize> {
 }
 
 /// The header value if any, else the caller's; an error if both are given and differ.
-fn agree(
-    source: &str,
-    key: &str,
-    header: Option<usize>,
-    expected: Option<usize>,
-) -> Result<Option<usize>> {
+fn agree(source: &str, key: &str, header: Option<usize>, expected: Option<usize>) -> Result<Option<usize>> {
     match (header, expected) {
-        (Some(h), Some(e)) if h != e => Err(Error::parse(format!(
-            "{source}: header says {key}={h}, expected {e}"
-        ))),
+        (Some(h), Some(e)) if h != e => Err(Error::parse(format!("{source}: header says {key}={h}, expected {e}"))),
         (h, e) => Ok(h.or(e)),
     }
 }
@@ -473,8 +392,7 @@ fn parse_header(bytes: &[u8], source: &str) -> Result<Header> {
         }
         let value = |key: &str| line.strip_prefix(key).map(str::trim);
         let count = |v: &str, key: &str| -> Result<usize> {
-            v.parse::<usize>()
-                .map_err(|_| Error::parse(format!("{where_}: bad {key} value '{v}'")))
+            v.parse::<usize>().map_err(|_| Error::parse(format!("{where_}: bad {key} value '{v}'")))
         };
         if let Some(v) = value("NROWS=") {
             h.rows = Some(count(v, "NROWS=")?);
@@ -536,9 +454,7 @@ fn parse_ascii(
                 data.len()
             )));
         }
-        let v: f32 = text
-            .parse()
-            .map_err(|_| Error::parse(format!("{source}:{line}: '{text}' is not a number")))?;
+        let v: f32 = text.parse().map_err(|_| Error::parse(format!("{source}:{line}: '{text}' is not a number")))?;
         data.push(v);
     }
     match expected {
@@ -608,22 +524,14 @@ fn parse_binary(
             .chunks_exact(4)
             .map(|b| {
                 let b = [b[0], b[1], b[2], b[3]];
-                if swap {
-                    f32::from_bits(u32::from_ne_bytes(b).swap_bytes())
-                } else {
-                    f32::from_ne_bytes(b)
-                }
+                if swap { f32::from_bits(u32::from_ne_bytes(b).swap_bytes()) } else { f32::from_ne_bytes(b) }
             })
             .collect(),
         _ => body
             .chunks_exact(8)
             .map(|b| {
                 let b: [u8; 8] = b.try_into().unwrap();
-                let d = if swap {
-                    f64::from_bits(u64::from_ne_bytes(b).swap_bytes())
-                } else {
-                    f64::from_ne_bytes(b)
-                };
+                let d = if swap { f64::from_bits(u64::from_ne_bytes(b).swap_bytes()) } else { f64::from_ne_bytes(b) };
                 d as f32
             })
             .collect(),
@@ -632,12 +540,7 @@ fn parse_binary(
 }
 
 /// Write values through `encode` in chunks (a 1 GB matrix need not be copied whole).
-fn write_binary(
-    w: &mut impl Write,
-    data: &[f32],
-    size: usize,
-    encode: impl Fn(f32, &mut [u8]),
-) -> std::io::Result<()> {
+fn write_binary(w: &mut impl Write, data: &[f32], size: usize, encode: impl Fn(f32, &mut [u8])) -> std::io::Result<()> {
     let mut buf = vec![0u8; 1 << 16];
     for chunk in data.chunks(buf.len() / size) {
         let out = &mut buf[..chunk.len() * size];
@@ -654,9 +557,7 @@ mod tests {
     use super::*;
 
     fn sample(ncomp: usize) -> Matrix {
-        let data = (0..2 * 3 * ncomp)
-            .map(|i| (i as f32 * 0.37 - 1.0) / 3.0)
-            .collect();
+        let data = (0..2 * 3 * ncomp).map(|i| (i as f32 * 0.37 - 1.0) / 3.0).collect();
         Matrix::from_vec(2, 3, ncomp, data).unwrap()
     }
 
@@ -673,12 +574,7 @@ mod tests {
             m.info.push("rcontrib -I+ -ab 2".into());
             let b = bytes(&m, &WriteOptions::new(format));
             let start = b.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
-            assert_eq!(
-                start % format.value_size(),
-                0,
-                "{}",
-                String::from_utf8_lossy(&b[..start])
-            );
+            assert_eq!(start % format.value_size(), 0, "{}", String::from_utf8_lossy(&b[..start]));
             let back = Matrix::parse(&b, "t", &ReadOptions::default()).unwrap();
             assert_eq!(back, m);
         }
@@ -689,14 +585,8 @@ mod tests {
         let m = Matrix::from_vec(1, 2, 3, vec![1.0, 0.5, 0.25, 2.0, 3.0, 4.0]).unwrap();
         let b = bytes(&m, &WriteOptions::new(MatrixFormat::Ascii));
         let text = String::from_utf8(b).unwrap();
-        assert!(
-            text.ends_with("\n\n1e0 5e-1 2.5e-1\t2e0 3e0 4e0\n"),
-            "{text}"
-        );
-        assert!(
-            text.contains("NROWS=1\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n"),
-            "{text}"
-        );
+        assert!(text.ends_with("\n\n1e0 5e-1 2.5e-1\t2e0 3e0 4e0\n"), "{text}");
+        assert!(text.contains("NROWS=1\nNCOLS=2\nNCOMP=3\nFORMAT=ascii\n\n"), "{text}");
     }
 
     #[test]
@@ -721,17 +611,9 @@ mod tests {
     #[test]
     fn missing_nrows_is_inferred_and_headerless_needs_columns() {
         let text = "#?RADIANCE\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\n3 4\n5 6\n";
-        assert_eq!(
-            Matrix::parse(text.as_bytes(), "t", &ReadOptions::default())
-                .unwrap()
-                .shape(),
-            (3, 2, 1)
-        );
+        assert_eq!(Matrix::parse(text.as_bytes(), "t", &ReadOptions::default()).unwrap().shape(), (3, 2, 1));
         let err = Matrix::parse(b"1 2 3", "t", &ReadOptions::default()).unwrap_err();
-        assert!(
-            err.message.contains("number of columns is unknown"),
-            "{err}"
-        );
+        assert!(err.message.contains("number of columns is unknown"), "{err}");
     }
 
     #[test]
@@ -742,15 +624,9 @@ mod tests {
         let text = "#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\n3 4 5\n";
         let err = Matrix::parse(text.as_bytes(), "m.mtx", &ReadOptions::default()).unwrap_err();
         assert!(err.message.starts_with("m.mtx:8: more values"), "{err}");
-        let err =
-            Matrix::parse(b"#?RADIANCE\nNROWS=2\n", "m.mtx", &ReadOptions::default()).unwrap_err();
+        let err = Matrix::parse(b"#?RADIANCE\nNROWS=2\n", "m.mtx", &ReadOptions::default()).unwrap_err();
         assert!(err.message.contains("header does not end"), "{err}");
-        let err = Matrix::parse(
-            b"#?RADIANCE\nNROWS=two\n\n",
-            "m.mtx",
-            &ReadOptions::default(),
-        )
-        .unwrap_err();
+        let err = Matrix::parse(b"#?RADIANCE\nNROWS=two\n\n", "m.mtx", &ReadOptions::default()).unwrap_err();
         assert_eq!(err.message, "m.mtx:2: bad NROWS= value 'two'");
         let text = "#?RADIANCE\nNCOLS=2\nNCOMP=2\nFORMAT=ascii\n\n1 2\n";
         let err = Matrix::parse(text.as_bytes(), "m.mtx", &ReadOptions::default()).unwrap_err();

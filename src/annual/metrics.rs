@@ -55,28 +55,16 @@ impl Occupancy {
     /// `hours` hourly values starting at midnight of the first day.
     pub fn daily(hours: usize, start: usize, end: usize) -> Result<Occupancy> {
         if start >= end || end > 24 {
-            return Err(Error::invalid(format!(
-                "occupied hours {start}–{end} are not a range within a day"
-            )));
+            return Err(Error::invalid(format!("occupied hours {start}–{end} are not a range within a day")));
         }
-        Ok(Occupancy {
-            occupied: (0..hours)
-                .map(|h| (start..end).contains(&(h % 24)))
-                .collect(),
-        })
+        Ok(Occupancy { occupied: (0..hours).map(|h| (start..end).contains(&(h % 24))).collect() })
     }
 
     /// From the time stamps of a weather series (decimal standard time of day, e.g.
     /// [`crate::weather::HourRecord::standard_time`]: 8.5 for the hour 8–9): occupied if
     /// `start ≤ t < end`.
-    pub fn from_standard_times(
-        times: impl IntoIterator<Item = f64>,
-        start: f64,
-        end: f64,
-    ) -> Occupancy {
-        Occupancy {
-            occupied: times.into_iter().map(|t| t >= start && t < end).collect(),
-        }
+    pub fn from_standard_times(times: impl IntoIterator<Item = f64>, start: f64, end: f64) -> Occupancy {
+        Occupancy { occupied: times.into_iter().map(|t| t >= start && t < end).collect() }
     }
 
     /// From one flag per hour.
@@ -94,9 +82,7 @@ impl Occupancy {
             .map(|(i, &v)| match v {
                 0.0 => Ok(false),
                 1.0 => Ok(true),
-                _ => Err(Error::invalid(format!(
-                    "occupancy value {v} at hour {i} is neither 0 nor 1"
-                ))),
+                _ => Err(Error::invalid(format!("occupancy value {v} at hour {i} is neither 0 nor 1"))),
             })
             .collect::<Result<Vec<bool>>>()
             .map(Occupancy::from_flags)
@@ -123,17 +109,11 @@ impl Occupancy {
             match field.parse::<f64>() {
                 Ok(v) if v == 0.0 || v == 1.0 => occupied.push(v == 1.0),
                 Ok(v) => {
-                    return Err(Error::parse(format!(
-                        "{source}:{}: occupancy value {v} is neither 0 nor 1",
-                        n + 1
-                    )));
+                    return Err(Error::parse(format!("{source}:{}: occupancy value {v} is neither 0 nor 1", n + 1)));
                 }
                 Err(_) if occupied.is_empty() && n == 0 => {} // a header line
                 Err(_) => {
-                    return Err(Error::parse(format!(
-                        "{source}:{}: '{field}' is not 0 or 1",
-                        n + 1
-                    )));
+                    return Err(Error::parse(format!("{source}:{}: '{field}' is not 0 or 1", n + 1)));
                 }
             }
         }
@@ -229,11 +209,7 @@ fn check_block(
     n_sensors: usize,
     n_cols: usize,
 ) -> Result<usize> {
-    if sensors.end > n_sensors
-        || sensors.start > sensors.end
-        || hours.end > n_cols
-        || hours.start > hours.end
-    {
+    if sensors.end > n_sensors || sensors.start > sensors.end || hours.end > n_cols || hours.start > hours.end {
         return Err(Error::invalid(format!(
             "{what} block sensors {sensors:?} × hours {hours:?} is outside {n_sensors} sensors × {n_cols} hours"
         )));
@@ -277,11 +253,7 @@ pub struct MetricsAccumulator {
 
 impl MetricsAccumulator {
     /// `sensors` sensors whose matrix columns are the hours of `occupancy`, one for one.
-    pub fn new(
-        sensors: usize,
-        occupancy: &Occupancy,
-        options: MetricsOptions,
-    ) -> Result<MetricsAccumulator> {
+    pub fn new(sensors: usize, occupancy: &Occupancy, options: MetricsOptions) -> Result<MetricsAccumulator> {
         MetricsAccumulator::with_columns(sensors, occupancy, None, options)
     }
 
@@ -295,24 +267,13 @@ impl MetricsAccumulator {
     ) -> Result<MetricsAccumulator> {
         let occupied_hours = occupancy.occupied_hours();
         if occupied_hours == 0 {
-            return Err(Error::invalid(
-                "the occupancy schedule has no occupied hours",
-            ));
+            return Err(Error::invalid("the occupancy schedule has no occupied hours"));
         }
         if options.da_threshold.is_nan() || options.da_threshold <= 0.0 {
-            return Err(Error::invalid(format!(
-                "DA threshold {} lx must be positive",
-                options.da_threshold
-            )));
+            return Err(Error::invalid(format!("DA threshold {} lx must be positive", options.da_threshold)));
         }
-        if options.udi_low.is_nan()
-            || options.udi_high.is_nan()
-            || options.udi_low > options.udi_high
-        {
-            return Err(Error::invalid(format!(
-                "UDI band {}–{} lx is empty",
-                options.udi_low, options.udi_high
-            )));
+        if options.udi_low.is_nan() || options.udi_high.is_nan() || options.udi_low > options.udi_high {
+            return Err(Error::invalid(format!("UDI band {}–{} lx is empty", options.udi_low, options.udi_high)));
         }
         Ok(MetricsAccumulator {
             options,
@@ -324,79 +285,46 @@ impl MetricsAccumulator {
 
     /// Add total illuminance (lx): `values` is row-major `sensors.len() × hours.len()`, `hours`
     /// being matrix columns.
-    pub fn add_total(
-        &mut self,
-        sensors: Range<usize>,
-        hours: Range<usize>,
-        values: &[f32],
-    ) -> Result<()> {
-        let width = check_block(
-            "illuminance",
-            &sensors,
-            &hours,
-            values,
-            self.tallies.len(),
-            self.columns.len(),
-        )?;
+    pub fn add_total(&mut self, sensors: Range<usize>, hours: Range<usize>, values: &[f32]) -> Result<()> {
+        let width = check_block("illuminance", &sensors, &hours, values, self.tallies.len(), self.columns.len())?;
         if width == 0 {
             return Ok(());
         }
         let occ = &self.columns[hours];
         let o = self.options;
-        self.tallies[sensors]
-            .par_iter_mut()
-            .zip(values.par_chunks(width))
-            .for_each(|(t, row)| {
-                let (mut da, mut low, mut up, mut n) = (0u32, 0u32, 0u32, 0u32);
-                let mut cda = 0.0f64;
-                for (&e, _) in row.iter().zip(occ).filter(|(_, o)| **o) {
-                    n += 1;
-                    da += u32::from(e >= o.da_threshold);
-                    low += u32::from(e < o.udi_low);
-                    up += u32::from(e > o.udi_high);
-                    cda += (f64::from(e) / f64::from(o.da_threshold)).min(1.0);
-                }
-                t.da += da;
-                t.cda += cda;
-                t.udi_low += low;
-                t.udi_up += up;
-                t.udi_mid += n - low - up;
-                t.seen_total += width as u32;
-            });
+        self.tallies[sensors].par_iter_mut().zip(values.par_chunks(width)).for_each(|(t, row)| {
+            let (mut da, mut low, mut up, mut n) = (0u32, 0u32, 0u32, 0u32);
+            let mut cda = 0.0f64;
+            for (&e, _) in row.iter().zip(occ).filter(|(_, o)| **o) {
+                n += 1;
+                da += u32::from(e >= o.da_threshold);
+                low += u32::from(e < o.udi_low);
+                up += u32::from(e > o.udi_high);
+                cda += (f64::from(e) / f64::from(o.da_threshold)).min(1.0);
+            }
+            t.da += da;
+            t.cda += cda;
+            t.udi_low += low;
+            t.udi_up += up;
+            t.udi_mid += n - low - up;
+            t.seen_total += width as u32;
+        });
         Ok(())
     }
 
     /// Add direct-sun-only illuminance (lx) for ASE, shaped as in [`Self::add_total`].
-    pub fn add_direct(
-        &mut self,
-        sensors: Range<usize>,
-        hours: Range<usize>,
-        values: &[f32],
-    ) -> Result<()> {
-        let width = check_block(
-            "direct illuminance",
-            &sensors,
-            &hours,
-            values,
-            self.tallies.len(),
-            self.columns.len(),
-        )?;
+    pub fn add_direct(&mut self, sensors: Range<usize>, hours: Range<usize>, values: &[f32]) -> Result<()> {
+        let width =
+            check_block("direct illuminance", &sensors, &hours, values, self.tallies.len(), self.columns.len())?;
         if width == 0 {
             return Ok(());
         }
         let occ = &self.columns[hours];
         let threshold = self.options.ase_threshold;
-        self.tallies[sensors]
-            .par_iter_mut()
-            .zip(values.par_chunks(width))
-            .for_each(|(t, row)| {
-                t.ase += row
-                    .iter()
-                    .zip(occ)
-                    .filter(|&(&e, &o)| o && e > threshold)
-                    .count() as u32;
-                t.seen_direct += width as u32;
-            });
+        self.tallies[sensors].par_iter_mut().zip(values.par_chunks(width)).for_each(|(t, row)| {
+            t.ase += row.iter().zip(occ).filter(|&(&e, &o)| o && e > threshold).count() as u32;
+            t.seen_direct += width as u32;
+        });
         Ok(())
     }
 
@@ -437,11 +365,7 @@ impl MetricsAccumulator {
                 ase_hours: any_direct.then_some(t.ase),
             })
             .collect();
-        Ok(AnnualMetrics {
-            sensors,
-            occupied_hours: self.occupied_hours,
-            options: self.options,
-        })
+        Ok(AnnualMetrics { sensors, occupied_hours: self.occupied_hours, options: self.options })
     }
 }
 
@@ -486,46 +410,32 @@ impl AnnualMetrics {
         let n = self.sensors.len();
         if let Some(w) = weights {
             if w.len() != n {
-                return Err(Error::invalid(format!(
-                    "{} weights for {n} sensors",
-                    w.len()
-                )));
+                return Err(Error::invalid(format!("{} weights for {n} sensors", w.len())));
             }
             if w.iter().any(|&v| !(v >= 0.0 && v.is_finite())) {
-                return Err(Error::invalid(
-                    "sensor weights must be finite and non-negative",
-                ));
+                return Err(Error::invalid("sensor weights must be finite and non-negative"));
             }
         }
         let weight = |i: usize| weights.map_or(1.0, |w| w[i]);
         let total: f64 = (0..n).map(weight).sum();
         if total <= 0.0 {
-            return Err(Error::invalid(
-                "no sensors (or zero total weight) for spatial metrics",
-            ));
+            return Err(Error::invalid("no sensors (or zero total weight) for spatial metrics"));
         }
         let mean = |f: &dyn Fn(&SensorMetrics) -> f64| -> f64 {
-            self.sensors
-                .iter()
-                .enumerate()
-                .map(|(i, s)| weight(i) * f(s))
-                .sum::<f64>()
-                / total
+            self.sensors.iter().enumerate().map(|(i, s)| weight(i) * f(s)).sum::<f64>() / total
         };
         let o = &self.options;
-        let ase = self.sensors.iter().all(|s| s.ase_hours.is_some()).then(|| {
-            100.0 * mean(&|s| f64::from(u8::from(s.ase_hours.unwrap_or(0) >= o.ase_hours)))
-        });
+        let ase = self
+            .sensors
+            .iter()
+            .all(|s| s.ase_hours.is_some())
+            .then(|| 100.0 * mean(&|s| f64::from(u8::from(s.ase_hours.unwrap_or(0) >= o.ase_hours))));
         Ok(SpatialMetrics {
             sda: 100.0 * mean(&|s| f64::from(u8::from(s.da >= o.sda_percent))),
             ase,
             da_mean: mean(&|s| s.da),
             cda_mean: mean(&|s| s.cda),
-            udi: [
-                mean(&|s| s.udi_low),
-                mean(&|s| s.udi_mid),
-                mean(&|s| s.udi_up),
-            ],
+            udi: [mean(&|s| s.udi_low), mean(&|s| s.udi_mid), mean(&|s| s.udi_up)],
         })
     }
 
@@ -571,42 +481,23 @@ impl AnnualMetrics {
     /// `index,x,y,z,da,cda,ase_hours,udi_low,udi_mid,udi_up` (percentages to 4 decimals, i.e.
     /// finer than one hour in 3,650); x, y, z are empty without `positions`, `ase_hours` without
     /// direct-sun data.
-    pub fn write_sensors_csv(
-        &self,
-        w: &mut impl Write,
-        positions: Option<&[[f64; 3]]>,
-    ) -> Result<()> {
+    pub fn write_sensors_csv(&self, w: &mut impl Write, positions: Option<&[[f64; 3]]>) -> Result<()> {
         if let Some(p) = positions.filter(|p| p.len() != self.sensors.len()) {
-            return Err(Error::invalid(format!(
-                "{} positions for {} sensors",
-                p.len(),
-                self.sensors.len()
-            )));
+            return Err(Error::invalid(format!("{} positions for {} sensors", p.len(), self.sensors.len())));
         }
         let io = |e: std::io::Error| Error::io(format!("cannot write sensors.csv: {e}"));
         writeln!(w, "index,x,y,z,da,cda,ase_hours,udi_low,udi_mid,udi_up").map_err(io)?;
         for (i, s) in self.sensors.iter().enumerate() {
-            let xyz = positions.map_or_else(
-                || ",,".to_string(),
-                |p| format!("{},{},{}", p[i][0], p[i][1], p[i][2]),
-            );
+            let xyz = positions.map_or_else(|| ",,".to_string(), |p| format!("{},{},{}", p[i][0], p[i][1], p[i][2]));
             let ase = s.ase_hours.map_or_else(String::new, |h| h.to_string());
-            writeln!(
-                w,
-                "{i},{xyz},{:.4},{:.4},{ase},{:.4},{:.4},{:.4}",
-                s.da, s.cda, s.udi_low, s.udi_mid, s.udi_up
-            )
-            .map_err(io)?;
+            writeln!(w, "{i},{xyz},{:.4},{:.4},{ase},{:.4},{:.4},{:.4}", s.da, s.cda, s.udi_low, s.udi_mid, s.udi_up)
+                .map_err(io)?;
         }
         Ok(())
     }
 
     /// [`Self::write_sensors_csv`] to a file.
-    pub fn save_sensors_csv(
-        &self,
-        path: impl AsRef<Path>,
-        positions: Option<&[[f64; 3]]>,
-    ) -> Result<()> {
+    pub fn save_sensors_csv(&self, path: impl AsRef<Path>, positions: Option<&[[f64; 3]]>) -> Result<()> {
         crate::atomic::write_with(path, |w| self.write_sensors_csv(w, positions))
     }
 }
@@ -632,11 +523,7 @@ pub struct AnnualGlareOptions {
 
 impl Default for AnnualGlareOptions {
     fn default() -> Self {
-        AnnualGlareOptions {
-            dgp_threshold: 0.35,
-            max_percent: 5.0,
-            directions: 8,
-        }
+        AnnualGlareOptions { dgp_threshold: 0.35, max_percent: 5.0, directions: 8 }
     }
 }
 
@@ -652,11 +539,7 @@ pub struct GlareAccumulator {
 }
 
 impl GlareAccumulator {
-    pub fn new(
-        views: usize,
-        occupancy: &Occupancy,
-        options: AnnualGlareOptions,
-    ) -> Result<GlareAccumulator> {
+    pub fn new(views: usize, occupancy: &Occupancy, options: AnnualGlareOptions) -> Result<GlareAccumulator> {
         GlareAccumulator::with_columns(views, occupancy, None, options)
     }
 
@@ -669,9 +552,7 @@ impl GlareAccumulator {
     ) -> Result<GlareAccumulator> {
         let occupied_hours = occupancy.occupied_hours();
         if occupied_hours == 0 {
-            return Err(Error::invalid(
-                "the occupancy schedule has no occupied hours",
-            ));
+            return Err(Error::invalid("the occupancy schedule has no occupied hours"));
         }
         if options.directions == 0 || !views.is_multiple_of(options.directions) {
             return Err(Error::invalid(format!(
@@ -689,38 +570,19 @@ impl GlareAccumulator {
     }
 
     /// Add vertical illuminance (lx) at the view sensors, row-major `sensors × hours`.
-    pub fn add_ev(
-        &mut self,
-        sensors: Range<usize>,
-        hours: Range<usize>,
-        values: &[f32],
-    ) -> Result<()> {
-        let width = check_block(
-            "vertical illuminance",
-            &sensors,
-            &hours,
-            values,
-            self.glare.len(),
-            self.columns.len(),
-        )?;
+    pub fn add_ev(&mut self, sensors: Range<usize>, hours: Range<usize>, values: &[f32]) -> Result<()> {
+        let width =
+            check_block("vertical illuminance", &sensors, &hours, values, self.glare.len(), self.columns.len())?;
         if width == 0 {
             return Ok(());
         }
         let occ = &self.columns[hours];
         let t = self.options.dgp_threshold;
-        let counts = self.glare[sensors.clone()]
-            .par_iter_mut()
-            .zip(&mut self.seen[sensors]);
-        counts
-            .zip(values.par_chunks(width))
-            .for_each(|((g, seen), row)| {
-                *g += row
-                    .iter()
-                    .zip(occ)
-                    .filter(|&(&e, &o)| o && dgps(f64::from(e)) > t)
-                    .count() as u32;
-                *seen += width as u32;
-            });
+        let counts = self.glare[sensors.clone()].par_iter_mut().zip(&mut self.seen[sensors]);
+        counts.zip(values.par_chunks(width)).for_each(|((g, seen), row)| {
+            *g += row.iter().zip(occ).filter(|&(&e, &o)| o && dgps(f64::from(e)) > t).count() as u32;
+            *seen += width as u32;
+        });
         Ok(())
     }
 
@@ -732,11 +594,7 @@ impl GlareAccumulator {
                 self.seen[i]
             )));
         }
-        Ok(AnnualGlare {
-            glare_hours: self.glare,
-            occupied_hours: self.occupied_hours,
-            options: self.options,
-        })
+        Ok(AnnualGlare { glare_hours: self.glare, occupied_hours: self.occupied_hours, options: self.options })
     }
 }
 
@@ -764,10 +622,7 @@ impl AnnualGlare {
     /// Per view sensor: glare hours as % of occupied hours (100 − glare autonomy).
     pub fn glare_percent(&self) -> Vec<f64> {
         let n = f64::from(self.occupied_hours);
-        self.glare_hours
-            .iter()
-            .map(|&h| 100.0 * f64::from(h) / n)
-            .collect()
+        self.glare_hours.iter().map(|&h| 100.0 * f64::from(h) / n).collect()
     }
 
     /// Per position (consecutive groups of `directions` views). A position is judged by its worst
@@ -778,14 +633,8 @@ impl AnnualGlare {
         pct.chunks(self.options.directions)
             .map(|dirs| {
                 let (worst_direction, &worst_percent) =
-                    dirs.iter().enumerate().fold((0, &dirs[0]), |best, cur| {
-                        if cur.1 > best.1 { cur } else { best }
-                    });
-                PositionGlare {
-                    worst_direction,
-                    worst_percent,
-                    exceeds: worst_percent > self.options.max_percent,
-                }
+                    dirs.iter().enumerate().fold((0, &dirs[0]), |best, cur| if cur.1 > best.1 { cur } else { best });
+                PositionGlare { worst_direction, worst_percent, exceeds: worst_percent > self.options.max_percent }
             })
             .collect()
     }
@@ -803,11 +652,7 @@ impl AnnualGlare {
     /// % over all views.
     pub fn to_json(&self) -> Value {
         let pct = self.glare_percent();
-        let mean = if pct.is_empty() {
-            0.0
-        } else {
-            pct.iter().sum::<f64>() / pct.len() as f64
-        };
+        let mean = if pct.is_empty() { 0.0 } else { pct.iter().sum::<f64>() / pct.len() as f64 };
         json!({
             "metric": "DGPs",
             "dgp_threshold": self.options.dgp_threshold,
@@ -830,12 +675,7 @@ mod tests {
     fn default_schedule_is_ten_hours_a_day() {
         let occ = Occupancy::office_hours();
         assert_eq!((occ.len(), occ.occupied_hours()), (8760, 3650));
-        assert!(
-            !occ.is_occupied(7)
-                && occ.is_occupied(8)
-                && occ.is_occupied(17)
-                && !occ.is_occupied(18)
-        );
+        assert!(!occ.is_occupied(7) && occ.is_occupied(8) && occ.is_occupied(17) && !occ.is_occupied(18));
         assert!(occ.is_occupied(24 + 8));
     }
 
@@ -846,10 +686,7 @@ mod tests {
         let occ = Occupancy::parse_csv("hour,value\n0,1\n1,0.0\n", "s.csv").unwrap();
         assert_eq!(occ.flags(), &[true, false]);
         let err = Occupancy::parse_csv("0\n0.5\n", "s.csv").unwrap_err();
-        assert_eq!(
-            err.message,
-            "s.csv:2: occupancy value 0.5 is neither 0 nor 1"
-        );
+        assert_eq!(err.message, "s.csv:2: occupancy value 0.5 is neither 0 nor 1");
         assert!(Occupancy::from_values(&[0.0, 2.0]).is_err());
     }
 
@@ -857,16 +694,11 @@ mod tests {
     fn sun_down_occupied_hours_are_udi_low() {
         // 4 hours, all occupied; the matrix has only hours 1 and 2.
         let occ = Occupancy::from_flags(vec![true; 4]);
-        let mut acc =
-            MetricsAccumulator::with_columns(1, &occ, Some(&[1, 2]), MetricsOptions::default())
-                .unwrap();
+        let mut acc = MetricsAccumulator::with_columns(1, &occ, Some(&[1, 2]), MetricsOptions::default()).unwrap();
         acc.add_total(0..1, 0..2, &[500.0, 50.0]).unwrap();
         let m = acc.finish().unwrap();
         let s = m.sensors[0];
-        assert_eq!(
-            (s.da, s.udi_low, s.udi_mid, s.udi_up),
-            (25.0, 75.0, 25.0, 0.0)
-        );
+        assert_eq!((s.da, s.udi_low, s.udi_mid, s.udi_up), (25.0, 75.0, 25.0, 0.0));
         assert!((s.cda - 100.0 * (1.0 + 50.0 / 300.0) / 4.0).abs() < 1e-9);
         assert_eq!(s.ase_hours, None);
     }
@@ -876,21 +708,10 @@ mod tests {
         let occ = Occupancy::from_flags(vec![true; 4]);
         let mut acc = MetricsAccumulator::new(2, &occ, MetricsOptions::default()).unwrap();
         acc.add_total(0..2, 0..2, &[1.0; 4]).unwrap();
-        assert!(
-            acc.clone()
-                .finish()
-                .unwrap_err()
-                .message
-                .contains("sensor 0 got 2 hours")
-        );
+        assert!(acc.clone().finish().unwrap_err().message.contains("sensor 0 got 2 hours"));
         acc.add_total(0..2, 2..4, &[1.0; 4]).unwrap();
         acc.add_direct(0..1, 0..4, &[1.0; 4]).unwrap();
-        assert!(
-            acc.finish()
-                .unwrap_err()
-                .message
-                .contains("sensor 1 got 0 hours of direct")
-        );
+        assert!(acc.finish().unwrap_err().message.contains("sensor 1 got 0 hours of direct"));
         let mut acc = MetricsAccumulator::new(2, &occ, MetricsOptions::default()).unwrap();
         assert!(acc.add_total(0..2, 0..3, &[1.0; 4]).is_err());
         assert!(acc.add_total(1..3, 0..2, &[1.0; 4]).is_err());
@@ -899,10 +720,7 @@ mod tests {
     #[test]
     fn glare_positions_take_the_worst_direction() {
         let occ = Occupancy::from_flags(vec![true; 100]);
-        let options = AnnualGlareOptions {
-            directions: 2,
-            ..Default::default()
-        };
+        let options = AnnualGlareOptions { directions: 2, ..Default::default() };
         let mut acc = GlareAccumulator::new(4, &occ, options).unwrap();
         // DGPs > 0.35 ⇔ Ev > 2668.8 lx. View 1: 6 glare hours (6 % > 5 %); view 2: exactly 5.
         let ev_glare = 2700.0f32;
@@ -913,10 +731,7 @@ mod tests {
         let g = acc.finish().unwrap();
         assert_eq!(g.glare_hours, vec![0, 6, 5, 0]);
         let p = g.positions();
-        assert_eq!(
-            (p[0].worst_direction, p[0].exceeds, p[1].exceeds),
-            (1, true, false)
-        );
+        assert_eq!((p[0].worst_direction, p[0].exceeds, p[1].exceeds), (1, true, false));
         assert_eq!(g.positions_exceeding_percent(), 50.0);
         assert!(dgps(2668.0) < 0.35 && dgps(2669.0) > 0.35);
     }

@@ -144,8 +144,11 @@ pub fn annual(
     if !(g.is_finite() && (0.0..=1.0).contains(&g)) {
         return Err(Error::invalid(format!("ground reflectance {g} must be 0 to 1")));
     }
-    let sky_opts =
-        SkyMatrixOptions { basis: PatchBasis::new(opts.dc.mf)?, ground_reflectance: [g; 3], ..SkyMatrixOptions::default() };
+    let sky_opts = SkyMatrixOptions {
+        basis: PatchBasis::new(opts.dc.mf)?,
+        ground_reflectance: [g; 3],
+        ..SkyMatrixOptions::default()
+    };
     let sky = sky_only_matrix(weather, &sky_opts)?;
     let sun_patches = sky_matrix(weather, &sky_opts.clone().sun_only())?;
     let steps = time_steps(weather, &sky_opts)?;

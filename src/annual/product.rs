@@ -89,9 +89,7 @@ pub fn multiply(dc: &Matrix, sky: &Matrix) -> Result<Matrix> {
     for c in 0..ncomp {
         let (snc, sc) = (sky.ncomp(), c.min(sky.ncomp() - 1));
         let s = sky.data();
-        let packed = PackedSky::new(patches, &lit, FULL_BLOCK_HOURS, |k, h| {
-            s[(k * hours + h) * snc + sc]
-        });
+        let packed = PackedSky::new(patches, &lit, FULL_BLOCK_HOURS, |k, h| s[(k * hours + h) * snc + sc]);
         let a = DcView {
             data: dc.data(),
             row_stride: patches * dc.ncomp(),
@@ -117,9 +115,7 @@ impl PhotopicSky {
     /// components, in blocks of `block_hours` hours for [`Self::for_each_block`].
     pub fn new(sky: &Matrix, dc_ncomp: usize, block_hours: usize) -> Result<PhotopicSky> {
         if dc_ncomp != 1 && dc_ncomp != 3 {
-            return Err(Error::invalid(format!(
-                "daylight coefficients need 1 or 3 components, not {dc_ncomp}"
-            )));
+            return Err(Error::invalid(format!("daylight coefficients need 1 or 3 components, not {dc_ncomp}")));
         }
         if block_hours == 0 {
             return Err(Error::invalid("block_hours must be at least 1"));
@@ -143,11 +139,7 @@ impl PhotopicSky {
             let white = w[0] + w[1] + w[2];
             PackedSky::new(patches, &lit, block_hours, |p, h| white * s[p * hours + h])
         };
-        Ok(PhotopicSky {
-            packed,
-            dc_ncomp,
-            patches,
-        })
+        Ok(PhotopicSky { packed, dc_ncomp, patches })
     }
 
     /// Time steps (columns of the sky matrix).
@@ -175,12 +167,7 @@ impl PhotopicSky {
                 dc.ncomp()
             )));
         }
-        Ok(DcView {
-            data: dc.data(),
-            row_stride: self.packed.k,
-            k_stride: 1,
-            offset: 0,
-        })
+        Ok(DcView { data: dc.data(), row_stride: self.packed.k, k_stride: 1, offset: 0 })
     }
 
     /// The whole hourly illuminance matrix, sensors × hours (one component).
@@ -198,12 +185,7 @@ impl PhotopicSky {
     /// last. The product of a block runs in parallel; `visit` runs on the calling thread between
     /// blocks (it may parallelise itself). Memory: the packed sky plus one block,
     /// `min(sensors, max_sensors) × block_hours` values. An error from `visit` stops the stream.
-    pub fn for_each_block<F>(
-        &self,
-        dc: &Matrix,
-        max_sensors: Option<usize>,
-        mut visit: F,
-    ) -> Result<()>
+    pub fn for_each_block<F>(&self, dc: &Matrix, max_sensors: Option<usize>, mut visit: F) -> Result<()>
     where
         F: FnMut(Range<usize>, Range<usize>, &[f32]) -> Result<()>,
     {
@@ -220,15 +202,15 @@ impl PhotopicSky {
                 buf.clear();
                 buf.resize(rows.len() * width, 0.0);
                 let task_rows = task_rows(rows.len(), kernel.mr());
-                buf.par_chunks_mut(task_rows * width)
-                    .enumerate()
-                    .for_each_init(Scratch::default, |scratch, (t, out)| {
+                buf.par_chunks_mut(task_rows * width).enumerate().for_each_init(
+                    Scratch::default,
+                    |scratch, (t, out)| {
                         let r0 = t * task_rows;
                         let n = out.len() / width;
-                        self.packed
-                            .tile(kernel, &packed_dc, r0..r0 + n, block, scratch);
+                        self.packed.tile(kernel, &packed_dc, r0..r0 + n, block, scratch);
                         scratch.scatter(block, n, out, width, 1, 0);
-                    });
+                    },
+                );
                 visit(rows.clone(), block.hours.clone(), &buf)?;
             }
         }
@@ -263,9 +245,7 @@ fn lit_hours(sky: &Matrix) -> Vec<bool> {
 /// Sensors per rayon task: at most [`MAX_TASK_ROWS`], fewer when that would leave threads idle,
 /// a multiple of the micro-kernel height.
 fn task_rows(sensors: usize, mr: usize) -> usize {
-    let want = sensors
-        .div_ceil(4 * rayon::current_num_threads())
-        .clamp(1, MAX_TASK_ROWS);
+    let want = sensors.div_ceil(4 * rayon::current_num_threads()).clamp(1, MAX_TASK_ROWS);
     want.div_ceil(mr) * mr
 }
 
@@ -301,12 +281,7 @@ struct PackedSky {
 impl PackedSky {
     /// Pack `value(k, hour)` for `k < k_dim` and the hours where `lit` is true (the others are
     /// all zero and left out).
-    fn new(
-        k_dim: usize,
-        lit: &[bool],
-        block_hours: usize,
-        value: impl Fn(usize, usize) -> f32 + Sync,
-    ) -> PackedSky {
+    fn new(k_dim: usize, lit: &[bool], block_hours: usize, value: impl Fn(usize, usize) -> f32 + Sync) -> PackedSky {
         let hours = lit.len();
         let starts: Vec<usize> = (0..hours).step_by(block_hours).collect();
         let blocks = starts
@@ -335,20 +310,10 @@ impl PackedSky {
                         }
                     }
                 }
-                PackedBlock {
-                    hours: range,
-                    lit: lit.len(),
-                    runs,
-                    strips,
-                    data,
-                }
+                PackedBlock { hours: range, lit: lit.len(), runs, strips, data }
             })
             .collect();
-        PackedSky {
-            k: k_dim,
-            hours,
-            blocks,
-        }
+        PackedSky { k: k_dim, hours, blocks }
     }
 
     /// Compute the whole product into `out` (sensors × hours × `ncomp`, component `comp`).
@@ -360,9 +325,9 @@ impl PackedSky {
         }
         let dc = PackedDc::new(a, 0..sensors, self.k, kernel.mr());
         let task_rows = task_rows(sensors, kernel.mr());
-        out.par_chunks_mut(task_rows * row_len)
-            .enumerate()
-            .for_each_init(Scratch::default, |scratch, (t, rows_out)| {
+        out.par_chunks_mut(task_rows * row_len).enumerate().for_each_init(
+            Scratch::default,
+            |scratch, (t, rows_out)| {
                 let r0 = t * task_rows;
                 let n = rows_out.len() / row_len;
                 for block in &self.blocks {
@@ -373,19 +338,13 @@ impl PackedSky {
                     let dst = &mut rows_out[block.hours.start * ncomp..];
                     scratch.scatter(block, n, dst, row_len, ncomp, comp);
                 }
-            });
+            },
+        );
     }
 
     /// Compute `scratch.tile` = DC[rows] · block (padded to whole micro-tiles); `rows` are
     /// relative to the packed DC and start at a multiple of its strip height.
-    fn tile(
-        &self,
-        kernel: Kernel,
-        dc: &PackedDc,
-        rows: Range<usize>,
-        block: &PackedBlock,
-        scratch: &mut Scratch,
-    ) {
+    fn tile(&self, kernel: Kernel, dc: &PackedDc, rows: Range<usize>, block: &PackedBlock, scratch: &mut Scratch) {
         let mr = kernel.mr();
         debug_assert!(dc.mr == mr && rows.start.is_multiple_of(mr) && rows.end <= dc.rows);
         let row_strips = rows.len().div_ceil(mr);
@@ -404,20 +363,8 @@ impl PackedSky {
         for k0 in (0..self.k).step_by(KC) {
             let kl = KC.min(self.k - k0);
             let b = &block.data[k0 * ldt..][..kl * ldt];
-            let panel = Panels {
-                a: &a[k0 * mr..],
-                lda: strip_len,
-                b,
-                kl,
-            };
-            kernel.run(
-                &panel,
-                row_strips,
-                block.strips,
-                &mut scratch.tile,
-                ldt,
-                k0 > 0,
-            );
+            let panel = Panels { a: &a[k0 * mr..], lda: strip_len, b, kl };
+            kernel.run(&panel, row_strips, block.strips, &mut scratch.tile, ldt, k0 > 0);
         }
     }
 }
@@ -436,20 +383,18 @@ impl PackedDc {
     fn new(a: &DcView, rows: Range<usize>, k: usize, mr: usize) -> PackedDc {
         let n = rows.len();
         let mut data = vec![0.0f32; n.div_ceil(mr) * k * mr];
-        data.par_chunks_mut(k * mr)
-            .enumerate()
-            .for_each(|(s, strip)| {
-                for i in 0..mr {
-                    let r = rows.start + s * mr + i;
-                    if r >= rows.end {
-                        break;
-                    }
-                    let base = r * a.row_stride + a.offset;
-                    for (kk, slot) in strip.iter_mut().skip(i).step_by(mr).enumerate() {
-                        *slot = a.data[base + kk * a.k_stride];
-                    }
+        data.par_chunks_mut(k * mr).enumerate().for_each(|(s, strip)| {
+            for i in 0..mr {
+                let r = rows.start + s * mr + i;
+                if r >= rows.end {
+                    break;
                 }
-            });
+                let base = r * a.row_stride + a.offset;
+                for (kk, slot) in strip.iter_mut().skip(i).step_by(mr).enumerate() {
+                    *slot = a.data[base + kk * a.k_stride];
+                }
+            }
+        });
         PackedDc { data, rows: n, mr }
     }
 }
@@ -472,15 +417,7 @@ struct Scratch {
 impl Scratch {
     /// Copy the first `rows` rows of the tile's lit columns to their hours: `dst[i·stride +
     /// hour·ncomp + comp]`, hours relative to the block start.
-    fn scatter(
-        &self,
-        block: &PackedBlock,
-        rows: usize,
-        dst: &mut [f32],
-        stride: usize,
-        ncomp: usize,
-        comp: usize,
-    ) {
+    fn scatter(&self, block: &PackedBlock, rows: usize, dst: &mut [f32], stride: usize, ncomp: usize, comp: usize) {
         let ldt = block.strips * NR;
         for i in 0..rows {
             let src = &self.tile[i * ldt..][..block.lit];
@@ -545,15 +482,7 @@ impl Kernel {
     }
 
     /// tile[strip_i·mr.., strip_j·NR..] (+)= Σ_k A[strip_i][k] ⊗ B[strip_j][k] for all strips.
-    fn run(
-        self,
-        p: &Panels,
-        row_strips: usize,
-        col_strips: usize,
-        tile: &mut [f32],
-        ldt: usize,
-        add: bool,
-    ) {
+    fn run(self, p: &Panels, row_strips: usize, col_strips: usize, tile: &mut [f32], ldt: usize, add: bool) {
         match self {
             Kernel::Portable => strips_portable(p, row_strips, col_strips, tile, ldt, add),
             // SAFETY: `detect` chose these only after checking the CPU has the features.
@@ -622,12 +551,7 @@ macro_rules! strips_kernel {
     };
 }
 
-strips_kernel!(
-    strips_portable,
-    false,
-    MR_PORTABLE,
-    [r0 = 0, r1 = 1, r2 = 2, r3 = 3]
-);
+strips_kernel!(strips_portable, false, MR_PORTABLE, [r0 = 0, r1 = 1, r2 = 2, r3 = 3]);
 strips_kernel!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
@@ -642,20 +566,7 @@ strips_kernel!(
     strips_avx512,
     true,
     MR_AVX512,
-    [
-        r0 = 0,
-        r1 = 1,
-        r2 = 2,
-        r3 = 3,
-        r4 = 4,
-        r5 = 5,
-        r6 = 6,
-        r7 = 7,
-        r8 = 8,
-        r9 = 9,
-        r10 = 10,
-        r11 = 11
-    ]
+    [r0 = 0, r1 = 1, r2 = 2, r3 = 3, r4 = 4, r5 = 5, r6 = 6, r7 = 7, r8 = 8, r9 = 9, r10 = 10, r11 = 11]
 );
 
 #[cfg(test)]
@@ -681,9 +592,8 @@ mod tests {
         for s in 0..n {
             for t in 0..h {
                 for c in 0..3 {
-                    out[(s * h + t) * 3 + c] = (0..p)
-                        .map(|k| f64::from(dc.get(s, k)[c]) * f64::from(sky.get(k, t)[c]))
-                        .sum();
+                    out[(s * h + t) * 3 + c] =
+                        (0..p).map(|k| f64::from(dc.get(s, k)[c]) * f64::from(sky.get(k, t)[c])).sum();
                 }
             }
         }
@@ -694,10 +604,7 @@ mod tests {
     fn weights_are_radiance_photopic() {
         let sum: f32 = PHOTOPIC_WEIGHTS.iter().sum();
         assert!((sum - 179.0).abs() < 1e-4);
-        assert!(
-            (PHOTOPIC_WEIGHTS[0] - 47.448).abs() < 1e-3
-                && (PHOTOPIC_WEIGHTS[1] - 119.95).abs() < 1e-3
-        );
+        assert!((PHOTOPIC_WEIGHTS[0] - 47.448).abs() < 1e-3 && (PHOTOPIC_WEIGHTS[1] - 119.95).abs() < 1e-3);
     }
 
     #[test]
@@ -729,26 +636,17 @@ mod tests {
             let mut scratch = Scratch::default();
             let packed_dc = PackedDc::new(&a, 2..13, prepared.packed.k, kernel.mr());
             for block in &prepared.packed.blocks {
-                prepared
-                    .packed
-                    .tile(kernel, &packed_dc, 0..11, block, &mut scratch);
+                prepared.packed.tile(kernel, &packed_dc, 0..11, block, &mut scratch);
                 let ldt = block.strips * NR;
                 for i in 0..11 {
                     let lit = block.runs.iter().flat_map(|&(_, h, n)| h..h + n);
                     for (j, h) in lit.enumerate() {
                         let t = block.hours.start + h;
                         let e: f64 = (0..3)
-                            .map(|c| {
-                                f64::from(PHOTOPIC_WEIGHTS[c])
-                                    * reference[((i + 2) * 37 + t) * 3 + c]
-                            })
+                            .map(|c| f64::from(PHOTOPIC_WEIGHTS[c]) * reference[((i + 2) * 37 + t) * 3 + c])
                             .sum();
                         let got = f64::from(scratch.tile[i * ldt + j]);
-                        assert!(
-                            (got - e).abs() <= 1e-5 * e,
-                            "{kernel:?} sensor {} hour {t}: {got} vs {e}",
-                            i + 2
-                        );
+                        assert!((got - e).abs() <= 1e-5 * e, "{kernel:?} sensor {} hour {t}: {got} vs {e}", i + 2);
                     }
                 }
             }

@@ -98,9 +98,7 @@ impl PatchBasis {
     /// The basis for subdivision `mf` (≥ 1).
     pub fn new(mf: u32) -> Result<Self> {
         if mf == 0 {
-            return Err(Error::invalid(
-                "the Reinhart subdivision MF must be at least 1 (1 = Tregenza's 145 patches)",
-            ));
+            return Err(Error::invalid("the Reinhart subdivision MF must be at least 1 (1 = Tregenza's 145 patches)"));
         }
         Ok(PatchBasis { mf })
     }
@@ -135,11 +133,7 @@ impl PatchBasis {
     /// Patches in sky band `row` (0..7·MF; the zenith cap, band 7·MF, has 1).
     fn band_count(&self, row: usize) -> usize {
         let mf = self.mf as usize;
-        if row >= 7 * mf {
-            1
-        } else {
-            mf * TREGENZA_ROWS[row / mf]
-        }
+        if row >= 7 * mf { 1 } else { mf * TREGENZA_ROWS[row / mf] }
     }
 
     /// Sky patches in the bands below band `row`.
@@ -147,18 +141,12 @@ impl PatchBasis {
         let mf = self.mf as usize;
         let group = row.min(7 * mf) / mf;
         let full: usize = TREGENZA_ROWS[..group].iter().sum();
-        let partial = TREGENZA_ROWS
-            .get(group)
-            .map_or(0, |n| (row - group * mf) * n);
+        let partial = TREGENZA_ROWS.get(group).map_or(0, |n| (row - group * mf) * n);
         mf * (mf * full + partial)
     }
 
     fn place(&self, patch: usize) -> PatchPlace {
-        assert!(
-            patch < self.count(),
-            "patch {patch} is outside the basis (0..{})",
-            self.count()
-        );
+        assert!(patch < self.count(), "patch {patch} is outside the basis (0..{})", self.count());
         if patch == 0 {
             return PatchPlace::Ground;
         }
@@ -167,11 +155,7 @@ impl PatchBasis {
         loop {
             let count = self.band_count(row);
             if patch < first + count {
-                return PatchPlace::Sky {
-                    row,
-                    index: patch - first,
-                    count,
-                };
+                return PatchPlace::Sky { row, index: patch - first, count };
             }
             first += count;
             row += 1;
@@ -194,9 +178,7 @@ impl PatchBasis {
     pub fn azimuth(&self, patch: usize) -> f64 {
         match self.place(patch) {
             PatchPlace::Ground => 0.0,
-            PatchPlace::Sky { index, count, .. } => {
-                f64::from((2.0 * PI * index as f64 / count as f64) as f32)
-            }
+            PatchPlace::Sky { index, count, .. } => f64::from((2.0 * PI * index as f64 / count as f64) as f32),
         }
     }
 
@@ -213,9 +195,7 @@ impl PatchBasis {
         let alpha = self.band_height();
         f64::from(match self.place(patch) {
             PatchPlace::Ground => (2.0 * PI) as f32,
-            PatchPlace::Sky { row, .. } if row == 7 * mf => {
-                (2.0 * PI * (1.0 - (alpha * 0.5).cos())) as f32
-            }
+            PatchPlace::Sky { row, .. } if row == 7 * mf => (2.0 * PI * (1.0 - (alpha * 0.5).cos())) as f32,
             PatchPlace::Sky { row, count, .. } => {
                 let r = row as f64;
                 (2.0 * PI * ((alpha * (r + 1.0)).sin() - (alpha * r).sin()) / count as f64) as f32
@@ -255,11 +235,7 @@ impl PatchBasis {
         let row = (alt / alpha).floor() as usize;
         let below = self.patches_below(row);
         let inc = 360.0 / self.band_count(row) as f64;
-        let step = if 359.9999 - 0.5 * inc - azi > 0.0 {
-            ((azi + 0.5 * inc) / inc).floor() as usize
-        } else {
-            0
-        };
+        let step = if 359.9999 - 0.5 * inc - azi > 0.0 { ((azi + 0.5 * inc) / inc).floor() as usize } else { 0 };
         below + step + 1
     }
 }
@@ -396,9 +372,7 @@ impl SkyMatrixOptions {
         ];
         for (name, c) in colours {
             if c.iter().any(|v| !v.is_finite()) {
-                return Err(Error::invalid(format!(
-                    "{name} must be finite numbers, got {c:?}"
-                )));
+                return Err(Error::invalid(format!("{name} must be finite numbers, got {c:?}")));
             }
         }
         if let Some(d) = self.sun_disc_diameter
@@ -482,9 +456,7 @@ const DIRECT_EFFICACY: [[f64; 4]; 8] = [
 /// Clearness bin of ε (gendaymtx's `GetCategoryIndex`; the clamps keep ε
 /// inside the bins, and anything else gets the last one).
 fn clearness_bin(epsilon: f64) -> usize {
-    (0..8)
-        .find(|&i| epsilon >= CLEARNESS_BOUNDS[i] && epsilon < CLEARNESS_BOUNDS[i + 1])
-        .unwrap_or(7)
+    (0..8).find(|&i| epsilon >= CLEARNESS_BOUNDS[i] && epsilon < CLEARNESS_BOUNDS[i + 1]).unwrap_or(7)
 }
 
 /// The scalar part of one time step's sky: everything but the patches.
@@ -519,11 +491,7 @@ impl PerezInput {
 
     fn eccentricity(&self) -> f64 {
         let g = (f64::from(self.julian_day) - 1.0) * (2.0 * PI / 365.0);
-        1.00011
-            + 0.034221 * g.cos()
-            + 0.00128 * g.sin()
-            + 0.000719 * (2.0 * g).cos()
-            + 0.000077 * (2.0 * g).sin()
+        1.00011 + 0.034221 * g.cos() + 0.00128 * g.sin() + 0.000719 * (2.0 * g).cos() + 0.000077 * (2.0 * g).sin()
     }
 
     /// ComputeSky's scalar part: clearness, brightness and the illuminances.
@@ -540,9 +508,7 @@ impl PerezInput {
         let am = Self::air_mass(sun_zenith);
         let e0 = self.eccentricity();
         let brightness = |dif_irr: f64| dif_irr * am / (SOLAR_CONSTANT_E * e0);
-        let clearness = |dif_irr: f64, dir_irr: f64| {
-            ((dif_irr + dir_irr) / dif_irr + 1.041 * z3) / (1.0 + 1.041 * z3)
-        };
+        let clearness = |dif_irr: f64, dir_irr: f64| ((dif_irr + dir_irr) / dif_irr + 1.041 * z3) / (1.0 + 1.041 * z3);
         let diffuse_ratio = |bin: usize, delta: f64| {
             let c = DIFFUSE_EFFICACY[bin];
             c[0] + c[1] * apwc + c[2] * sun_zenith.cos() + c[3] * delta.ln()
@@ -576,8 +542,7 @@ impl PerezInput {
             let (mut e, mut d) = clamp(clearness(dif_irr, dir_irr), brightness(dif_irr));
             let (mut test1, mut test2) = (0.1, 0.1);
             let mut counter = 0;
-            while ((dif_irr - test1).abs() > 10.0 || (dir_irr - test2).abs() > 10.0) && counter != 5
-            {
+            while ((dif_irr - test1).abs() > 10.0 || (dir_irr - test2).abs() > 10.0) && counter != 5 {
                 (test1, test2) = (dif_irr, dir_irr);
                 counter += 1;
                 let b = clearness_bin(e);
@@ -594,14 +559,7 @@ impl PerezInput {
             dif_ill = dif_irr * WHITE_EFFICACY;
             dir_ill = dir_irr * WHITE_EFFICACY;
         }
-        PerezSky {
-            sun_zenith,
-            epsilon,
-            delta,
-            bin,
-            diffuse_illum: dif_ill,
-            direct_illum: dir_ill,
-        }
+        PerezSky { sun_zenith, epsilon, delta, bin, diffuse_illum: dif_ill, direct_illum: dir_ill }
     }
 }
 
@@ -609,11 +567,7 @@ impl PerezSky {
     /// Perez a..e (gendaymtx's `CalcPerezParam`).
     fn coefficients(&self) -> [f64; 5] {
         let sz = self.sun_zenith;
-        let delta = if self.epsilon > 1.065 && self.epsilon < 2.8 && self.delta < 0.2 {
-            0.2
-        } else {
-            self.delta
-        };
+        let delta = if self.epsilon > 1.065 && self.epsilon < 2.8 && self.delta < 0.2 { 0.2 } else { self.delta };
         let x = |k: usize, j: usize| PEREZ[self.bin][4 * k + j];
         let lin = |k: usize| x(k, 0) + x(k, 1) * sz + delta * (x(k, 2) + x(k, 3) * sz);
         let mut c = [lin(0), lin(1), lin(2), lin(3), lin(4)];
@@ -627,8 +581,7 @@ impl PerezSky {
 
 /// Perez relative luminance at zenith angle ζ, angle γ from the sun.
 fn relative_luminance(c: &[f64; 5], gamma: f64, cos_zeta: f64) -> f64 {
-    (1.0 + c[0] * (c[1] / cos_zeta).exp())
-        * (1.0 + c[2] * (c[3] * gamma).exp() + c[4] * gamma.cos() * gamma.cos())
+    (1.0 + c[0] * (c[1] / cos_zeta).exp()) * (1.0 + c[2] * (c[3] * gamma).exp() + c[4] * gamma.cos() * gamma.cos())
 }
 
 // ---------------------------------------------------------------------------
@@ -693,10 +646,7 @@ struct StepInput {
 
 /// Everything computed before the patches: one entry per output column, and
 /// gendaymtx's warnings.
-fn prepare_steps(
-    weather: &WeatherData,
-    opts: &SkyMatrixOptions,
-) -> Result<(Vec<StepInput>, Vec<String>)> {
+fn prepare_steps(weather: &WeatherData, opts: &SkyMatrixOptions) -> Result<(Vec<StepInput>, Vec<String>)> {
     opts.check()?;
     let site: Site = weather.location.radiance_site();
     let days = weather.gendaymtx_day_numbers();
@@ -733,33 +683,24 @@ fn prepare_steps(
             continue;
         }
         let azimuth = sazi(&site, declination, solar_time) + PI - opts.rotation.to_radians();
-        let (mut direct, diffuse) =
-            record_values(rec, horizontal, photometric).ok_or_else(|| {
-                Error::parse(format!(
-                    "record {} ({}/{} hour ending {}): missing required {}",
-                    i + 1,
-                    rec.month,
-                    rec.day,
-                    rec.hour_ending,
-                    if photometric {
-                        "direct-normal and diffuse-horizontal illuminances"
-                    } else if horizontal {
-                        "direct-horizontal and diffuse-horizontal irradiances"
-                    } else {
-                        "direct-normal and diffuse-horizontal irradiances"
-                    }
-                ))
-            })?;
-        let night = direct + diffuse <= 1e-4;
-        if !night
-            && !sun_in_sky
-            && direct
-                > if photometric {
-                    20.0 * WHITE_EFFICACY
+        let (mut direct, diffuse) = record_values(rec, horizontal, photometric).ok_or_else(|| {
+            Error::parse(format!(
+                "record {} ({}/{} hour ending {}): missing required {}",
+                i + 1,
+                rec.month,
+                rec.day,
+                rec.hour_ending,
+                if photometric {
+                    "direct-normal and diffuse-horizontal illuminances"
+                } else if horizontal {
+                    "direct-horizontal and diffuse-horizontal irradiances"
                 } else {
-                    20.0
+                    "direct-normal and diffuse-horizontal irradiances"
                 }
-        {
+            ))
+        })?;
+        let night = direct + diffuse <= 1e-4;
+        if !night && !sun_in_sky && direct > if photometric { 20.0 * WHITE_EFFICACY } else { 20.0 } {
             warnings.push(format!(
                 "unusually bright at {hour:.1} on {}-{}: direct {direct} {} with the sun below the horizon",
                 rec.month,
@@ -800,9 +741,7 @@ fn prepare_steps(
         steps.push(StepInput { step, perez });
     }
     if steps.is_empty() {
-        return Err(Error::invalid(
-            "no time steps to write (every record was dropped by -u: the sun never rises)",
-        ));
+        return Err(Error::invalid("no time steps to write (every record was dropped by -u: the sun never rises)"));
     }
     Ok((steps, warnings))
 }
@@ -914,9 +853,7 @@ pub fn sky_matrix(weather: &WeatherData, opts: &SkyMatrixOptions) -> Result<SkyM
         block[..n * chunk.len()]
             .par_chunks_mut(n)
             .zip(&solved)
-            .for_each(|(column, (step, sky))| {
-                fill_column(column, &table, opts, step, sky.as_ref())
-            });
+            .for_each(|(column, (step, sky))| fill_column(column, &table, opts, step, sky.as_ref()));
         data.par_chunks_mut(hours).enumerate().for_each(|(p, row)| {
             for k in 0..chunk.len() {
                 row[t0 + k] = block[k * n + p];
@@ -969,19 +906,13 @@ fn fill_column(
 }
 
 /// Perez luminance of every sky patch, normalised to the diffuse illuminance.
-fn sky_patches(
-    col: &mut [[f32; 3]],
-    table: &PatchTable,
-    opts: &SkyMatrixOptions,
-    step: &TimeStep,
-    sky: &PerezSky,
-) {
+fn sky_patches(col: &mut [[f32; 3]], table: &PatchTable, opts: &SkyMatrixOptions, step: &TimeStep, sky: &PerezSky) {
     let c = sky.coefficients();
     let (cos_sz, sin_sz) = (sky.sun_zenith.cos(), sky.sun_zenith.sin());
     let mut horizontal = 0.0;
     for (p, v) in col.iter_mut().enumerate().skip(1) {
-        let cos_gamma = cos_sz * table.cos_zenith[p]
-            + sin_sz * table.sin_zenith[p] * (table.azimuth[p] - step.azimuth).abs().cos();
+        let cos_gamma =
+            cos_sz * table.cos_zenith[p] + sin_sz * table.sin_zenith[p] * (table.azimuth[p] - step.azimuth).abs().cos();
         // (clamped: rounding may push it past 1, where acos has no value)
         let gamma = cos_gamma.clamp(-1.0, 1.0).acos();
         let l = relative_luminance(&c, gamma, table.cos_zenith[p]).max(0.0) as f32;
@@ -1001,18 +932,8 @@ fn sky_patches(
 }
 
 /// gendaymtx's AddDirect: the sun into its nearest patches.
-fn add_sun(
-    col: &mut [[f32; 3]],
-    table: &PatchTable,
-    opts: &SkyMatrixOptions,
-    step: &TimeStep,
-    sky: &PerezSky,
-) {
-    let nsuns = if opts.sun_disc_diameter.is_some() {
-        1
-    } else {
-        SUN_PATCHES
-    };
+fn add_sun(col: &mut [[f32; 3]], table: &PatchTable, opts: &SkyMatrixOptions, step: &TimeStep, sky: &PerezSky) {
+    let nsuns = if opts.sun_disc_diameter.is_some() { 1 } else { SUN_PATCHES };
     let mut near = [(-1.0f64, 0usize); SUN_PATCHES];
     let sun = step.sun_direction;
     for p in 1..table.len() {
@@ -1022,10 +943,7 @@ fn add_sun(
             near[i] = (d, p);
         }
     }
-    let weights: Vec<f64> = near[..nsuns]
-        .iter()
-        .map(|&(d, _)| 1.0 / (1.002 - d))
-        .collect();
+    let weights: Vec<f64> = near[..nsuns].iter().map(|&(d, _)| 1.0 / (1.002 - d)).collect();
     let total: f64 = weights.iter().rev().sum();
     let disc = opts.sun_disc_diameter.map(|d| {
         let r = PI / 360.0 * d;
@@ -1053,11 +971,7 @@ const WRITE_ROWS: usize = 32;
 /// blank line; then one `%.3g %.3g %.3g` line per entry, patch by patch (ground
 /// first), each patch's columns in time order and followed by a blank line
 /// when there is more than one column. `None` writes no header (`-h`).
-pub fn write_gendaymtx_ascii(
-    m: &SkyMatrix,
-    header_command: Option<&str>,
-    out: &mut impl Write,
-) -> std::io::Result<()> {
+pub fn write_gendaymtx_ascii(m: &SkyMatrix, header_command: Option<&str>, out: &mut impl Write) -> std::io::Result<()> {
     if let Some(command) = header_command {
         // gendaymtx prints the site after a degrees → radians → degrees round trip
         let lat = m.latitude.to_radians().to_degrees();
@@ -1244,19 +1158,8 @@ mod tests {
         assert_eq!(PatchBasis::new(6).unwrap().count(), 5186);
         assert!(PatchBasis::new(0).is_err());
         // first patch of each band (reference.md §5.2)
-        for (first, alt) in [
-            (1, 6.0),
-            (31, 18.0),
-            (61, 30.0),
-            (85, 42.0),
-            (109, 54.0),
-            (127, 66.0),
-            (139, 78.0),
-        ] {
-            assert!(
-                (b.altitude(first).to_degrees() - alt).abs() < 1e-5,
-                "{first}"
-            );
+        for (first, alt) in [(1, 6.0), (31, 18.0), (61, 30.0), (85, 42.0), (109, 54.0), (127, 66.0), (139, 78.0)] {
+            assert!((b.altitude(first).to_degrees() - alt).abs() < 1e-5, "{first}");
             assert_eq!(b.azimuth(first), 0.0);
         }
         assert_eq!(b.altitude(145), f64::from((PI / 2.0) as f32));
@@ -1271,11 +1174,7 @@ mod tests {
             (139, 0.045517),
             (145, 0.034420),
         ] {
-            assert!(
-                (b.solid_angle(p) - omega).abs() < 2e-6,
-                "{p}: {}",
-                b.solid_angle(p)
-            );
+            assert!((b.solid_angle(p) - omega).abs() < 2e-6, "{p}: {}", b.solid_angle(p));
         }
         for mf in [1, 2, 4, 6] {
             let b = PatchBasis::new(mf).unwrap();
@@ -1310,10 +1209,7 @@ mod tests {
         assert_eq!(b.patch_of_direction(edge(84.0)), 8); // 7 steps east, horizon band
         // 12.01° up is the second band
         let up = 12.01f64.to_radians();
-        assert_eq!(
-            b.patch_of_direction(DVec3::new(0.0, up.cos(), up.sin())),
-            31
-        );
+        assert_eq!(b.patch_of_direction(DVec3::new(0.0, up.cos(), up.sin())), 31);
     }
 
     fn one_hour(dni: f64, dhi: f64, month: u8, day: u8, hour_ending: u8) -> WeatherData {
@@ -1338,10 +1234,7 @@ mod tests {
         (1..m.patches)
             .map(|p| {
                 let v = m.get(p, 0);
-                f64::from(v[1] / colour[1])
-                    * b.altitude(p).sin()
-                    * b.solid_angle(p)
-                    * WHITE_EFFICACY
+                f64::from(v[1] / colour[1]) * b.altitude(p).sin() * b.solid_angle(p) * WHITE_EFFICACY
             })
             .sum()
     }
@@ -1349,25 +1242,15 @@ mod tests {
     #[test]
     fn sky_integrates_to_the_diffuse_illuminance() {
         for mf in [1, 4] {
-            let opts = SkyMatrixOptions {
-                basis: PatchBasis::new(mf).unwrap(),
-                ..Default::default()
-            }
-            .sky_only();
+            let opts = SkyMatrixOptions { basis: PatchBasis::new(mf).unwrap(), ..Default::default() }.sky_only();
             let w = one_hour(600.0, 120.0, 6, 21, 13);
             let m = sky_matrix(&w, &opts).unwrap();
             let s = &m.steps[0];
             assert!(!s.night && s.sun_in_sky && s.altitude > 1.2);
             let e = sky_horizontal_lux(&m, opts.basis, opts.sky_color);
-            assert!(
-                (e / s.diffuse_horizontal - 1.0).abs() < 1e-5,
-                "{e} vs {}",
-                s.diffuse_horizontal
-            );
+            assert!((e / s.diffuse_horizontal - 1.0).abs() < 1e-5, "{e} vs {}", s.diffuse_horizontal);
             // ground: (diffuse + direct-horizontal) / π / 179 × 0.2, even with -s
-            let g =
-                (s.diffuse_horizontal + s.direct_normal * s.altitude.sin()) / PI / WHITE_EFFICACY
-                    * 0.2;
+            let g = (s.diffuse_horizontal + s.direct_normal * s.altitude.sin()) / PI / WHITE_EFFICACY * 0.2;
             assert!((f64::from(m.get(0, 0)[0]) / g - 1.0).abs() < 1e-6);
             // efficacies of a clear summer sky are near 100-120 lm/W
             assert!((80.0..140.0).contains(&(s.diffuse_horizontal / 120.0)));
@@ -1380,44 +1263,23 @@ mod tests {
         let w = one_hour(600.0, 120.0, 3, 21, 10);
         for mf in [1, 4] {
             let basis = PatchBasis::new(mf).unwrap();
-            let opts = SkyMatrixOptions {
-                basis,
-                ..Default::default()
-            }
-            .sun_only();
+            let opts = SkyMatrixOptions { basis, ..Default::default() }.sun_only();
             let m = sky_matrix(&w, &opts).unwrap();
             let s = &m.steps[0];
-            let lit: Vec<usize> = (0..m.patches)
-                .filter(|&p| m.get(p, 0) != [0.0; 3])
-                .collect();
+            let lit: Vec<usize> = (0..m.patches).filter(|&p| m.get(p, 0) != [0.0; 3]).collect();
             assert_eq!(lit.len(), 4, "{lit:?}");
             let nearest = (1..m.patches)
                 .max_by(|&a, &b| {
-                    basis
-                        .direction(a)
-                        .dot(s.sun_direction)
-                        .total_cmp(&basis.direction(b).dot(s.sun_direction))
+                    basis.direction(a).dot(s.sun_direction).total_cmp(&basis.direction(b).dot(s.sun_direction))
                 })
                 .unwrap();
             assert!(lit.contains(&nearest));
             // the radiances times solid angles add up to the direct-normal illuminance
-            let e: f64 = lit
-                .iter()
-                .map(|&p| f64::from(m.get(p, 0)[0]) * basis.solid_angle(p))
-                .sum();
+            let e: f64 = lit.iter().map(|&p| f64::from(m.get(p, 0)[0]) * basis.solid_angle(p)).sum();
             assert!((e * WHITE_EFFICACY / s.direct_normal - 1.0).abs() < 1e-6);
             // -5: one patch, radiance over the disc's solid angle
-            let five = sky_matrix(
-                &w,
-                &SkyMatrixOptions {
-                    sun_disc_diameter: Some(0.533),
-                    ..opts.clone()
-                },
-            )
-            .unwrap();
-            let lit: Vec<usize> = (0..m.patches)
-                .filter(|&p| five.get(p, 0) != [0.0; 3])
-                .collect();
+            let five = sky_matrix(&w, &SkyMatrixOptions { sun_disc_diameter: Some(0.533), ..opts.clone() }).unwrap();
+            let lit: Vec<usize> = (0..m.patches).filter(|&p| five.get(p, 0) != [0.0; 3]).collect();
             assert_eq!(lit, vec![nearest]);
             let omega = PI * (0.533f64.to_radians() / 2.0).powi(2);
             let l = f64::from(five.get(lit[0], 0)[0]);
@@ -1434,32 +1296,14 @@ mod tests {
         assert!(m.steps[0].night && !m.steps[0].sun_in_sky);
         assert!(m.row(0)[0] == [0.0; 3] && m.column(0).iter().all(|v| *v == [0.0; 3]));
         assert!(m.column(1).iter().all(|v| v[0] > 0.0));
-        let u = sky_matrix(
-            &w,
-            &SkyMatrixOptions {
-                sun_hours_only: true,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let u = sky_matrix(&w, &SkyMatrixOptions { sun_hours_only: true, ..Default::default() }).unwrap();
         assert_eq!((u.hours, u.steps[0].record), (1, 1));
         assert_eq!(u.column(0), m.column(1));
         // rotating by 90° turns the sun's azimuth back by 90°
-        let r = time_steps(
-            &w,
-            &SkyMatrixOptions {
-                rotation: 90.0,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let r = time_steps(&w, &SkyMatrixOptions { rotation: 90.0, ..Default::default() }).unwrap();
         assert!((m.steps[1].azimuth - r[1].azimuth - PI / 2.0).abs() < 1e-12);
         // near solar noon the sun is south: azimuth ≈ π east of north
-        assert!(
-            (m.steps[1].azimuth - PI).abs() < 0.5,
-            "{}",
-            m.steps[1].azimuth
-        );
+        assert!((m.steps[1].azimuth - PI).abs() < 0.5, "{}", m.steps[1].azimuth);
         assert!(m.steps[1].sun_direction.y < 0.0);
     }
 

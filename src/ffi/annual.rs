@@ -132,7 +132,9 @@ impl Default for SolAnnualOptions {
 
 impl SolAnnualOptions {
     fn to_options(self, f: &str) -> Result<AnnualOptions, FfiError> {
-        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| FfiError::invalid(f, format!("options->{field} is {v}: {why}"));
+        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| {
+            FfiError::invalid(f, format!("options->{field} is {v}: {why}"))
+        };
         let mut o = AnnualOptions::default();
         if !(1..=32).contains(&self.mf) {
             return Err(bad("mf", "must be 1 to 32", &self.mf));
@@ -140,7 +142,9 @@ impl SolAnnualOptions {
         if self.samples == 0 || self.sun_rays == 0 {
             return Err(bad("samples/sun_rays", "must be at least 1", &format!("{}/{}", self.samples, self.sun_rays)));
         }
-        let positive = |field: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(v) } else { Err(bad(field, "must be finite and > 0", &v)) };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(v) } else { Err(bad(field, "must be finite and > 0", &v)) }
+        };
         o.dc.mf = self.mf;
         o.dc.samples = self.samples;
         o.dc.seed = self.seed;
@@ -191,7 +195,12 @@ unsafe fn read_options(f: &str, p: *const SolAnnualOptions) -> Result<AnnualOpti
     // SAFETY: non-NULL; every version starts with `size`.
     let size = unsafe { std::ptr::read_unaligned(p.cast::<u32>()) } as usize;
     if size < ANNUAL_OPTIONS_V1_SIZE {
-        return Err(FfiError::invalid(f, format!("options->size is {size} but SolAnnualOptions is at least {ANNUAL_OPTIONS_V1_SIZE} bytes (initialise it with sol_annual_options_default)")));
+        return Err(FfiError::invalid(
+            f,
+            format!(
+                "options->size is {size} but SolAnnualOptions is at least {ANNUAL_OPTIONS_V1_SIZE} bytes (initialise it with sol_annual_options_default)"
+            ),
+        ));
     }
     // SAFETY: at least the v1 size is readable.
     unsafe { std::ptr::read_unaligned(p) }.to_options(f)
@@ -208,11 +217,17 @@ unsafe fn sensors_arg(f: &str, rays: *const f64, n: usize) -> Result<Vec<Sensor>
     let mut out = Vec::with_capacity(n);
     for (i, r) in values.chunks_exact(6).enumerate() {
         if let Some(k) = r.iter().position(|v| !v.is_finite()) {
-            return Err(FfiError::invalid(f, format!("rays[{}] (sensor {i}) is {}: values must be finite", i * 6 + k, r[k])));
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}] (sensor {i}) is {}: values must be finite", i * 6 + k, r[k]),
+            ));
         }
         let direction = DVec3::new(r[3], r[4], r[5]);
         if direction.length_squared() == 0.0 {
-            return Err(FfiError::invalid(f, format!("rays[{}..{}] (direction of sensor {i}) is zero", i * 6 + 3, i * 6 + 6)));
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}..{}] (direction of sensor {i}) is zero", i * 6 + 3, i * 6 + 6),
+            ));
         }
         out.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
     }
@@ -379,13 +394,23 @@ pub unsafe extern "C" fn sol_annual_metrics(
         // SAFETY: non-NULL; the caller set `size`.
         let size = unsafe { std::ptr::read_unaligned(metrics.cast::<u32>()) } as usize;
         if size < METRICS_V1_SIZE {
-            return Err(FfiError::invalid(F, format!("metrics->size is {size} but SolAnnualMetrics is at least {METRICS_V1_SIZE} bytes")));
+            return Err(FfiError::invalid(
+                F,
+                format!("metrics->size is {size} but SolAnnualMetrics is at least {METRICS_V1_SIZE} bytes"),
+            ));
         }
         opts.hourly = !hourly.is_null();
         let host = HostProgress { callback: progress, user, cancel_byte: cancel, cancel: AtomicBool::new(false) };
         let prepared = scene.prepared();
-        let r = annual(&prepared, &sensors, weather, &opts, &mut |stage, f| host.report(overall_fraction(stage, f)), &host.cancel)
-            .map_err(|e| FfiError::from_error(F, e))?;
+        let r = annual(
+            &prepared,
+            &sensors,
+            weather,
+            &opts,
+            &mut |stage, f| host.report(overall_fraction(stage, f)),
+            &host.cancel,
+        )
+        .map_err(|e| FfiError::from_error(F, e))?;
         host.check_cancelled(F)?;
         let s = r.metrics.spatial(None).map_err(|e| FfiError::from_error(F, e))?;
         let v = SolAnnualMetrics {
@@ -442,7 +467,12 @@ pub unsafe extern "C" fn sol_matrix_load(path: *const c_char, out: *mut *mut Sol
 /// # Safety
 /// `matrix` a matrix handle; the out-parameters NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn sol_matrix_shape(matrix: *const SolMatrix, rows: *mut usize, cols: *mut usize, ncomp: *mut usize) -> SolStatus {
+pub unsafe extern "C" fn sol_matrix_shape(
+    matrix: *const SolMatrix,
+    rows: *mut usize,
+    cols: *mut usize,
+    ncomp: *mut usize,
+) -> SolStatus {
     const F: &str = "sol_matrix_shape";
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
@@ -475,7 +505,10 @@ pub unsafe extern "C" fn sol_matrix_read(matrix: *const SolMatrix, buf: *mut f32
         }
         let data = m.matrix.data();
         if len < data.len() {
-            return Err(FfiError::new(SOL_STATUS_BUFFER_TOO_SMALL, format!("{F}: argument 'buf' holds {len} floats, the matrix has {}", data.len())));
+            return Err(FfiError::new(
+                SOL_STATUS_BUFFER_TOO_SMALL,
+                format!("{F}: argument 'buf' holds {len} floats, the matrix has {}", data.len()),
+            ));
         }
         // SAFETY: `len` ≥ data.len() writable floats by contract.
         unsafe { std::ptr::copy_nonoverlapping(data.as_ptr(), buf, data.len()) };
@@ -503,7 +536,12 @@ pub unsafe extern "C" fn sol_matrix_save(matrix: *const SolMatrix, path: *const 
             SOL_MATRIX_ASCII => MatrixFormat::Ascii,
             SOL_MATRIX_FLOAT => MatrixFormat::Float,
             SOL_MATRIX_DOUBLE => MatrixFormat::Double,
-            v => return Err(FfiError::invalid(F, format!("argument 'format' is {v}: expected SOL_MATRIX_ASCII, _FLOAT or _DOUBLE (0 to 2)"))),
+            v => {
+                return Err(FfiError::invalid(
+                    F,
+                    format!("argument 'format' is {v}: expected SOL_MATRIX_ASCII, _FLOAT or _DOUBLE (0 to 2)"),
+                ));
+            }
         };
         m.matrix.save(path, format).map_err(|e| FfiError::from_error(F, e))
     })

@@ -29,7 +29,9 @@ pub unsafe extern "C" fn sol_glass_transmissivity(transmittance: f64, out: *mut 
         if tn > 1.0 {
             return Err(FfiError::invalid(
                 F,
-                format!("transmittance {transmittance} exceeds what a clear pane (n = 1.52) can transmit (about 0.9183): transmissivity would be {tn:.4} > 1"),
+                format!(
+                    "transmittance {transmittance} exceeds what a clear pane (n = 1.52) can transmit (about 0.9183): transmissivity would be {tn:.4} > 1"
+                ),
             ));
         }
         // SAFETY: checked non-NULL, writable by contract.

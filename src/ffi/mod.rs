@@ -28,9 +28,9 @@ pub mod status;
 pub use annual::*;
 pub use material::*;
 pub use scene::*;
+pub use sensors::{SolSensorOptions, sol_sensor_options_default, sol_sensors_compute};
 pub use session::*;
 pub use sky::*;
-pub use sensors::{SolSensorOptions, sol_sensor_options_default, sol_sensors_compute};
 pub use status::*;
 
 use std::any::Any;
@@ -43,12 +43,11 @@ pub const SOL_ABI_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C ABI: additions only (new functions, new trailing struct fields).
 pub const SOL_ABI_VERSION_MINOR: u32 = 2;
 
-static VERSION_STRING: &std::ffi::CStr = match std::ffi::CStr::from_bytes_with_nul(
-    concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes(),
-) {
-    Ok(s) => s,
-    Err(_) => panic!("version string has an interior NUL"),
-};
+static VERSION_STRING: &std::ffi::CStr =
+    match std::ffi::CStr::from_bytes_with_nul(concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
+        Ok(s) => s,
+        Err(_) => panic!("version string has an interior NUL"),
+    };
 
 thread_local! {
     static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
@@ -126,18 +125,14 @@ pub(crate) unsafe fn copy_message(message: &str, buf: *mut c_char, len: usize) -
 /// `SOL_ABI_VERSION_MAJOR` from the header it was built against and refuses to run if they differ.
 #[unsafe(no_mangle)]
 pub extern "C" fn sol_abi_version() -> u32 {
-    boundary("sol_abi_version", 0, || {
-        (SOL_ABI_VERSION_MAJOR << 16) | SOL_ABI_VERSION_MINOR
-    })
+    boundary("sol_abi_version", 0, || (SOL_ABI_VERSION_MAJOR << 16) | SOL_ABI_VERSION_MINOR)
 }
 
 /// Returns the library version as a static NUL-terminated string, `"solstice X.Y.Z"`.
 /// Never NULL; do not free.
 #[unsafe(no_mangle)]
 pub extern "C" fn sol_version() -> *const c_char {
-    boundary("sol_version", c"solstice".as_ptr(), || {
-        VERSION_STRING.as_ptr()
-    })
+    boundary("sol_version", c"solstice".as_ptr(), || VERSION_STRING.as_ptr())
 }
 
 /// Copies the calling thread's last error message into `buf` (at most `len` bytes including the
@@ -172,10 +167,7 @@ mod tests {
         let mut buf = vec![0 as c_char; n + 1];
         let m = unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
         assert_eq!(m, n);
-        unsafe { CStr::from_ptr(buf.as_ptr()) }
-            .to_str()
-            .unwrap()
-            .to_string()
+        unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap().to_string()
     }
 
     /// A test-only ABI function that panics inside the boundary.
@@ -225,20 +217,12 @@ mod tests {
         let fixed = [
             (SOL_OK, 0, "SOL_OK"),
             (SOL_STATUS_NULL_ARGUMENT, 1, "SOL_STATUS_NULL_ARGUMENT"),
-            (
-                SOL_STATUS_INVALID_ARGUMENT,
-                2,
-                "SOL_STATUS_INVALID_ARGUMENT",
-            ),
+            (SOL_STATUS_INVALID_ARGUMENT, 2, "SOL_STATUS_INVALID_ARGUMENT"),
             (SOL_STATUS_PARSE_ERROR, 3, "SOL_STATUS_PARSE_ERROR"),
             (SOL_STATUS_IO_ERROR, 4, "SOL_STATUS_IO_ERROR"),
             (SOL_STATUS_UNSUPPORTED, 5, "SOL_STATUS_UNSUPPORTED"),
             (SOL_STATUS_CANCELLED, 6, "SOL_STATUS_CANCELLED"),
-            (
-                SOL_STATUS_BUFFER_TOO_SMALL,
-                7,
-                "SOL_STATUS_BUFFER_TOO_SMALL",
-            ),
+            (SOL_STATUS_BUFFER_TOO_SMALL, 7, "SOL_STATUS_BUFFER_TOO_SMALL"),
             (SOL_STATUS_PANIC, 8, "SOL_STATUS_PANIC"),
         ];
         for (status, value, name) in fixed {
@@ -248,10 +232,7 @@ mod tests {
         }
         for unknown in [-1, 9, 1000, i32::MIN, i32::MAX] {
             let p = sol_status_name(unknown);
-            assert_eq!(
-                unsafe { CStr::from_ptr(p) }.to_str().unwrap(),
-                "unknown status"
-            );
+            assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), "unknown status");
         }
     }
 
@@ -274,17 +255,11 @@ mod tests {
         assert_eq!(buf[2], 0x55, "nothing written past the NUL");
         // len 4: "hé".
         assert_eq!(unsafe { sol_last_error(buf.as_mut_ptr(), 4) }, full);
-        assert_eq!(
-            unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(),
-            "hé"
-        );
+        assert_eq!(unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(), "hé");
         // Exactly enough.
         let mut buf = vec![0x55 as c_char; full + 1];
         assert_eq!(unsafe { sol_last_error(buf.as_mut_ptr(), full + 1) }, full);
-        assert_eq!(
-            unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(),
-            "héllo wörld"
-        );
+        assert_eq!(unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(), "héllo wörld");
         // Interior NUL never truncates the C copy.
         set_last_error("a\0b");
         assert!(last_error().starts_with('a') && last_error().ends_with('b'));

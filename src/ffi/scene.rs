@@ -52,7 +52,10 @@ pub(crate) unsafe fn str_arg<'a>(f: &str, arg: &str, p: *const c_char) -> Result
     // SAFETY: non-NULL and NUL-terminated by contract.
     let bytes = unsafe { CStr::from_ptr(p) };
     bytes.to_str().map_err(|e| {
-        FfiError::invalid(f, format!("argument '{arg}' is not valid UTF-8 (invalid byte at offset {})", e.valid_up_to()))
+        FfiError::invalid(
+            f,
+            format!("argument '{arg}' is not valid UTF-8 (invalid byte at offset {})", e.valid_up_to()),
+        )
     })
 }
 
@@ -372,16 +375,9 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("solstice-ffi-scene-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let disc = dir.join("disc.rad");
-        std::fs::write(
-            &disc,
-            "void plastic black\n0\n0\n5 0 0 0 0 0\n\nblack ring disc\n0\n0\n8 0 0 1 0 0 -1 0 1\n",
-        )
-        .unwrap();
-        let sky = CString::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/samples/office/sky_uniform.rad"
-        ))
-        .unwrap();
+        std::fs::write(&disc, "void plastic black\n0\n0\n5 0 0 0 0 0\n\nblack ring disc\n0\n0\n8 0 0 1 0 0 -1 0 1\n")
+            .unwrap();
+        let sky = CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/sky_uniform.rad")).unwrap();
         let disc = CString::new(disc.to_str().unwrap()).unwrap();
         let mut scene: *mut SolScene = std::ptr::null_mut();
         assert_eq!(unsafe { sol_scene_new(&mut scene) }, SOL_OK);

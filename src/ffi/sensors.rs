@@ -92,11 +92,7 @@ impl SolSensorOptions {
         positive_or_default("target_error", self.target_error, &mut o.target_error)?;
         positive_or_default("absolute_error_lux", self.absolute_error_lux, &mut o.absolute_error_lux)?;
         if !(self.time_budget_s.is_finite() && self.time_budget_s >= 0.0) {
-            return Err(bad(
-                "time_budget_s",
-                "must be >= 0 and finite (0 = no budget)",
-                &self.time_budget_s,
-            ));
+            return Err(bad("time_budget_s", "must be >= 0 and finite (0 = no budget)", &self.time_budget_s));
         }
         if self.time_budget_s > 0.0 {
             o.time_budget = Duration::try_from_secs_f64(self.time_budget_s).ok();
@@ -123,11 +119,7 @@ impl SolSensorOptions {
             v => return Err(bad("use_portals", "must be 0 or 1", &v)),
         };
         if self.reserved != [0; 3] {
-            return Err(bad(
-                "reserved",
-                "must be zero",
-                &format!("{:?}", self.reserved),
-            ));
+            return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
         }
         Ok(o)
     }
@@ -157,18 +149,10 @@ fn check_doubles(f: &str, name: &str, p: *const f64, n: usize) -> Result<(), Ffi
         return Err(FfiError::null(f, name));
     }
     if !(p as usize).is_multiple_of(std::mem::align_of::<f64>()) {
-        return Err(FfiError::invalid(
-            f,
-            format!("argument '{name}' is not aligned for double"),
-        ));
+        return Err(FfiError::invalid(f, format!("argument '{name}' is not aligned for double")));
     }
-    if n.checked_mul(std::mem::size_of::<f64>())
-        .is_none_or(|b| b > isize::MAX as usize)
-    {
-        return Err(FfiError::invalid(
-            f,
-            format!("argument '{name}' has too many elements ({n})"),
-        ));
+    if n.checked_mul(std::mem::size_of::<f64>()).is_none_or(|b| b > isize::MAX as usize) {
+        return Err(FfiError::invalid(f, format!("argument '{name}' has too many elements ({n})")));
     }
     Ok(())
 }
@@ -246,40 +230,24 @@ pub unsafe extern "C" fn sol_sensors_compute(
             if let Some(k) = r.iter().position(|v| !v.is_finite()) {
                 return Err(FfiError::invalid(
                     F,
-                    format!(
-                        "rays[{}] ({} of sensor {i}) is {}: values must be finite",
-                        i * 6 + k,
-                        NAMES[k],
-                        r[k]
-                    ),
+                    format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
                 ));
             }
             let direction = DVec3::new(r[3], r[4], r[5]);
             if direction.length_squared() == 0.0 || !direction.length().is_finite() {
                 return Err(FfiError::invalid(
                     F,
-                    format!(
-                        "rays[{}..{}] (direction of sensor {i}) is zero or unusable",
-                        i * 6 + 3,
-                        i * 6 + 6
-                    ),
+                    format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
                 ));
             }
-            sensors.push(Sensor {
-                position: DVec3::new(r[0], r[1], r[2]),
-                direction,
-            });
+            sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
         }
         let prepared = scene.prepared();
-        let results = compute_sensors(&prepared, &sensors, &options)
-            .map_err(|e| FfiError::from_error(F, e))?;
+        let results = compute_sensors(&prepared, &sensors, &options).map_err(|e| FfiError::from_error(F, e))?;
         if results.len() != n_sensors {
             return Err(FfiError::new(
                 super::status::SOL_STATUS_PANIC,
-                format!(
-                    "{F}: internal error: {} results for {n_sensors} sensors",
-                    results.len()
-                ),
+                format!("{F}: internal error: {} results for {n_sensors} sensors", results.len()),
             ));
         }
         for (i, r) in results.iter().enumerate() {
@@ -306,9 +274,7 @@ mod tests {
     fn last_error() -> String {
         let mut buf = vec![0 as std::ffi::c_char; 1024];
         unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
-        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }
-            .to_string_lossy()
-            .into_owned()
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
     }
 
     #[test]
@@ -331,56 +297,13 @@ mod tests {
         let d = SolSensorOptions::default();
         let cases: Vec<(SolSensorOptions, &str)> = vec![
             (SolSensorOptions { size: 8, ..d }, "options->size is 8"),
-            (
-                SolSensorOptions {
-                    target_error: f64::NAN,
-                    ..d
-                },
-                "options->target_error",
-            ),
-            (
-                SolSensorOptions {
-                    target_error: -1.0,
-                    ..d
-                },
-                "options->target_error",
-            ),
-            (
-                SolSensorOptions {
-                    time_budget_s: -1.0,
-                    ..d
-                },
-                "options->time_budget_s",
-            ),
-            (
-                SolSensorOptions {
-                    time_budget_s: f64::INFINITY,
-                    ..d
-                },
-                "options->time_budget_s",
-            ),
-            (
-                SolSensorOptions {
-                    use_portals: 2,
-                    ..d
-                },
-                "options->use_portals",
-            ),
-            (
-                SolSensorOptions {
-                    reserved: [0, 1, 0],
-                    ..d
-                },
-                "options->reserved",
-            ),
-            (
-                SolSensorOptions {
-                    min_samples: 10,
-                    max_samples: 5,
-                    ..d
-                },
-                "min_samples",
-            ),
+            (SolSensorOptions { target_error: f64::NAN, ..d }, "options->target_error"),
+            (SolSensorOptions { target_error: -1.0, ..d }, "options->target_error"),
+            (SolSensorOptions { time_budget_s: -1.0, ..d }, "options->time_budget_s"),
+            (SolSensorOptions { time_budget_s: f64::INFINITY, ..d }, "options->time_budget_s"),
+            (SolSensorOptions { use_portals: 2, ..d }, "options->use_portals"),
+            (SolSensorOptions { reserved: [0, 1, 0], ..d }, "options->reserved"),
+            (SolSensorOptions { min_samples: 10, max_samples: 5, ..d }, "min_samples"),
         ];
         for (o, expect) in cases {
             let e = o.to_options("sol_f").unwrap_err();
@@ -389,15 +312,10 @@ mod tests {
         }
         // Larger sizes (a newer header) are accepted.
         assert!(SolSensorOptions { size: 64, ..d }.to_options("f").is_ok());
-        let o = SolSensorOptions {
-            time_budget_s: 1.5,
-            target_error: 0.01,
-            max_diffuse_bounces: 2,
-            use_portals: 0,
-            ..d
-        }
-        .to_options("f")
-        .unwrap();
+        let o =
+            SolSensorOptions { time_budget_s: 1.5, target_error: 0.01, max_diffuse_bounces: 2, use_portals: 0, ..d }
+                .to_options("f")
+                .unwrap();
         assert_eq!(o.time_budget, Some(Duration::from_secs_f64(1.5)));
         assert_eq!(o.target_error, 0.01);
         assert_eq!(o.trace.max_diffuse_bounces, 2);
@@ -413,26 +331,12 @@ mod tests {
         let null = std::ptr::null_mut::<f64>();
         unsafe {
             assert_eq!(
-                sol_sensors_compute(
-                    std::ptr::null_mut(),
-                    rays.as_ptr(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    null
-                ),
+                sol_sensors_compute(std::ptr::null_mut(), rays.as_ptr(), 1, std::ptr::null(), lux.as_mut_ptr(), null),
                 SOL_STATUS_NULL_ARGUMENT
             );
             assert!(last_error().contains("'scene'"));
             assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    std::ptr::null(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    null
-                ),
+                sol_sensors_compute(scene, std::ptr::null(), 1, std::ptr::null(), lux.as_mut_ptr(), null),
                 SOL_STATUS_NULL_ARGUMENT
             );
             assert!(last_error().contains("'rays'"));
@@ -442,82 +346,33 @@ mod tests {
             );
             assert!(last_error().contains("'lux_out'"));
             // n = 0 with NULL arrays is fine and writes nothing.
-            assert_eq!(
-                sol_sensors_compute(scene, std::ptr::null(), 0, std::ptr::null(), null, null),
-                SOL_OK
-            );
+            assert_eq!(sol_sensors_compute(scene, std::ptr::null(), 0, std::ptr::null(), null, null), SOL_OK);
             let bad = [0.0, f64::NAN, 0.0, 0.0, 0.0, 1.0];
             assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    bad.as_ptr(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    null
-                ),
+                sol_sensors_compute(scene, bad.as_ptr(), 1, std::ptr::null(), lux.as_mut_ptr(), null),
                 SOL_STATUS_INVALID_ARGUMENT
             );
-            assert!(
-                last_error().contains("rays[1] (y of sensor 0)"),
-                "{}",
-                last_error()
-            );
+            assert!(last_error().contains("rays[1] (y of sensor 0)"), "{}", last_error());
             let zero = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 3.0, 0.0, 0.0, 0.0];
             let mut lux2 = [-1.0; 2];
             assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    zero.as_ptr(),
-                    2,
-                    std::ptr::null(),
-                    lux2.as_mut_ptr(),
-                    null
-                ),
+                sol_sensors_compute(scene, zero.as_ptr(), 2, std::ptr::null(), lux2.as_mut_ptr(), null),
                 SOL_STATUS_INVALID_ARGUMENT
             );
-            assert!(
-                last_error().contains("direction of sensor 1"),
-                "{}",
-                last_error()
-            );
+            assert!(last_error().contains("direction of sensor 1"), "{}", last_error());
             assert_eq!(lux2, [-1.0; 2], "outputs untouched on failure");
             assert_eq!(lux, [-1.0], "outputs untouched on failure");
             // An empty scene is black.
-            assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    rays.as_ptr(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    null
-                ),
-                SOL_OK
-            );
+            assert_eq!(sol_sensors_compute(scene, rays.as_ptr(), 1, std::ptr::null(), lux.as_mut_ptr(), null), SOL_OK);
             assert_eq!(lux, [0.0]);
             // Non-UTF-8 and missing paths.
             let p = CString::new(vec![b'a', 0xff, b'.', b'r', b'a', b'd']).unwrap();
-            assert_eq!(
-                sol_scene_load(scene, p.as_ptr()),
-                SOL_STATUS_INVALID_ARGUMENT
-            );
+            assert_eq!(sol_scene_load(scene, p.as_ptr()), SOL_STATUS_INVALID_ARGUMENT);
             assert!(last_error().contains("UTF-8"));
             let p = CString::new("/nonexistent/solstice/x.rad").unwrap();
-            assert_eq!(
-                sol_scene_load(scene, p.as_ptr()),
-                SOL_STATUS_IO_ERROR,
-                "{}",
-                last_error()
-            );
-            assert_eq!(
-                sol_scene_load(scene, std::ptr::null()),
-                SOL_STATUS_NULL_ARGUMENT
-            );
-            assert_eq!(
-                sol_scene_new(std::ptr::null_mut()),
-                SOL_STATUS_NULL_ARGUMENT
-            );
+            assert_eq!(sol_scene_load(scene, p.as_ptr()), SOL_STATUS_IO_ERROR, "{}", last_error());
+            assert_eq!(sol_scene_load(scene, std::ptr::null()), SOL_STATUS_NULL_ARGUMENT);
+            assert_eq!(sol_scene_new(std::ptr::null_mut()), SOL_STATUS_NULL_ARGUMENT);
             sol_scene_free(scene);
             sol_scene_free(std::ptr::null_mut());
         }
@@ -527,17 +382,10 @@ mod tests {
     fn failed_load_leaves_scene_unchanged_and_cache_rebuilds() {
         let dir = std::env::temp_dir().join(format!("solstice-ffi-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let sky = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/samples/office/sky_uniform.rad"
-        );
+        let sky = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/sky_uniform.rad");
         let bad = dir.join("bad.rad");
         // A valid material followed by a syntax error: nothing of it may stay.
-        std::fs::write(
-            &bad,
-            "void plastic grey\n0\n0\n5 .5 .5 .5 0 0\n\ngrey polygon p\n0\n0\n9 0 0 0 1 0\n",
-        )
-        .unwrap();
+        std::fs::write(&bad, "void plastic grey\n0\n0\n5 .5 .5 .5 0 0\n\ngrey polygon p\n0\n0\n9 0 0 0 1 0\n").unwrap();
         let mut scene: *mut SolScene = std::ptr::null_mut();
         unsafe {
             assert_eq!(sol_scene_new(&mut scene), SOL_OK);
@@ -546,14 +394,7 @@ mod tests {
             let mut se = [0.0];
             // Empty scene first (caches a prepared empty scene), then the sky: the cache must rebuild.
             assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    rays.as_ptr(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    se.as_mut_ptr()
-                ),
+                sol_sensors_compute(scene, rays.as_ptr(), 1, std::ptr::null(), lux.as_mut_ptr(), se.as_mut_ptr()),
                 SOL_OK
             );
             assert_eq!(lux[0], 0.0);
@@ -568,29 +409,13 @@ mod tests {
                 assert!(sc.modifiers.is_empty() && sc.meshes.is_empty() && sc.materials.is_empty());
             }
             let p = CString::new(sky).unwrap();
+            assert_eq!(sol_scene_load(scene, p.as_ptr()), SOL_OK, "{}", last_error());
             assert_eq!(
-                sol_scene_load(scene, p.as_ptr()),
-                SOL_OK,
-                "{}",
-                last_error()
-            );
-            assert_eq!(
-                sol_sensors_compute(
-                    scene,
-                    rays.as_ptr(),
-                    1,
-                    std::ptr::null(),
-                    lux.as_mut_ptr(),
-                    se.as_mut_ptr()
-                ),
+                sol_sensors_compute(scene, rays.as_ptr(), 1, std::ptr::null(), lux.as_mut_ptr(), se.as_mut_ptr()),
                 SOL_OK
             );
             let expect = std::f64::consts::PI * 10.0 * 179.0;
-            assert!(
-                (lux[0] - expect).abs() < 0.05 * expect,
-                "{} vs {expect}",
-                lux[0]
-            );
+            assert!((lux[0] - expect).abs() < 0.05 * expect, "{} vs {expect}", lux[0]);
             assert!(se[0] > 0.0 && se[0] < 0.05 * expect);
             sol_scene_free(scene);
         }

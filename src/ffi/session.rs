@@ -77,9 +77,9 @@ impl SolView {
     }
 
     fn to_view(self, f: &str) -> Result<View, FfiError> {
-        let kind = *VIEW_KINDS
-            .get(self.kind as usize)
-            .ok_or_else(|| FfiError::invalid(f, format!("view->kind is {}: expected a SOL_VIEW_* value, 0 to 5", self.kind)))?;
+        let kind = *VIEW_KINDS.get(self.kind as usize).ok_or_else(|| {
+            FfiError::invalid(f, format!("view->kind is {}: expected a SOL_VIEW_* value, 0 to 5", self.kind))
+        })?;
         let all = [self.vh, self.vv, self.vs, self.vl, self.vo, self.va];
         if self.vp.iter().chain(&self.vd).chain(&self.vu).chain(&all).any(|v| !v.is_finite()) {
             return Err(FfiError::invalid(f, "view has a non-finite value"));
@@ -109,7 +109,10 @@ unsafe fn read_sized<T: Copy>(f: &str, arg: &str, p: *const T, min: usize, init:
     // SAFETY: non-NULL; every version of the struct starts with a u32 `size`.
     let size = unsafe { std::ptr::read_unaligned(p.cast::<u32>()) } as usize;
     if size < min {
-        return Err(FfiError::invalid(f, format!("{arg}->size is {size} but the struct is at least {min} bytes (initialise it with {init})")));
+        return Err(FfiError::invalid(
+            f,
+            format!("{arg}->size is {size} but the struct is at least {min} bytes (initialise it with {init})"),
+        ));
     }
     // SAFETY: at least `min` = size_of::<T>() bytes are readable.
     Ok(unsafe { std::ptr::read_unaligned(p) })
@@ -232,7 +235,9 @@ impl Default for SolSessionOptions {
 
 impl SolSessionOptions {
     fn to_options(self, f: &str) -> Result<SessionOptions, FfiError> {
-        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| FfiError::invalid(f, format!("options->{field} is {v}: {why}"));
+        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| {
+            FfiError::invalid(f, format!("options->{field} is {v}: {why}"))
+        };
         let mut o = SessionOptions::default();
         if self.width == 0 || self.height == 0 || self.width > 16384 || self.height > 16384 {
             return Err(bad("width/height", "each must be 1 to 16384", &format!("{}x{}", self.width, self.height)));
@@ -262,7 +267,9 @@ impl SolSessionOptions {
             v => return Err(bad("falsecolor_log", "must be 0 or 1", &v)),
         };
         o.falsecolor = FalseColorScale { min: self.falsecolor_min, max: self.falsecolor_max, log };
-        o.falsecolor.validate().map_err(|e| FfiError::invalid(f, format!("options->falsecolor_min/max: {}", e.message)))?;
+        o.falsecolor
+            .validate()
+            .map_err(|e| FfiError::invalid(f, format!("options->falsecolor_min/max: {}", e.message)))?;
         let metric = match self.stop_metric {
             SOL_METRIC_NONE => None,
             SOL_METRIC_DGP => Some(StopMetric::Dgp),
@@ -357,7 +364,8 @@ pub unsafe extern "C" fn sol_session_new(
         let options = if options.is_null() {
             SessionOptions::default()
         } else {
-            unsafe { read_sized(F, "options", options, SESSION_OPTIONS_V1_SIZE, "sol_session_options_default") }?.to_options(F)?
+            unsafe { read_sized(F, "options", options, SESSION_OPTIONS_V1_SIZE, "sol_session_options_default") }?
+                .to_options(F)?
         };
         if out.is_null() {
             return Err(FfiError::null(F, "out"));
@@ -431,7 +439,12 @@ unsafe fn write_info(f: &str, out: *mut SolFrameInfo, info: crate::session::Fram
     // SAFETY: non-NULL; the caller set `size`.
     let size = unsafe { std::ptr::read_unaligned(out.cast::<u32>()) } as usize;
     if size < FRAME_INFO_V1_SIZE {
-        return Err(FfiError::invalid(f, format!("info->size is {size} but SolFrameInfo is at least {FRAME_INFO_V1_SIZE} bytes (set it to sizeof(SolFrameInfo))")));
+        return Err(FfiError::invalid(
+            f,
+            format!(
+                "info->size is {size} but SolFrameInfo is at least {FRAME_INFO_V1_SIZE} bytes (set it to sizeof(SolFrameInfo))"
+            ),
+        ));
     }
     let v = SolFrameInfo {
         size: size.min(u32::MAX as usize) as u32,
@@ -455,7 +468,11 @@ unsafe fn write_info(f: &str, out: *mut SolFrameInfo, info: crate::session::Fram
 /// # Safety
 /// `session` a session handle; `info` NULL or a writable `SolFrameInfo` with `size` set.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn sol_session_step(session: *mut SolSession, budget_ms: f64, info: *mut SolFrameInfo) -> SolStatus {
+pub unsafe extern "C" fn sol_session_step(
+    session: *mut SolSession,
+    budget_ms: f64,
+    info: *mut SolFrameInfo,
+) -> SolStatus {
     const F: &str = "sol_session_step";
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
@@ -532,7 +549,10 @@ fn no_frame(f: &str) -> FfiError {
 }
 
 fn too_small(f: &str, arg: &str, need: usize, got: usize, unit: &str) -> FfiError {
-    FfiError::new(SOL_STATUS_BUFFER_TOO_SMALL, format!("{f}: argument '{arg}' holds {got} {unit}, the image needs {need}"))
+    FfiError::new(
+        SOL_STATUS_BUFFER_TOO_SMALL,
+        format!("{f}: argument '{arg}' holds {got} {unit}, the image needs {need}"),
+    )
 }
 
 /// Copies the current image as RGBA8 (4 bytes per pixel, rows from the top, alpha 255) into
@@ -542,7 +562,12 @@ fn too_small(f: &str, arg: &str, need: usize, got: usize, unit: &str) -> FfiErro
 /// # Safety
 /// `session` a session handle; `buf` NULL or `len` writable bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn sol_session_read_rgba8(session: *const SolSession, mode: u32, buf: *mut u8, len: usize) -> SolStatus {
+pub unsafe extern "C" fn sol_session_read_rgba8(
+    session: *const SolSession,
+    mode: u32,
+    buf: *mut u8,
+    len: usize,
+) -> SolStatus {
     const F: &str = "sol_session_read_rgba8";
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
@@ -550,7 +575,12 @@ pub unsafe extern "C" fn sol_session_read_rgba8(session: *const SolSession, mode
         let false_colour = match mode {
             SOL_DISPLAY_TONEMAP => false,
             SOL_DISPLAY_FALSECOLOR => true,
-            v => return Err(FfiError::invalid(F, format!("argument 'mode' is {v}: expected SOL_DISPLAY_TONEMAP (0) or SOL_DISPLAY_FALSECOLOR (1)"))),
+            v => {
+                return Err(FfiError::invalid(
+                    F,
+                    format!("argument 'mode' is {v}: expected SOL_DISPLAY_TONEMAP (0) or SOL_DISPLAY_FALSECOLOR (1)"),
+                ));
+            }
         };
         if buf.is_null() {
             return Err(FfiError::null(F, "buf"));
@@ -632,20 +662,39 @@ const _: () = assert!(std::mem::size_of::<SolRegion>() == REGION_V1_SIZE);
 /// `session` a session handle; `region` NULL or a `SolRegion` of at least its `size`; `index`
 /// NULL (not wanted) or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn sol_session_add_region(session: *mut SolSession, region: *const SolRegion, index: *mut u32) -> SolStatus {
+pub unsafe extern "C" fn sol_session_add_region(
+    session: *mut SolSession,
+    region: *const SolRegion,
+    index: *mut u32,
+) -> SolStatus {
     const F: &str = "sol_session_add_region";
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
         let s = unsafe { session_arg(F, session) }?;
         let r = unsafe { read_sized(F, "region", region, REGION_V1_SIZE, "sizeof(SolRegion)") }?;
-        let name = if r.name.is_null() { String::new() } else { unsafe { str_arg(F, "region->name", r.name) }?.to_string() };
+        let name =
+            if r.name.is_null() { String::new() } else { unsafe { str_arg(F, "region->name", r.name) }?.to_string() };
         let (w, h) = s.size();
         let (region, surround) = match r.kind {
             SOL_REGION_RECT => {
                 if r.x0 >= r.x1 || r.y0 >= r.y1 || r.x1 as usize > w || r.y1 as usize > h {
-                    return Err(FfiError::invalid(F, format!("region rectangle [{}, {}) × [{}, {}) is empty or outside the {w}×{h} picture", r.x0, r.x1, r.y0, r.y1)));
+                    return Err(FfiError::invalid(
+                        F,
+                        format!(
+                            "region rectangle [{}, {}) × [{}, {}) is empty or outside the {w}×{h} picture",
+                            r.x0, r.x1, r.y0, r.y1
+                        ),
+                    ));
                 }
-                (Region::PixelRect { x0: r.x0 as usize, row0: r.y0 as usize, x1: r.x1 as usize, row1: r.y1 as usize }, None)
+                (
+                    Region::PixelRect {
+                        x0: r.x0 as usize,
+                        row0: r.y0 as usize,
+                        x1: r.x1 as usize,
+                        row1: r.y1 as usize,
+                    },
+                    None,
+                )
             }
             SOL_REGION_CONE => {
                 let d = DVec3::from_array(r.direction);
@@ -654,20 +703,38 @@ pub unsafe extern "C" fn sol_session_add_region(session: *mut SolSession, region
                 }
                 let ok = |a: f64| a.is_finite() && a > 0.0 && a <= 180.0;
                 if !ok(r.half_angle_deg) {
-                    return Err(FfiError::invalid(F, format!("region->half_angle_deg is {}: must be > 0 and ≤ 180", r.half_angle_deg)));
+                    return Err(FfiError::invalid(
+                        F,
+                        format!("region->half_angle_deg is {}: must be > 0 and ≤ 180", r.half_angle_deg),
+                    ));
                 }
                 let dir = d.normalize().to_array();
                 let cone = Region::Cone { direction: dir, half_angle: r.half_angle_deg.to_radians() };
                 let surround = if r.surround_half_angle_deg == 0.0 {
                     None
                 } else if ok(r.surround_half_angle_deg) && r.surround_half_angle_deg > r.half_angle_deg {
-                    Some(Region::Annulus { direction: dir, inner: r.half_angle_deg.to_radians(), outer: r.surround_half_angle_deg.to_radians() })
+                    Some(Region::Annulus {
+                        direction: dir,
+                        inner: r.half_angle_deg.to_radians(),
+                        outer: r.surround_half_angle_deg.to_radians(),
+                    })
                 } else {
-                    return Err(FfiError::invalid(F, format!("region->surround_half_angle_deg is {}: 0, or larger than half_angle_deg and ≤ 180", r.surround_half_angle_deg)));
+                    return Err(FfiError::invalid(
+                        F,
+                        format!(
+                            "region->surround_half_angle_deg is {}: 0, or larger than half_angle_deg and ≤ 180",
+                            r.surround_half_angle_deg
+                        ),
+                    ));
                 };
                 (cone, surround)
             }
-            v => return Err(FfiError::invalid(F, format!("region->kind is {v}: expected SOL_REGION_RECT (0) or SOL_REGION_CONE (1)"))),
+            v => {
+                return Err(FfiError::invalid(
+                    F,
+                    format!("region->kind is {v}: expected SOL_REGION_RECT (0) or SOL_REGION_CONE (1)"),
+                ));
+            }
         };
         let i = s.add_region(SessionRegion { name, region, surround }).map_err(|e| FfiError::from_error(F, e))?;
         if !index.is_null() {
@@ -752,7 +819,12 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
         let e = s.glare().map_err(|e| FfiError::from_error(F, e))?;
         let n = e.regions.len().min(g.regions_capacity as usize);
         for (k, r) in e.regions.iter().take(n).enumerate() {
-            let v = SolRegionResult { tal: r.tal, tal_std_error: r.tal_se, contrast: r.contrast, contrast_std_error: r.contrast_se };
+            let v = SolRegionResult {
+                tal: r.tal,
+                tal_std_error: r.tal_se,
+                contrast: r.contrast,
+                contrast_std_error: r.contrast_se,
+            };
             // SAFETY: `regions` holds `regions_capacity` ≥ n elements by contract.
             unsafe { g.regions.add(k).write_unaligned(v) };
         }

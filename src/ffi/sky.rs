@@ -3,11 +3,11 @@
 //! file's hour.
 
 use super::annual::{SolWeather, weather_arg};
+use super::scene::{SolScene, scene_arg};
 use super::status::SOL_STATUS_BUFFER_TOO_SMALL;
+use super::status::{FfiError, SolStatus};
 use super::{copy_message, guard};
 use std::ffi::c_char;
-use super::scene::{SolScene, scene_arg};
-use super::status::{FfiError, SolStatus};
 
 /// CIE clear sky with sun (gensky `+s`).
 pub const SOL_SKY_CIE_CLEAR_SUN: u32 = 0;
@@ -90,12 +90,21 @@ impl SolSky {
         if (self.size as usize) < SKY_V1_SIZE {
             return Err(FfiError::invalid(
                 f,
-                format!("sky->size is {} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)", self.size),
+                format!(
+                    "sky->size is {} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)",
+                    self.size
+                ),
             ));
         }
-        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| FfiError::invalid(f, format!("sky->{field} is {v}: {why}"));
+        let bad = |field: &str, why: &str, v: &dyn std::fmt::Display| {
+            FfiError::invalid(f, format!("sky->{field} is {v}: {why}"))
+        };
         let finite_in = |field: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi { Ok(v) } else { Err(bad(field, &format!("must be finite, {lo} to {hi}"), &v)) }
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(v)
+            } else {
+                Err(bad(field, &format!("must be finite, {lo} to {hi}"), &v))
+            }
         };
         finite_in("latitude", self.latitude, -90.0, 90.0)?;
         finite_in("longitude", self.longitude, -180.0, 180.0)?;
@@ -201,7 +210,12 @@ unsafe fn read_sky(f: &str, sky: *const SolSky) -> Result<SolSky, FfiError> {
     // SAFETY: non-NULL; every version starts with `size`.
     let size = unsafe { std::ptr::read_unaligned(sky.cast::<u32>()) } as usize;
     if size < SKY_V1_SIZE {
-        return Err(FfiError::invalid(f, format!("sky->size is {size} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)")));
+        return Err(FfiError::invalid(
+            f,
+            format!(
+                "sky->size is {size} but SolSky is at least {SKY_V1_SIZE} bytes (initialise it with sol_sky_default)"
+            ),
+        ));
     }
     // SAFETY: at least the v1 size is readable.
     Ok(unsafe { std::ptr::read_unaligned(sky) })
@@ -211,7 +225,8 @@ unsafe fn read_sky(f: &str, sky: *const SolSky) -> Result<SolSky, FfiError> {
 /// its evaluated output and the sky and ground glows.
 fn sky_rad_text(f: &str, sky: SolSky) -> Result<String, FfiError> {
     let (program, args) = sky.command(f)?;
-    let out = crate::sky::run_sky_command(program, &args).map_err(|e| FfiError::invalid(f, format!("{program}: {e}")))?;
+    let out =
+        crate::sky::run_sky_command(program, &args).map_err(|e| FfiError::invalid(f, format!("{program}: {e}")))?;
     Ok(out.to_rad() + SKY_GLOWS)
 }
 
@@ -227,7 +242,12 @@ fn sky_rad_text(f: &str, sky: SolSky) -> Result<String, FfiError> {
 /// `sky` NULL or a `SolSky` of at least `sky->size` bytes; `buf` NULL or `len` writable bytes;
 /// `needed` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn sol_sky_rad(sky: *const SolSky, buf: *mut c_char, len: usize, needed: *mut usize) -> SolStatus {
+pub unsafe extern "C" fn sol_sky_rad(
+    sky: *const SolSky,
+    buf: *mut c_char,
+    len: usize,
+    needed: *mut usize,
+) -> SolStatus {
     const F: &str = "sol_sky_rad";
     guard(F, || {
         if needed.is_null() {
@@ -273,7 +293,9 @@ pub unsafe extern "C" fn sol_weather_sky(weather: *const SolWeather, hour: u32, 
         }
         let r = &w.records[hour as usize - 1];
         let when = format!("hour {hour} ({:02}-{:02} hour ending {})", r.month, r.day, r.hour_ending);
-        let need = |v: Option<f64>, what: &str| v.ok_or_else(|| FfiError::invalid(F, format!("{when} has no {what} (missing in the file)")));
+        let need = |v: Option<f64>, what: &str| {
+            v.ok_or_else(|| FfiError::invalid(F, format!("{when} has no {what} (missing in the file)")))
+        };
         let sky = SolSky {
             kind: SOL_SKY_PEREZ,
             latitude: w.location.latitude,
@@ -307,12 +329,20 @@ mod tests {
 
     #[test]
     fn sky_text_is_queried_then_written_whole() {
-        let sky = SolSky { kind: SOL_SKY_PEREZ, direct_normal_irradiance: 500.0, diffuse_horizontal_irradiance: 100.0, ..SolSky::default() };
+        let sky = SolSky {
+            kind: SOL_SKY_PEREZ,
+            direct_normal_irradiance: 500.0,
+            diffuse_horizontal_irradiance: 100.0,
+            ..SolSky::default()
+        };
         let mut needed = 0usize;
         assert_eq!(unsafe { sol_sky_rad(&sky, std::ptr::null_mut(), 0, &mut needed) }, SOL_STATUS_BUFFER_TOO_SMALL);
         assert!(last_error().contains("needs"), "{}", last_error());
         let mut short = vec![0 as c_char; needed - 1];
-        assert_eq!(unsafe { sol_sky_rad(&sky, short.as_mut_ptr(), short.len(), &mut needed) }, SOL_STATUS_BUFFER_TOO_SMALL);
+        assert_eq!(
+            unsafe { sol_sky_rad(&sky, short.as_mut_ptr(), short.len(), &mut needed) },
+            SOL_STATUS_BUFFER_TOO_SMALL
+        );
         let mut buf = vec![0 as c_char; needed];
         assert_eq!(unsafe { sol_sky_rad(&sky, buf.as_mut_ptr(), buf.len(), &mut needed) }, SOL_OK);
         let text = unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap().to_string();
@@ -320,7 +350,10 @@ mod tests {
         assert!(text.starts_with("# gendaylit 3 21 12 -a 42.36 -o 71.06 -m 75 -g 0.2 -W 500 100"), "{text}");
         assert!(text.contains("source sun") && text.ends_with(SKY_GLOWS));
         let bad = SolSky { latitude: 91.0, ..sky };
-        assert_eq!(unsafe { sol_sky_rad(&bad, buf.as_mut_ptr(), buf.len(), &mut needed) }, crate::ffi::SOL_STATUS_INVALID_ARGUMENT);
+        assert_eq!(
+            unsafe { sol_sky_rad(&bad, buf.as_mut_ptr(), buf.len(), &mut needed) },
+            crate::ffi::SOL_STATUS_INVALID_ARGUMENT
+        );
         assert!(last_error().contains("sky->latitude is 91"), "{}", last_error());
     }
 }

@@ -66,23 +66,14 @@ pub(crate) struct FfiError {
 
 impl FfiError {
     pub fn new(status: SolStatus, message: impl Into<String>) -> FfiError {
-        FfiError {
-            status,
-            message: message.into(),
-        }
+        FfiError { status, message: message.into() }
     }
     /// `function: argument 'name' is NULL`.
     pub fn null(function: &str, argument: &str) -> FfiError {
-        FfiError::new(
-            SOL_STATUS_NULL_ARGUMENT,
-            format!("{function}: argument '{argument}' is NULL"),
-        )
+        FfiError::new(SOL_STATUS_NULL_ARGUMENT, format!("{function}: argument '{argument}' is NULL"))
     }
     pub fn invalid(function: &str, message: impl std::fmt::Display) -> FfiError {
-        FfiError::new(
-            SOL_STATUS_INVALID_ARGUMENT,
-            format!("{function}: {message}"),
-        )
+        FfiError::new(SOL_STATUS_INVALID_ARGUMENT, format!("{function}: {message}"))
     }
     /// Wrap a crate error, prefixing the ABI function's name.
     pub fn from_error(function: &str, e: Error) -> FfiError {
@@ -94,7 +85,5 @@ impl FfiError {
 /// or `"unknown status"` for a value this library does not define. Never NULL; do not free.
 #[unsafe(no_mangle)]
 pub extern "C" fn sol_status_name(status: SolStatus) -> *const c_char {
-    super::boundary("sol_status_name", c"unknown status".as_ptr(), || {
-        status_name(status).as_ptr()
-    })
+    super::boundary("sol_status_name", c"unknown status".as_ptr(), || status_name(status).as_ptr())
 }

@@ -30,11 +30,7 @@ fn srgb_byte(v: f32) -> u8 {
 
 /// Photographic tone mapping of radiance pixels to RGBA8 (alpha 255).
 pub fn tonemap_rgba8(rgb: &[[f32; 3]]) -> Vec<u8> {
-    let lit: Vec<f32> = rgb
-        .iter()
-        .map(|&c| luminance(c))
-        .filter(|l| l.is_finite() && *l > 0.0)
-        .collect();
+    let lit: Vec<f32> = rgb.iter().map(|&c| luminance(c)).filter(|l| l.is_finite() && *l > 0.0).collect();
     let mut out = vec![0u8; rgb.len() * 4];
     if lit.is_empty() {
         for px in out.chunks_exact_mut(4) {

@@ -35,16 +35,11 @@ pub enum PictureFile {
 
 impl PictureFile {
     pub fn from_path(path: &str) -> Result<PictureFile> {
-        let ext = std::path::Path::new(path)
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase());
+        let ext = std::path::Path::new(path).extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
         match ext.as_deref() {
             Some("hdr" | "pic" | "rgbe") => Ok(PictureFile::Radiance),
             Some("exr") => Ok(PictureFile::OpenExr),
-            _ => Err(Error::invalid(format!(
-                "output '{path}': unknown picture type (use .hdr, .pic or .exr)"
-            ))),
+            _ => Err(Error::invalid(format!("output '{path}': unknown picture type (use .hdr, .pic or .exr)"))),
         }
     }
 }

@@ -82,10 +82,7 @@ fn read_unguarded(bytes: &[u8]) -> Result<Picture> {
     // Check the declared size before the crate allocates the pixels.
     let meta = MetaData::read_from_buffered(Cursor::new(bytes), false)
         .map_err(|e| Error::parse(format!("not a readable OpenEXR file: {e}")))?;
-    let header = meta
-        .headers
-        .first()
-        .ok_or_else(|| Error::parse("OpenEXR file has no layers"))?;
+    let header = meta.headers.first().ok_or_else(|| Error::parse("OpenEXR file has no layers"))?;
     let size = header.layer_size;
     check_size(size.width(), size.height()).map_err(|e| Error::parse(e.message))?;
     let has = |name: &str| header.channels.list.iter().any(|c| c.name.eq(name));

@@ -40,13 +40,7 @@ pub struct Picture {
 impl Picture {
     /// A black picture.
     pub fn new(width: usize, height: usize) -> Picture {
-        Picture {
-            width,
-            height,
-            pixels: vec![[0.0; 3]; width * height],
-            exposure: 1.0,
-            ..Default::default()
-        }
+        Picture { width, height, pixels: vec![[0.0; 3]; width * height], exposure: 1.0, ..Default::default() }
     }
 
     /// Pixel at column x, row y (from the top).
@@ -74,13 +68,7 @@ fn frexp(x: f64) -> (f64, i32) {
 
 /// Encode a colour as RGBE (RADIANCE's `setcolr`).
 pub fn encode_rgbe(c: [f32; 3]) -> [u8; 4] {
-    let ch = |v: f32| -> f64 {
-        if v.is_nan() {
-            0.0
-        } else {
-            (v as f64).min(f32::MAX as f64)
-        }
-    };
+    let ch = |v: f32| -> f64 { if v.is_nan() { 0.0 } else { (v as f64).min(f32::MAX as f64) } };
     let (r, g, b) = (ch(c[0]), ch(c[1]), ch(c[2]));
     let m = r.max(g).max(b);
     if m <= 1e-32 {
@@ -92,11 +80,7 @@ pub fn encode_rgbe(c: [f32; 3]) -> [u8; 4] {
     }
     let d = f * 256.0 / m;
     let q = |v: f64| {
-        if v > 0.0 {
-            ((v * d) as i64).clamp(0, 255) as u8
-        } else {
-            0
-        }
+        if v > 0.0 { ((v * d) as i64).clamp(0, 255) as u8 } else { 0 }
     };
     [q(r), q(g), q(b), (e + 128) as u8]
 }
@@ -107,11 +91,7 @@ pub fn decode_rgbe(p: [u8; 4]) -> [f32; 3] {
         return [0.0; 3];
     }
     let f = 2f64.powi(p[3] as i32 - 136);
-    [
-        ((p[0] as f64 + 0.5) * f) as f32,
-        ((p[1] as f64 + 0.5) * f) as f32,
-        ((p[2] as f64 + 0.5) * f) as f32,
-    ]
+    [((p[0] as f64 + 0.5) * f) as f32, ((p[1] as f64 + 0.5) * f) as f32, ((p[2] as f64 + 0.5) * f) as f32]
 }
 
 struct Cursor<'a> {
@@ -155,12 +135,7 @@ struct Resolu {
 
 fn parse_resolu(line: &str) -> Result<Resolu> {
     let t: Vec<&str> = line.split_whitespace().collect();
-    let bad = || {
-        Error::parse(format!(
-            "bad resolution line '{}' (expected e.g. '-Y 480 +X 640')",
-            line.trim()
-        ))
-    };
+    let bad = || Error::parse(format!("bad resolution line '{}' (expected e.g. '-Y 480 +X 640')", line.trim()));
     if t.len() != 4 {
         return Err(bad());
     }
@@ -174,16 +149,10 @@ fn parse_resolu(line: &str) -> Result<Resolu> {
     let num = |s: &str| -> Result<usize> {
         let n: i64 = s.parse().map_err(|_| bad())?;
         if n <= 0 {
-            return Err(Error::parse(format!(
-                "resolution line '{}': size must be positive",
-                line.trim()
-            )));
+            return Err(Error::parse(format!("resolution line '{}': size must be positive", line.trim())));
         }
         if n as u64 > MAX_DIM as u64 {
-            return Err(Error::parse(format!(
-                "resolution line '{}': size {n} exceeds {MAX_DIM}",
-                line.trim()
-            )));
+            return Err(Error::parse(format!("resolution line '{}': size {n} exceeds {MAX_DIM}", line.trim())));
         }
         Ok(n as usize)
     };
@@ -194,23 +163,11 @@ fn parse_resolu(line: &str) -> Result<Resolu> {
     }
     let (n1, n2) = (num(t[1])?, num(t[3])?);
     let y_major = a1 == 'Y';
-    let (xr, yr, x_decr, y_decr) = if y_major {
-        (n2, n1, d2, d1)
-    } else {
-        (n1, n2, d1, d2)
-    };
+    let (xr, yr, x_decr, y_decr) = if y_major { (n2, n1, d2, d1) } else { (n1, n2, d1, d2) };
     if xr.checked_mul(yr).is_none_or(|p| p > MAX_PIXELS) {
-        return Err(Error::parse(format!(
-            "picture {xr}x{yr} is too large (limit {MAX_PIXELS} pixels)"
-        )));
+        return Err(Error::parse(format!("picture {xr}x{yr} is too large (limit {MAX_PIXELS} pixels)")));
     }
-    Ok(Resolu {
-        y_major,
-        x_decr,
-        y_decr,
-        xr,
-        yr,
-    })
+    Ok(Resolu { y_major, x_decr, y_decr, xr, yr })
 }
 
 /// Read one scanline of `len` RGBE quads into `out` (RADIANCE's `freadcolrs`).
@@ -224,11 +181,7 @@ fn read_scanline(cur: &mut Cursor, len: usize, out: &mut Vec<[u8; 4]>) -> Result
         while out.len() < len {
             let p = [cur.byte()?, cur.byte()?, cur.byte()?, cur.byte()?];
             if p[0] == 1 && p[1] == 1 && p[2] == 1 {
-                let count = if shift >= 40 {
-                    u64::MAX
-                } else {
-                    (p[3] as u64) << shift
-                };
+                let count = if shift >= 40 { u64::MAX } else { (p[3] as u64) << shift };
                 let last = *out.last().unwrap();
                 let n = (count.min((len - out.len()) as u64)) as usize; // overrun: ignored, as RADIANCE does
                 out.extend(std::iter::repeat_n(last, n));
@@ -242,9 +195,7 @@ fn read_scanline(cur: &mut Cursor, len: usize, out: &mut Vec<[u8; 4]>) -> Result
     }
     let w = ((first[2] as usize) << 8) | first[3] as usize;
     if w != len {
-        return Err(Error::parse(format!(
-            "RLE scanline length {w} does not match picture width {len}"
-        )));
+        return Err(Error::parse(format!("RLE scanline length {w} does not match picture width {len}")));
     }
     out.resize(len, [0; 4]);
     for ch in 0..4 {
@@ -282,16 +233,11 @@ fn read_scanline(cur: &mut Cursor, len: usize, out: &mut Vec<[u8; 4]>) -> Result
 /// Read a RADIANCE picture from bytes.
 pub fn read(bytes: &[u8]) -> Result<Picture> {
     let mut cur = Cursor { b: bytes, pos: 0 };
-    let magic = cur
-        .line()
-        .ok_or_else(|| Error::parse("empty file: not a RADIANCE picture"))?;
+    let magic = cur.line().ok_or_else(|| Error::parse("empty file: not a RADIANCE picture"))?;
     if !magic.starts_with(b"#?") {
         return Err(Error::parse("not a RADIANCE picture (no '#?' first line)"));
     }
-    let mut pic = Picture {
-        exposure: 1.0,
-        ..Default::default()
-    };
+    let mut pic = Picture { exposure: 1.0, ..Default::default() };
     let mut ended = false;
     let mut lineno = 1;
     while let Some(raw) = cur.line() {
@@ -307,21 +253,14 @@ pub fn read(bytes: &[u8]) -> Result<Picture> {
                 "32-bit_rle_rgbe" => Format::Rgbe,
                 "32-bit_rle_xyze" => Format::Xyze,
                 other => {
-                    return Err(Error::unsupported(format!(
-                        "unsupported picture format '{other}'"
-                    ))
-                    .at(&at));
+                    return Err(Error::unsupported(format!("unsupported picture format '{other}'")).at(&at));
                 }
             };
         } else if let Some(v) = line.strip_prefix("EXPOSURE=") {
-            let e: f64 = v
-                .trim()
-                .parse()
-                .map_err(|_| Error::parse(format!("bad EXPOSURE value '{}'", v.trim())).at(&at))?;
+            let e: f64 =
+                v.trim().parse().map_err(|_| Error::parse(format!("bad EXPOSURE value '{}'", v.trim())).at(&at))?;
             if !(e.is_finite() && e > 0.0) {
-                return Err(
-                    Error::parse(format!("EXPOSURE must be positive, got '{}'", v.trim())).at(&at),
-                );
+                return Err(Error::parse(format!("EXPOSURE must be positive, got '{}'", v.trim())).at(&at));
             }
             pic.exposure *= e;
         } else if let Some(v) = line.strip_prefix("VIEW=") {
@@ -336,13 +275,9 @@ pub fn read(bytes: &[u8]) -> Result<Picture> {
         }
     }
     if !ended {
-        return Err(Error::parse(
-            "truncated picture: header has no terminating empty line",
-        ));
+        return Err(Error::parse("truncated picture: header has no terminating empty line"));
     }
-    let rline = cur
-        .line()
-        .ok_or_else(|| Error::parse("truncated picture: no resolution line"))?;
+    let rline = cur.line().ok_or_else(|| Error::parse("truncated picture: no resolution line"))?;
     let res = parse_resolu(&String::from_utf8_lossy(rline))?;
     let (w, h) = (res.xr, res.yr);
     let (sl_len, n_sl) = if res.y_major { (w, h) } else { (h, w) };
@@ -441,18 +376,12 @@ pub fn write(pic: &Picture) -> Vec<u8> {
         Format::Rgbe => "32-bit_rle_rgbe",
         Format::Xyze => "32-bit_rle_xyze",
     };
-    out.extend_from_slice(
-        format!("FORMAT={fmt}\n\n-Y {} +X {}\n", pic.height, pic.width).as_bytes(),
-    );
+    out.extend_from_slice(format!("FORMAT={fmt}\n\n-Y {} +X {}\n", pic.height, pic.width).as_bytes());
     let w = pic.width;
     let mut scan = Vec::with_capacity(w);
     for row in 0..pic.height {
         scan.clear();
-        scan.extend(
-            pic.pixels[row * w..(row + 1) * w]
-                .iter()
-                .map(|&c| encode_rgbe(c)),
-        );
+        scan.extend(pic.pixels[row * w..(row + 1) * w].iter().map(|&c| encode_rgbe(c)));
         if (MIN_RLE_WIDTH..=MAX_RLE_WIDTH).contains(&w) {
             write_rle_scanline(&scan, &mut out);
         } else {
@@ -466,8 +395,7 @@ pub fn write(pic: &Picture) -> Vec<u8> {
 
 /// Read a picture file.
 pub fn read_file(path: &str) -> Result<Picture> {
-    let b =
-        std::fs::read(path).map_err(|e| Error::io(format!("cannot read picture '{path}': {e}")))?;
+    let b = std::fs::read(path).map_err(|e| Error::io(format!("cannot read picture '{path}': {e}")))?;
     read(&b).map_err(|e| e.at(path))
 }
 
@@ -486,9 +414,6 @@ mod tests {
         assert_eq!(frexp(0.75), (0.75, 0));
         assert_eq!(frexp(3.0), (0.75, 2));
         assert_eq!(encode_rgbe([1.0, 0.5, 0.0]), [128, 64, 0, 129]);
-        assert_eq!(
-            decode_rgbe([128, 64, 0, 129]),
-            [128.5 / 128.0, 64.5 / 128.0, 0.5 / 128.0]
-        );
+        assert_eq!(decode_rgbe([128, 64, 0, 129]), [128.5 / 128.0, 64.5 / 128.0, 0.5 / 128.0]);
     }
 }

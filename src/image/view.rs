@@ -108,32 +108,20 @@ impl Default for View {
 const VIEW_LINE_NAMES: [&str; 6] = ["VIEW=", "rpict", "rview", "rvu", "rpiece", "pinterp"];
 
 fn parse_num(opt: &str, s: Option<&str>) -> Result<f64> {
-    let s =
-        s.ok_or_else(|| Error::invalid(format!("view option {opt}: missing numeric argument")))?;
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| Error::invalid(format!("view option {opt}: expected a number, got '{s}'")))?;
+    let s = s.ok_or_else(|| Error::invalid(format!("view option {opt}: missing numeric argument")))?;
+    let v: f64 =
+        s.trim().parse().map_err(|_| Error::invalid(format!("view option {opt}: expected a number, got '{s}'")))?;
     if !v.is_finite() {
-        return Err(Error::invalid(format!(
-            "view option {opt}: value '{s}' is not finite"
-        )));
+        return Err(Error::invalid(format!("view option {opt}: value '{s}' is not finite")));
     }
     Ok(v)
 }
 
 fn parse_vec(opt: &str, args: &[&str]) -> Result<DVec3> {
     if args.len() < 3 {
-        return Err(Error::invalid(format!(
-            "view option {opt}: expected 3 numbers, got {}",
-            args.len()
-        )));
+        return Err(Error::invalid(format!("view option {opt}: expected 3 numbers, got {}", args.len())));
     }
-    Ok(DVec3::new(
-        parse_num(opt, Some(args[0]))?,
-        parse_num(opt, Some(args[1]))?,
-        parse_num(opt, Some(args[2]))?,
-    ))
+    Ok(DVec3::new(parse_num(opt, Some(args[0]))?, parse_num(opt, Some(args[1]))?, parse_num(opt, Some(args[2]))?))
 }
 
 /// Is `s` a view option name (`-vt?`, `-vp`, ..., not `-vf`)?
@@ -160,11 +148,7 @@ fn is_view_line(line: &str) -> bool {
 /// `%.6g` formatting as C's printf does it.
 pub(crate) fn fmt_g6(x: f64) -> String {
     if x == 0.0 {
-        return if x.is_sign_negative() {
-            "-0".into()
-        } else {
-            "0".into()
-        };
+        return if x.is_sign_negative() { "-0".into() } else { "0".into() };
     }
     if !x.is_finite() {
         return format!("{x}");
@@ -183,11 +167,7 @@ pub(crate) fn fmt_g6(x: f64) -> String {
 }
 
 fn strip_zeros(s: &str) -> &str {
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        s
-    }
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { s }
 }
 
 impl View {
@@ -204,9 +184,7 @@ impl View {
             b't' => {
                 let c = opt[3..].chars().next().unwrap();
                 if opt[3..].chars().count() != 1 {
-                    return Err(Error::invalid(format!(
-                        "unknown view type in option '{opt}'"
-                    )));
+                    return Err(Error::invalid(format!("unknown view type in option '{opt}'")));
                 }
                 self.kind = ViewType::from_letter(c).ok_or_else(|| {
                     Error::invalid(format!(
@@ -253,9 +231,7 @@ impl View {
         let mut i = 0;
         while i < strs.len() {
             if strs[i] == "-vf" {
-                let file = strs
-                    .get(i + 1)
-                    .ok_or_else(|| Error::invalid("view option -vf: missing file name"))?;
+                let file = strs.get(i + 1).ok_or_else(|| Error::invalid("view option -vf: missing file name"))?;
                 self.apply_view_file(file)?;
                 i += 2;
                 continue;
@@ -311,8 +287,7 @@ impl View {
     /// name such as `rvu`, `rview`, `rpict` or with `VIEW=` contributes its view
     /// options, up to the end of the file or the first empty line (a picture header).
     pub fn apply_view_file(&mut self, path: &str) -> Result<()> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| Error::io(format!("cannot read view file '{path}': {e}")))?;
+        let bytes = std::fs::read(path).map_err(|e| Error::io(format!("cannot read view file '{path}': {e}")))?;
         let n = self.apply_view_text(&bytes).map_err(|e| e.at(path))?;
         if n == 0 {
             return Err(Error::parse(format!("no view found in view file '{path}'")));
@@ -332,11 +307,7 @@ impl View {
             let line = String::from_utf8_lossy(raw);
             if is_view_line(&line) {
                 let body = line.strip_prefix("VIEW=").unwrap_or(&line);
-                if self
-                    .apply_options_str(body)
-                    .map_err(|e| e.at(&format!("line {}", lineno + 1)))?
-                    > 0
-                {
+                if self.apply_options_str(body).map_err(|e| e.at(&format!("line {}", lineno + 1)))? > 0 {
                     found += 1;
                 }
             }
@@ -377,9 +348,7 @@ impl View {
 
     /// Validate and precompute the image-plane vectors (RADIANCE's `setview`).
     pub fn frame(&self) -> Result<ViewFrame> {
-        let finite = [self.vh, self.vv, self.vo, self.va, self.vs, self.vl]
-            .iter()
-            .all(|v| v.is_finite())
+        let finite = [self.vh, self.vv, self.vo, self.va, self.vs, self.vl].iter().all(|v| v.is_finite())
             && self.vp.is_finite()
             && self.vd.is_finite()
             && self.vu.is_finite();
@@ -398,30 +367,17 @@ impl View {
             return Err(Error::invalid("zero view direction (-vd)"));
         }
         let vdir = self.vd / vdist;
-        let vup = self
-            .vu
-            .try_normalize()
-            .ok_or_else(|| Error::invalid("zero view up vector (-vu)"))?;
+        let vup = self.vu.try_normalize().ok_or_else(|| Error::invalid("zero view up vector (-vu)"))?;
         let h = vdir.cross(vup);
         if h.length() <= FTINY {
-            return Err(Error::invalid(
-                "view up (-vu) parallel to view direction (-vd)",
-            ));
+            return Err(Error::invalid("view up (-vu) parallel to view direction (-vd)"));
         }
         let hvec = h.normalize();
         let vvec = hvec.cross(vdir);
-        let ill_h = |why: &str| {
-            Err(Error::invalid(format!(
-                "illegal horizontal view size -vh {} ({why})",
-                fmt_g6(self.vh)
-            )))
-        };
-        let ill_v = |why: &str| {
-            Err(Error::invalid(format!(
-                "illegal vertical view size -vv {} ({why})",
-                fmt_g6(self.vv)
-            )))
-        };
+        let ill_h =
+            |why: &str| Err(Error::invalid(format!("illegal horizontal view size -vh {} ({why})", fmt_g6(self.vh))));
+        let ill_v =
+            |why: &str| Err(Error::invalid(format!("illegal vertical view size -vv {} ({why})", fmt_g6(self.vv))));
         if self.vh <= FTINY {
             return ill_h("must be positive");
         }
@@ -484,14 +440,7 @@ impl View {
             ViewType::Cylindrical => (hvec, vvec * vn),
             _ => (hvec * hn, vvec * vn),
         };
-        Ok(ViewFrame {
-            view: *self,
-            vdir,
-            hvec: hs,
-            vvec: vs,
-            hn2: hn * hn,
-            vn2: vn * vn,
-        })
+        Ok(ViewFrame { view: *self, vdir, hvec: hs, vvec: vs, hn2: hn * hn, vn2: vn * vn })
     }
 
     /// RADIANCE's `viewray` at image coordinates x, y ∈ [0, 1] (y = 0 at the bottom):
@@ -567,11 +516,7 @@ impl ViewFrame {
                 }
                 let r = r2.sqrt();
                 let z = (PI * r).cos();
-                let s = if r <= FTINY {
-                    PI
-                } else {
-                    (1.0 - z * z).sqrt() / r
-                };
+                let s = if r <= FTINY { PI } else { (1.0 - z * z).sqrt() / r };
                 let d = z * vd + (x * s) * hv + (y * s) * vv;
                 Some((v.vp + v.vo * d, d))
             }
@@ -596,11 +541,7 @@ impl ViewFrame {
     pub fn fit_resolution(&self, x: usize, y: usize) -> (usize, usize) {
         let va = self.aspect();
         let round = |v: f64| ((v + 0.5) as usize).max(1);
-        if va * x as f64 > y as f64 {
-            (round(y as f64 / va), y)
-        } else {
-            (x, round(x as f64 * va))
-        }
+        if va * x as f64 > y as f64 { (round(y as f64 / va), y) } else { (x, round(x as f64 * va)) }
     }
 
     /// Solid angle of the image rectangle [x0, x1] × [y0, y1]: see [`View::pixel_solid_angle`].
@@ -629,10 +570,7 @@ impl ViewFrame {
             return 0.0;
         }
         let corners = [(x0, y0), (x0, y1), (x1, y1), (x1, y0)];
-        let inside: Vec<bool> = corners
-            .iter()
-            .map(|&(x, y)| self.ray(x, y).is_some())
-            .collect();
+        let inside: Vec<bool> = corners.iter().map(|&(x, y)| self.ray(x, y).is_some()).collect();
         if inside.iter().all(|&b| b) {
             return self.pixel_solid_angle(x0, y0, x1, y1);
         }
@@ -648,11 +586,7 @@ impl ViewFrame {
                 let (mut a, mut b) = if pin { (p, q) } else { (q, p) };
                 for _ in 0..60 {
                     let m = ((a.0 + b.0) * 0.5, (a.1 + b.1) * 0.5);
-                    if self.ray(m.0, m.1).is_some() {
-                        a = m
-                    } else {
-                        b = m
-                    }
+                    if self.ray(m.0, m.1).is_some() { a = m } else { b = m }
                 }
                 poly.push(a);
             }
@@ -661,10 +595,7 @@ impl ViewFrame {
         for &(x, y) in &poly {
             if let Some((_, d)) = self.ray(x, y) {
                 let d = d.normalize();
-                if dirs
-                    .last()
-                    .is_none_or(|l: &DVec3| (*l - d).length_squared() > 1e-24)
-                {
+                if dirs.last().is_none_or(|l: &DVec3| (*l - d).length_squared() > 1e-24) {
                     dirs.push(d);
                 }
             }
@@ -680,13 +611,7 @@ impl ViewFrame {
 
     /// Ray through the centre of pixel (i, j) of an xres × yres picture, where j counts
     /// rows from the **top** (the order of [`crate::image::Picture::pixels`]).
-    pub fn pixel_ray(
-        &self,
-        i: usize,
-        j: usize,
-        xres: usize,
-        yres: usize,
-    ) -> Option<(DVec3, DVec3)> {
+    pub fn pixel_ray(&self, i: usize, j: usize, xres: usize, yres: usize) -> Option<(DVec3, DVec3)> {
         let (x, y) = pixel_centre(i, j, xres, yres);
         self.ray(x, y)
     }
@@ -733,19 +658,12 @@ pub fn spherical_polygon_area(dirs: &[DVec3]) -> f64 {
         ang += PI - c.acos().abs();
     }
     ang -= (n as f64 - 2.0) * PI;
-    if !(0.0..=2.0 * PI).contains(&ang) {
-        0.0
-    } else {
-        ang
-    }
+    if !(0.0..=2.0 * PI).contains(&ang) { 0.0 } else { ang }
 }
 
 /// Image coordinates of the centre of pixel (i, j), j counted from the top row.
 pub fn pixel_centre(i: usize, j: usize, xres: usize, yres: usize) -> (f64, f64) {
-    (
-        (i as f64 + 0.5) / xres as f64,
-        ((yres - 1 - j) as f64 + 0.5) / yres as f64,
-    )
+    ((i as f64 + 0.5) / xres as f64, ((yres - 1 - j) as f64 + 0.5) / yres as f64)
 }
 
 #[cfg(test)]
@@ -765,11 +683,7 @@ mod tests {
         let (mut s, mut sc) = (0.0, 0.0);
         for j in 0..n {
             for i in 0..n {
-                let w = if clipped {
-                    f.pixel_omega_clipped(i, j, n, n)
-                } else {
-                    f.pixel_omega(i, j, n, n)
-                };
+                let w = if clipped { f.pixel_omega_clipped(i, j, n, n) } else { f.pixel_omega(i, j, n, n) };
                 let (_, d) = match f.pixel_ray(i, j, n, n) {
                     Some(r) => r,
                     None if clipped && w > 0.0 => {
@@ -804,20 +718,14 @@ mod tests {
 
     #[test]
     fn central_and_edge_rays() {
-        let v = View {
-            vd: DVec3::new(1.0, 2.0, 0.5),
-            ..View::default()
-        };
+        let v = View { vd: DVec3::new(1.0, 2.0, 0.5), ..View::default() };
         let (o, d) = v.ray(0.5, 0.5).unwrap();
         assert!((d - v.vd.normalize()).length() < 1e-12);
         assert_eq!(o, v.vp);
         let h = fisheye("h");
         let (_, d) = h.ray(1.0, 0.5).unwrap();
         assert!(d.dot(h.vdir).abs() < 1e-9, "edge ray of -vth 180 at 90°");
-        assert!(
-            (d - DVec3::X).length() < 1e-9,
-            "right edge points along vd × vu"
-        );
+        assert!((d - DVec3::X).length() < 1e-9, "right edge points along vd × vu");
         assert!(h.ray(1.0, 1.0).is_none());
         let a = fisheye("a");
         let (_, d) = a.ray(0.5, 1.0).unwrap();

@@ -41,11 +41,7 @@ pub(crate) fn dot(a: &Vec3, b: &Vec3) -> f64 {
 /// RADIANCE's `fcross`.
 #[inline]
 pub(crate) fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// RADIANCE's `normalize` as compiled in the evalglare binary: a first-order
@@ -56,14 +52,13 @@ pub(crate) fn normalize(v: &mut Vec3) -> f64 {
         return 0.0;
     }
     // 1.0 ± FTINY as the compiler folded them
-    let (len, f) =
-        if d > f64::from_bits(0x3ff000010c6f7a0b) || d < f64::from_bits(0x3feffffde7210be9) {
-            let len = d.sqrt();
-            (len, 1.0 / len)
-        } else {
-            let len = (d + 1.0) * 0.5;
-            (len, 2.0 - len)
-        };
+    let (len, f) = if d > f64::from_bits(0x3ff000010c6f7a0b) || d < f64::from_bits(0x3feffffde7210be9) {
+        let len = d.sqrt();
+        (len, 1.0 / len)
+    } else {
+        let len = (d + 1.0) * 0.5;
+        (len, 2.0 - len)
+    };
     v[0] *= f;
     v[1] *= f;
     v[2] *= f;
@@ -76,11 +71,7 @@ pub(crate) fn normalize(v: &mut Vec3) -> f64 {
 /// moves the edge of the fisheye circle by one rounding; other angles use `sin` (they
 /// can differ from libmvec by one ulp).
 fn setview_sin(a: f64) -> f64 {
-    if a == std::f64::consts::FRAC_PI_2 {
-        f64::from_bits(0x3fefffffffffffff)
-    } else {
-        a.sin()
-    }
+    if a == std::f64::consts::FRAC_PI_2 { f64::from_bits(0x3fefffffffffffff) } else { a.sin() }
 }
 
 /// A view after RADIANCE's `setview`, with the fields `viewray` uses.
@@ -103,9 +94,7 @@ impl EgView {
     /// `setview`; errors for the view types evalglare refuses (`-vtl`).
     pub fn new(v: &View) -> Result<EgView> {
         if v.kind == ViewType::Parallel {
-            return Err(Error::invalid(
-                "evalglare: wrong view type! must not be parallel (-vtl)",
-            ));
+            return Err(Error::invalid("evalglare: wrong view type! must not be parallel (-vtl)"));
         }
         if v.vo < -FTINY || v.va < -FTINY || (v.va > FTINY && v.va <= v.vo) {
             return Err(Error::invalid("illegal fore/aft clipping plane"));
@@ -141,12 +130,7 @@ impl EgView {
                 if v.vv >= 180.0 - FTINY {
                     return Err(ill_v());
                 }
-                (
-                    2.0 * (half * v.vh).tan(),
-                    2.0 * (half * v.vv).tan(),
-                    true,
-                    true,
-                )
+                (2.0 * (half * v.vh).tan(), 2.0 * (half * v.vv).tan(), true, true)
             }
             ViewType::Hemispherical => {
                 if v.vh > 180.0 + FTINY {
@@ -155,12 +139,7 @@ impl EgView {
                 if v.vv > 180.0 + FTINY {
                     return Err(ill_v());
                 }
-                (
-                    2.0 * setview_sin(half * v.vh),
-                    2.0 * setview_sin(half * v.vv),
-                    true,
-                    true,
-                )
+                (2.0 * setview_sin(half * v.vh), 2.0 * setview_sin(half * v.vv), true, true)
             }
             ViewType::Angular => {
                 if v.vh > 360.0 + FTINY {
@@ -220,19 +199,11 @@ impl EgView {
         let y = (y + -0.5) + self.voff;
         let (h, v, d) = (&self.hvec, &self.vvec, &self.vdir);
         let comb = |a: f64, b: f64, z: f64| -> Vec3 {
-            [
-                (h[0] * a + v[0] * b) + d[0] * z,
-                (h[1] * a + v[1] * b) + d[1] * z,
-                (h[2] * a + v[2] * b) + d[2] * z,
-            ]
+            [(h[0] * a + v[0] * b) + d[0] * z, (h[1] * a + v[1] * b) + d[1] * z, (h[2] * a + v[2] * b) + d[2] * z]
         };
         match self.kind {
             ViewType::Perspective => {
-                let mut r = [
-                    (h[0] * x + v[0] * y) + d[0],
-                    (h[1] * x + v[1] * y) + d[1],
-                    (h[2] * x + v[2] * y) + d[2],
-                ];
+                let mut r = [(h[0] * x + v[0] * y) + d[0], (h[1] * x + v[1] * y) + d[1], (h[2] * x + v[2] * y) + d[2]];
                 normalize(&mut r);
                 Some(r)
             }
@@ -253,11 +224,7 @@ impl EgView {
                 }
                 let r = d2.sqrt();
                 let z = (PI * r).cos();
-                let s = if d2 <= 1e-12 {
-                    PI
-                } else {
-                    (1.0 - z * z).sqrt() / r
-                };
+                let s = if d2 <= 1e-12 { PI } else { (1.0 - z * z).sqrt() / r };
                 Some(comb(xa * s, ya * s, z))
             }
             ViewType::Cylindrical => {
@@ -298,11 +265,7 @@ impl EgView {
         let n = self.ray(e2x, e2y).unwrap_or([0.0; 3]);
         let e2 = [n[0] - e1[0], n[1] - e1[1], n[2] - e1[2]];
         let mut n = cross(&e1, &e2);
-        if normalize(&mut n) == 0.0 {
-            None
-        } else {
-            Some(n)
-        }
+        if normalize(&mut n) == 0.0 { None } else { Some(n) }
     }
 
     /// `pict_get_sangle` for pixel location index (px, py) (py as pix2loc gets it):
@@ -396,10 +359,7 @@ fn distinct(values: &[f64]) -> (Vec<f64>, Vec<usize>) {
     let mut v: Vec<f64> = values.to_vec();
     v.sort_by(|a, b| a.total_cmp(b));
     v.dedup_by(|a, b| a.to_bits() == b.to_bits());
-    let idx = values
-        .iter()
-        .map(|x| v.binary_search_by(|p| p.total_cmp(x)).unwrap_or(0))
-        .collect();
+    let idx = values.iter().map(|x| v.binary_search_by(|p| p.total_cmp(x)).unwrap_or(0)).collect();
     (v, idx)
 }
 
@@ -410,14 +370,10 @@ impl PixelGeometry {
     pub fn new(view: &ViewFrame, width: usize, height: usize) -> Result<PixelGeometry> {
         use rayon::prelude::*;
         if width == 0 || height == 0 {
-            return Err(Error::invalid(format!(
-                "glare evaluation needs a non-empty image, got {width}x{height}"
-            )));
+            return Err(Error::invalid(format!("glare evaluation needs a non-empty image, got {width}x{height}")));
         }
         if width > crate::image::rgbe::MAX_DIM || height > crate::image::rgbe::MAX_DIM {
-            return Err(Error::invalid(format!(
-                "image {width}x{height} is too large for glare evaluation"
-            )));
+            return Err(Error::invalid(format!("image {width}x{height} is too large for glare evaluation")));
         }
         let eg = EgView::new(&view.view)?;
         // get_posindex renormalises vdir and vup in place on every call; after the
@@ -427,11 +383,7 @@ impl PixelGeometry {
             normalize(&mut vdir_pos);
             normalize(&mut vup_pos);
         }
-        let eg_pos = EgView {
-            vdir: vdir_pos,
-            vup: vup_pos,
-            ..eg
-        };
+        let eg_pos = EgView { vdir: vdir_pos, vup: vup_pos, ..eg };
         let same_pos_view = eg_pos == eg;
         let (w, h) = (width, height);
 
@@ -447,10 +399,8 @@ impl PixelGeometry {
         let (xs, xi) = distinct(&[x_lo.as_slice(), x_hi.as_slice()].concat());
         let (ys, yi) = distinct(&[y_lo.as_slice(), y_hi.as_slice()].concat());
         let ny = ys.len();
-        let corner_rays: Vec<Option<Vec3>> = (0..xs.len() * ny)
-            .into_par_iter()
-            .map(|c| eg.ray(xs[c / ny], ys[c % ny]))
-            .collect();
+        let corner_rays: Vec<Option<Vec3>> =
+            (0..xs.len() * ny).into_par_iter().map(|c| eg.ray(xs[c / ny], ys[c % ny])).collect();
         let ray_at = |i: usize, j: usize| corner_rays[i * ny + j].unwrap_or([0.0; 3]);
         let plane = |e1: Vec3, n: Vec3| -> Option<Vec3> {
             let e2 = [n[0] - e1[0], n[1] - e1[1], n[2] - e1[2]];
@@ -476,18 +426,8 @@ impl PixelGeometry {
                 let sy = h - 1 - y;
                 let (i0, i1) = (xi[x], xi[w + x]);
                 let (j0, j1) = (yi[sy], yi[h + sy]);
-                let (c00, c01, c11, c10) = (
-                    ray_at(i0, j0),
-                    ray_at(i0, j1),
-                    ray_at(i1, j1),
-                    ray_at(i1, j0),
-                );
-                let omega = match (
-                    plane(c00, c01),
-                    plane(c01, c11),
-                    plane(c11, c10),
-                    plane(c10, c00),
-                ) {
+                let (c00, c01, c11, c10) = (ray_at(i0, j0), ray_at(i0, j1), ray_at(i1, j1), ray_at(i1, j0));
+                let omega = match (plane(c00, c01), plane(c01, c11), plane(c11, c10), plane(c10, c00)) {
                     (Some(n0), Some(n1), Some(n2), Some(n3)) => {
                         let a0 = dot(&n0, &n1).acos();
                         let a1 = dot(&n1, &n2).acos();
@@ -499,26 +439,14 @@ impl PixelGeometry {
                     _ => 0.0,
                 };
                 let dir = eg.pixel_dir(x, y, w, h);
-                let mut px = Pixel {
-                    dir,
-                    omega,
-                    cos_omega: 0.0,
-                    valid: false,
-                    guth: 16.0,
-                    kim: 16.0,
-                    elev: 0.0,
-                };
+                let mut px = Pixel { dir, omega, cos_omega: 0.0, valid: false, guth: 16.0, kim: 16.0, elev: 0.0 };
                 if let Some(d) = dir {
                     let cosv = dot(&eg.vdir, &d);
                     px.cos_omega = cosv * omega;
                     px.valid = (eg.kind != ViewType::Angular || cosv >= 0.0) && omega > 0.0;
                     px.elev = (dot(&up, &d) / dot(&d, &d).sqrt()).clamp(-1.0, 1.0).asin();
                     // get_posindex's rays come from the renormalised view direction
-                    let dp = if same_pos_view {
-                        d
-                    } else {
-                        eg_pos.pixel_dir(x, y, w, h).unwrap_or(d)
-                    };
+                    let dp = if same_pos_view { d } else { eg_pos.pixel_dir(x, y, w, h).unwrap_or(d) };
                     let angles = view_angles(&dp, &vdir_pos, &vup_pos);
                     px.guth = position_index_of_angles(angles, PositionIndexModel::Guth);
                     px.kim = position_index_of_angles(angles, PositionIndexModel::Kim);
@@ -638,8 +566,7 @@ impl PixelGeometry {
     /// Position index of pixel (x, row from the top) with the given model (16 where
     /// the pixel has no direction).
     pub fn position_index(&self, x: usize, row: usize, model: PositionIndexModel) -> f64 {
-        self.index_top(x, row)
-            .map_or(16.0, |k| self.posindex(k, model) as f64)
+        self.index_top(x, row).map_or(16.0, |k| self.posindex(k, model) as f64)
     }
 
     pub(crate) fn posindex(&self, k: usize, model: PositionIndexModel) -> f32 {
@@ -676,8 +603,7 @@ mod tests {
         // view); -vth drops every pixel that straddles the circle, and those carry the
         // largest solid angles (ω ∝ 1/cos θ), so a 128² -vth covers only 86 % of 2π
         for (k, lo, hi) in [("a", 1.0, 1.02), ("h", 0.85, 0.87)] {
-            let g =
-                PixelGeometry::new(&frame(&format!("-vt{k} -vh 180 -vv 180")), 128, 128).unwrap();
+            let g = PixelGeometry::new(&frame(&format!("-vt{k} -vh 180 -vv 180")), 128, 128).unwrap();
             let s = g.total_omega() / (2.0 * PI);
             assert!(lo <= s && s <= hi, "-vt{k}: Σω/2π = {s}");
         }
@@ -695,22 +621,14 @@ mod tests {
 
     #[test]
     fn shared_corners_give_pict_get_sangle() {
-        for v in [
-            "-vta -vh 180 -vv 180",
-            "-vth -vh 180 -vv 180",
-            "-vtv -vh 70 -vv 50 -vl 0.1",
-        ] {
+        for v in ["-vta -vh 180 -vv 180", "-vth -vh 180 -vv 180", "-vtv -vh 70 -vv 50 -vl 0.1"] {
             let f = frame(v);
             let (w, h) = (37, 29);
             let g = PixelGeometry::new(&f, w, h).unwrap();
             for x in 0..w {
                 for y in 0..h {
                     let direct = g.view.pixel_sangle(x, h - 1 - y, w, h);
-                    assert_eq!(
-                        g.omega[g.idx(x, y)].to_bits(),
-                        direct.to_bits(),
-                        "{v} ({x},{y})"
-                    );
+                    assert_eq!(g.omega[g.idx(x, y)].to_bits(), direct.to_bits(), "{v} ({x},{y})");
                 }
             }
         }

@@ -56,11 +56,7 @@ pub struct TaskArea {
 impl TaskArea {
     /// Task area centred on pixel (x, row counted from the top).
     pub fn from_top(x: usize, row: usize, height: usize, angle: f32) -> TaskArea {
-        TaskArea {
-            x: x as i32,
-            y: height as i32 - 1 - row as i32,
-            angle,
-        }
+        TaskArea { x: x as i32, y: height as i32 - 1 - row as i32, angle }
     }
 }
 
@@ -92,16 +88,7 @@ pub struct DgpCoefficients {
 
 impl Default for DgpCoefficients {
     fn default() -> Self {
-        DgpCoefficients {
-            a1: 2.0,
-            a2: 1.0,
-            a3: 1.87,
-            a4: 2.0,
-            a5: 1.0,
-            c1: 5.87e-05,
-            c2: 0.092,
-            c3: 0.159,
-        }
+        DgpCoefficients { a1: 2.0, a2: 1.0, a3: 1.87, a4: 2.0, a5: 1.0, c1: 5.87e-05, c2: 0.092, c3: 0.159 }
     }
 }
 
@@ -173,11 +160,8 @@ impl GlareOptions {
         let mut o = GlareOptions::default();
         let mut i = 0;
         let num = |i: usize, flag: &str| -> Result<f64> {
-            let s = args
-                .get(i)
-                .ok_or_else(|| Error::invalid(format!("evalglare option {flag}: missing value")))?;
-            s.parse::<f64>()
-                .map_err(|_| Error::invalid(format!("evalglare option {flag}: bad number '{s}'")))
+            let s = args.get(i).ok_or_else(|| Error::invalid(format!("evalglare option {flag}: missing value")))?;
+            s.parse::<f64>().map_err(|_| Error::invalid(format!("evalglare option {flag}: bad number '{s}'")))
         };
         // C's atoi: leading integer part
         let int = |i: usize, flag: &str| -> Result<i32> { num(i, flag).map(|v| v.trunc() as i32) };
@@ -217,19 +201,12 @@ impl GlareOptions {
                     i += 1;
                 }
                 "-P" => {
-                    o.position_index = if int(i + 1, a)? == 1 {
-                        PositionIndexModel::Kim
-                    } else {
-                        PositionIndexModel::Guth
-                    };
+                    o.position_index =
+                        if int(i + 1, a)? == 1 { PositionIndexModel::Kim } else { PositionIndexModel::Guth };
                     i += 1;
                 }
                 "-t" | "-T" => {
-                    o.task = Some(TaskArea {
-                        x: int(i + 1, a)?,
-                        y: int(i + 2, a)?,
-                        angle: num(i + 3, a)? as f32,
-                    });
+                    o.task = Some(TaskArea { x: int(i + 1, a)?, y: int(i + 2, a)?, angle: num(i + 3, a)? as f32 });
                     i += 3;
                 }
                 "-w" => {
@@ -260,9 +237,7 @@ impl GlareOptions {
                 "-f" => o.force = true,
                 "-d" => o.pixel_statistics = true,
                 other => {
-                    return Err(Error::unsupported(format!(
-                        "evalglare option '{other}' is not supported"
-                    )));
+                    return Err(Error::unsupported(format!("evalglare option '{other}' is not supported")));
                 }
             }
             i += 1;
@@ -470,11 +445,7 @@ struct Src {
 
 /// evalglare's `(int)` of a centroid coordinate, kept inside the picture.
 fn trunc_index(v: f64, n: usize) -> usize {
-    if v.is_finite() && v > 0.0 {
-        (v as usize).min(n - 1)
-    } else {
-        0
-    }
+    if v.is_finite() && v > 0.0 { (v as usize).min(n - 1) } else { 0 }
 }
 
 /// Median of a sample as muc_rvar computes it (mean of the two middle values for an
@@ -500,11 +471,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 /// negative luminance in a pixel the evaluation uses (pixels outside the view are
 /// ignored whatever they hold), for invalid options, and for perspective images with
 /// black corners (unless [`GlareOptions::force`]), as evalglare stops there.
-pub fn evaluate(
-    img: &LuminanceImage,
-    geom: &PixelGeometry,
-    opts: &GlareOptions,
-) -> Result<GlareResult> {
+pub fn evaluate(img: &LuminanceImage, geom: &PixelGeometry, opts: &GlareOptions) -> Result<GlareResult> {
     let (w, h) = (geom.width, geom.height);
     if img.width != w || img.height != h || img.lum.len() != w * h {
         return Err(Error::invalid(format!(
@@ -515,9 +482,7 @@ pub fn evaluate(
         )));
     }
     if img.view != geom.frame {
-        return Err(Error::invalid(
-            "pixel geometry was built for a different view than the image's",
-        ));
+        return Err(Error::invalid("pixel geometry was built for a different view than the image's"));
     }
     check_options(opts, w, h)?;
     let view = &geom.view;
@@ -608,14 +573,8 @@ pub fn evaluate(
     if let Some(t) = opts.task {
         lum_task = task_luminance(geom, &lum, t) as f32;
     }
-    let lum_thres: f32 = opts
-        .threshold
-        .unwrap_or(if opts.task.is_some() { 5.0 } else { 2000.0 });
-    let lum_source = if lum_thres > 100.0 {
-        lum_thres as f64
-    } else {
-        (lum_thres * lum_task) as f64
-    };
+    let lum_thres: f32 = opts.threshold.unwrap_or(if opts.task.is_some() { 5.0 } else { 2000.0 });
+    let lum_source = if lum_thres > 100.0 { lum_thres as f64 } else { (lum_thres * lum_task) as f64 };
 
     // search radius in pixels at the image centre
     let max_angle = opts.search_radius;
@@ -624,15 +583,10 @@ pub fn evaluate(
     let search_pix = max_angle / r_center;
     let mut peak = opts.peak_extraction;
     if search_pix < 1.0 {
-        notices.push(
-            "warning: search radius less than 1 pixel! deactivating smoothing and peak extraction..."
-                .into(),
-        );
+        notices.push("warning: search radius less than 1 pixel! deactivating smoothing and peak extraction...".into());
         peak = None;
     } else if search_pix < 3.0 {
-        notices.push(format!(
-            "warning: search radius less than 3 pixels! -> {search_pix:.6} "
-        ));
+        notices.push(format!("warning: search radius less than 3 pixels! -> {search_pix:.6} "));
     }
 
     // glare sources
@@ -657,15 +611,7 @@ pub fn evaluate(
         let py = trunc_index(s.av_posy as f32 as f64, h);
         geom.posindex(geom.idx(px, py), model) as f64
     };
-    let srcs: Vec<Src> = det
-        .src
-        .iter()
-        .filter(|s| s.npix > 0.0)
-        .map(|s| Src {
-            stats: *s,
-            p: pos_of(s),
-        })
-        .collect();
+    let srcs: Vec<Src> = det.src.iter().filter(|s| s.npix > 0.0).map(|s| Src { stats: *s, p: pos_of(s) }).collect();
     let c = &opts.dgp_coefficients;
     let (mut sum_glare, mut lum_sources, mut omega_sources) = (0.0f64, 0.0f64, 0.0f64);
     for s in &srcs {
@@ -674,16 +620,9 @@ pub fn evaluate(
         omega_sources += s.stats.av_omega;
     }
     let sum_glare = c.c2 * (1.0 + sum_glare / e_v.powf(c.a3)).log10();
-    let mut lum_backg = if sang == omega_sources {
-        avlum
-    } else {
-        (sang * avlum - lum_sources) / (sang - omega_sources)
-    };
-    lum_sources = if srcs.is_empty() {
-        0.0
-    } else {
-        lum_sources / omega_sources
-    };
+    let mut lum_backg =
+        if sang == omega_sources { avlum } else { (sang * avlum - lum_sources) / (sang - omega_sources) };
+    lum_sources = if srcs.is_empty() { 0.0 } else { lum_sources / omega_sources };
     match opts.background {
         BackgroundMode::Cie => lum_backg = lum_backg_cos,
         BackgroundMode::Ev => lum_backg = e_v / EG_PI,
@@ -729,8 +668,7 @@ pub fn evaluate(
             lveil_cie = 0.0;
         }
         lveil_cie_sum += lveil_cie;
-        let r_glare =
-            c.c2 * (1.0 + st.av_lum.powi(2) * st.av_omega / s.p.powf(2.0) / e_v.powf(c.a3)).log10();
+        let r_glare = c.c2 * (1.0 + st.av_lum.powi(2) * st.av_omega / s.p.powf(2.0) / e_v.powf(c.a3)).log10();
         let mut unit = cached;
         super::geometry::normalize(&mut unit);
         sources.push(GlareSource {
@@ -767,37 +705,18 @@ pub fn evaluate(
     let mut dgp = dgp_plain * low_light(e_v);
     let lum_a = e_v / EG_PI;
     let none = srcs.is_empty();
-    let dgi = if none {
-        0.0
-    } else {
-        dgi_of(&srcs, lum_backg as f32)
-    };
+    let dgi = if none { 0.0 } else { dgi_of(&srcs, lum_backg as f32) };
     let ugr = if none { 0.0 } else { ugr_of(&srcs, lum_backg) };
     let ugp = if none { 0.0 } else { ugp_of(&srcs, lum_backg) };
     let ugp2 = if none { 0.0 } else { ugp2_of(&srcs, lum_backg) };
-    let ugr_exp = if none {
-        0.0
-    } else {
-        ugr_exp_of(&srcs, lum_backg_cos, lum_a)
-    };
-    let dgi_mod = if none {
-        0.0
-    } else {
-        dgi_mod_of(&srcs, lum_a as f32)
-    };
+    let ugr_exp = if none { 0.0 } else { ugr_exp_of(&srcs, lum_backg_cos, lum_a) };
+    let dgi_mod = if none { 0.0 } else { dgi_mod_of(&srcs, lum_a as f32) };
     let cgi = if none { 0.0 } else { cgi_of(&srcs, e_v, e_dir) };
     let dgr = if none { 0.0 } else { dgr_of(&srcs, avlum) };
-    let vcp = if none {
-        100.0
-    } else {
-        vcp_of(dgr as f32) as f64
-    };
+    let vcp = if none { 100.0 } else { vcp_of(dgr as f32) as f64 };
     let lveil = disability_of(geom, &srcs, w, h) as f64;
     if dgp <= 0.2 {
-        notices.push(
-            "Notice: Low brightness scene. dgp below 0.2! dgp might underestimate glare sources"
-                .into(),
-        );
+        notices.push("Notice: Low brightness scene. dgp below 0.2! dgp might underestimate glare sources".into());
     }
     if e_v < 380.0 {
         notices.push("Notice: Low brightness scene. Vertical illuminance less than 380 lux! dgp might underestimate glare sources".into());
@@ -846,13 +765,7 @@ pub fn evaluate(
 
 fn check_options(o: &GlareOptions, w: usize, h: usize) -> Result<()> {
     let finite = |v: f64, what: &str| {
-        if v.is_finite() {
-            Ok(())
-        } else {
-            Err(Error::invalid(format!(
-                "glare option {what} must be finite, got {v}"
-            )))
-        }
+        if v.is_finite() { Ok(()) } else { Err(Error::invalid(format!("glare option {what} must be finite, got {v}"))) }
     };
     finite(o.search_radius, "search_radius (-r)")?;
     if let Some(t) = o.threshold {
@@ -867,23 +780,13 @@ fn check_options(o: &GlareOptions, w: usize, h: usize) -> Result<()> {
     if let Some(t) = o.task {
         finite(t.angle as f64, "task angle (-t)")?;
         if t.x < 0 || t.y < 0 || t.x as usize >= w || t.y as usize >= h {
-            return Err(Error::invalid(format!(
-                "task position ({}, {}) outside the {w}x{h} picture",
-                t.x, t.y
-            )));
+            return Err(Error::invalid(format!("task position ({}, {}) outside the {w}x{h} picture", t.x, t.y)));
         }
     }
     let c = &o.dgp_coefficients;
-    for (v, n) in [
-        (c.a1, "a1"),
-        (c.a2, "a2"),
-        (c.a3, "a3"),
-        (c.a4, "a4"),
-        (c.a5, "a5"),
-        (c.c1, "c1"),
-        (c.c2, "c2"),
-        (c.c3, "c3"),
-    ] {
+    for (v, n) in
+        [(c.a1, "a1"), (c.a2, "a2"), (c.a3, "a3"), (c.a4, "a4"), (c.a5, "a5"), (c.c1, "c1"), (c.c2, "c2"), (c.c3, "c3")]
+    {
         finite(v, &format!("DGP coefficient {n} (-w)"))?;
     }
     Ok(())
@@ -914,13 +817,8 @@ fn task_luminance(g: &PixelGeometry, lum: &[f64], t: TaskArea) -> f64 {
 /// reads an uninitialised variable). This happens when a centroid rounds down onto a
 /// pixel just outside a fisheye's circle.
 fn sigma_at(g: &PixelGeometry, x: usize, y: usize) -> Option<f64> {
-    let v = super::geometry::EgView {
-        vdir: g.vdir_pos,
-        vup: g.vup_pos,
-        ..g.view
-    };
-    v.pixel_dir(x, y, g.width, g.height)
-        .map(|d| dot(&g.vdir_pos, &d).acos())
+    let v = super::geometry::EgView { vdir: g.vdir_pos, vup: g.vup_pos, ..g.view };
+    v.pixel_dir(x, y, g.width, g.height).map(|d| dot(&g.vdir_pos, &d).acos())
 }
 
 // The metric functions below evaluate their expressions in the order the evalglare
@@ -1041,10 +939,8 @@ fn disability_of(g: &PixelGeometry, srcs: &[Src], w: usize, h: usize) -> f32 {
     let mut sigma = std::f64::consts::FRAC_PI_2;
     for s in srcs {
         let st = &s.stats;
-        sigma =
-            sigma_at(g, trunc_index(st.av_posx, w), trunc_index(st.av_posy, h)).unwrap_or(sigma);
-        sum += ((st.av_lum * st.av_omega) * (sigma + 0.00000000001).cos())
-            / (EG_DEG * sigma + 0.00000000001);
+        sigma = sigma_at(g, trunc_index(st.av_posx, w), trunc_index(st.av_posy, h)).unwrap_or(sigma);
+        sum += ((st.av_lum * st.av_omega) * (sigma + 0.00000000001).cos()) / (EG_DEG * sigma + 0.00000000001);
     }
     (5.0 * sum) as f32
 }
@@ -1054,26 +950,13 @@ mod tests {
     use super::*;
 
     fn one_source(l: f64, om: f64, p: f64) -> Vec<Src> {
-        vec![Src {
-            stats: SourceStats {
-                npix: 1.0,
-                av_lum: l,
-                av_omega: om,
-                ..Default::default()
-            },
-            p,
-        }]
+        vec![Src { stats: SourceStats { npix: 1.0, av_lum: l, av_omega: om, ..Default::default() }, p }]
     }
 
     #[test]
     fn dgp_sanity_example() {
         // reference §8.4: E_v = 2000, L = 1e4, ω = 0.01, P = 1 → 0.29693
-        let dgp = dgp_of(
-            &one_source(1e4, 0.01, 1.0),
-            1,
-            2000.0,
-            &DgpCoefficients::default(),
-        );
+        let dgp = dgp_of(&one_source(1e4, 0.01, 1.0), 1, 2000.0, &DgpCoefficients::default());
         assert!((dgp - 0.29693).abs() < 5e-6, "{dgp}");
         // no sources
         let d0 = dgp_of(&[], 0, 2000.0, &DgpCoefficients::default());
@@ -1089,8 +972,7 @@ mod tests {
         assert_eq!(o.peak_extraction, Some(50000.0));
         assert!(!o.low_light_correction);
         assert_eq!(o.background, BackgroundMode::Cie);
-        let p =
-            GlareOptions::from_evalglare_args(&["-b", "5", "-x", "-C", "l+", "-q", "1"]).unwrap();
+        let p = GlareOptions::from_evalglare_args(&["-b", "5", "-x", "-C", "l+", "-q", "1"]).unwrap();
         assert_eq!(p.threshold, Some(5.0));
         assert_eq!(p.peak_extraction, None);
         assert!(p.low_light_correction);

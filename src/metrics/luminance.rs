@@ -9,11 +9,7 @@ pub const WHITE_EFFICACY: f64 = 179.0;
 
 /// RADIANCE's `CIE_rf`, `CIE_gf`, `CIE_bf` (nominal CRT primaries, equal-energy white)
 /// as stored in the evalglare binary.
-pub const CIE_RGB_WEIGHTS: [f64; 3] = [
-    0.265_105_820_105_820_07,
-    0.670_105_820_105_819_9,
-    0.064_788_359_788_359_78,
-];
+pub const CIE_RGB_WEIGHTS: [f64; 3] = [0.265_105_820_105_820_07, 0.670_105_820_105_819_9, 0.064_788_359_788_359_78];
 
 /// Luminance (cd/m²) of a RADIANCE RGB radiance value, `179·bright(rgb)`, summed in the
 /// order evalglare's binary sums it.
@@ -50,9 +46,7 @@ impl LuminanceImage {
     /// match or the image is empty. Values are checked by [`super::evaluate`].
     pub fn new(width: usize, height: usize, lum: Vec<f32>, view: ViewFrame) -> Result<Self> {
         if width == 0 || height == 0 {
-            return Err(Error::invalid(format!(
-                "luminance image must not be empty, got {width}x{height}"
-            )));
+            return Err(Error::invalid(format!("luminance image must not be empty, got {width}x{height}")));
         }
         if lum.len() != width * height {
             return Err(Error::invalid(format!(
@@ -61,13 +55,7 @@ impl LuminanceImage {
                 lum.len()
             )));
         }
-        Ok(LuminanceImage {
-            width,
-            height,
-            lum,
-            view,
-            grey: None,
-        })
+        Ok(LuminanceImage { width, height, lum, view, grey: None })
     }
 
     /// Luminance of a RADIANCE picture, as evalglare reads it:
@@ -96,14 +84,8 @@ impl LuminanceImage {
                 pic.pixels.len()
             )));
         }
-        if pic
-            .header
-            .iter()
-            .any(|l| l.contains("EXPOSURE=") && l.contains('\t'))
-        {
-            return Err(Error::parse(
-                "header contains invalid exposure entry (TAB in an EXPOSURE= line)",
-            ));
+        if pic.header.iter().any(|l| l.contains("EXPOSURE=") && l.contains('\t')) {
+            return Err(Error::parse("header contains invalid exposure entry (TAB in an EXPOSURE= line)"));
         }
         let view_given = view.is_some();
         let view = match view {
@@ -112,9 +94,7 @@ impl LuminanceImage {
         };
         let frame = view.frame()?;
         if view.kind == crate::image::ViewType::Parallel {
-            return Err(Error::invalid(
-                "wrong view type! must not be parallel (-vtl) for glare evaluation",
-            ));
+            return Err(Error::invalid("wrong view type! must not be parallel (-vtl) for glare evaluation"));
         }
         let inv_exp = 1.0 / pic.exposure;
         let scale = |c: f32| (c as f64 * inv_exp) as f32;
@@ -127,11 +107,7 @@ impl LuminanceImage {
                 .iter()
                 .map(|p| {
                     let g = (rgb_luminance(p.map(scale)) / WHITE_EFFICACY) as f32;
-                    if regrey {
-                        (rgb_luminance([g; 3]) / WHITE_EFFICACY) as f32
-                    } else {
-                        g
-                    }
+                    if regrey { (rgb_luminance([g; 3]) / WHITE_EFFICACY) as f32 } else { g }
                 })
                 .collect(),
             Format::Xyze => pic.pixels.iter().map(|p| scale(p[1])).collect(),
@@ -168,9 +144,7 @@ impl LuminanceImage {
 fn is_view_line(line: &str) -> bool {
     let first = line.split(' ').next().unwrap_or("");
     let base = first.rsplit(['/', '\\']).next().unwrap_or(first);
-    ["VIEW=", "evalglare", "rpict", "rvu", "rpiece", "pinterp"]
-        .iter()
-        .any(|n| base.starts_with(n))
+    ["VIEW=", "evalglare", "rpict", "rvu", "rpiece", "pinterp"].iter().any(|n| base.starts_with(n))
 }
 
 /// The view in a picture's header: every view line applied in order to RADIANCE's
@@ -188,9 +162,7 @@ fn header_view(pic: &Picture) -> Result<View> {
         }
     }
     if found == 0 {
-        return Err(Error::invalid(
-            "no valid view specified (no VIEW= in the picture header and no view given)",
-        ));
+        return Err(Error::invalid("no valid view specified (no VIEW= in the picture header and no view given)"));
     }
     v.validate()?;
     Ok(v)
@@ -224,14 +196,8 @@ mod tests {
         let mut pic = Picture::new(2, 2);
         pic.pixels.iter_mut().for_each(|p| *p = [2.0; 3]);
         pic.exposure = 2.0;
-        let (v, _) = View::parse_args(&[
-            "-vth".into(),
-            "-vh".into(),
-            "180".into(),
-            "-vv".into(),
-            "180".into(),
-        ])
-        .unwrap();
+        let (v, _) =
+            View::parse_args(&["-vth".into(), "-vh".into(), "180".into(), "-vv".into(), "180".into()]).unwrap();
         let img = LuminanceImage::from_picture(&pic, Some(&v)).unwrap();
         assert!((img.lum[3] - 179.0).abs() < 1e-3);
     }

@@ -31,14 +31,12 @@ pub mod noise;
 pub mod posindex;
 pub mod printf;
 pub mod regions;
-pub mod uncertainty;
 mod sources;
 pub mod special;
+pub mod uncertainty;
 
 pub use geometry::PixelGeometry;
-pub use glare::{
-    BackgroundMode, DgpCoefficients, GlareOptions, GlareResult, GlareSource, TaskArea, evaluate,
-};
+pub use glare::{BackgroundMode, DgpCoefficients, GlareOptions, GlareResult, GlareSource, TaskArea, evaluate};
 pub use luminance::LuminanceImage;
 pub use noise::rammg;
 pub use posindex::PositionIndexModel;

@@ -48,10 +48,7 @@ pub fn rammg(a: &[f32], b: &[f32], w: usize, h: usize) -> Result<f64> {
         )));
     }
     if let Some(i) = a.iter().chain(b).position(|v| !v.is_finite()) {
-        return Err(Error::invalid(format!(
-            "rammg: non-finite value at index {}",
-            i % (w * h)
-        )));
+        return Err(Error::invalid(format!("rammg: non-finite value at index {}", i % (w * h))));
     }
     let mut la: Vec<f64> = a.iter().map(|&v| v as f64).collect();
     let mut lb: Vec<f64> = b.iter().map(|&v| v as f64).collect();
@@ -90,9 +87,7 @@ mod tests {
     #[test]
     fn noise_averages_out_at_coarse_levels() {
         // ±1 checkerboard: RMS 1 at full resolution, 0 at every coarser level
-        let a: Vec<f32> = (0..16)
-            .map(|i| if (i % 4 + i / 4) % 2 == 0 { 1.0 } else { -1.0 })
-            .collect();
+        let a: Vec<f32> = (0..16).map(|i| if (i % 4 + i / 4) % 2 == 0 { 1.0 } else { -1.0 }).collect();
         let z = vec![0.0f32; 16];
         let r = rammg(&a, &z, 4, 4).unwrap();
         assert!((r - 1.0 / 3.0).abs() < 1e-12, "{r}"); // levels 4x4, 2x2, 1x1

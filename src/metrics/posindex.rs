@@ -61,10 +61,7 @@ pub fn position_index(d: &Vec3, vdir: &Vec3, vup: &Vec3, model: PositionIndexMod
 }
 
 /// [`position_index`] from the angles of [`view_angles`].
-pub(crate) fn position_index_of_angles(
-    angles: (f64, f64, f64, f64),
-    model: PositionIndexModel,
-) -> f32 {
+pub(crate) fn position_index_of_angles(angles: (f64, f64, f64, f64), model: PositionIndexModel) -> f32 {
     let (phi, _teta, sigma, tau) = angles;
     // evalglare replaces an exact zero of φ, which only matters for its sign
     let phi = if phi == 0.0 { 0.00001 } else { phi };
@@ -122,13 +119,8 @@ mod tests {
         // below the line of sight the Iwata/Kikuchi branch applies
         // below the line of sight the Iwata/Kikuchi branch applies (τ = 180°)
         let below = position_index(&dir(-20.0, 0.0), &VD, &VU, PositionIndexModel::Guth);
-        let beta = (20f64.to_radians().tan() * 1.3225f64.sqrt())
-            .atan()
-            .to_degrees();
+        let beta = (20f64.to_radians().tan() * 1.3225f64.sqrt()).atan().to_degrees();
         let expect = (6.49e-3 * beta + 21e-5 * beta * beta).exp();
-        assert!(
-            (below as f64 - expect).abs() < 1e-4 * expect,
-            "{below} vs {expect}"
-        );
+        assert!((below as f64 - expect).abs() < 1e-4 * expect, "{below} vs {expect}");
     }
 }

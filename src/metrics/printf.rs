@@ -3,11 +3,7 @@
 /// `%.{prec}f` as glibc prints it (`nan`, `-nan`, `inf`, `-inf` for non-finite values).
 pub fn c_fixed(x: f64, prec: usize) -> String {
     if x.is_nan() {
-        return if x.is_sign_negative() {
-            "-nan".into()
-        } else {
-            "nan".into()
-        };
+        return if x.is_sign_negative() { "-nan".into() } else { "nan".into() };
     }
     if x.is_infinite() {
         return if x < 0.0 { "-inf".into() } else { "inf".into() };

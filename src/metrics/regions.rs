@@ -23,55 +23,31 @@ use super::luminance::LuminanceImage;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Region {
     /// Pixels with x0 ≤ x < x1 and row0 ≤ row < row1 (rows counted from the top).
-    PixelRect {
-        x0: usize,
-        row0: usize,
-        x1: usize,
-        row1: usize,
-    },
+    PixelRect { x0: usize, row0: usize, x1: usize, row1: usize },
     /// Pixels whose direction is within `half_angle` (radians) of `direction`.
-    Cone {
-        direction: [f64; 3],
-        half_angle: f64,
-    },
+    Cone { direction: [f64; 3], half_angle: f64 },
     /// Pixels whose direction is more than `inner` and at most `outer` radians from
     /// `direction` (the surround of a task cone).
-    Annulus {
-        direction: [f64; 3],
-        inner: f64,
-        outer: f64,
-    },
+    Annulus { direction: [f64; 3], inner: f64, outer: f64 },
 }
 
 impl Region {
     /// The cone of `half_angle` radians around the direction of pixel (x, row from
     /// the top), or `None` if that pixel has no direction.
     pub fn cone_at(geom: &PixelGeometry, x: usize, row: usize, half_angle: f64) -> Option<Region> {
-        geom.direction(x, row).map(|d| Region::Cone {
-            direction: d,
-            half_angle,
-        })
+        geom.direction(x, row).map(|d| Region::Cone { direction: d, half_angle })
     }
 
     /// Whether pixel (x, row from the top) belongs to the region (validity of the pixel
     /// for the view is checked separately, by [`PixelGeometry::is_valid`]).
     pub fn contains(&self, geom: &PixelGeometry, x: usize, row: usize) -> bool {
         match *self {
-            Region::PixelRect { x0, row0, x1, row1 } => {
-                (x0..x1).contains(&x) && (row0..row1).contains(&row)
-            }
-            Region::Cone {
-                direction,
-                half_angle,
-            } => {
+            Region::PixelRect { x0, row0, x1, row1 } => (x0..x1).contains(&x) && (row0..row1).contains(&row),
+            Region::Cone { direction, half_angle } => {
                 let d = geom.direction(x, row).unwrap_or([0.0; 3]);
                 angle_between(&direction, &d) <= half_angle
             }
-            Region::Annulus {
-                direction,
-                inner,
-                outer,
-            } => {
+            Region::Annulus { direction, inner, outer } => {
                 let d = geom.direction(x, row).unwrap_or([0.0; 3]);
                 let a = angle_between(&direction, &d);
                 a > inner && a <= outer
@@ -87,10 +63,7 @@ impl Region {
                     return bad("empty pixel rectangle");
                 }
             }
-            Region::Cone {
-                direction,
-                half_angle,
-            } => {
+            Region::Cone { direction, half_angle } => {
                 if !direction.iter().all(|c| c.is_finite()) || dot(&direction, &direction) == 0.0 {
                     return bad("direction must be finite and non-zero");
                 }
@@ -98,11 +71,7 @@ impl Region {
                     return bad("half angle must be finite and ≥ 0");
                 }
             }
-            Region::Annulus {
-                direction,
-                inner,
-                outer,
-            } => {
+            Region::Annulus { direction, inner, outer } => {
                 if !direction.iter().all(|c| c.is_finite()) || dot(&direction, &direction) == 0.0 {
                     return bad("direction must be finite and non-zero");
                 }
@@ -138,15 +107,9 @@ fn angle_between(a: &Vec3, b: &Vec3) -> f64 {
 /// Luminance statistics of `region` in `img` (geometry from `geom`, which must match
 /// the image). Errors for an empty region (no valid pixel) or a NaN, infinite or
 /// negative luminance inside it.
-pub fn region_luminance(
-    img: &LuminanceImage,
-    geom: &PixelGeometry,
-    region: &Region,
-) -> Result<RegionStats> {
+pub fn region_luminance(img: &LuminanceImage, geom: &PixelGeometry, region: &Region) -> Result<RegionStats> {
     if img.width != geom.width() || img.height != geom.height() {
-        return Err(Error::invalid(
-            "region_luminance: geometry and image sizes differ",
-        ));
+        return Err(Error::invalid("region_luminance: geometry and image sizes differ"));
     }
     region.check()?;
     let (w, h) = (img.width, img.height);
@@ -174,29 +137,14 @@ pub fn region_luminance(
     }
     let n = px.len();
     let mean = px.iter().map(|p| p.0 * p.1).sum::<f64>() / sw;
-    let var = px
-        .iter()
-        .map(|p| p.0 * (p.1 - mean) * (p.1 - mean))
-        .sum::<f64>()
-        / sw;
+    let var = px.iter().map(|p| p.0 * (p.1 - mean) * (p.1 - mean)).sum::<f64>() / sw;
     let n_eff = sw * sw / px.iter().map(|p| p.0 * p.0).sum::<f64>();
-    Ok(RegionStats {
-        mean,
-        std_error: (var / n_eff).sqrt(),
-        std_dev: var.sqrt(),
-        npix: n,
-        omega: sw,
-    })
+    Ok(RegionStats { mean, std_error: (var / n_eff).sqrt(), std_dev: var.sqrt(), npix: n, omega: sw })
 }
 
 /// Contrast ratio L_task / L_surround of the mean luminances of two regions. Errors
 /// when either region is empty or the surround is black.
-pub fn contrast_ratio(
-    img: &LuminanceImage,
-    geom: &PixelGeometry,
-    task: &Region,
-    surround: &Region,
-) -> Result<f64> {
+pub fn contrast_ratio(img: &LuminanceImage, geom: &PixelGeometry, task: &Region, surround: &Region) -> Result<f64> {
     let t = region_luminance(img, geom, task)?;
     let s = region_luminance(img, geom, surround)?;
     if s.mean <= 0.0 {
@@ -211,10 +159,7 @@ mod tests {
     use crate::image::View;
 
     fn image(lum: impl Fn(usize, usize) -> f32, n: usize) -> (LuminanceImage, PixelGeometry) {
-        let args: Vec<String> = "-vta -vh 180 -vv 180"
-            .split(' ')
-            .map(String::from)
-            .collect();
+        let args: Vec<String> = "-vta -vh 180 -vv 180".split(' ').map(String::from).collect();
         let f = View::parse_args(&args).unwrap().0.frame().unwrap();
         let mut v = Vec::new();
         for row in 0..n {
@@ -239,40 +184,15 @@ mod tests {
     fn contrast_of_bright_task() {
         let (img, g) = image(
             |x, row| {
-                if (28..36).contains(&x) && (28..36).contains(&row) {
-                    500.0
-                } else {
-                    100.0
-                }
+                if (28..36).contains(&x) && (28..36).contains(&row) { 500.0 } else { 100.0 }
             },
             64,
         );
-        let task = Region::PixelRect {
-            x0: 28,
-            row0: 28,
-            x1: 36,
-            row1: 36,
-        };
+        let task = Region::PixelRect { x0: 28, row0: 28, x1: 36, row1: 36 };
         let d = g.direction(32, 32).unwrap();
-        let sur = Region::Annulus {
-            direction: d,
-            inner: 0.4,
-            outer: 0.8,
-        };
+        let sur = Region::Annulus { direction: d, inner: 0.4, outer: 0.8 };
         let cr = contrast_ratio(&img, &g, &task, &sur).unwrap();
         assert!((cr - 5.0).abs() < 1e-9, "{cr}");
-        assert!(
-            region_luminance(
-                &img,
-                &g,
-                &Region::PixelRect {
-                    x0: 3,
-                    row0: 3,
-                    x1: 3,
-                    row1: 9
-                }
-            )
-            .is_err()
-        );
+        assert!(region_luminance(&img, &g, &Region::PixelRect { x0: 3, row0: 3, x1: 3, row1: 9 }).is_err());
     }
 }

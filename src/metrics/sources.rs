@@ -60,20 +60,13 @@ pub(crate) struct SourceStats {
 
 impl SourceStats {
     fn empty(lum_min: f64) -> SourceStats {
-        SourceStats {
-            lum_min,
-            dir_lo: [f64::INFINITY; 3],
-            dir_hi: [f64::NEG_INFINITY; 3],
-            ..Default::default()
-        }
+        SourceStats { lum_min, dir_lo: [f64::INFINITY; 3], dir_hi: [f64::NEG_INFINITY; 3], ..Default::default() }
     }
 
     /// Upper bound of d·q over the directions q of this source's pixels.
     #[inline]
     fn max_dot(&self, d: &Vec3) -> f64 {
-        (0..3)
-            .map(|i| (d[i] * self.dir_lo[i]).max(d[i] * self.dir_hi[i]))
-            .sum()
+        (0..3).map(|i| (d[i] * self.dir_lo[i]).max(d[i] * self.dir_hi[i])).sum()
     }
 }
 
@@ -92,13 +85,8 @@ pub(crate) fn acos_threshold(r: f64) -> f64 {
         let b = d.to_bits() as i64;
         if b < 0 { i64::MIN - b } else { b }
     };
-    let unkey = |k: i64| -> f64 {
-        if k < 0 {
-            f64::from_bits((i64::MIN - k) as u64)
-        } else {
-            f64::from_bits(k as u64)
-        }
-    };
+    let unkey =
+        |k: i64| -> f64 { if k < 0 { f64::from_bits((i64::MIN - k) as u64) } else { f64::from_bits(k as u64) } };
     let (mut lo, mut hi) = (key(-1.0), key(1.0)); // inside(lo) false, inside(hi) true
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
@@ -168,11 +156,7 @@ impl RowBounds {
         let Some(h) = rad.prune_half else {
             return false;
         };
-        let (lo, hi) = if dy < 0 {
-            self.below[iy as usize]
-        } else {
-            self.above[iy as usize]
-        };
+        let (lo, hi) = if dy < 0 { self.below[iy as usize] } else { self.above[iy as usize] };
         lo > hi || e - h > hi || e + h < lo
     }
 }
@@ -362,15 +346,7 @@ impl<'a> Detector<'a> {
     /// near (x, y) among the scanned pixels, or 0; with `act_gsn > 0` merge the pixel's
     /// source into a larger neighbour within [min_gsn, max_gsn] if there is one, and
     /// return the pixel's (possibly new) source.
-    fn find_near(
-        &mut self,
-        rad: &Radius,
-        x: i32,
-        y: i32,
-        act_gsn: i32,
-        max_gsn: i32,
-        min_gsn: i32,
-    ) -> i32 {
+    fn find_near(&mut self, rad: &Radius, x: i32, y: i32, act_gsn: i32, max_gsn: i32, min_gsn: i32) -> i32 {
         self.find_near_seen(rad, x, y, act_gsn, max_gsn, min_gsn, &mut Seen::default())
     }
 
@@ -378,15 +354,7 @@ impl<'a> Detector<'a> {
     /// the radius, a pixel of a larger source numbered in [min_gsn, max_gsn]? `false`
     /// only when every such source's direction box is provably out of reach; `true`
     /// also when there are too many sources to check cheaply.
-    fn larger_source_near(
-        &self,
-        rad: &Radius,
-        k: usize,
-        own: i32,
-        om_own: f64,
-        min_gsn: i32,
-        max_gsn: i32,
-    ) -> bool {
+    fn larger_source_near(&self, rad: &Radius, k: usize, own: i32, om_own: f64, min_gsn: i32, max_gsn: i32) -> bool {
         if max_gsn - min_gsn > 256 {
             return true;
         }
@@ -454,11 +422,7 @@ impl<'a> Detector<'a> {
                                     seen.add(gk);
                                 }
                                 let om = |g: i32| self.src[g as usize].av_omega;
-                                if om(old) < om(gk)
-                                    && om(gk) > om(new)
-                                    && gk >= min_gsn
-                                    && gk <= max_gsn
-                                {
+                                if om(old) < om(gk) && om(gk) > om(new) && gk >= min_gsn && gk <= max_gsn {
                                     new = gk;
                                     change = true;
                                     break 'rows;
@@ -475,9 +439,7 @@ impl<'a> Detector<'a> {
                 // after a row with nothing inside, stop when no later row can change
                 // anything (exactly what walking on would give)
                 let in_image = iy <= y_max && iy >= 0;
-                if !row_has_inside
-                    && (!in_image || !self.tail_may_hit(rad, e0, &ixm, x_max, iy, dy))
-                {
+                if !row_has_inside && (!in_image || !self.tail_may_hit(rad, e0, &ixm, x_max, iy, dy)) {
                     break;
                 }
             }
@@ -495,15 +457,7 @@ impl<'a> Detector<'a> {
     /// column m only, which the column's elevation hull may rule out for good. Returns
     /// `true` when the rows must still be walked.
     #[inline]
-    fn tail_may_hit(
-        &self,
-        rad: &Radius,
-        e0: f64,
-        ixm: &[i32; 3],
-        x_max: i32,
-        iy: i32,
-        dy: i32,
-    ) -> bool {
+    fn tail_may_hit(&self, rad: &Radius, e0: f64, ixm: &[i32; 3], x_max: i32, iy: i32, dy: i32) -> bool {
         let m = (ixm[1] + ixm[2]) / 2;
         if m < 0 || m > x_max {
             return false; // no later row evaluates a pixel
@@ -515,11 +469,7 @@ impl<'a> Detector<'a> {
             return true;
         };
         let k = m as usize * self.g.height + iy as usize;
-        let (lo, hi) = if dy < 0 {
-            self.g.col_below[k]
-        } else {
-            self.g.col_above[k]
-        };
+        let (lo, hi) = if dy < 0 { self.g.col_below[k] } else { self.g.col_above[k] };
         // f32 hulls: widen by their rounding
         let half = half + 1e-5;
         !(lo > hi || e0 - half > hi as f64 || e0 + half < lo as f64)
@@ -707,9 +657,7 @@ impl<'a> Detector<'a> {
             }
             split_pixels.dedup();
             let max_new = |d: &Detector| {
-                (i_splitstart..=d.igs())
-                    .map(|g| d.src[g as usize].av_omega)
-                    .fold(f64::NEG_INFINITY, f64::max)
+                (i_splitstart..=d.igs()).map(|g| d.src[g as usize].av_omega).fold(f64::NEG_INFINITY, f64::max)
             };
             let mut largest = max_new(self);
             let mut change = true;
@@ -795,9 +743,6 @@ mod tests {
 
     #[test]
     fn merge_keeps_order() {
-        assert_eq!(
-            merge_sorted(&[1, 4, 9], &[2, 3, 10]),
-            vec![1, 2, 3, 4, 9, 10]
-        );
+        assert_eq!(merge_sorted(&[1, 4, 9], &[2, 3, 10]), vec![1, 2, 3, 4, 9, 10]);
     }
 }

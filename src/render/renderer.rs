@@ -33,9 +33,7 @@ impl Camera {
     /// does (-pa 1).
     pub fn new(view: &View, width: usize, height: usize) -> Result<Camera> {
         if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-            return Err(Error::invalid(format!(
-                "picture size -x {width} -y {height}: each must be 1…{MAX_SIDE}"
-            )));
+            return Err(Error::invalid(format!("picture size -x {width} -y {height}: each must be 1…{MAX_SIDE}")));
         }
         let frame = view.frame()?;
         let (width, height) = frame.fit_resolution(width, height);
@@ -132,7 +130,8 @@ impl<'a> Renderer<'a> {
     pub fn pass_in_blocks(&self, pass: u32, block: usize) -> Vec<[f32; 3]> {
         let block = block.max(1);
         let tracer = Tracer::new(self.scene, &self.trace);
-        let landings = self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
+        let landings =
+            self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
         let tracer = tracer.with_sun_landings(landings.as_ref());
         let camera = &self.camera;
         let (w, h) = (camera.width, camera.height);
@@ -264,7 +263,8 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
     let gated = w.min(h) >= MIN_GATED;
     // First the (pixel, sun) pairs whose pixel may see part of the disc, then each pair's
     // sub-pixel grid.
-    let near_block = if by_blocks { sun_blocks(camera, &suns) } else { vec![true; w.div_ceil(SCAN_BLOCK) * h.div_ceil(SCAN_BLOCK)] };
+    let near_block =
+        if by_blocks { sun_blocks(camera, &suns) } else { vec![true; w.div_ceil(SCAN_BLOCK) * h.div_ceil(SCAN_BLOCK)] };
     let blocks_across = w.div_ceil(SCAN_BLOCK);
     let rows: Vec<Vec<SunCandidate>> = (0..h)
         .into_par_iter()
@@ -280,7 +280,9 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                 let near: Vec<_> = suns
                     .iter()
                     .filter(|&&(sdir, cos_half, _)| {
-                        !gated || c.dot(sdir.as_dvec3()) >= (cos_half.clamp(-1.0, 1.0).acos() + GATE).min(std::f64::consts::PI).cos()
+                        !gated
+                            || c.dot(sdir.as_dvec3())
+                                >= (cos_half.clamp(-1.0, 1.0).acos() + GATE).min(std::f64::consts::PI).cos()
                     })
                     .collect();
                 if near.is_empty() {

@@ -4,7 +4,7 @@
 //! was) and bumps `Scene::version`, which sessions watch.
 
 use super::MAX_COORDINATE;
-use super::{Mesh, MaterialId, ModifierDef, Scene};
+use super::{MaterialId, Mesh, ModifierDef, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DVec3};
 
@@ -21,10 +21,7 @@ impl Scene {
         if (material as usize) < self.materials.len() {
             Ok(())
         } else {
-            Err(Error::invalid(format!(
-                "no material {material} (the scene has {} materials)",
-                self.materials.len()
-            )))
+            Err(Error::invalid(format!("no material {material} (the scene has {} materials)", self.materials.len())))
         }
     }
 
@@ -54,7 +51,9 @@ impl Scene {
         }
         for (t, tri) in indices.chunks_exact(3).enumerate() {
             if let Some(&bad) = tri.iter().find(|&&k| k as usize >= n) {
-                return Err(Error::invalid(format!("triangle {t} index {bad} is out of range (the mesh has {n} vertices)")));
+                return Err(Error::invalid(format!(
+                    "triangle {t} index {bad} is out of range (the mesh has {n} vertices)"
+                )));
             }
         }
         let origin = if n > 0 { super::anchor(lo, hi) } else { DVec3::ZERO };
@@ -78,7 +77,14 @@ impl Scene {
 
     /// Add a triangle mesh (world coordinates, metres) with one material on one layer; returns
     /// its id. The mesh gets its own bottom-level BVH, so moving it later rebuilds only the top.
-    pub fn add_mesh(&mut self, name: &str, xyz: &[f64], indices: &[u32], material: MaterialId, layer: u32) -> Result<usize> {
+    pub fn add_mesh(
+        &mut self,
+        name: &str,
+        xyz: &[f64],
+        indices: &[u32],
+        material: MaterialId,
+        layer: u32,
+    ) -> Result<usize> {
         self.check_material_id(material)?;
         let (local_origin, positions, triangles, degenerate) = Self::mesh_geometry(xyz, indices)?;
         if degenerate > 0 {
@@ -181,7 +187,10 @@ impl Scene {
         if !scratch.meshes.is_empty() || !scratch.distant.is_empty() {
             return Err(Error::invalid("material text defines a surface, not only a material"));
         }
-        let name = text.split_whitespace().nth(2).ok_or_else(|| Error::parse("material text: expected 'modifier type name'"))?;
+        let name = text
+            .split_whitespace()
+            .nth(2)
+            .ok_or_else(|| Error::parse("material text: expected 'modifier type name'"))?;
         let Some((def, origin)) = scratch.modifiers.get(name).cloned() else {
             return Err(Error::parse(format!("material text: no definition of '{name}' found")));
         };
@@ -223,7 +232,8 @@ impl Scene {
     /// Replace every distant source (sun, sky, ground) by the sky in `rad_text` (gensky or
     /// gendaylit output, or any `source` primitives with their glows).
     pub fn set_sky_text(&mut self, rad_text: &str) -> Result<()> {
-        let mut scratch = Scene { modifiers: self.modifiers.clone(), materials: self.materials.clone(), ..Scene::default() };
+        let mut scratch =
+            Scene { modifiers: self.modifiers.clone(), materials: self.materials.clone(), ..Scene::default() };
         super::rad::load_rad_text(&mut scratch, rad_text, "sky")?;
         if !scratch.meshes.is_empty() {
             return Err(Error::invalid("sky text defines surfaces"));
@@ -267,8 +277,15 @@ mod tests {
         assert!(s.version > v0 && s.meshes[id].flat && s.meshes[id].triangles.len() == 2);
         let v1 = s.version;
         // Bad input changes nothing.
-        assert!(s.add_mesh("bad", &[0., 0., f64::NAN], &[0, 0, 0], grey, 0).unwrap_err().to_string().contains("vertex 0 coordinate z"));
-        assert!(s.add_mesh("bad", &QUAD, &[0, 1, 4], grey, 0).unwrap_err().to_string().contains("index 4 is out of range"));
+        assert!(
+            s.add_mesh("bad", &[0., 0., f64::NAN], &[0, 0, 0], grey, 0)
+                .unwrap_err()
+                .to_string()
+                .contains("vertex 0 coordinate z")
+        );
+        assert!(
+            s.add_mesh("bad", &QUAD, &[0, 1, 4], grey, 0).unwrap_err().to_string().contains("index 4 is out of range")
+        );
         assert!(s.add_mesh("bad", &QUAD, &QUAD_TRIS, 99, 0).is_err());
         assert!(s.set_mesh_transform(id, DMat4::ZERO).is_err());
         assert_eq!(s.version, v1);

@@ -57,10 +57,19 @@ impl Pattern {
 /// A RADIANCE modifier definition as read (before binding to surfaces).
 #[derive(Clone, Debug)]
 pub enum ModifierDef {
-    Material { material: Material, parent: Option<String> },
-    Pattern { pattern: Pattern, parent: Option<String> },
+    Material {
+        material: Material,
+        parent: Option<String>,
+    },
+    Pattern {
+        pattern: Pattern,
+        parent: Option<String>,
+    },
     /// `mod alias new old`: refers to another modifier by name.
-    Alias { target: String, parent: Option<String> },
+    Alias {
+        target: String,
+        parent: Option<String>,
+    },
 }
 
 /// A material as surfaces see it: the model plus the patterns of its modifier chain.
@@ -262,10 +271,16 @@ impl Scene {
         Err(Error::parse(format!("modifier chain of '{name}' is too long or circular")))
     }
 
-    fn intern_material(&mut self, name: &str, material: Material, patterns: Vec<Pattern>, origin: String) -> MaterialId {
-        if let Some(i) = self.materials.iter().position(|m| {
-            m.name == name && m.material == material && m.patterns == patterns
-        }) {
+    fn intern_material(
+        &mut self,
+        name: &str,
+        material: Material,
+        patterns: Vec<Pattern>,
+        origin: String,
+    ) -> MaterialId {
+        if let Some(i) =
+            self.materials.iter().position(|m| m.name == name && m.material == material && m.patterns == patterns)
+        {
             return i as MaterialId;
         }
         self.materials.push(SceneMaterial { name: name.to_string(), material, patterns, origin });

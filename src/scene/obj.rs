@@ -113,7 +113,9 @@ pub fn load_obj_text(
             tris.push(t);
         }
         if degenerate > 0 {
-            scene.warnings.push(format!("{shown}: object '{}': {degenerate} degenerate triangle(s) dropped", model.name));
+            scene
+                .warnings
+                .push(format!("{shown}: object '{}': {degenerate} degenerate triangle(s) dropped", model.name));
         }
         let name = format!("{shown}:{}:{}", model.name, mat.name);
         if let Some(m) = mesh_from_triangles(name, &tris, material, true) {
@@ -152,9 +154,10 @@ fn material_for(scene: &mut Scene, mat: &tobj::Material, shown: &str) -> Result<
     // `d` is opacity (1 = opaque); `Tr` is its complement, which tobj leaves among unknown parameters.
     let transmittance = match (mat.dissolve, mat.unknown_param.get("Tr")) {
         (Some(d), _) => 1.0 - d as f64,
-        (None, Some(tr)) => tr.trim().parse::<f64>().map_err(|_| {
-            Error::parse(format!("{shown}: material '{}': bad Tr value '{tr}'", mat.name))
-        })?,
+        (None, Some(tr)) => tr
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| Error::parse(format!("{shown}: material '{}': bad Tr value '{tr}'", mat.name)))?,
         (None, None) => 0.0,
     };
     let material = if transmittance > 0.0 {

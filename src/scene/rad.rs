@@ -4,13 +4,13 @@
 //! file:line and the primitive.
 
 use super::tessellate::{self, Triangles};
+use super::xform::Expander;
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
 use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3};
 use std::collections::HashMap;
-use super::xform::Expander;
 use std::path::{Path, PathBuf};
 
 /// A word and the line it starts on.
@@ -187,10 +187,8 @@ impl<'s> RadReader<'s> {
         let location = location.to_string();
         match p.kind.as_str() {
             "plastic" | "metal" | "trans" | "glass" | "mirror" | "light" | "glow" => {
-                let material = Material::from_rad(&p.kind, &p.strings, &p.reals).map_err(|e| Error {
-                    message: format!("{what}: {}", e.message),
-                    ..e
-                })?;
+                let material = Material::from_rad(&p.kind, &p.strings, &p.reals)
+                    .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })?;
                 self.check_parent(&p.modifier, &what)?;
                 self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
             }
@@ -200,11 +198,14 @@ impl<'s> RadReader<'s> {
                         "{what}: only brightfunc with 2 string arguments (function, file) is supported; transforms are not"
                     )));
                 }
-                let func = SkyFunction::from_rad(&p.strings[0], &p.strings[1], &p.reals).map_err(|e| {
-                    Error::unsupported(format!("{what}: {e}"))
-                })?;
+                let func = SkyFunction::from_rad(&p.strings[0], &p.strings[1], &p.reals)
+                    .map_err(|e| Error::unsupported(format!("{what}: {e}")))?;
                 self.check_parent(&p.modifier, &what)?;
-                self.scene.define_modifier(&p.name, ModifierDef::Pattern { pattern: Pattern::Sky(func), parent }, location);
+                self.scene.define_modifier(
+                    &p.name,
+                    ModifierDef::Pattern { pattern: Pattern::Sky(func), parent },
+                    location,
+                );
             }
             "alias" => {
                 let target = p.strings.first().cloned().ok_or_else(|| Error::parse(format!("{what} has no target")))?;
@@ -291,12 +292,19 @@ impl<'s> RadReader<'s> {
     }
 
     fn surface_material(&mut self, modifier: &str, what: &str) -> Result<Option<MaterialId>> {
-        self.scene
-            .resolve_material(modifier)
-            .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })
+        self.scene.resolve_material(modifier).map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })
     }
 
-    fn push_axis_shape(&mut self, p: &Primitive, what: &str, p0: DVec3, p1: DVec3, r0: f64, r1: f64, inward: bool) -> Result<()> {
+    fn push_axis_shape(
+        &mut self,
+        p: &Primitive,
+        what: &str,
+        p0: DVec3,
+        p1: DVec3,
+        r0: f64,
+        r1: f64,
+        inward: bool,
+    ) -> Result<()> {
         if (p1 - p0).length() == 0.0 {
             return Err(Error::parse(format!("{what} has zero length")));
         }
@@ -360,10 +368,7 @@ impl<'s> RadReader<'s> {
             groups.entry(key).or_default().extend(tris);
         }
         if self.degenerate > 0 {
-            self.scene.warnings.push(format!(
-                "{source_name}: {} degenerate triangle(s) dropped",
-                self.degenerate
-            ));
+            self.scene.warnings.push(format!("{source_name}: {} degenerate triangle(s) dropped", self.degenerate));
         }
         for key in order {
             let tris = groups.remove(&key).unwrap_or_default();
@@ -416,22 +421,46 @@ pub fn mesh_from_triangles(name: String, tris: &[[DVec3; 3]], material: Material
         }
         triangles.push(ids);
     }
-    Some(Mesh { name, local_origin: origin, positions, triangles, transform: DMat4::IDENTITY, material, layer: 0, flat, revision: 0, removed: false, grouped: false })
+    Some(Mesh {
+        name,
+        local_origin: origin,
+        positions,
+        triangles,
+        transform: DMat4::IDENTITY,
+        material,
+        layer: 0,
+        flat,
+        revision: 0,
+        removed: false,
+        grouped: false,
+    })
 }
 
 pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> Result<Primitive> {
     let at = |line: usize| format!("{source}:{line}");
     let line = modifier.line;
-    let kind = lex.word().ok_or_else(|| Error::parse(format!("{}: unexpected end of file after modifier '{}'", at(line), modifier.text)))?;
-    let name = lex.word().ok_or_else(|| Error::parse(format!("{}: unexpected end of file after type '{}'", at(line), kind.text)))?;
+    let kind = lex.word().ok_or_else(|| {
+        Error::parse(format!("{}: unexpected end of file after modifier '{}'", at(line), modifier.text))
+    })?;
+    let name = lex
+        .word()
+        .ok_or_else(|| Error::parse(format!("{}: unexpected end of file after type '{}'", at(line), kind.text)))?;
     let what = format!("{} '{}'", kind.text, name.text);
     if kind.text == "alias" {
         // `mod alias new old`: the target follows directly, no argument lists.
         let target = lex.word().ok_or_else(|| Error::parse(format!("{}: {what} has no target", at(line))))?;
-        return Ok(Primitive { modifier: modifier.text, kind: kind.text, name: name.text, strings: vec![target.text], reals: vec![], line });
+        return Ok(Primitive {
+            modifier: modifier.text,
+            kind: kind.text,
+            name: name.text,
+            strings: vec![target.text],
+            reals: vec![],
+            line,
+        });
     }
     let count = |lex: &mut Lexer, label: &str| -> Result<usize> {
-        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: missing {label} argument count", at(line))))?;
+        let t =
+            lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: missing {label} argument count", at(line))))?;
         t.text.parse::<usize>().map_err(|_| {
             Error::parse(format!("{}: {what}: expected the number of {label} arguments, got '{}'", at(t.line), t.text))
         })
@@ -441,20 +470,26 @@ pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> 
     // (`0 0 103079215104`) must end in 'file ends inside…', not in an allocation that aborts.
     let mut strings = Vec::with_capacity(ns.min(64));
     for _ in 0..ns {
-        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its string arguments", at(line))))?;
+        let t = lex
+            .word()
+            .ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its string arguments", at(line))))?;
         strings.push(t.text);
     }
     let ni = count(lex, "integer")?;
     for _ in 0..ni {
-        lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its integer arguments", at(line))))?;
+        lex.word()
+            .ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its integer arguments", at(line))))?;
     }
     let nr = count(lex, "real")?;
     let mut reals = Vec::with_capacity(nr.min(1024));
     for _ in 0..nr {
-        let t = lex.word().ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its real arguments", at(line))))?;
-        let v: f64 = t.text.parse().map_err(|_| {
-            Error::parse(format!("{}: {what}: '{}' is not a real number", at(t.line), t.text))
-        })?;
+        let t = lex
+            .word()
+            .ok_or_else(|| Error::parse(format!("{}: {what}: file ends inside its real arguments", at(line))))?;
+        let v: f64 = t
+            .text
+            .parse()
+            .map_err(|_| Error::parse(format!("{}: {what}: '{}' is not a real number", at(t.line), t.text)))?;
         if !v.is_finite() {
             return Err(Error::parse(format!("{}: {what}: non-finite value '{}'", at(t.line), t.text)));
         }
@@ -469,11 +504,43 @@ pub(super) fn read_primitive(lex: &mut Lexer, modifier: Token, source: &str) -> 
 fn is_known_radiance_type(kind: &str) -> bool {
     matches!(
         kind,
-        "plastic2" | "metal2" | "trans2" | "dielectric" | "interface" | "illum" | "spotlight" | "antimatter"
-            | "mist" | "prism1" | "prism2" | "plasfunc" | "metfunc" | "transfunc" | "BRTDfunc" | "plasdata"
-            | "metdata" | "transdata" | "BSDF" | "aBSDF" | "ashik2" | "WGMDfunc" | "texfunc" | "texdata"
-            | "colorfunc" | "colordata" | "colorpict" | "colortext" | "brightdata" | "brighttext" | "mixfunc"
-            | "mixdata" | "mixpict" | "mixtext" | "specfunc" | "specdata" | "specpict"
+        "plastic2"
+            | "metal2"
+            | "trans2"
+            | "dielectric"
+            | "interface"
+            | "illum"
+            | "spotlight"
+            | "antimatter"
+            | "mist"
+            | "prism1"
+            | "prism2"
+            | "plasfunc"
+            | "metfunc"
+            | "transfunc"
+            | "BRTDfunc"
+            | "plasdata"
+            | "metdata"
+            | "transdata"
+            | "BSDF"
+            | "aBSDF"
+            | "ashik2"
+            | "WGMDfunc"
+            | "texfunc"
+            | "texdata"
+            | "colorfunc"
+            | "colordata"
+            | "colorpict"
+            | "colortext"
+            | "brightdata"
+            | "brighttext"
+            | "mixfunc"
+            | "mixdata"
+            | "mixpict"
+            | "mixtext"
+            | "specfunc"
+            | "specdata"
+            | "specpict"
     )
 }
 

@@ -219,8 +219,7 @@ mod tests {
     #[test]
     fn concave_polygon_keeps_area_and_winding() {
         // An L shape in the xy plane, counter-clockwise seen from +z: area 3.
-        let pts = [(0., 0.), (2., 0.), (2., 1.), (1., 1.), (1., 2.), (0., 2.)]
-            .map(|(x, y)| DVec3::new(x, y, 0.0));
+        let pts = [(0., 0.), (2., 0.), (2., 1.), (1., 1.), (1., 2.), (0., 2.)].map(|(x, y)| DVec3::new(x, y, 0.0));
         let (t, dropped) = triangulate_polygon(&pts);
         assert_eq!(dropped, 0);
         assert_eq!(t.len(), 4);
@@ -238,11 +237,8 @@ mod tests {
     #[test]
     fn polygon_with_hole_by_seam() {
         // 4x4 square with a 2x2 hole joined by a seam from (0,0)→(1,1).
-        let p = [
-            (0., 0.), (4., 0.), (4., 4.), (0., 4.), (0., 0.),
-            (1., 1.), (1., 3.), (3., 3.), (3., 1.), (1., 1.),
-        ]
-        .map(|(x, y)| DVec3::new(x, y, 0.0));
+        let p = [(0., 0.), (4., 0.), (4., 4.), (0., 4.), (0., 0.), (1., 1.), (1., 3.), (3., 3.), (3., 1.), (1., 1.)]
+            .map(|(x, y)| DVec3::new(x, y, 0.0));
         let (t, _) = triangulate_polygon(&p);
         assert!((area(&t).z - 12.0).abs() < 1e-9, "area {}", area(&t).z);
     }

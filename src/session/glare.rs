@@ -89,7 +89,8 @@ fn box_filter(lum: &[f32], valid: &[bool], w: usize, h: usize, r: usize) -> Vec<
             for x in 0..w {
                 let (mut s, mut c) = (0.0f32, 0.0f32);
                 for d in -(r as isize)..=(r as isize) {
-                    let (xx, yy) = if horizontal { (x as isize + d, row as isize) } else { (x as isize, row as isize + d) };
+                    let (xx, yy) =
+                        if horizontal { (x as isize + d, row as isize) } else { (x as isize, row as isize + d) };
                     if xx < 0 || yy < 0 || xx >= w as isize || yy >= h as isize {
                         continue;
                     }
@@ -141,11 +142,8 @@ pub fn estimate(
         let det_img = LuminanceImage::new(w, h, box_filter(lum, &valid, w, h, r), view)?;
         let detected = evaluate(&det_img, geom, opts)?;
         let cap = (detected.threshold * 0.999) as f32;
-        let hybrid: Vec<f32> = lum
-            .iter()
-            .zip(&detected.pixel_source)
-            .map(|(&l, &s)| if s >= 0 { l } else { l.min(cap) })
-            .collect();
+        let hybrid: Vec<f32> =
+            lum.iter().zip(&detected.pixel_source).map(|(&l, &s)| if s >= 0 { l } else { l.min(cap) }).collect();
         let hybrid_img = LuminanceImage::new(w, h, hybrid, view)?;
         let o = GlareOptions { external_ev: Some(plain.ev), ..opts.clone() };
         let mut res = evaluate(&hybrid_img, geom, &o)?;
@@ -202,7 +200,9 @@ fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -
             .sources
             .iter()
             .zip(src_se)
-            .map(|(s, se)| (8.0 / LN_10 * 2.0 * s.luminance * s.omega / s.position_index.powi(2) / ugr_sum * se).powi(2))
+            .map(|(s, se)| {
+                (8.0 / LN_10 * 2.0 * s.luminance * s.omega / s.position_index.powi(2) / ugr_sum * se).powi(2)
+            })
             .sum();
         var.sqrt()
     } else {
@@ -211,7 +211,12 @@ fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -
     (dgp_se, ugr_se)
 }
 
-fn region_estimate(img: &LuminanceImage, geom: &PixelGeometry, variance: &[f32], reg: &SessionRegion) -> Result<RegionEstimate> {
+fn region_estimate(
+    img: &LuminanceImage,
+    geom: &PixelGeometry,
+    variance: &[f32],
+    reg: &SessionRegion,
+) -> Result<RegionEstimate> {
     let (w, h) = (geom.width(), geom.height());
     let tal = crate::metrics::region_luminance(img, geom, &reg.region)?.mean;
     let tal_se = region_std_error(geom, variance, &reg.region);

@@ -331,7 +331,11 @@ impl Drop for Session {
 }
 
 fn image_radiance(img: &Image) -> Vec<[f32; 3]> {
-    if img.acc.passes == 0 { img.preview.clone() } else { (0..img.acc.width * img.acc.height).map(|i| img.acc.mean(i)).collect() }
+    if img.acc.passes == 0 {
+        img.preview.clone()
+    } else {
+        (0..img.acc.width * img.acc.height).map(|i| img.acc.mean(i)).collect()
+    }
 }
 
 impl Inner {
@@ -347,7 +351,13 @@ impl Inner {
         let st = self.state.lock();
         let (frames_total, scene_version, converged) =
             st.image.as_ref().map_or((0, 0, false), |i| (i.frames, i.version, i.converged));
-        FrameInfo { frames_rendered: rendered, frames_total, elapsed_ms: elapsed.as_secs_f64() * 1e3, scene_version, converged }
+        FrameInfo {
+            frames_rendered: rendered,
+            frames_total,
+            elapsed_ms: elapsed.as_secs_f64() * 1e3,
+            scene_version,
+            converged,
+        }
     }
 
     /// Render one frame of the current scene version and view. Returns false when the frame
@@ -367,7 +377,8 @@ impl Inner {
                 let camera = Camera::new(&st.view, o.width, o.height)?;
                 // Which pixels see a sun depends only on the view and the sun directions: an
                 // edit of the geometry keeps them (finding them scans every pixel).
-                let sun_key: Vec<[f32; 6]> = snap.prepared.env.suns().map(|(d, r)| [d.dir.x, d.dir.y, d.dir.z, r.x, r.y, r.z]).collect();
+                let sun_key: Vec<[f32; 6]> =
+                    snap.prepared.env.suns().map(|(d, r)| [d.dir.x, d.dir.y, d.dir.z, r.x, r.y, r.z]).collect();
                 let suns = match &st.suns {
                     Some((g, k, p)) if *g == st.generation && *k == sun_key => p.clone(),
                     _ => {
@@ -384,7 +395,8 @@ impl Inner {
         };
         let pixels = if frame_no == 0 {
             let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
-            Renderer::with_sun_pixels(&snap.prepared, camera, &trace, o.seed, suns.clone()).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
+            Renderer::with_sun_pixels(&snap.prepared, camera, &trace, o.seed, suns.clone())
+                .pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
         } else {
             Renderer::with_sun_pixels(&snap.prepared, camera, &o.trace, o.seed, suns.clone()).pass(frame_no - 1)
         };
@@ -458,7 +470,10 @@ impl Inner {
             }
             let Some((_, geom)) = st.geometry.clone() else { return Err(Error::invalid("no view")) };
             let (lum, var) = if img.acc.passes == 0 {
-                (img.preview.iter().map(|&c| crate::image::display::luminance(c)).collect(), vec![0.0; img.preview.len()])
+                (
+                    img.preview.iter().map(|&c| crate::image::display::luminance(c)).collect(),
+                    vec![0.0; img.preview.len()],
+                )
             } else {
                 (img.acc.luminance_image(), img.acc.variance_image())
             };

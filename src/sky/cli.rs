@@ -24,18 +24,14 @@ impl<'a> Args<'a> {
     /// The value following option `opt`, parsed as a finite real number.
     pub fn real(&mut self, opt: &str, what: &str) -> Result<f64, String> {
         let prog = self.prog;
-        let v = self
-            .next()
-            .ok_or_else(|| format!("{prog}: {opt} expects {what}, but the command line ends"))?;
+        let v = self.next().ok_or_else(|| format!("{prog}: {opt} expects {what}, but the command line ends"))?;
         parse_real(v).ok_or_else(|| format!("{prog}: {opt} expects {what}, got '{v}'"))
     }
 
     /// The value following option `opt`, parsed as an integer.
     pub fn int(&mut self, opt: &str, what: &str) -> Result<i32, String> {
         let prog = self.prog;
-        let v = self
-            .next()
-            .ok_or_else(|| format!("{prog}: {opt} expects {what}, but the command line ends"))?;
+        let v = self.next().ok_or_else(|| format!("{prog}: {opt} expects {what}, but the command line ends"))?;
         parse_int(v).ok_or_else(|| format!("{prog}: {opt} expects {what}, got '{v}'"))
     }
 }

@@ -78,27 +78,12 @@ pub(crate) fn sky_output_to_rad(out: &SkyOutput) -> String {
         if perez && perez_sun_is_literal_zero(out, &sun.radiance) {
             s.push_str("3 0.0 0.0 0.0\n");
         } else {
-            s.push_str(&format!(
-                "3 {} {} {}\n",
-                c_exp(r, 3),
-                c_exp(g, 3),
-                c_exp(b, 3)
-            ));
+            s.push_str(&format!("3 {} {} {}\n", c_exp(r, 3), c_exp(g, 3), c_exp(b, 3)));
         }
         let d = sun.direction;
         // gensky writes the angle as the literal "0.5", gendaylit with %f.
-        let angle = if perez {
-            c_f(sun.angle_deg)
-        } else {
-            format!("{}", sun.angle_deg)
-        };
-        s.push_str(&format!(
-            "\nsolar source sun\n0\n0\n4 {} {} {} {}\n",
-            c_f(d.x),
-            c_f(d.y),
-            c_f(d.z),
-            angle
-        ));
+        let angle = if perez { c_f(sun.angle_deg) } else { format!("{}", sun.angle_deg) };
+        s.push_str(&format!("\nsolar source sun\n0\n0\n4 {} {} {} {}\n", c_f(d.x), c_f(d.y), c_f(d.z), angle));
     }
     match &out.sky {
         SkyFunction::SkyBright { args } => {

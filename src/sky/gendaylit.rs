@@ -81,16 +81,8 @@ const DIRECT_EFFICACY: [[f64; 4]; 8] = [
 
 /// Zenith angles (degrees) and their counts in gendaylit's 145-direction
 /// normalisation grid; azimuths step by 360/count.
-const NORM_RINGS: [(f32, u32); 8] = [
-    (84.0, 30),
-    (72.0, 30),
-    (60.0, 24),
-    (48.0, 24),
-    (36.0, 18),
-    (24.0, 12),
-    (12.0, 6),
-    (0.0, 1),
-];
+const NORM_RINGS: [(f32, u32); 8] =
+    [(84.0, 30), (72.0, 30), (60.0, 24), (48.0, 24), (36.0, 18), (24.0, 12), (12.0, 6), (0.0, 1)];
 
 /// Which pair of values the sky is computed from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,10 +165,7 @@ fn atof_prefix(s: &str) -> f64 {
             end = k;
         }
     }
-    std::str::from_utf8(&b[..end])
-        .ok()
-        .and_then(|t| t.parse().ok())
-        .unwrap_or(0.0)
+    std::str::from_utf8(&b[..end]).ok().and_then(|t| t.parse().ok()).unwrap_or(0.0)
 }
 
 fn parse(args: &[String]) -> Result<State, String> {
@@ -186,10 +175,7 @@ fn parse(args: &[String]) -> Result<State, String> {
         return Err("gendaylit: -defaults only lists option defaults and produces no sky".into());
     }
     if args.len() < 3 {
-        return Err(format!(
-            "gendaylit: arg count: expected at least 3 arguments, got {} ({USAGE})",
-            args.len()
-        ));
+        return Err(format!("gendaylit: arg count: expected at least 3 arguments, got {} ({USAGE})", args.len()));
     }
     let mut s = State {
         site: Site::default(),
@@ -236,10 +222,7 @@ fn parse(args: &[String]) -> Result<State, String> {
         // Read with atof like gendaylit: "10:30" is hour 10, zones are ignored.
         s.hour = atof_prefix(&args[2]);
         if !(0.0..24.0).contains(&s.hour) {
-            return Err(format!(
-                "gendaylit: bad hour '{}' (expected 0 <= hour < 24)",
-                args[2]
-            ));
+            return Err(format!("gendaylit: bad hour '{}' (expected 0 <= hour < 24)", args[2]));
         }
         s.solar_time_given = args[2].starts_with('+');
         a.pos = 3;
@@ -248,9 +231,7 @@ fn parse(args: &[String]) -> Result<State, String> {
         let mut chars = opt.chars();
         let sign = chars.next();
         if !matches!(sign, Some('-' | '+')) {
-            return Err(format!(
-                "gendaylit: bad option '{opt}' (options start with - or +)"
-            ));
+            return Err(format!("gendaylit: bad option '{opt}' (options start with - or +)"));
         }
         let plus = sign == Some('+');
         // Like gendaylit, only the letter after the sign selects the option.
@@ -258,11 +239,7 @@ fn parse(args: &[String]) -> Result<State, String> {
             Some('d') => {
                 let td = a.real(opt, "a dew point temperature in degrees C")?;
                 // gendaylit silently falls back to the default outside [-40, 40].
-                s.dew_point = if (-40.0..=40.0).contains(&td) {
-                    td
-                } else {
-                    DEFAULT_DEW_POINT
-                };
+                s.dew_point = if (-40.0..=40.0).contains(&td) { td } else { DEFAULT_DEW_POINT };
             }
             Some('s') => {
                 s.cloudy = false;
@@ -297,13 +274,9 @@ fn parse(args: &[String]) -> Result<State, String> {
             }
             Some('g') => s.ground_refl = a.real(opt, "a ground reflectance")?,
             Some('a') => s.site.latitude = a.real(opt, "a latitude in degrees")? * (PI / 180.0),
-            Some('o') => {
-                s.site.longitude =
-                    a.real(opt, "a longitude in degrees (west positive)")? * (PI / 180.0)
-            }
+            Some('o') => s.site.longitude = a.real(opt, "a longitude in degrees (west positive)")? * (PI / 180.0),
             Some('m') => {
-                s.site.meridian =
-                    a.real(opt, "a standard meridian in degrees (west positive)")? * (PI / 180.0)
+                s.site.meridian = a.real(opt, "a standard meridian in degrees (west positive)")? * (PI / 180.0)
             }
             Some('O') => {
                 // atof then truncation to int, as gendaylit does
@@ -317,26 +290,17 @@ fn parse(args: &[String]) -> Result<State, String> {
             Some('W') => {
                 s.input = Input::Irradiance;
                 s.direct_irr = a.real(opt, "a direct normal irradiance in W/m2")?;
-                s.diffuse_irr = a.real(
-                    opt,
-                    "a direct normal and a diffuse horizontal irradiance in W/m2",
-                )?;
+                s.diffuse_irr = a.real(opt, "a direct normal and a diffuse horizontal irradiance in W/m2")?;
             }
             Some('L') => {
                 s.input = Input::Illuminance;
                 s.direct_ill = a.real(opt, "a direct normal illuminance in lux")?;
-                s.diffuse_ill = a.real(
-                    opt,
-                    "a direct normal and a diffuse horizontal illuminance in lux",
-                )?;
+                s.diffuse_ill = a.real(opt, "a direct normal and a diffuse horizontal illuminance in lux")?;
             }
             Some('G') => {
                 s.input = Input::HorizontalIrradiance;
                 s.direct_irr = a.real(opt, "a direct horizontal irradiance in W/m2")?;
-                s.diffuse_irr = a.real(
-                    opt,
-                    "a direct horizontal and a diffuse horizontal irradiance in W/m2",
-                )?;
+                s.diffuse_irr = a.real(opt, "a direct horizontal and a diffuse horizontal irradiance in W/m2")?;
             }
             Some('E') => {
                 s.input = Input::Global;
@@ -367,16 +331,10 @@ fn efficacy_bin(epsilon: f64, top: f64) -> Option<usize> {
 /// Perez a..e for solar zenith `z` (radians), clearness and brightness.
 fn perez_coefficients(z: f64, epsilon: f64, delta: f64) -> Result<[f64; 5], String> {
     if !(SKY_CLEAR_INF..SKY_CLEAR_SUP).contains(&epsilon) && !epsilon.is_nan() {
-        return Err(format!(
-            "gendaylit: epsilon {epsilon} out of range [1, 12.01) in the Perez model"
-        ));
+        return Err(format!("gendaylit: epsilon {epsilon} out of range [1, 12.01) in the Perez model"));
     }
     // Perez's correction: a floor on delta for intermediate clearness.
-    let delta = if epsilon > 1.065 && epsilon < 2.8 && delta < 0.2 {
-        0.2
-    } else {
-        delta
-    };
+    let delta = if epsilon > 1.065 && epsilon < 2.8 && delta < 0.2 { 0.2 } else { delta };
     let bin = numlin(epsilon);
     let x = |k: usize, j: usize| f64::from(COEFF_PEREZ[20 * bin + 4 * k + j]);
     let lin = |k: usize| x(k, 0) + x(k, 1) * z + delta * (x(k, 2) + x(k, 3) * z);
@@ -390,8 +348,7 @@ fn perez_coefficients(z: f64, epsilon: f64, delta: f64) -> Result<[f64; 5], Stri
 
 /// Relative Perez luminance at zenith angle `dzeta`, angle `gamma` from the sun.
 fn relative_luminance(c: &[f64; 5], dzeta: f64, gamma: f64) -> f64 {
-    (1.0 + c[0] * (c[1] / dzeta.cos()).exp())
-        * (1.0 + c[2] * (c[3] * gamma).exp() + c[4] * gamma.cos() * gamma.cos())
+    (1.0 + c[0] * (c[1] / dzeta.cos()).exp()) * (1.0 + c[2] * (c[3] * gamma).exp() + c[4] * gamma.cos() * gamma.cos())
 }
 
 impl State {
@@ -413,11 +370,7 @@ impl State {
 
     fn eccentricity(&self) -> f64 {
         let g = 2.0 * PI * (self.daynumber - 1.0) / 365.0;
-        1.00011
-            + 0.034221 * g.cos()
-            + 0.00128 * g.sin()
-            + 0.000719 * (2.0 * g).cos()
-            + 0.000077 * (2.0 * g).sin()
+        1.00011 + 0.034221 * g.cos() + 0.00128 * g.sin() + 0.000719 * (2.0 * g).cos() + 0.000077 * (2.0 * g).sin()
     }
 
     /// Kasten air mass; like gendaylit it clamps the stored zenith to 90°.
@@ -457,18 +410,13 @@ impl State {
             return Err(ErrorSky); // "sky clearness too high"
         };
         let [a, b, c, d] = DIFFUSE_EFFICACY[bin];
-        Ok(a + b * self.atm_preci_water
-            + c * (self.sunzenith * PI / 180.0).cos()
-            + d * self.delta.ln())
+        Ok(a + b * self.atm_preci_water + c * (self.sunzenith * PI / 180.0).cos() + d * self.delta.ln())
     }
 
     fn direct_efficacy(&self) -> Result<f64, ErrorSky> {
         let bin = efficacy_bin(self.epsilon, 12.1).ok_or(ErrorSky)?;
         let [a, b, c, d] = DIRECT_EFFICACY[bin];
-        let v = a
-            + b * self.atm_preci_water
-            + c * (5.73 * self.sunzenith * PI / 180.0 - 5.0).exp()
-            + d * self.delta;
+        let v = a + b * self.atm_preci_water + c * (5.73 * self.sunzenith * PI / 180.0 - 5.0).exp() + d * self.delta;
         Ok(v.max(0.0))
     }
 
@@ -533,10 +481,7 @@ impl State {
         let (mut test1, mut test2) = (0.1, 0.1);
         let mut counter = 0;
         let out_of_range = |s: &State| {
-            (
-                s.epsilon < SKY_CLEAR_INF || s.epsilon > SKY_CLEAR_SUP,
-                s.delta < SKY_BRIG_INF || s.delta > SKY_BRIG_SUP,
-            )
+            (s.epsilon < SKY_CLEAR_INF || s.epsilon > SKY_CLEAR_SUP, s.delta < SKY_BRIG_INF || s.delta > SKY_BRIG_SUP)
         };
         loop {
             let (eps_out, delta_out) = out_of_range(self);
@@ -553,11 +498,7 @@ impl State {
             counter += 1;
             self.diffuse_irr = self.diffuse_ill / self.diffuse_efficacy()?;
             let d_eff = self.direct_efficacy()?;
-            self.direct_irr = if d_eff < 0.1 {
-                0.0
-            } else {
-                self.direct_ill / d_eff
-            };
+            self.direct_irr = if d_eff < 0.1 { 0.0 } else { self.direct_ill / d_eff };
             self.delta = self.sky_brightness();
             self.epsilon = self.sky_clearness();
             self.clamp_parameters();
@@ -577,14 +518,7 @@ impl State {
     /// Solar position from the date, with gendaylit's night test and the
     /// `-i` interval correction near sunrise and sunset.
     fn position_from_date(&mut self) -> Result<Result<(), ErrorSky>, String> {
-        let p = solar_position(
-            &self.site,
-            self.year,
-            self.month,
-            self.day,
-            self.hour,
-            self.solar_time_given,
-        );
+        let p = solar_position(&self.site, self.year, self.month, self.day, self.hour, self.solar_time_given);
         let sd = p.declination;
         self.st = p.solar_time;
         let (sunrise, sunset) = self.sunrise_sunset();
@@ -670,8 +604,7 @@ impl State {
             self.diffuse_irr = self.global_irr * (1.0 - 0.09 * kt);
         } else if kt <= 0.8 {
             self.diffuse_irr = self.global_irr
-                * (0.9511 - 0.1604 * kt + 4.388 * kt.powf(2.0) - 16.638 * kt.powf(3.0)
-                    + 12.336 * kt.powf(4.0));
+                * (0.9511 - 0.1604 * kt + 4.388 * kt.powf(2.0) - 16.638 * kt.powf(3.0) + 12.336 * kt.powf(4.0));
         } else if kt < 1.0 {
             self.diffuse_irr = self.global_irr * 0.165;
         }
@@ -683,9 +616,7 @@ impl State {
             c_fixed(self.direct_irr, 3),
             c_fixed(self.diffuse_irr, 3)
         ));
-        self.warn_comment(
-            "WARNING: the -E option is only recommended for a rough estimation!".into(),
-        );
+        self.warn_comment("WARNING: the -E option is only recommended for a rough estimation!".into());
         self.direct_irr /= self.altitude.sin();
     }
 
@@ -702,10 +633,7 @@ impl State {
                 let gamma = if cg > 1.0 && cg < 1.1 {
                     0.0
                 } else if cg > 1.1 {
-                    return Err(
-                        "gendaylit: error in calculation of gamma (angle between point and sun)"
-                            .into(),
-                    );
+                    return Err("gendaylit: error in calculation of gamma (angle between point and sun)".into());
                 } else {
                     cg.acos()
                 };
@@ -717,8 +645,7 @@ impl State {
     }
 
     fn solar_position_comments(&mut self) {
-        self.comments
-            .push(format!("Local solar time: {}", c_fixed(self.st, 2)));
+        self.comments.push(format!("Local solar time: {}", c_fixed(self.st, 2)));
         self.comments.push(format!(
             "Solar altitude and azimuth: {} {}",
             c_fixed(self.altitude.to_degrees_c(), 1),
@@ -732,22 +659,14 @@ impl State {
         self.solar_position_comments();
         let mut args = vec![0.0; 7];
         args.extend([d.x, d.y, d.z]);
-        SkyOutput {
-            command,
-            comments: self.comments,
-            sun: None,
-            sky: SkyFunction::PerezLum { args },
-        }
+        SkyOutput { command, comments: self.comments, sun: None, sky: SkyFunction::PerezLum { args } }
     }
 }
 
 /// Run gendaylit with its arguments (without the program name).
 pub fn gendaylit(args: &[String]) -> Result<SkyOutput, String> {
     let mut s = parse(args)?;
-    let command = std::iter::once("gendaylit")
-        .chain(args.iter().map(String::as_str))
-        .collect::<Vec<_>>()
-        .join(" ");
+    let command = std::iter::once("gendaylit").chain(args.iter().map(String::as_str)).collect::<Vec<_>>().join(" ");
 
     if s.month != 0 && s.position_from_date()?.is_err() {
         return Ok(s.error_sky(command));
@@ -770,9 +689,7 @@ pub fn gendaylit(args: &[String]) -> Result<SkyOutput, String> {
         1 => s.diffuse_irr / integral,
         2 => s.diffuse_ill / integral,
         o => {
-            return Err(format!(
-                "gendaylit: wrong output specification -O {o} (expected 0, 1 or 2)"
-            ));
+            return Err(format!("gendaylit: wrong output specification -O {o} (expected 0, 1 or 2)"));
         }
     };
     // Sun disc solid angle, from the half angle.
@@ -805,9 +722,7 @@ pub fn gendaylit(args: &[String]) -> Result<SkyOutput, String> {
     }
 
     if s.colour && !(s.epsilon < 4.5 && s.epsilon > 1.065) {
-        return Err(
-            "gendaylit: -C colour output (colorfunc with perezlum_c.cal) is not supported".into(),
-        );
+        return Err("gendaylit: -C colour output (colorfunc with perezlum_c.cal) is not supported".into());
     }
 
     s.solar_position_comments();
@@ -818,23 +733,14 @@ pub fn gendaylit(args: &[String]) -> Result<SkyOutput, String> {
         c_fixed(s.atm_preci_water, 4)
     ));
     let sun = s.dosun.then_some(SunOutput {
-        radiance: if has_direct {
-            [solar_radiance; 3]
-        } else {
-            [0.0; 3]
-        },
+        radiance: if has_direct { [solar_radiance; 3] } else { [0.0; 3] },
         direction: sundir,
         angle_deg: 2.0 * HALF_SUN_ANGLE,
     });
     let mut sky_args = vec![diffnorm, ground];
     sky_args.extend(c);
     sky_args.extend([sundir.x, sundir.y, sundir.z]);
-    Ok(SkyOutput {
-        command,
-        comments: s.comments,
-        sun,
-        sky: SkyFunction::PerezLum { args: sky_args },
-    })
+    Ok(SkyOutput { command, comments: s.comments, sun, sky: SkyFunction::PerezLum { args: sky_args } })
 }
 
 #[cfg(test)]
@@ -864,38 +770,31 @@ mod tests {
 
     #[test]
     fn night_gives_error_sky() {
-        let out = gendaylit(&s(&[
-            "3", "21", "2", "-a", "42.36", "-o", "71.06", "-m", "75", "-W", "800", "100",
-        ]))
-        .unwrap();
+        let out =
+            gendaylit(&s(&["3", "21", "2", "-a", "42.36", "-o", "71.06", "-m", "75", "-W", "800", "100"])).unwrap();
         assert!(out.sun.is_none());
-        assert!(out.to_rad().contains(
-            "10 0.00 0.00  0.000 0.000 0.000 0.000 0.000  0.531229 0.565625 -0.630764 \n"
-        ));
+        assert!(out.to_rad().contains("10 0.00 0.00  0.000 0.000 0.000 0.000 0.000  0.531229 0.565625 -0.630764 \n"));
     }
 
     #[test]
     fn bad_arguments() {
         let e = gendaylit(&s(&["3", "21", "10", "-W", "800"])).unwrap_err();
         assert!(e.contains("-W"), "{e}");
-        assert!(
-            gendaylit(&s(&["3", "21", "25"]))
-                .unwrap_err()
-                .contains("bad hour")
-        );
+        assert!(gendaylit(&s(&["3", "21", "25"])).unwrap_err().contains("bad hour"));
         assert!(gendaylit(&s(&["3", "21", "10", "-W", "800", "100", "-O", "3"])).is_err());
     }
 
     #[test]
     fn boston_text() {
-        let out = gendaylit(&s(&[
-            "3", "21", "10", "-a", "42.36", "-o", "71.06", "-m", "75", "-W", "800", "100",
-        ]))
-        .unwrap();
+        let out =
+            gendaylit(&s(&["3", "21", "10", "-a", "42.36", "-o", "71.06", "-m", "75", "-W", "800", "100"])).unwrap();
         let t = out.to_rad();
         assert!(t.contains("3 6.722e+06 6.722e+06 6.722e+06\n"), "{t}");
-        assert!(t.contains(
-            "10 3.540e+01 2.209e+01 -0.975097 -0.212982 14.626482 -3.909716 0.586715 0.468082 -0.600602 0.648210 \n"
-        ), "{t}");
+        assert!(
+            t.contains(
+                "10 3.540e+01 2.209e+01 -0.975097 -0.212982 14.626482 -3.909716 0.586715 0.468082 -0.600602 0.648210 \n"
+            ),
+            "{t}"
+        );
     }
 }

@@ -89,9 +89,7 @@ pub struct Hour {
 
 /// Parse gensky's hour: `[+]H[.frac|:MM][ZONE]`.
 pub fn parse_hour(s: &str) -> Result<Hour, String> {
-    let bad = || {
-        format!("gensky: bad time format: '{s}' (expected e.g. 10, 10.5, 10:30, +12 or 10:30EDT)")
-    };
+    let bad = || format!("gensky: bad time format: '{s}' (expected e.g. 10, 10.5, 10:30, +12 or 10:30EDT)");
     let (solar, body) = match s.strip_prefix('+') {
         Some(rest) => (true, rest),
         None => (false, s),
@@ -102,17 +100,9 @@ pub fn parse_hour(s: &str) -> Result<Hour, String> {
     let mut rest = &body[int_end..];
     let hour = if let Some(after) = rest.strip_prefix(':') {
         let n = digits_end(after);
-        let minutes = if n == 0 {
-            0.0
-        } else {
-            f64::from(parse_int(&after[..n]).ok_or_else(bad)?)
-        };
+        let minutes = if n == 0 { 0.0 } else { f64::from(parse_int(&after[..n]).ok_or_else(bad)?) };
         rest = &after[n..];
-        let h = if int_part.is_empty() {
-            0.0
-        } else {
-            f64::from(parse_int(int_part).ok_or_else(bad)?)
-        };
+        let h = if int_part.is_empty() { 0.0 } else { f64::from(parse_int(int_part).ok_or_else(bad)?) };
         h + minutes / 60.0
     } else {
         let mut end = int_end;
@@ -127,28 +117,17 @@ pub fn parse_hour(s: &str) -> Result<Hour, String> {
         num.parse::<f64>().map_err(|_| bad())?
     };
     if rest.is_empty() {
-        return Ok(Hour {
-            hour,
-            solar,
-            meridian: None,
-        });
+        return Ok(Hour { hour, solar, meridian: None });
     }
     if solar || !rest.starts_with(|c: char| c.is_ascii_alphabetic()) {
         return Err(bad());
     }
     let zone = rest.to_ascii_uppercase();
     match TIME_ZONES.iter().find(|(name, _)| *name == zone) {
-        Some(&(_, mer)) => Ok(Hour {
-            hour,
-            solar,
-            meridian: Some(mer * (PI / 180.0)),
-        }),
+        Some(&(_, mer)) => Ok(Hour { hour, solar, meridian: Some(mer * (PI / 180.0)) }),
         None => {
             let known: Vec<&str> = TIME_ZONES.iter().map(|(n, _)| *n).collect();
-            Err(format!(
-                "gensky: unknown time zone: {rest} (known time zones: {})",
-                known.join(" ")
-            ))
+            Err(format!("gensky: unknown time zone: {rest} (known time zones: {})", known.join(" ")))
         }
     }
 }
@@ -174,16 +153,12 @@ struct Options {
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
-    const USAGE: &str =
-        "usage: gensky month day hour [options] | gensky -ang altitude azimuth [options]";
+    const USAGE: &str = "usage: gensky month day hour [options] | gensky -ang altitude azimuth [options]";
     if args.len() == 1 && args[0] == "-defaults" {
         return Err("gensky: -defaults only lists option defaults and produces no sky".into());
     }
     if args.len() < 3 {
-        return Err(format!(
-            "gensky: arg count: expected at least 3 arguments, got {} ({USAGE})",
-            args.len()
-        ));
+        return Err(format!("gensky: arg count: expected at least 3 arguments, got {} ({USAGE})", args.len()));
     }
     let mut o = Options {
         month: 0,
@@ -227,9 +202,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         let mut chars = opt.chars();
         let sign = chars.next();
         if !matches!(sign, Some('-' | '+')) {
-            return Err(format!(
-                "gensky: bad option '{opt}' (options start with - or +)"
-            ));
+            return Err(format!("gensky: bad option '{opt}' (options start with - or +)"));
         }
         let plus = sign == Some('+');
         // Like gensky, only the letter after the sign selects the option.
@@ -246,21 +219,13 @@ fn parse(args: &[String]) -> Result<Options, String> {
             Some('u') => o.sky = SkyType::Uniform,
             Some('y') => o.year = a.int(opt, "a year")?,
             Some('r') => o.solar = Given::Radiance(a.real(opt, "a solar radiance in W/sr/m2")?),
-            Some('R') => {
-                o.solar = Given::Irradiance(a.real(opt, "a horizontal direct irradiance in W/m2")?)
-            }
+            Some('R') => o.solar = Given::Irradiance(a.real(opt, "a horizontal direct irradiance in W/m2")?),
             Some('b') => o.zenith = Given::Radiance(a.real(opt, "a zenith radiance in W/sr/m2")?),
-            Some('B') => {
-                o.zenith =
-                    Given::Irradiance(a.real(opt, "a horizontal diffuse irradiance in W/m2")?)
-            }
+            Some('B') => o.zenith = Given::Irradiance(a.real(opt, "a horizontal diffuse irradiance in W/m2")?),
             Some('t') => o.turbidity = a.real(opt, "a turbidity")?,
             Some('g') => o.ground_refl = a.real(opt, "a ground reflectance")?,
             Some('a') => o.site.latitude = a.real(opt, "a latitude in degrees")? * (PI / 180.0),
-            Some('o') => {
-                o.site.longitude =
-                    a.real(opt, "a longitude in degrees (west positive)")? * (PI / 180.0)
-            }
+            Some('o') => o.site.longitude = a.real(opt, "a longitude in degrees (west positive)")? * (PI / 180.0),
             Some('m') => {
                 let m = a.real(opt, "a standard meridian in degrees (west positive)")?;
                 // A time-zone suffix on the hour takes precedence.
@@ -291,8 +256,7 @@ pub(crate) fn clear_f2(altitude: f64) -> f64 {
 
 /// F2 normalisation for intermediate skies.
 pub(crate) fn intermediate_f2(altitude: f64) -> f64 {
-    (2.739 + 0.9891 * (0.3119 + 2.6 * altitude).sin())
-        * (-(PI / 2.0 - altitude) * (0.4441 + 1.48 * altitude)).exp()
+    (2.739 + 0.9891 * (0.3119 + 2.6 * altitude).sin()) * (-(PI / 2.0 - altitude) * (0.4441 + 1.48 * altitude)).exp()
 }
 
 /// Ratio of horizontal sky irradiance to π·zenith radiance, per sky type;
@@ -345,19 +309,11 @@ pub fn gensky(args: &[String]) -> Result<SkyOutput, String> {
         Given::Computed => {
             // Empirical zenith luminance in kcd/m², converted with the sky efficacy.
             let overcast_zenith = 8.6 * sundir.z + 0.123;
-            let mut z = if cloudy {
-                overcast_zenith
-            } else {
-                (1.376 * o.turbidity - 1.81) * altitude.tan() + 0.38
-            };
+            let mut z = if cloudy { overcast_zenith } else { (1.376 * o.turbidity - 1.81) * altitude.tan() + 0.38 };
             if o.sky == SkyType::Intermediate {
                 z = (z + overcast_zenith) / 2.0;
             }
-            if z < 0.0 {
-                0.0
-            } else {
-                z * (1000.0 / SKY_EFFICACY)
-            }
+            if z < 0.0 { 0.0 } else { z * (1000.0 / SKY_EFFICACY) }
         }
     };
 
@@ -376,11 +332,7 @@ pub fn gensky(args: &[String]) -> Result<SkyOutput, String> {
             Given::Computed => {
                 let s = 1.5e9 / SUN_EFFICACY * (1.147 - 0.147 / sundir.z.max(0.16));
                 // gensky's fudge factor for the intermediate sky's sun
-                if o.sky == SkyType::Intermediate {
-                    s * 0.15
-                } else {
-                    s
-                }
+                if o.sky == SkyType::Intermediate { s * 0.15 } else { s }
             }
         };
         ground += 6e-5 / PI * solar * sundir.z;
@@ -389,17 +341,10 @@ pub fn gensky(args: &[String]) -> Result<SkyOutput, String> {
     }
     ground *= o.ground_refl;
 
-    let sun = dosun.then_some(SunOutput {
-        radiance: [solar; 3],
-        direction: sundir,
-        angle_deg: 0.5,
-    });
+    let sun = dosun.then_some(SunOutput { radiance: [solar; 3], direction: sundir, angle_deg: 0.5 });
     let ty = f64::from(o.sky as i32);
-    let sky_args = if cloudy {
-        vec![ty, zenith, ground]
-    } else {
-        vec![ty, zenith, ground, f2, sundir.x, sundir.y, sundir.z]
-    };
+    let sky_args =
+        if cloudy { vec![ty, zenith, ground] } else { vec![ty, zenith, ground, f2, sundir.x, sundir.y, sundir.z] };
     Ok(SkyOutput {
         command: command_line("gensky", args),
         comments,
@@ -447,21 +392,9 @@ mod tests {
     fn bad_arguments_name_the_option() {
         let e = gensky(&s(&["3", "21", "10", "-a", "abc"])).unwrap_err();
         assert_eq!(e, "gensky: -a expects a latitude in degrees, got 'abc'");
-        assert!(
-            gensky(&s(&["13", "21", "10"]))
-                .unwrap_err()
-                .contains("bad month")
-        );
-        assert!(
-            gensky(&s(&["3", "21", "10", "-q"]))
-                .unwrap_err()
-                .contains("unknown option")
-        );
-        assert!(
-            gensky(&s(&["3", "21", "10", "-a"]))
-                .unwrap_err()
-                .contains("ends")
-        );
+        assert!(gensky(&s(&["13", "21", "10"])).unwrap_err().contains("bad month"));
+        assert!(gensky(&s(&["3", "21", "10", "-q"])).unwrap_err().contains("unknown option"));
+        assert!(gensky(&s(&["3", "21", "10", "-a"])).unwrap_err().contains("ends"));
         assert!(gensky(&s(&["3", "21"])).is_err());
     }
 
@@ -477,15 +410,9 @@ mod tests {
 
     #[test]
     fn clear_sky_text() {
-        let out = gensky(&s(&[
-            "3", "21", "10", "+s", "-a", "42.36", "-o", "71.06", "-m", "75",
-        ]))
-        .unwrap();
+        let out = gensky(&s(&["3", "21", "10", "+s", "-a", "42.36", "-o", "71.06", "-m", "75"])).unwrap();
         let text = out.to_rad();
         assert!(text.contains("3 6.636e+06 6.636e+06 6.636e+06\n"), "{text}");
-        assert!(
-            text.contains("7 1 8.419e+00 1.930e+01 5.053e-01 0.468082 -0.600602 0.648210\n"),
-            "{text}"
-        );
+        assert!(text.contains("7 1 8.419e+00 1.930e+01 5.053e-01 0.468082 -0.600602 0.648210\n"), "{text}");
     }
 }

@@ -59,15 +59,11 @@ impl SkyFunction {
         match (func, base) {
             ("skybr", "skybright.cal") => {
                 skyfunc::check_skybright_args(args)?;
-                Ok(SkyFunction::SkyBright {
-                    args: args.to_vec(),
-                })
+                Ok(SkyFunction::SkyBright { args: args.to_vec() })
             }
             ("skybright", "perezlum.cal") => {
                 skyfunc::check_perezlum_args(args)?;
-                Ok(SkyFunction::PerezLum {
-                    args: args.to_vec(),
-                })
+                Ok(SkyFunction::PerezLum { args: args.to_vec() })
             }
             _ => Err(format!(
                 "sky function '{func}' from '{file}' is not supported \
@@ -103,8 +99,6 @@ pub fn run_sky_command(program: &str, args: &[String]) -> Result<SkyOutput, Stri
     match base {
         "gensky" => gensky::gensky(args),
         "gendaylit" => gendaylit::gendaylit(args),
-        _ => Err(format!(
-            "unknown sky program '{program}' (expected gensky or gendaylit)"
-        )),
+        _ => Err(format!("unknown sky program '{program}' (expected gensky or gendaylit)")),
     }
 }

@@ -37,9 +37,7 @@ fn exp_floored(x: f64) -> f64 {
 fn unit_dir(dir: DVec3, who: &str) -> Result<DVec3, String> {
     let len = dir.length();
     if !(len.is_finite() && len > 0.0) {
-        return Err(format!(
-            "{who}: direction must be a finite non-zero vector, got {dir}"
-        ));
+        return Err(format!("{who}: direction must be a finite non-zero vector, got {dir}"));
     }
     Ok(dir / len)
 }
@@ -59,12 +57,8 @@ pub fn check_skybright_args(args: &[f64]) -> Result<(), String> {
             args.len()
         ));
     }
-    let ty = sky_type(args[0]).ok_or_else(|| {
-        format!(
-            "skybright.cal: sky type (A1) must be 1, 2, 3 or 4, got {}",
-            args[0]
-        )
-    })?;
+    let ty = sky_type(args[0])
+        .ok_or_else(|| format!("skybright.cal: sky type (A1) must be 1, 2, 3 or 4, got {}", args[0]))?;
     if (ty == 1 || ty == 4) && args.len() != 7 {
         return Err(format!(
             "skybright.cal: sky type {ty} needs 7 real arguments (type zenith ground F2 sx sy sz), got {}",
@@ -99,21 +93,13 @@ pub fn skybright(args: &[f64], dir: DVec3) -> Result<f64, String> {
             let gamma = acos_clamped(cosgamma);
             if ty == 1 {
                 // CIE clear sky
-                let horizon = if d.z - 0.01 > 0.0 {
-                    1.0 - (-0.32 / d.z).exp()
-                } else {
-                    1.0
-                };
-                zenith * (0.91 + 10.0 * (-3.0 * gamma).exp() + 0.45 * cosgamma * cosgamma) * horizon
-                    / f2
+                let horizon = if d.z - 0.01 > 0.0 { 1.0 - (-0.32 / d.z).exp() } else { 1.0 };
+                zenith * (0.91 + 10.0 * (-3.0 * gamma).exp() + 0.45 * cosgamma * cosgamma) * horizon / f2
             } else {
                 // CIE intermediate sky
                 let zt = acos_clamped(args[6]);
                 let eta = acos_clamped(d.z);
-                zenith
-                    * ((1.35 * (5.631 - 3.59 * eta).sin() + 3.12) * (4.396 - 2.6 * zt).sin() + 6.37
-                        - eta)
-                    / 2.326
+                zenith * ((1.35 * (5.631 - 3.59 * eta).sin() + 3.12) * (4.396 - 2.6 * zt).sin() + 6.37 - eta) / 2.326
                     * (gamma * -0.563 * ((2.629 - eta) * (1.562 - zt) + 0.812)).exp()
                     / f2
             }
@@ -134,9 +120,7 @@ pub fn perezlum(args: &[f64], dir: DVec3) -> Result<f64, String> {
     let gamma = acos_clamped(cosgamma);
     // Below Dz = 0.01 the gradation term is frozen at its Dz = 0.01 value.
     let dz = if d.z - 0.01 > 0.0 { d.z } else { 0.01 };
-    let sky = norm
-        * (1.0 + a * exp_floored(b / dz))
-        * (1.0 + c * exp_floored(dd * gamma) + e * cosgamma * cosgamma);
+    let sky = norm * (1.0 + a * exp_floored(b / dz)) * (1.0 + c * exp_floored(dd * gamma) + e * cosgamma * cosgamma);
     Ok(horizon_blend(d.z, sky, ground))
 }
 

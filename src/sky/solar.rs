@@ -21,11 +21,7 @@ pub struct Site {
 impl Default for Site {
     /// RADIANCE's built-in site (San Francisco area).
     fn default() -> Self {
-        Site {
-            latitude: 0.66,
-            longitude: 2.13,
-            meridian: 120.0 * (PI / 180.0),
-        }
+        Site { latitude: 0.66, longitude: 2.13, meridian: 120.0 * (PI / 180.0) }
     }
 }
 
@@ -40,8 +36,7 @@ pub fn jdate(month: i32, day: i32) -> i32 {
 /// the meridian/longitude offset).
 pub fn stadj(site: &Site, jd: i32) -> f64 {
     let jd = f64::from(jd);
-    0.170 * ((4.0 * PI / 373.0) * (jd - 80.0)).sin()
-        - 0.129 * ((2.0 * PI / 355.0) * (jd - 8.0)).sin()
+    0.170 * ((4.0 * PI / 373.0) * (jd - 80.0)).sin() - 0.129 * ((2.0 * PI / 355.0) * (jd - 8.0)).sin()
         + (12.0 / PI) * (site.meridian - site.longitude)
 }
 
@@ -52,15 +47,13 @@ pub fn sdec(jd: i32) -> f64 {
 
 /// Solar altitude from declination and solar time (hours).
 pub fn salt(site: &Site, sd: f64, st: f64) -> f64 {
-    (site.latitude.sin() * sd.sin() - site.latitude.cos() * sd.cos() * (st * (PI / 12.0)).cos())
-        .asin()
+    (site.latitude.sin() * sd.sin() - site.latitude.cos() * sd.cos() * (st * (PI / 12.0)).cos()).asin()
 }
 
 /// Solar azimuth (from south, positive west) from declination and solar time.
 pub fn sazi(site: &Site, sd: f64, st: f64) -> f64 {
     let h = st * (PI / 12.0);
-    -(sd.cos() * h.sin())
-        .atan2(-site.latitude.cos() * sd.sin() - site.latitude.sin() * sd.cos() * h.cos())
+    -(sd.cos() * h.sin()).atan2(-site.latitude.cos() * sd.sin() - site.latitude.sin() * sd.cos() * h.cos())
 }
 
 /// Wrap `r` into [0, p) by repeated addition/subtraction, as sun.c does (so
@@ -126,43 +119,20 @@ pub struct SolarPosition {
 /// Solar position as gensky/gendaylit compute it. `year == 0` selects the
 /// simple IES algorithm (as RADIANCE does when `-y` is absent);
 /// `hour_is_solar` means `hour` is already solar time (a `+` prefix).
-pub fn solar_position(
-    site: &Site,
-    year: i32,
-    month: i32,
-    day: i32,
-    hour: f64,
-    hour_is_solar: bool,
-) -> SolarPosition {
+pub fn solar_position(site: &Site, year: i32, month: i32, day: i32, hour: f64, hour_is_solar: bool) -> SolarPosition {
     let (sd, st) = if year != 0 {
         let (sd, st) = msdec(site, mjdate(site, year, month, day, hour));
         (sd, if hour_is_solar { hour } else { st })
     } else {
         let jd = jdate(month, day);
-        (
-            sdec(jd),
-            if hour_is_solar {
-                hour
-            } else {
-                hour + stadj(site, jd)
-            },
-        )
+        (sdec(jd), if hour_is_solar { hour } else { hour + stadj(site, jd) })
     };
-    SolarPosition {
-        solar_time: st,
-        declination: sd,
-        altitude: salt(site, sd, st),
-        azimuth: sazi(site, sd, st),
-    }
+    SolarPosition { solar_time: st, declination: sd, altitude: salt(site, sd, st), azimuth: sazi(site, sd, st) }
 }
 
 /// Unit vector toward the sun in RADIANCE's frame (+X east, +Y north, +Z up).
 pub fn sun_direction(altitude: f64, azimuth: f64) -> DVec3 {
-    DVec3::new(
-        -azimuth.sin() * altitude.cos(),
-        -azimuth.cos() * altitude.cos(),
-        altitude.sin(),
-    )
+    DVec3::new(-azimuth.sin() * altitude.cos(), -azimuth.cos() * altitude.cos(), altitude.sin())
 }
 
 #[cfg(test)]
@@ -171,11 +141,7 @@ mod tests {
 
     fn boston() -> Site {
         let d = PI / 180.0;
-        Site {
-            latitude: 42.36 * d,
-            longitude: 71.06 * d,
-            meridian: 75.0 * d,
-        }
+        Site { latitude: 42.36 * d, longitude: 71.06 * d, meridian: 75.0 * d }
     }
 
     #[test]

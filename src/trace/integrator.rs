@@ -303,15 +303,7 @@ impl<'a> Tracer<'a> {
         let portal_fraction = if portals { 0.6 } else { 0.0 };
         let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
         let patch_depth = settings.sunlit_patch_depth;
-        Tracer {
-            scene,
-            settings,
-            sky,
-            portal_fraction,
-            indirect_portal_fraction,
-            patch_depth,
-            landings: None,
-        }
+        Tracer { scene, settings, sky, portal_fraction, indirect_portal_fraction, patch_depth, landings: None }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -422,7 +414,12 @@ impl<'a> Tracer<'a> {
                     let pdf = p_event * self.diffuse_direction_pdf(cos, portal_pdf);
                     let coef = if event == 0 { v.lobes.diffuse_reflect } else { v.lobes.diffuse_transmit };
                     throughput *= coef * (cos / PI / pdf);
-                    mis = Some(MisState { bsdf_pdf: pdf, portal_pdf, travelled: 0.0, patch: self.patch_active(&v, diffuse) });
+                    mis = Some(MisState {
+                        bsdf_pdf: pdf,
+                        portal_pdf,
+                        travelled: 0.0,
+                        patch: self.patch_active(&v, diffuse),
+                    });
                     diffuse += 1;
                     indirect = true;
                     dir
@@ -606,7 +603,10 @@ impl<'a> Tracer<'a> {
     /// it pays where sunlit areas dominate the indirect light, i.e. the first bounces.
     #[inline]
     fn patch_active(&self, v: &Vertex, diffuse: u32) -> bool {
-        diffuse <= self.patch_depth && diffuse < self.settings.max_diffuse_bounces && self.patch_possible() && v.lobes.has_diffuse()
+        diffuse <= self.patch_depth
+            && diffuse < self.settings.max_diffuse_bounces
+            && self.patch_possible()
+            && v.lobes.has_diffuse()
     }
 
     /// Whether the sunlit-patch strategy can run at all (at primary surfaces, the first it

@@ -83,7 +83,10 @@ fn sobol_2d(index: u32) -> (u32, u32) {
 /// The XOR of a byte table's entries for the four bytes of `x`.
 #[inline]
 fn by_bytes(t: &[[u32; 256]; 4], x: u32) -> u32 {
-    t[0][(x & 0xff) as usize] ^ t[1][((x >> 8) & 0xff) as usize] ^ t[2][((x >> 16) & 0xff) as usize] ^ t[3][(x >> 24) as usize]
+    t[0][(x & 0xff) as usize]
+        ^ t[1][((x >> 8) & 0xff) as usize]
+        ^ t[2][((x >> 16) & 0xff) as usize]
+        ^ t[3][(x >> 24) as usize]
 }
 
 #[inline]

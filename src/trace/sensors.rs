@@ -5,7 +5,7 @@
 
 use super::integrator::{PreparedScene, TraceSettings, Tracer};
 use super::rng::Sampler;
-use crate::color::{WHITE_EFFICACY, LUMINANCE_WEIGHTS};
+use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
 use crate::error::{Error, Result};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -80,7 +80,8 @@ impl Accumulator {
     }
     fn converged(&self, o: &SensorOptions) -> bool {
         self.n >= o.max_samples
-            || (self.n >= o.min_samples && self.std_error() <= (o.target_error * self.mean_lux()).max(o.absolute_error_lux))
+            || (self.n >= o.min_samples
+                && self.std_error() <= (o.target_error * self.mean_lux()).max(o.absolute_error_lux))
     }
 }
 
@@ -99,15 +100,17 @@ pub fn validate_sensors(sensors: &[Sensor]) -> Result<()> {
     Ok(())
 }
 
-pub fn compute_sensors(scene: &PreparedScene, sensors: &[Sensor], options: &SensorOptions) -> Result<Vec<SensorResult>> {
+pub fn compute_sensors(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+) -> Result<Vec<SensorResult>> {
     validate_sensors(sensors)?;
     let start = Instant::now();
     let deadline = options.time_budget.map(|b| start + b);
     let tracer = Tracer::new(scene, &options.trace);
-    let frame: Vec<(glam::Vec3, glam::Vec3)> = sensors
-        .iter()
-        .map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3()))
-        .collect();
+    let frame: Vec<(glam::Vec3, glam::Vec3)> =
+        sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect();
     let mut acc = vec![Accumulator::default(); sensors.len()];
     let round_samples = options.min_samples.max(2);
     loop {

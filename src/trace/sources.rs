@@ -258,11 +258,8 @@ impl Portals {
         let mut tris = Vec::new();
         let mut cdf = Vec::new();
         let mut acc = 0.0f32;
-        let is_portal: Vec<bool> = accel
-            .mesh_material
-            .iter()
-            .map(|&m| matches!(materials[m as usize].material, Material::Glass(_)))
-            .collect();
+        let is_portal: Vec<bool> =
+            accel.mesh_material.iter().map(|&m| matches!(materials[m as usize].material, Material::Glass(_))).collect();
         for (ii, inst) in accel.instances.iter().enumerate() {
             let blas = &accel.blas[inst.blas as usize];
             for slot in 0..blas.triangles.len() {

@@ -18,9 +18,7 @@
 //! ≥ 999900 illuminance, ≥ 9999 zenith luminance, 99 sky cover, 999
 //! precipitable water and albedo, .999 aerosol optical depth.
 
-use super::{
-    HourRecord, Location, WeatherData, WeatherFormat, check_location, days_in_month, read_text,
-};
+use super::{HourRecord, Location, WeatherData, WeatherFormat, check_location, days_in_month, read_text};
 use crate::error::{Error, ErrorKind, Result};
 use std::path::Path;
 
@@ -59,19 +57,11 @@ pub fn parse_epw(text: &str, source: &str) -> Result<WeatherData> {
             ))
             .at(&at(header.len() + 1)));
         };
-        let line = if n == 1 {
-            line.trim_start_matches('\u{feff}')
-        } else {
-            line
-        };
-        let starts = line
-            .get(..keyword.len())
-            .is_some_and(|s| s.eq_ignore_ascii_case(keyword))
+        let line = if n == 1 { line.trim_start_matches('\u{feff}') } else { line };
+        let starts = line.get(..keyword.len()).is_some_and(|s| s.eq_ignore_ascii_case(keyword))
             && line.as_bytes().get(keyword.len()) == Some(&b',');
         if !starts {
-            return Err(
-                Error::parse(format!("expected the EPW header line '{keyword},…'")).at(&at(n)),
-            );
+            return Err(Error::parse(format!("expected the EPW header line '{keyword},…'")).at(&at(n)));
         }
         header.push(line);
     }
@@ -86,9 +76,7 @@ pub fn parse_epw(text: &str, source: &str) -> Result<WeatherData> {
         }
         let record = parse_record(line).map_err(|e| e.at(&at(n)))?;
         match records.last() {
-            None if (record.month, record.day, record.hour_ending)
-                != (period.start.0, period.start.1, 1) =>
-            {
+            None if (record.month, record.day, record.hour_ending) != (period.start.0, period.start.1, 1) => {
                 return Err(Error::parse(format!(
                     "the first record is {}/{} hour {}, but DATA PERIODS starts on {}/{} (hour 1)",
                     record.month, record.day, record.hour_ending, period.start.0, period.start.1
@@ -108,9 +96,7 @@ pub fn parse_epw(text: &str, source: &str) -> Result<WeatherData> {
         last_line = n;
     }
     let Some(last) = records.last() else {
-        return Err(
-            Error::parse("truncated EPW file: no data records after the header").at(&at(9)),
-        );
+        return Err(Error::parse("truncated EPW file: no data records after the header").at(&at(9)));
     };
     if (last.month, last.day, last.hour_ending) != (period.end.0, period.end.1, 24) {
         return Err(Error::parse(format!(
@@ -119,11 +105,7 @@ pub fn parse_epw(text: &str, source: &str) -> Result<WeatherData> {
         ))
         .at(&at(last_line)));
     }
-    Ok(WeatherData {
-        location,
-        records,
-        format: WeatherFormat::Epw,
-    })
+    Ok(WeatherData { location, records, format: WeatherFormat::Epw })
 }
 
 /// `LOCATION,city,state,country,source,WMO,latitude,longitude,time zone,elevation`.
@@ -139,13 +121,7 @@ fn parse_location(line: &str) -> Result<Location> {
         f[i].parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| {
-                Error::parse(format!(
-                    "LOCATION {name} (field {}) '{}' is not a number",
-                    i + 1,
-                    f[i]
-                ))
-            })
+            .ok_or_else(|| Error::parse(format!("LOCATION {name} (field {}) '{}' is not a number", i + 1, f[i])))
     };
     let loc = Location {
         name: f[1].to_string(),
@@ -177,17 +153,11 @@ fn parse_data_period(line: &str) -> Result<DataPeriod> {
             f.len()
         )));
     }
-    let count: u32 = f[1].parse().map_err(|_| {
-        Error::parse(format!(
-            "DATA PERIODS count (field 2) '{}' is not a whole number",
-            f[1]
-        ))
-    })?;
+    let count: u32 = f[1]
+        .parse()
+        .map_err(|_| Error::parse(format!("DATA PERIODS count (field 2) '{}' is not a whole number", f[1])))?;
     let per_hour: u32 = f[2].parse().map_err(|_| {
-        Error::parse(format!(
-            "DATA PERIODS records per hour (field 3) '{}' is not a whole number",
-            f[2]
-        ))
+        Error::parse(format!("DATA PERIODS records per hour (field 3) '{}' is not a whole number", f[2]))
     })?;
     if count != 1 {
         return Err(Error::new(
@@ -198,23 +168,13 @@ fn parse_data_period(line: &str) -> Result<DataPeriod> {
     if per_hour != 1 {
         return Err(Error::new(
             ErrorKind::Unsupported,
-            format!(
-                "DATA PERIODS records per hour (field 3) is {per_hour}; only hourly data are supported"
-            ),
+            format!("DATA PERIODS records per hour (field 3) is {per_hour}; only hourly data are supported"),
         ));
     }
-    let start = parse_period_date(f[5]).ok_or_else(|| {
-        Error::parse(format!(
-            "DATA PERIODS start date (field 6) '{}' is not month/day",
-            f[5]
-        ))
-    })?;
-    let end = parse_period_date(f[6]).ok_or_else(|| {
-        Error::parse(format!(
-            "DATA PERIODS end date (field 7) '{}' is not month/day",
-            f[6]
-        ))
-    })?;
+    let start = parse_period_date(f[5])
+        .ok_or_else(|| Error::parse(format!("DATA PERIODS start date (field 6) '{}' is not month/day", f[5])))?;
+    let end = parse_period_date(f[6])
+        .ok_or_else(|| Error::parse(format!("DATA PERIODS end date (field 7) '{}' is not month/day", f[6])))?;
     Ok(DataPeriod { start, end })
 }
 
@@ -227,11 +187,7 @@ fn parse_period_date(s: &str) -> Option<(u8, u8)> {
             let mut month = 1u8;
             // Day-of-year dates count a 365-day year, as loadEPW does.
             while month <= 12 {
-                let len = if month == 2 {
-                    28
-                } else {
-                    u16::from(days_in_month(month))
-                };
+                let len = if month == 2 { 28 } else { u16::from(days_in_month(month)) };
                 if doy <= len {
                     break;
                 }
@@ -249,8 +205,7 @@ fn parse_period_date(s: &str) -> Option<(u8, u8)> {
 /// Whether `next` is the hour after `prev`; Feb 28 may be followed by Feb 29 or Mar 1.
 fn follows(prev: &HourRecord, next: &HourRecord) -> bool {
     if prev.hour_ending < 24 {
-        return (next.month, next.day, next.hour_ending)
-            == (prev.month, prev.day, prev.hour_ending + 1);
+        return (next.month, next.day, next.hour_ending) == (prev.month, prev.day, prev.hour_ending + 1);
     }
     if next.hour_ending != 1 {
         return false;
@@ -273,20 +228,8 @@ struct Field {
     range: (f64, f64),
 }
 
-const fn field(
-    number: usize,
-    name: &'static str,
-    unit: &'static str,
-    missing: f64,
-    range: (f64, f64),
-) -> Field {
-    Field {
-        number,
-        name,
-        unit,
-        missing,
-        range,
-    }
+const fn field(number: usize, name: &'static str, unit: &'static str, missing: f64, range: (f64, f64)) -> Field {
+    Field { number, name, unit, missing, range }
 }
 
 /// Legal ranges: any number (EnergyPlus only warns), non-negative, 0..=10 tenths.
@@ -328,15 +271,10 @@ fn parse_record(line: &str) -> Result<HourRecord> {
     }
     let int = |number: usize, name: &str, lo: i64, hi: i64| -> Result<i64> {
         let s = f[number - 1].trim();
-        let v: i64 = s.parse().map_err(|_| {
-            Error::parse(format!(
-                "{name} (field {number}) '{s}' is not a whole number"
-            ))
-        })?;
+        let v: i64 =
+            s.parse().map_err(|_| Error::parse(format!("{name} (field {number}) '{s}' is not a whole number")))?;
         if !(lo..=hi).contains(&v) {
-            return Err(Error::parse(format!(
-                "{name} (field {number}) is {v}, outside {lo}..={hi}"
-            )));
+            return Err(Error::parse(format!("{name} (field {number}) is {v}, outside {lo}..={hi}")));
         }
         Ok(v)
     };
@@ -351,22 +289,13 @@ fn parse_record(line: &str) -> Result<HourRecord> {
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| {
-                Error::parse(format!(
-                    "{} (field {}) '{s}' is not a number",
-                    spec.name, spec.number
-                ))
-            })?;
+            .ok_or_else(|| Error::parse(format!("{} (field {}) '{s}' is not a number", spec.name, spec.number)))?;
         if v >= spec.missing {
             return Ok(None);
         }
         let (min, max) = spec.range;
         if v < min || v > max {
-            let range = if max.is_finite() {
-                format!("{min}..={max}")
-            } else {
-                format!(">= {min}")
-            };
+            let range = if max.is_finite() { format!("{min}..={max}") } else { format!(">= {min}") };
             return Err(Error::parse(format!(
                 "{} (field {}) is {v} {}; it must be {range}, or {} for missing",
                 spec.name, spec.number, spec.unit, spec.missing
@@ -451,11 +380,7 @@ DATA PERIODS,1,1,Data,Sunday,1/1,1/1
     #[test]
     fn rejects_negative_irradiance_with_line_and_field() {
         let e = parse_epw(&day("-5"), "t.epw").unwrap_err();
-        assert!(
-            e.message
-                .starts_with("t.epw:20: direct normal irradiance (field 15)"),
-            "{e}"
-        );
+        assert!(e.message.starts_with("t.epw:20: direct normal irradiance (field 15)"), "{e}");
     }
 
     #[test]

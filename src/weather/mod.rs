@@ -179,12 +179,7 @@ impl HourRecord {
     /// mix years (or, for `.wea`, have none); pass [`Self::year`] for real
     /// (AMY) data.
     pub fn julian_day_utc(&self, location: &Location, year: i32) -> f64 {
-        julian_day(
-            year,
-            u32::from(self.month),
-            u32::from(self.day),
-            self.utc_hour(location),
-        )
+        julian_day(year, u32::from(self.month), u32::from(self.day), self.utc_hour(location))
     }
 }
 
@@ -213,25 +208,15 @@ impl WeatherData {
 
     /// [`Self::read`] on text already in memory; `source` names it in messages.
     pub fn parse(text: &str, source: &str) -> Result<Self> {
-        let first = text
-            .lines()
-            .next()
-            .unwrap_or("")
-            .trim_start_matches('\u{feff}');
-        let starts = |p: &str| {
-            first
-                .get(..p.len())
-                .is_some_and(|s| s.eq_ignore_ascii_case(p))
-        };
+        let first = text.lines().next().unwrap_or("").trim_start_matches('\u{feff}');
+        let starts = |p: &str| first.get(..p.len()).is_some_and(|s| s.eq_ignore_ascii_case(p));
         if starts("LOCATION,") {
             parse_epw(text, source)
         } else if starts("place ") {
             parse_wea(text, source)
         } else {
-            Err(Error::parse(
-                "not an EPW file (no 'LOCATION,' line) or a WEA file (no 'place' line)",
-            )
-            .at(&format!("{source}:1")))
+            Err(Error::parse("not an EPW file (no 'LOCATION,' line) or a WEA file (no 'place' line)")
+                .at(&format!("{source}:1")))
         }
     }
 

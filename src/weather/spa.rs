@@ -76,9 +76,7 @@ impl Observer {
         ];
         for (name, v, lo, hi) in checks {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Err(Error::invalid(format!(
-                    "spa: {name} {v} is outside {lo}..={hi}"
-                )));
+                return Err(Error::invalid(format!("spa: {name} {v} is outside {lo}..={hi}")));
             }
         }
         Ok(())
@@ -137,9 +135,7 @@ pub fn julian_day(year: i32, month: u32, day: u32, hour: f64) -> f64 {
 pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
     obs.validate()?;
     if !jd_utc.is_finite() {
-        return Err(Error::invalid(format!(
-            "spa: Julian day {jd_utc} is not finite"
-        )));
+        return Err(Error::invalid(format!("spa: Julian day {jd_utc} is not finite")));
     }
     let jd = jd_utc + obs.delta_ut1 / 86400.0;
     let jde = jd + obs.delta_t / 86400.0;
@@ -148,9 +144,7 @@ pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
     let jme = jce / 10.0;
 
     // Earth heliocentric position (VSOP87 subset), then geocentric sun.
-    let l = series(&[&L0, &L1, &L2, &L3, &L4, &L5], jme)
-        .to_degrees()
-        .rem_euclid(360.0);
+    let l = series(&[&L0, &L1, &L2, &L3, &L4, &L5], jme).to_degrees().rem_euclid(360.0);
     let b = series(&[&B0, &B1], jme).to_degrees();
     let r = series(&[&R0, &R1, &R2, &R3, &R4], jme);
     let theta = (l + 180.0).rem_euclid(360.0);
@@ -158,12 +152,7 @@ pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
 
     let (delta_psi, delta_eps) = nutation(jce);
     let u = jme / 10.0;
-    let eps0 = poly(
-        u,
-        &[
-            84381.448, -4680.93, -1.55, 1999.25, -51.38, -249.67, -39.05, 7.12, 27.87, 5.79, 2.45,
-        ],
-    );
+    let eps0 = poly(u, &[84381.448, -4680.93, -1.55, 1999.25, -51.38, -249.67, -39.05, 7.12, 27.87, 5.79, 2.45]);
     let eps = eps0 / 3600.0 + delta_eps;
     let delta_tau = -20.4898 / (3600.0 * r);
     let lambda = theta + delta_psi + delta_tau;
@@ -174,10 +163,8 @@ pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
     let nu = nu0 + delta_psi * eps.to_radians().cos();
 
     let (lam_r, eps_r, beta_r) = (lambda.to_radians(), eps.to_radians(), beta.to_radians());
-    let alpha = (lam_r.sin() * eps_r.cos() - beta_r.tan() * eps_r.sin())
-        .atan2(lam_r.cos())
-        .to_degrees()
-        .rem_euclid(360.0);
+    let alpha =
+        (lam_r.sin() * eps_r.cos() - beta_r.tan() * eps_r.sin()).atan2(lam_r.cos()).to_degrees().rem_euclid(360.0);
     let delta = (beta_r.sin() * eps_r.cos() + beta_r.cos() * eps_r.sin() * lam_r.sin()).asin();
 
     // Topocentric corrections (parallax of the observer on the geoid).
@@ -188,17 +175,13 @@ pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
     let x = uu.cos() + obs.elevation / 6_378_140.0 * lat.cos();
     let y = 0.99664719 * uu.sin() + obs.elevation / 6_378_140.0 * lat.sin();
     let h_r = h.to_radians();
-    let delta_alpha = (-x * xi.sin() * h_r.sin())
-        .atan2(delta.cos() - x * xi.sin() * h_r.cos())
-        .to_degrees();
-    let delta_prime = ((delta.sin() - y * xi.sin()) * delta_alpha.to_radians().cos())
-        .atan2(delta.cos() - x * xi.sin() * h_r.cos());
+    let delta_alpha = (-x * xi.sin() * h_r.sin()).atan2(delta.cos() - x * xi.sin() * h_r.cos()).to_degrees();
+    let delta_prime =
+        ((delta.sin() - y * xi.sin()) * delta_alpha.to_radians().cos()).atan2(delta.cos() - x * xi.sin() * h_r.cos());
     let h_prime = h - delta_alpha;
     let hp_r = h_prime.to_radians();
 
-    let e0 = (lat.sin() * delta_prime.sin() + lat.cos() * delta_prime.cos() * hp_r.cos())
-        .asin()
-        .to_degrees();
+    let e0 = (lat.sin() * delta_prime.sin() + lat.cos() * delta_prime.cos() * hp_r.cos()).asin().to_degrees();
     // Refraction only while the sun's upper limb can be above the horizon.
     let delta_e = if e0 >= -(SUN_RADIUS + obs.atmos_refract) {
         (obs.pressure / 1010.0) * (283.0 / (273.0 + obs.temperature)) * 1.02
@@ -207,22 +190,10 @@ pub fn sun_position(jd_utc: f64, obs: &Observer) -> Result<SunPosition> {
         0.0
     };
     let zenith = 90.0 - (e0 + delta_e);
-    let gamma = hp_r
-        .sin()
-        .atan2(hp_r.cos() * lat.sin() - delta_prime.tan() * lat.cos());
+    let gamma = hp_r.sin().atan2(hp_r.cos() * lat.sin() - delta_prime.tan() * lat.cos());
     let azimuth = (gamma.to_degrees().rem_euclid(360.0) + 180.0).rem_euclid(360.0);
 
-    let m = poly(
-        jme,
-        &[
-            280.4664567,
-            360007.6982779,
-            0.03032028,
-            1.0 / 49931.0,
-            -1.0 / 15300.0,
-            -1.0 / 2_000_000.0,
-        ],
-    );
+    let m = poly(jme, &[280.4664567, 360007.6982779, 0.03032028, 1.0 / 49931.0, -1.0 / 15300.0, -1.0 / 2_000_000.0]);
     let mut eot = 4.0 * (m - 0.0057183 - alpha + delta_psi * eps_r.cos()).rem_euclid(360.0);
     if eot > 20.0 {
         eot -= 1440.0;
@@ -267,12 +238,7 @@ fn nutation(jce: f64) -> (f64, f64) {
     ];
     let (mut psi, mut eps) = (0.0, 0.0);
     for (ys, [a, b, c, d]) in &NUTATION {
-        let arg: f64 = ys
-            .iter()
-            .zip(&xs)
-            .map(|(&k, x)| f64::from(k) * x)
-            .sum::<f64>()
-            .to_radians();
+        let arg: f64 = ys.iter().zip(&xs).map(|(&k, x)| f64::from(k) * x).sum::<f64>().to_radians();
         psi += (a + b * jce) * arg.sin();
         eps += (c + d * jce) * arg.cos();
     }
@@ -416,11 +382,7 @@ const L3: [[f64; 3]; 7] = [
     [1.0, 5.97, 242.73],
 ];
 #[allow(clippy::approx_constant)] // the phase 3.14(2) rad is data, not π
-const L4: [[f64; 3]; 3] = [
-    [114.0, 3.142, 0.0],
-    [8.0, 4.13, 6283.08],
-    [1.0, 3.84, 12566.15],
-];
+const L4: [[f64; 3]; 3] = [[114.0, 3.142, 0.0], [8.0, 4.13, 6283.08], [1.0, 3.84, 12566.15]];
 #[allow(clippy::approx_constant)] // the phase 3.14(2) rad is data, not π
 const L5: [[f64; 3]; 1] = [[1.0, 3.14, 0.0]];
 const B0: [[f64; 3]; 5] = [
@@ -606,10 +568,7 @@ mod tests {
 
     #[test]
     fn rejects_out_of_range_inputs() {
-        let obs = Observer {
-            latitude: 91.0,
-            ..Observer::new(0.0, 0.0, 0.0)
-        };
+        let obs = Observer { latitude: 91.0, ..Observer::new(0.0, 0.0, 0.0) };
         assert!(sun_position(2_451_545.0, &obs).is_err());
         assert!(sun_position(f64::NAN, &Observer::new(0.0, 0.0, 0.0)).is_err());
     }

@@ -25,9 +25,7 @@
 //! or more (999900 lux for illuminance), which epw2wea copies from EPW missing
 //! codes, become `None`; negative values are errors.
 
-use super::{
-    HourRecord, Location, WeatherData, WeatherFormat, check_location, days_in_month, read_text,
-};
+use super::{HourRecord, Location, WeatherData, WeatherFormat, check_location, days_in_month, read_text};
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -60,17 +58,11 @@ pub fn parse_wea(text: &str, source: &str) -> Result<WeatherData> {
                 "truncated WEA file: the header ends before its '{keyword} {what}' line"
             )));
         };
-        let line = if n == 1 {
-            line.trim_start_matches('\u{feff}')
-        } else {
-            line
-        };
+        let line = if n == 1 { line.trim_start_matches('\u{feff}') } else { line };
         let mut words = line.trim().splitn(2, char::is_whitespace);
         match (words.next(), words.next()) {
             (Some(k), Some(v)) if k == keyword && !v.trim().is_empty() => Ok(v.trim().to_string()),
-            _ => Err(Error::parse(format!(
-                "expected the WEA header line '{keyword} {what}'"
-            ))),
+            _ => Err(Error::parse(format!("expected the WEA header line '{keyword} {what}'"))),
         }
     };
     let number = |s: &str, n: usize, keyword: &str| -> Result<f64> {
@@ -111,10 +103,7 @@ pub fn parse_wea(text: &str, source: &str) -> Result<WeatherData> {
         "2" => WeaUnits::DirectHorizontalIrradiance,
         "3" => WeaUnits::DirectNormalIlluminance,
         _ => {
-            return Err(Error::parse(format!(
-                "weather_data_file_units '{units}' is not 1, 2 or 3"
-            ))
-            .at(&at(6)));
+            return Err(Error::parse(format!("weather_data_file_units '{units}' is not 1, 2 or 3")).at(&at(6)));
         }
     };
 
@@ -128,11 +117,7 @@ pub fn parse_wea(text: &str, source: &str) -> Result<WeatherData> {
     if records.is_empty() {
         return Err(Error::parse("truncated WEA file: no data lines after the header").at(&at(7)));
     }
-    Ok(WeatherData {
-        location,
-        records,
-        format: WeatherFormat::Wea(units),
-    })
+    Ok(WeatherData { location, records, format: WeatherFormat::Wea(units) })
 }
 
 /// `month day hour v1 v2 [aerosol-optical-depth [sky-cover-fraction]]`.
@@ -144,43 +129,19 @@ fn parse_record(line: &str, units: WeaUnits) -> Result<HourRecord> {
             f.len()
         )));
     }
-    const NAMES: [&str; 7] = [
-        "month",
-        "day",
-        "hour",
-        "value 1",
-        "value 2",
-        "aerosol optical depth",
-        "sky cover",
-    ];
+    const NAMES: [&str; 7] = ["month", "day", "hour", "value 1", "value 2", "aerosol optical depth", "sky cover"];
     let num = |i: usize| -> Result<f64> {
         f[i].parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| {
-                Error::parse(format!(
-                    "{} (column {}) '{}' is not a number",
-                    NAMES[i],
-                    i + 1,
-                    f[i]
-                ))
-            })
+            .ok_or_else(|| Error::parse(format!("{} (column {}) '{}' is not a number", NAMES[i], i + 1, f[i])))
     };
     let whole = |i: usize, hi: u8| -> Result<u8> {
-        let v: u8 = f[i].parse().map_err(|_| {
-            Error::parse(format!(
-                "{} (column {}) '{}' is not a whole number",
-                NAMES[i],
-                i + 1,
-                f[i]
-            ))
-        })?;
+        let v: u8 = f[i]
+            .parse()
+            .map_err(|_| Error::parse(format!("{} (column {}) '{}' is not a whole number", NAMES[i], i + 1, f[i])))?;
         if !(1..=hi).contains(&v) {
-            return Err(Error::parse(format!(
-                "{} (column {}) is {v}, outside 1..={hi}",
-                NAMES[i],
-                i + 1
-            )));
+            return Err(Error::parse(format!("{} (column {}) is {v}, outside 1..={hi}", NAMES[i], i + 1)));
         }
         Ok(v)
     };
@@ -188,9 +149,7 @@ fn parse_record(line: &str, units: WeaUnits) -> Result<HourRecord> {
     let day = whole(1, days_in_month(month))?;
     let hour = num(2)?;
     if !(0.0..=24.0).contains(&hour) {
-        return Err(Error::parse(format!(
-            "hour (column 3) is {hour}, outside 0..=24"
-        )));
+        return Err(Error::parse(format!("hour (column 3) is {hour}, outside 0..=24")));
     }
     let (missing, unit) = match units {
         WeaUnits::DirectNormalIlluminance => (999_900.0, "lux"),
@@ -221,10 +180,7 @@ fn parse_record(line: &str, units: WeaUnits) -> Result<HourRecord> {
             r.diffuse_horizontal = v2;
         }
         WeaUnits::DirectNormalIlluminance => {
-            (
-                r.direct_normal_illuminance,
-                r.diffuse_horizontal_illuminance,
-            ) = (v1, v2);
+            (r.direct_normal_illuminance, r.diffuse_horizontal_illuminance) = (v1, v2);
         }
     }
     // epw2wea -a copies EPW's .999 AOD code and writes sky cover tenths / 10 (99 → 9.9).
@@ -263,10 +219,7 @@ weather_data_file_units 1
         assert!((site.meridian - 75f64.to_radians()).abs() < 1e-12);
         let r = &w.records[0];
         assert_eq!((r.hour_ending, r.standard_time()), (13, 12.5));
-        assert_eq!(
-            (r.direct_normal, r.diffuse_horizontal),
-            (Some(850.0), Some(120.0))
-        );
+        assert_eq!((r.direct_normal, r.diffuse_horizontal), (Some(850.0), Some(120.0)));
         assert_eq!(w.records[1].hour_ending, 24);
     }
 
@@ -274,26 +227,16 @@ weather_data_file_units 1
     fn direct_horizontal_units() {
         let text = BOSTON.replace("units 1", "units 2");
         let r = &parse_wea(&text, "b.wea").unwrap().records[0];
-        assert_eq!(
-            (r.global_horizontal, r.diffuse_horizontal, r.direct_normal),
-            (Some(970.0), Some(120.0), None)
-        );
+        assert_eq!((r.global_horizontal, r.diffuse_horizontal, r.direct_normal), (Some(970.0), Some(120.0), None));
     }
 
     #[test]
     fn errors_name_the_line() {
         let e = parse_wea(&BOSTON.replace("6 21 23.5", "13 21 23.5"), "b.wea").unwrap_err();
-        assert!(
-            e.message.starts_with("b.wea:8: month (column 1) is 13"),
-            "{e}"
-        );
+        assert!(e.message.starts_with("b.wea:8: month (column 1) is 13"), "{e}");
         let e = parse_wea(&BOSTON.replace("time_zone 75", "time_zone -225"), "b.wea").unwrap_err();
         assert!(e.message.starts_with("b.wea:4: time zone 15"), "{e}");
         let e = parse_wea(&BOSTON.replace("longitude 71.06\n", ""), "b.wea").unwrap_err();
-        assert!(
-            e.message
-                .starts_with("b.wea:3: expected the WEA header line 'longitude"),
-            "{e}"
-        );
+        assert!(e.message.starts_with("b.wea:3: expected the WEA header line 'longitude"), "{e}");
     }
 }

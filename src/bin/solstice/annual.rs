@@ -60,13 +60,16 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
                 "--glare-dgp" => glare_opts.dgp_threshold = o.positive(a)?,
                 "--glare-max-percent" => glare_opts.max_percent = o.number(a, "a percentage")?,
                 "--quiet" => quiet = true,
-                _ if a.starts_with('-') => return Err(Error::invalid(format!("unknown option '{a}' for 'solstice annual'"))),
+                _ if a.starts_with('-') => {
+                    return Err(Error::invalid(format!("unknown option '{a}' for 'solstice annual'")));
+                }
                 _ => files.push(PathBuf::from(a)),
             }
         }
         o.i += 1;
     }
-    let points = points.ok_or_else(|| Error::invalid("missing --points GRID (one 'x y z dx dy dz' sensor per line)"))?;
+    let points =
+        points.ok_or_else(|| Error::invalid("missing --points GRID (one 'x y z dx dy dz' sensor per line)"))?;
     let weather = weather.ok_or_else(|| Error::invalid("missing --weather FILE (.epw or .wea)"))?;
     let text = std::fs::read_to_string(&points).map_err(|e| Error::io(format!("{}: {e}", points.display())))?;
     let sensors = parse_points(&text, &points.display().to_string())?;
@@ -78,7 +81,8 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
         }
         (None, Some(p)) => {
             let text = std::fs::read_to_string(&p).map_err(|e| Error::io(format!("{}: {e}", p.display())))?;
-            let eyes: Vec<glam::DVec3> = parse_points(&text, &p.display().to_string())?.iter().map(|s| s.position).collect();
+            let eyes: Vec<glam::DVec3> =
+                parse_points(&text, &p.display().to_string())?.iter().map(|s| s.position).collect();
             Some(GlareViews::horizontal(&eyes, glare_opts)?)
         }
         (None, None) => None,
@@ -99,7 +103,13 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
             Stage::SunAndProduct => "sun + hourly product",
         };
         let bar = (f.clamp(0.0, 1.0) * 30.0) as usize;
-        eprint!("\r{name:<22} [{}{}] {:5.1} % {:7.1} s", "#".repeat(bar), " ".repeat(30 - bar), f * 100.0, start.elapsed().as_secs_f64());
+        eprint!(
+            "\r{name:<22} [{}{}] {:5.1} % {:7.1} s",
+            "#".repeat(bar),
+            " ".repeat(30 - bar),
+            f * 100.0,
+            start.elapsed().as_secs_f64()
+        );
         if f >= 1.0 {
             eprintln!();
         }
@@ -132,7 +142,9 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
             "positions_exceeding_percent": g.positions_exceeding_percent(),
             "mean_glare_percent": pct.iter().sum::<f64>() / pct.len().max(1) as f64,
         });
-        let mut csv = String::from("position,direction,x,y,z,dx,dy,dz,glare_hours,glare_percent,position_worst_percent,position_exceeds\n");
+        let mut csv = String::from(
+            "position,direction,x,y,z,dx,dy,dz,glare_hours,glare_percent,position_worst_percent,position_exceeds\n",
+        );
         for (k, (v, (&h, p))) in views.views.iter().zip(g.glare_hours.iter().zip(&pct)).enumerate() {
             let pos = &positions[k / g.options.directions];
             let (a, d) = (v.position, v.direction);
@@ -140,7 +152,12 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
                 "{},{},{},{},{},{},{},{},{h},{p:.4},{:.4},{}\n",
                 k / g.options.directions,
                 k % g.options.directions,
-                a.x, a.y, a.z, d.x, d.y, d.z,
+                a.x,
+                a.y,
+                a.z,
+                d.x,
+                d.y,
+                d.z,
                 pos.worst_percent,
                 u8::from(pos.exceeds)
             );

@@ -15,10 +15,7 @@ pub struct Opts<'a> {
 impl<'a> Opts<'a> {
     pub fn value(&mut self, opt: &str) -> Result<&'a str> {
         self.i += 1;
-        self.args
-            .get(self.i)
-            .map(String::as_str)
-            .ok_or_else(|| Error::invalid(format!("option {opt} needs a value")))
+        self.args.get(self.i).map(String::as_str).ok_or_else(|| Error::invalid(format!("option {opt} needs a value")))
     }
     pub fn number<T: std::str::FromStr>(&mut self, opt: &str, what: &str) -> Result<T> {
         let v = self.value(opt)?;
@@ -46,7 +43,6 @@ pub fn load_scene(files: &[PathBuf]) -> Result<Scene> {
     }
     Ok(scene)
 }
-
 
 /// Apply one of RADIANCE's path options (-ab -lw -lr -st) at the current argument; false if
 /// the argument is not one of them.
@@ -77,7 +73,8 @@ pub fn trace_option(o: &mut Opts, trace: &mut TraceSettings) -> Result<bool> {
 pub fn ignored_radiance_option(o: &mut Opts) -> Result<bool> {
     let a = o.args[o.i].as_str();
     match a {
-        "-aa" | "-ar" | "-as" | "-aw" | "-dt" | "-dc" | "-dj" | "-ds" | "-dr" | "-dp" | "-ss" | "-ps" | "-pt" | "-pj" | "-pm" | "-pd" => {
+        "-aa" | "-ar" | "-as" | "-aw" | "-dt" | "-dc" | "-dj" | "-ds" | "-dr" | "-dp" | "-ss" | "-ps" | "-pt"
+        | "-pj" | "-pm" | "-pd" => {
             o.value(a)?;
         }
         "-av" => {

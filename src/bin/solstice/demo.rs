@@ -1,18 +1,18 @@
 //! `solstice demo`: the bundled sample office.
 
 use crate::args::load_scene;
-use solstice::error::{Error, Result};
-use solstice::points::parse_points;
-use solstice::trace::PreparedScene;
-use solstice::trace::sensors::{SensorOptions, compute_sensors};
 use crate::progressive;
+use solstice::annual::pipeline::{AnnualOptions, annual};
+use solstice::error::{Error, Result};
 use solstice::image::display::write_png;
 use solstice::image::{View, write_picture};
+use solstice::points::parse_points;
 use solstice::session::{LiveScene, Session, SessionOptions};
+use solstice::trace::PreparedScene;
+use solstice::trace::sensors::{SensorOptions, compute_sensors};
+use solstice::weather::WeatherData;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use solstice::annual::pipeline::{AnnualOptions, annual};
-use solstice::weather::WeatherData;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -30,7 +30,10 @@ fn samples_dir(args: &[String]) -> Result<PathBuf> {
         i += 1;
     }
     if !dir.join("office.rad").exists() {
-        return Err(Error::io(format!("{}: the sample office is not there (run from the repository root or pass --samples DIR)", dir.display())));
+        return Err(Error::io(format!(
+            "{}: the sample office is not there (run from the repository root or pass --samples DIR)",
+            dir.display()
+        )));
     }
     Ok(dir)
 }
@@ -62,7 +65,14 @@ pub fn cmd_demo(args: &[String]) -> Result<()> {
         );
         for (i, (s, v)) in sensors.iter().zip(&lux).enumerate() {
             if i % 8 == 0 {
-                println!("  sensor {:3} at ({:5.2}, {:5.2}, {:4.2}): {:8.1} lux", i + 1, s.position.x, s.position.y, s.position.z, v);
+                println!(
+                    "  sensor {:3} at ({:5.2}, {:5.2}, {:4.2}): {:8.1} lux",
+                    i + 1,
+                    s.position.x,
+                    s.position.y,
+                    s.position.z,
+                    v
+                );
             }
         }
     }
@@ -78,7 +88,8 @@ fn annual_daylight(dir: &Path, sensors: &[solstice::trace::sensors::Sensor]) -> 
     let weather = WeatherData::read(&epw)?;
     let scene = load_scene(&[dir.join("materials.rad"), dir.join("office.rad")])?;
     let prepared = PreparedScene::new(&scene);
-    let result = annual(&prepared, sensors, &weather, &AnnualOptions::default(), &mut |_, _| {}, &AtomicBool::new(false))?;
+    let result =
+        annual(&prepared, sensors, &weather, &AnnualOptions::default(), &mut |_, _| {}, &AtomicBool::new(false))?;
     let m = result.metrics.spatial(None)?;
     println!(
         "annual daylight ({}, {} sensors, 8:00-18:00): sDA300/50% {:.1} %, ASE1000/250h {:.1} %, mean DA {:.1} %, UDI <100 / 100-3000 / >3000 lx {:.1} / {:.1} / {:.1} %, {:.2} s",
@@ -123,4 +134,3 @@ fn glare_view(dir: &Path) -> Result<()> {
     println!("wrote {} and {}", hdr.display(), png.display());
     Ok(())
 }
-

@@ -1,19 +1,33 @@
 //! `solstice glare`: evalglare-compatible metrics of a picture, and the same for a render
 //! (`solstice render --metrics`), with task-area luminance and contrast for named regions.
 
+use serde_json::{Value, json};
 use solstice::error::{Error, Result};
 use solstice::image::{View, read_picture};
+use solstice::metrics::glare::TaskArea;
 use solstice::metrics::regions::{Region, region_luminance};
 use solstice::metrics::uncertainty;
-use solstice::metrics::glare::TaskArea;
 use solstice::metrics::{GlareOptions, GlareResult, LuminanceImage, PixelGeometry, evaluate};
 use solstice::render::{Accumulation, Camera};
-use serde_json::{Value, json};
 
 /// evalglare options and how many values each takes.
 const EVALGLARE_OPTIONS: &[(&str, usize)] = &[
-    ("-b", 1), ("-r", 1), ("-Y", 1), ("-y", 0), ("-x", 0), ("-C", 1), ("-4", 0), ("-q", 1), ("-P", 1),
-    ("-t", 3), ("-T", 3), ("-w", 8), ("-i", 1), ("-k", 1), ("-f", 0), ("-d", 0),
+    ("-b", 1),
+    ("-r", 1),
+    ("-Y", 1),
+    ("-y", 0),
+    ("-x", 0),
+    ("-C", 1),
+    ("-4", 0),
+    ("-q", 1),
+    ("-P", 1),
+    ("-t", 3),
+    ("-T", 3),
+    ("-w", 8),
+    ("-i", 1),
+    ("-k", 1),
+    ("-f", 0),
+    ("-d", 0),
 ];
 
 /// A named region given on the command line.
@@ -56,7 +70,12 @@ impl MetricsRequest {
 
 /// Parse the option at `args[*i]` if it is a metrics option (moving `*i` past its values);
 /// false if it is not one.
-pub fn metrics_option(args: &[String], i: &mut usize, req: &mut MetricsRequest, evalglare: &mut Vec<String>) -> Result<bool> {
+pub fn metrics_option(
+    args: &[String],
+    i: &mut usize,
+    req: &mut MetricsRequest,
+    evalglare: &mut Vec<String>,
+) -> Result<bool> {
     let a = args[*i].as_str();
     let take = |i: &mut usize, n: usize, opt: &str| -> Result<Vec<String>> {
         if *i + n >= args.len() {
@@ -67,7 +86,10 @@ pub fn metrics_option(args: &[String], i: &mut usize, req: &mut MetricsRequest, 
         Ok(v)
     };
     let num = |s: &str, opt: &str| -> Result<f64> {
-        s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| Error::invalid(format!("option {opt}: '{s}' is not a number")))
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| Error::invalid(format!("option {opt}: '{s}' is not a number")))
     };
     let pix = |s: &str, opt: &str| -> Result<usize> {
         s.parse::<usize>().map_err(|_| Error::invalid(format!("option {opt}: '{s}' is not a pixel index")))
@@ -96,11 +118,17 @@ pub fn metrics_option(args: &[String], i: &mut usize, req: &mut MetricsRequest, 
                     let v = take(i, 3, "--region NAME cone")?;
                     let deg = num(&v[2], a)?;
                     if !(deg > 0.0 && deg <= 180.0) {
-                        return Err(Error::invalid(format!("option --region {name} cone: angle {deg}° must be in (0, 180]")));
+                        return Err(Error::invalid(format!(
+                            "option --region {name} cone: angle {deg}° must be in (0, 180]"
+                        )));
                     }
                     RegionSpec::Cone(pix(&v[0], a)?, pix(&v[1], a)?, deg)
                 }
-                other => return Err(Error::invalid(format!("option --region {name}: unknown region kind '{other}' (rect or cone)"))),
+                other => {
+                    return Err(Error::invalid(format!(
+                        "option --region {name}: unknown region kind '{other}' (rect or cone)"
+                    )));
+                }
             };
             if req.regions.iter().any(|r| r.name == name) {
                 return Err(Error::invalid(format!("option --region: region '{name}' given twice")));
@@ -152,7 +180,10 @@ fn build_region(r: &NamedRegion, geom: &PixelGeometry) -> Result<Region> {
         }
         RegionSpec::Cone(x, y, deg) => {
             if x >= w || y >= h {
-                return Err(Error::invalid(format!("region '{}': pixel ({x}, {y}) is outside the {w}×{h} picture", r.name)));
+                return Err(Error::invalid(format!(
+                    "region '{}': pixel ({x}, {y}) is outside the {w}×{h} picture",
+                    r.name
+                )));
             }
             Region::cone_at(geom, x, y, deg.to_radians())
                 .ok_or_else(|| Error::invalid(format!("region '{}': pixel ({x}, {y}) is outside the view", r.name)))
@@ -300,7 +331,9 @@ pub fn cmd_glare(args: &[String]) -> Result<()> {
         }
         i += 1;
     }
-    let path = image.ok_or_else(|| Error::invalid("usage: solstice glare IMAGE [view options] [--json] [--task X Y DEG] [--region NAME …]"))?;
+    let path = image.ok_or_else(|| {
+        Error::invalid("usage: solstice glare IMAGE [view options] [--json] [--task X Y DEG] [--region NAME …]")
+    })?;
     let pic = read_picture(&path)?;
     // Command-line view options apply on top of the picture's own view.
     let view = if view_args.is_empty() {
@@ -320,7 +353,12 @@ pub fn cmd_glare(args: &[String]) -> Result<()> {
 }
 
 /// `solstice render --metrics`: the rendered image's metrics, with render-noise errors.
-pub fn print_render_metrics(acc: &Accumulation, camera: &Camera, req: &mut MetricsRequest, evalglare: &[String]) -> Result<()> {
+pub fn print_render_metrics(
+    acc: &Accumulation,
+    camera: &Camera,
+    req: &mut MetricsRequest,
+    evalglare: &[String],
+) -> Result<()> {
     finish_options(req, evalglare, camera.height)?;
     let img = LuminanceImage::new(camera.width, camera.height, acc.luminance_image(), camera.frame)?;
     let var = acc.variance_image();

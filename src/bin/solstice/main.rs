@@ -4,11 +4,11 @@
 //! `bench trace` (raw ray throughput), `session` (progressive glare), `skymtx`. Run `solstice help`
 //! for the options.
 
-mod args;
 mod annual;
+mod args;
 mod demo;
-mod progressive;
 mod glare;
+mod progressive;
 mod render;
 mod sensors;
 mod skymtx;
@@ -121,7 +121,10 @@ fn solstice_bench_trace(args: &[String]) -> Result<()> {
         return Err(Error::invalid("usage: solstice bench trace MESH.tri RAYS.bin [--repeats N]"));
     };
     let repeats: usize = match args.get(2).map(String::as_str) {
-        Some("--repeats") => args.get(3).and_then(|v| v.parse().ok()).ok_or_else(|| Error::invalid("option --repeats expects an integer"))?,
+        Some("--repeats") => args
+            .get(3)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| Error::invalid("option --repeats expects an integer"))?,
         _ => 5,
     };
     solstice::bench::trace_benchmark(Path::new(mesh), Path::new(rays), repeats)

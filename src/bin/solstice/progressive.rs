@@ -78,7 +78,9 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
                 "--seed" => opts.seed = o.number(a, "an integer")?,
                 "--frames" => opts.max_frames = o.number::<u32>(a, "a frame count")?.saturating_add(1),
                 "-o" => out = Some(o.value(a)?.to_string()),
-                _ if a.starts_with('-') => return Err(Error::invalid(format!("unknown option '{a}' for 'solstice session'"))),
+                _ if a.starts_with('-') => {
+                    return Err(Error::invalid(format!("unknown option '{a}' for 'solstice session'")));
+                }
                 _ => files.push(PathBuf::from(a)),
             }
         }
@@ -136,7 +138,11 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let grey = live.edit(|s| s.define_material_text("void plastic host_grey 0 0 5 .5 .5 .5 0 0"))?;
         let mut xyz = Vec::new();
         for k in 0..8 {
-            xyz.extend([1.0 + 0.5 * (k & 1) as f64, 6.4 + 0.5 * ((k >> 1) & 1) as f64, 0.75 + 0.5 * ((k >> 2) & 1) as f64]);
+            xyz.extend([
+                1.0 + 0.5 * (k & 1) as f64,
+                6.4 + 0.5 * ((k >> 1) & 1) as f64,
+                0.75 + 0.5 * ((k >> 2) & 1) as f64,
+            ]);
         }
         let quads = [[0u32, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
         let tris: Vec<u32> = quads.iter().flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]]).collect();
@@ -191,7 +197,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             session.step(Duration::ZERO)?;
             toggle.push(t.elapsed().as_secs_f64() * 1e3);
             let t = Instant::now();
-            live.edit(|s| s.set_mesh_transform(cube, glam::DMat4::from_translation(glam::DVec3::new(0.05 * k as f64, 0.0, 0.0))))?;
+            live.edit(|s| {
+                s.set_mesh_transform(cube, glam::DMat4::from_translation(glam::DVec3::new(0.05 * k as f64, 0.0, 0.0)))
+            })?;
             session.step(Duration::ZERO)?;
             moved.push(t.elapsed().as_secs_f64() * 1e3);
         }

@@ -75,13 +75,8 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         } else {
             format!("{:.6}", r.lux)
         };
-        if stats {
-            writeln!(out, "{line}\t{:.6}\t{}", r.std_error_lux, r.samples)
-        } else {
-            writeln!(out, "{line}")
-        }
-        .map_err(|e| Error::io(format!("standard output: {e}")))?;
+        if stats { writeln!(out, "{line}\t{:.6}\t{}", r.std_error_lux, r.samples) } else { writeln!(out, "{line}") }
+            .map_err(|e| Error::io(format!("standard output: {e}")))?;
     }
     Ok(())
 }
-

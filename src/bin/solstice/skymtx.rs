@@ -2,14 +2,13 @@
 //! standard output in gendaymtx's ASCII layout (see `solstice::annual::skymtx`).
 
 use crate::args::Opts;
-use solstice::annual::skymtx::{
-    Output, PatchBasis, SkyMatrixOptions, sky_matrix, write_gendaymtx_ascii,
-};
+use solstice::annual::skymtx::{Output, PatchBasis, SkyMatrixOptions, sky_matrix, write_gendaymtx_ascii};
 use solstice::error::{Error, Result};
 use solstice::weather::WeatherData;
 use std::io::{Read, Write};
 
-const USAGE: &str = "usage: solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER";
+const USAGE: &str =
+    "usage: solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER";
 
 /// gendaymtx options this command does not implement, with what they do there.
 const UNSUPPORTED: &[(&str, &str)] = &[
@@ -32,12 +31,8 @@ pub fn cmd_skymtx(args: &[String]) -> Result<()> {
         let a = args[o.i].as_str();
         match a {
             "-m" => {
-                let n: u32 = o.number(
-                    a,
-                    "a whole number of subdivisions (1 = Tregenza's 145 patches)",
-                )?;
-                opts.basis = PatchBasis::new(n)
-                    .map_err(|e| Error::invalid(format!("option -m: {}", e.message)))?;
+                let n: u32 = o.number(a, "a whole number of subdivisions (1 = Tregenza's 145 patches)")?;
+                opts.basis = PatchBasis::new(n).map_err(|e| Error::invalid(format!("option -m: {}", e.message)))?;
             }
             "-O0" => opts.output = Output::Visible,
             "-O1" => opts.output = Output::Solar,
@@ -54,9 +49,7 @@ pub fn cmd_skymtx(args: &[String]) -> Result<()> {
             "-r" | "-rz" => {
                 let v: f64 = o.number(a, "a rotation in degrees")?;
                 if !v.is_finite() {
-                    return Err(Error::invalid(format!(
-                        "option {a} must be a finite number of degrees, got {v}"
-                    )));
+                    return Err(Error::invalid(format!("option {a} must be a finite number of degrees, got {v}")));
                 }
                 opts.rotation = v;
             }
@@ -77,21 +70,15 @@ pub fn cmd_skymtx(args: &[String]) -> Result<()> {
         o.i += 1;
     }
     if sun_only && sky_only {
-        return Err(Error::invalid(
-            "options -d (sun only) and -s (sky only) exclude each other",
-        ));
+        return Err(Error::invalid("options -d (sun only) and -s (sky only) exclude each other"));
     }
     let weather = match &args[o.i..] {
         [] => {
-            return Err(Error::invalid(format!(
-                "no WEATHER file given (an EPW or .wea file); {USAGE}"
-            )));
+            return Err(Error::invalid(format!("no WEATHER file given (an EPW or .wea file); {USAGE}")));
         }
         [path] if path == "-" => {
             let mut text = String::new();
-            std::io::stdin()
-                .read_to_string(&mut text)
-                .map_err(|e| Error::io(format!("standard input: {e}")))?;
+            std::io::stdin().read_to_string(&mut text).map_err(|e| Error::io(format!("standard input: {e}")))?;
             WeatherData::parse(&text, "standard input")?
         }
         [path] => WeatherData::read(path)?,
@@ -105,11 +92,7 @@ pub fn cmd_skymtx(args: &[String]) -> Result<()> {
     for w in &matrix.warnings {
         eprintln!("solstice skymtx: warning: {w}");
     }
-    let command = header.then(|| {
-        args.iter().fold("solstice skymtx".to_string(), |line, a| {
-            line + " " + &quote(a)
-        })
-    });
+    let command = header.then(|| args.iter().fold("solstice skymtx".to_string(), |line, a| line + " " + &quote(a)));
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
     write_gendaymtx_ascii(&matrix, command.as_deref(), &mut out)
@@ -123,9 +106,7 @@ fn colour(o: &mut Opts, opt: &str) -> Result<[f32; 3]> {
     for v in &mut c {
         let x: f64 = o.number(opt, "three numbers (r g b)")?;
         if !(x.is_finite() && x >= 0.0) {
-            return Err(Error::invalid(format!(
-                "option {opt} takes three numbers >= 0 (r g b), got {x}"
-            )));
+            return Err(Error::invalid(format!("option {opt} takes three numbers >= 0 (r g b), got {x}")));
         }
         *v = x as f32;
     }
