@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 2
+#define SOL_ABI_VERSION_MINOR 3
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -970,6 +970,29 @@ SolStatus sol_sensors_compute(struct SolScene *scene,
                               const struct SolSensorOptions *options,
                               double *lux_out,
                               double *std_error_out);
+
+/**
+ * Computes the luminance (cd/m²) seen along `n_rays` rays, as `rtrace -ov` without `-I` does:
+ * a point luminance meter at `x y z` looking along `dx dy dz` (surfaces, the sky through glass,
+ * the sun disc when the ray meets it). For luminance contrasts (CRv) and monitor checks.
+ *
+ * - `rays`: `n_rays × 6` doubles, as for `sol_sensors_compute` (origin and view direction).
+ * - `options`: NULL or initialised with `sol_sensor_options_default`; `target_error` is relative,
+ *   `absolute_error_lux` is read as the absolute target in cd/m².
+ * - `cd_out`: `n_rays` doubles receiving the luminance in cd/m².
+ * - `std_error_out`: NULL, or `n_rays` doubles receiving each result's standard error in cd/m².
+ *
+ * Outputs are written only on success; statuses as for `sol_sensors_compute`.
+ *
+ * # Safety
+ * As `sol_sensors_compute`.
+ */
+SolStatus sol_rays_luminance(struct SolScene *scene,
+                             const double *rays,
+                             size_t n_rays,
+                             const struct SolSensorOptions *options,
+                             double *cd_out,
+                             double *std_error_out);
 
 /**
  * Fills `*out` with RADIANCE's default view (`-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45

@@ -18,6 +18,7 @@ mod header;
 mod image_views;
 mod input_errors;
 mod json_output;
+mod luminance;
 mod materials;
 mod office;
 mod radiance_interop;

@@ -1,9 +1,11 @@
-//! `sol_sensors_compute`: rtrace -I style illuminance at sensor points.
+//! `sol_sensors_compute`: rtrace -I style illuminance at sensor points; `sol_rays_luminance`:
+//! luminance along rays (rtrace -ov).
 
 use super::guard;
 use super::scene::SolScene;
 use super::status::{FfiError, SolStatus};
-use crate::trace::sensors::{Sensor, SensorOptions, compute_sensors};
+use crate::trace::integrator::PreparedScene;
+use crate::trace::sensors::{Sensor, SensorOptions, compute_luminance, compute_sensors};
 use glam::DVec3;
 use std::time::Duration;
 
@@ -185,30 +187,94 @@ pub unsafe extern "C" fn sol_sensors_compute(
     lux_out: *mut f64,
     std_error_out: *mut f64,
 ) -> SolStatus {
-    const F: &str = "sol_sensors_compute";
-    guard(F, || {
+    // SAFETY: the caller's contract is compute_rays' contract.
+    unsafe {
+        let call = RayCall { function: "sol_sensors_compute", count: "n_sensors", output: "lux_out" };
+        compute_rays(call, scene, rays, n_sensors, options, lux_out, std_error_out, |p, s, o| {
+            Ok(compute_sensors(p, s, o)?.iter().map(|r| (r.lux, r.std_error_lux)).collect())
+        })
+    }
+}
+
+/// Computes the luminance (cd/m²) seen along `n_rays` rays, as `rtrace -ov` without `-I` does:
+/// a point luminance meter at `x y z` looking along `dx dy dz` (surfaces, the sky through glass,
+/// the sun disc when the ray meets it). For luminance contrasts (CRv) and monitor checks.
+///
+/// - `rays`: `n_rays × 6` doubles, as for `sol_sensors_compute` (origin and view direction).
+/// - `options`: NULL or initialised with `sol_sensor_options_default`; `target_error` is relative,
+///   `absolute_error_lux` is read as the absolute target in cd/m².
+/// - `cd_out`: `n_rays` doubles receiving the luminance in cd/m².
+/// - `std_error_out`: NULL, or `n_rays` doubles receiving each result's standard error in cd/m².
+///
+/// Outputs are written only on success; statuses as for `sol_sensors_compute`.
+///
+/// # Safety
+/// As `sol_sensors_compute`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_rays_luminance(
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_rays: usize,
+    options: *const SolSensorOptions,
+    cd_out: *mut f64,
+    std_error_out: *mut f64,
+) -> SolStatus {
+    // SAFETY: the caller's contract is compute_rays' contract.
+    unsafe {
+        let call = RayCall { function: "sol_rays_luminance", count: "n_rays", output: "cd_out" };
+        compute_rays(call, scene, rays, n_rays, options, cd_out, std_error_out, |p, s, o| {
+            Ok(compute_luminance(p, s, o)?.iter().map(|r| (r.luminance, r.std_error)).collect())
+        })
+    }
+}
+
+/// The C names of one ray function's arguments, for its messages.
+struct RayCall {
+    function: &'static str,
+    count: &'static str,
+    output: &'static str,
+}
+
+/// The body both ray functions share: validate and copy the arguments, run `compute` on the
+/// prepared scene, write (value, standard error) per ray.
+///
+/// # Safety
+/// As [`sol_sensors_compute`].
+#[allow(clippy::too_many_arguments)]
+unsafe fn compute_rays(
+    call: RayCall,
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_sensors: usize,
+    options: *const SolSensorOptions,
+    lux_out: *mut f64,
+    std_error_out: *mut f64,
+    compute: impl FnOnce(&PreparedScene, &[Sensor], &SensorOptions) -> crate::error::Result<Vec<(f64, f64)>>,
+) -> SolStatus {
+    let RayCall { function: f, count, output } = call;
+    guard(f, || {
         // SAFETY: the caller passes NULL or a live handle.
-        let scene = unsafe { super::scene::scene_arg(F, scene) }?;
+        let scene = unsafe { super::scene::scene_arg(f, scene) }?;
         let n_values = n_sensors
             .checked_mul(6)
-            .ok_or_else(|| FfiError::invalid(F, format!("n_sensors ({n_sensors}) is too large")))?;
-        check_doubles(F, "rays", rays, n_values)?;
-        check_doubles(F, "lux_out", lux_out, n_sensors)?;
+            .ok_or_else(|| FfiError::invalid(f, format!("{count} ({n_sensors}) is too large")))?;
+        check_doubles(f, "rays", rays, n_values)?;
+        check_doubles(f, output, lux_out, n_sensors)?;
         if !std_error_out.is_null() {
-            check_doubles(F, "std_error_out", std_error_out, n_sensors)?;
+            check_doubles(f, "std_error_out", std_error_out, n_sensors)?;
         }
         let options = if options.is_null() {
             SensorOptions::default()
         } else {
             if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
-                return Err(FfiError::invalid(F, "argument 'options' is not aligned"));
+                return Err(FfiError::invalid(f, "argument 'options' is not aligned"));
             }
             // Read the `size` field alone first: a caller's older struct may be shorter than ours.
             // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
             let size = unsafe { options.cast::<u32>().read() };
             if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
                 return Err(FfiError::invalid(
-                    F,
+                    f,
                     format!(
                         "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
                          bytes (initialise it with sol_sensor_options_default)"
@@ -216,7 +282,7 @@ pub unsafe extern "C" fn sol_sensors_compute(
                 ));
             }
             // SAFETY: the caller's struct holds at least `size` >= sizeof(ours) bytes.
-            unsafe { options.read() }.to_options(F)?
+            unsafe { options.read() }.to_options(f)?
         };
         if n_sensors == 0 {
             return Ok(());
@@ -229,34 +295,34 @@ pub unsafe extern "C" fn sol_sensors_compute(
             const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
             if let Some(k) = r.iter().position(|v| !v.is_finite()) {
                 return Err(FfiError::invalid(
-                    F,
+                    f,
                     format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
                 ));
             }
             let direction = DVec3::new(r[3], r[4], r[5]);
             if direction.length_squared() == 0.0 || !direction.length().is_finite() {
                 return Err(FfiError::invalid(
-                    F,
+                    f,
                     format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
                 ));
             }
             sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
         }
         let prepared = scene.prepared();
-        let results = compute_sensors(&prepared, &sensors, &options).map_err(|e| FfiError::from_error(F, e))?;
+        let results = compute(&prepared, &sensors, &options).map_err(|e| FfiError::from_error(f, e))?;
         if results.len() != n_sensors {
             return Err(FfiError::new(
                 super::status::SOL_STATUS_PANIC,
-                format!("{F}: internal error: {} results for {n_sensors} sensors", results.len()),
+                format!("{f}: internal error: {} results for {n_sensors} sensors", results.len()),
             ));
         }
         for (i, r) in results.iter().enumerate() {
             // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no reference
             // that could alias `rays` (already copied).
             unsafe {
-                lux_out.add(i).write(r.lux);
+                lux_out.add(i).write(r.0);
                 if !std_error_out.is_null() {
-                    std_error_out.add(i).write(r.std_error_lux);
+                    std_error_out.add(i).write(r.1);
                 }
             }
         }

@@ -78,6 +78,14 @@ impl Accumulator {
         let var = ((self.lux_sq / n) - mean * mean).max(0.0) * n / (n - 1.0);
         (var / n).sqrt()
     }
+    fn mean_rgb(&self) -> [f64; 3] {
+        let n = self.n.max(1) as f64;
+        [self.rgb[0] / n, self.rgb[1] / n, self.rgb[2] / n]
+    }
+    /// The standard error as reported: 0 when fewer than two samples give no estimate.
+    fn reported_std_error(&self) -> f64 {
+        if self.n >= 2 { self.std_error() } else { 0.0 }
+    }
     fn converged(&self, o: &SensorOptions) -> bool {
         self.n >= o.max_samples
             || (self.n >= o.min_samples
@@ -100,11 +108,61 @@ pub fn validate_sensors(sensors: &[Sensor]) -> Result<()> {
     Ok(())
 }
 
+/// Illuminance at each sensor (rtrace -I): irradiance over the hemisphere its direction faces.
 pub fn compute_sensors(
     scene: &PreparedScene,
     sensors: &[Sensor],
     options: &SensorOptions,
 ) -> Result<Vec<SensorResult>> {
+    let sums = refine(scene, sensors, options, |tracer, p, d, sampler| tracer.irradiance_sample(p, d, sampler))?;
+    Ok(sums
+        .iter()
+        .map(|a| SensorResult {
+            irradiance: a.mean_rgb(),
+            lux: a.mean_lux(),
+            std_error_lux: a.reported_std_error(),
+            samples: a.n,
+        })
+        .collect())
+}
+
+/// Luminance along a ray (rtrace without -I: a point luminance meter), for contrast and
+/// luminance-based criteria.
+#[derive(Clone, Debug, Default)]
+pub struct RayLuminance {
+    /// Mean radiance, W·sr⁻¹·m⁻² per channel.
+    pub radiance: [f64; 3],
+    /// Luminance, cd/m².
+    pub luminance: f64,
+    /// Standard error of `luminance` from the sample variance.
+    pub std_error: f64,
+    pub samples: u32,
+}
+
+/// Luminance seen along each ray: `position` is the ray's origin and `direction` where it looks
+/// (rtrace -ov on `x y z dx dy dz`). The options' error targets apply in cd/m²
+/// (`absolute_error_lux` is read as the absolute target in cd/m²).
+pub fn compute_luminance(scene: &PreparedScene, rays: &[Sensor], options: &SensorOptions) -> Result<Vec<RayLuminance>> {
+    let sums = refine(scene, rays, options, |tracer, p, d, sampler| tracer.radiance_sample(p, d, sampler))?;
+    Ok(sums
+        .iter()
+        .map(|a| RayLuminance {
+            radiance: a.mean_rgb(),
+            luminance: a.mean_lux(),
+            std_error: a.reported_std_error(),
+            samples: a.n,
+        })
+        .collect())
+}
+
+/// Refine per-point estimates of `sample` (W/m² or W·sr⁻¹·m⁻² per channel) in rounds until each
+/// point's standard error (in lm units: ×179 with RADIANCE's weights) meets the options' target.
+fn refine(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+    sample: impl Fn(&Tracer, glam::Vec3, glam::Vec3, &mut Sampler) -> glam::Vec3 + Sync,
+) -> Result<Vec<Accumulator>> {
     validate_sensors(sensors)?;
     let start = Instant::now();
     let deadline = options.time_budget.map(|b| start + b);
@@ -144,7 +202,7 @@ pub fn compute_sensors(
                 let (p, n) = frame[i];
                 for k in 0..more {
                     let mut sampler = Sampler::new(options.seed, i as u32, a.n + k);
-                    let e = tracer.irradiance_sample(p, n, &mut sampler);
+                    let e = sample(&tracer, p, n, &mut sampler);
                     let e = [e.x as f64, e.y as f64, e.z as f64];
                     let lux = WHITE_EFFICACY
                         * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);
@@ -168,16 +226,5 @@ pub fn compute_sensors(
             break;
         }
     }
-    Ok(acc
-        .iter()
-        .map(|a| {
-            let n = a.n.max(1) as f64;
-            SensorResult {
-                irradiance: [a.rgb[0] / n, a.rgb[1] / n, a.rgb[2] / n],
-                lux: a.mean_lux(),
-                std_error_lux: if a.n >= 2 { a.std_error() } else { 0.0 },
-                samples: a.n,
-            }
-        })
-        .collect())
+    Ok(acc)
 }

@@ -206,6 +206,16 @@ static void test_analytic(const char *root, const char *tmp) {
     CHECK_STATUS(sol_sensors_compute(scene, rays, 1, &o, &again, NULL), SOL_OK);
     CHECK(again == lux[0], "not reproducible: %.17g vs %.17g", again, lux[0]);
 
+    /* Luminance along rays: the uniform sky is 10 W/sr/m2 everywhere (1790 cd/m2), the ground
+     * glow 2 W/sr/m2 (358 cd/m2); the output's name is in the message for a NULL one. */
+    double cd[2] = {-1, -1}, cd_se[2] = {-1, -1};
+    CHECK_STATUS(sol_rays_luminance(scene, rays, 2, &o, cd, cd_se), SOL_OK);
+    CHECK(near(cd[0], 1790.0, 1e-4), "sky luminance %f cd/m2, expected 1790", cd[0]);
+    CHECK(near(cd[1], 358.0, 1e-4), "ground luminance %f cd/m2, expected 358", cd[1]);
+    CHECK(isfinite(cd_se[0]) && cd_se[0] >= 0 && cd_se[0] < 1e-3 * cd[0], "luminance std error %f", cd_se[0]);
+    CHECK_STATUS(sol_rays_luminance(scene, rays, 1, &o, NULL, NULL), SOL_STATUS_NULL_ARGUMENT);
+    CHECK(contains(last_error(), "sol_rays_luminance") && contains(last_error(), "cd_out"), "%s", last_error());
+
     /* Add the disc: the cached prepared scene must be rebuilt. */
     CHECK_STATUS(sol_scene_load(scene, disc), SOL_OK);
     double half = -1;

@@ -200,6 +200,7 @@ namespace Solstice
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_scene_version(SceneHandle scene, out ulong version) { return Imports.sol_scene_version(scene, out version); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_sensor_options_default(ref SolSensorOptions o) { Imports.sol_sensor_options_default(ref o); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_sensors_compute(SceneHandle scene, double[] rays, UIntPtr nSensors, ref SolSensorOptions options, double[] luxOut, double[] stdErrorOut) { return Imports.sol_sensors_compute(scene, rays, nSensors, ref options, luxOut, stdErrorOut); }
+        [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_rays_luminance(SceneHandle scene, double[] rays, UIntPtr nRays, ref SolSensorOptions options, double[] cdOut, double[] stdErrorOut) { return Imports.sol_rays_luminance(scene, rays, nRays, ref options, cdOut, stdErrorOut); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_weather_load(byte[] path, out WeatherHandle weather) { return Imports.sol_weather_load(path, out weather); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_weather_free(IntPtr weather) { Imports.sol_weather_free(weather); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_annual_options_default(ref SolAnnualOptions o) { Imports.sol_annual_options_default(ref o); }
@@ -253,6 +254,7 @@ namespace Solstice
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_scene_version(SceneHandle scene, out ulong version);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_sensor_options_default(ref SolSensorOptions o);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_sensors_compute(SceneHandle scene, double[] rays, UIntPtr nSensors, ref SolSensorOptions options, double[] luxOut, double[] stdErrorOut);
+            [DllImport(Lib, CallingConvention = C)] internal static extern int sol_rays_luminance(SceneHandle scene, double[] rays, UIntPtr nRays, ref SolSensorOptions options, double[] cdOut, double[] stdErrorOut);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_weather_load(byte[] path, out WeatherHandle weather);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_weather_free(IntPtr weather);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_annual_options_default(ref SolAnnualOptions o);

@@ -16,6 +16,19 @@ namespace Solstice
         }
     }
 
+    /// <summary>Luminance along rays (cd/m²) and each value's standard error (cd/m²).</summary>
+    public sealed class LuminanceResult
+    {
+        public double[] Cd { get; private set; }
+        public double[] StdError { get; private set; }
+
+        internal LuminanceResult(double[] cd, double[] stdError)
+        {
+            Cd = cd;
+            StdError = stdError;
+        }
+    }
+
     /// <summary>A year of daylight on a sensor grid (IES LM-83). Grid figures are % of sensors
     /// (Sda, Ase) or means over sensors (DaMean, CdaMean, Udi*); Da and AseHours are per sensor;
     /// Hourly (sensors × hours lux, row-major) only when asked for.</summary>

@@ -140,6 +140,20 @@ namespace Solstice
             return new SensorResult(lux, se);
         }
 
+        /// <summary>Luminance (cd/m²) along rays, as rtrace -ov without -I: <paramref name="rays"/>
+        /// holds x y z dx dy dz per ray (a point luminance meter's origin and view direction).
+        /// AbsoluteErrorLux of the options is read as the absolute target in cd/m².</summary>
+        public LuminanceResult Luminance(double[] rays, SensorOptions options = null)
+        {
+            var h = H("Luminance");
+            uint n = Arrays.Rows(rays, 6, "rays");
+            SolSensorOptions o = (options ?? new SensorOptions()).ToNative();
+            var cd = new double[n];
+            var se = new double[n];
+            Errors.Check(Native.sol_rays_luminance(h, rays, new UIntPtr(n), ref o, cd, se));
+            return new LuminanceResult(cd, se);
+        }
+
         /// <summary>Climate-based daylight metrics (sDA, ASE, DA, cDA, UDI; occupied 8:00-18:00) of
         /// sensors <paramref name="rays"/> (x y z dx dy dz each) for a year of
         /// <paramref name="weather"/>. The scene's own sky is not used.

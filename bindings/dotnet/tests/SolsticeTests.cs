@@ -125,6 +125,10 @@ namespace Solstice.Tests
                     office.Load(Path.Combine(Office, "materials.rad"));
                     office.Load(Path.Combine(Office, "office.rad"), 2);
                     office.FindMaterial("glazing"); // defined by the file: found, no exception
+                    // Luminance along a ray: a uniform sky of 10 W/sr/m² reads 1790 cd/m² outside.
+                    office.SetSky(new Sky(SkyKind.Uniform) { ZenithRadiance = 10 });
+                    var up = office.Luminance(new double[] { 1.8, -5, 1, 0, 0, 1 }, new SensorOptions { Seed = 3 });
+                    Assert.True(Math.Abs(up.Cd[0] - 1790) < 1.8 && up.StdError[0] >= 0, "sky luminance " + up.Cd[0] + " cd/m²");
                     ulong before = office.Version;
                     office.SetLayerVisible(2, false);
                     Assert.True(office.Version > before, "hiding the loaded layer did not bump the version");

@@ -226,6 +226,13 @@ class Sensors(NamedTuple):
     std_error: Any
 
 
+class Luminance(NamedTuple):
+    """Luminance (cd/m²) along each ray and its standard error (cd/m²)."""
+
+    cd: Any
+    std_error: Any
+
+
 class _Handle:
     """An owned library handle: freed by :meth:`close`, the context manager or garbage
     collection; a closed object raises :class:`ClosedError` instead of passing a freed handle on.
@@ -600,27 +607,51 @@ class Scene(_Handle):
         """Illuminance at sensors: ``points`` N×6 (``x y z dx dy dz``). Returns
         ``Sensors(lux, std_error)``, two length-N arrays. Unset options keep the library's
         defaults (``sol_sensor_options_default``)."""
-        h = self._h("sensors")
-        rays = _Doubles(points, 6, "points")
+        options = dict(
+            seed=seed, target_error=target_error, absolute_error_lux=absolute_error_lux,
+            time_budget_s=time_budget_s, max_diffuse_bounces=max_diffuse_bounces,
+            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals,
+        )
+        return Sensors(*self._rays("sensors", lib().sol_sensors_compute, points, options))
+
+    def luminance(
+        self,
+        rays: Any,
+        *,
+        seed: Optional[int] = None,
+        target_error: Optional[float] = None,
+        absolute_error: Optional[float] = None,
+        time_budget_s: Optional[float] = None,
+        max_diffuse_bounces: Optional[int] = None,
+        min_samples: Optional[int] = None,
+        max_samples: Optional[int] = None,
+        use_portals: Optional[bool] = None,
+    ) -> Luminance:
+        """Luminance (cd/m²) along rays, as ``rtrace -ov`` without ``-I``: ``rays`` N×6
+        (``x y z dx dy dz``: a point luminance meter's origin and view direction). Returns
+        ``Luminance(cd, std_error)``; ``absolute_error`` is the absolute target in cd/m²."""
+        options = dict(
+            seed=seed, target_error=target_error, absolute_error_lux=absolute_error,
+            time_budget_s=time_budget_s, max_diffuse_bounces=max_diffuse_bounces,
+            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals,
+        )
+        return Luminance(*self._rays("luminance", lib().sol_rays_luminance, points=rays, options=options))
+
+    def _rays(self, what: str, function: Any, points: Any, options: dict) -> tuple:
+        """Run a ray function of the sensor family: (values, standard errors)."""
+        h = self._h(what)
+        rays = _Doubles(points, 6, "rays" if what == "luminance" else "points")
         o = SolSensorOptions()
         lib().sol_sensor_options_default(byref(o))
-        _set_options(
-            o,
-            (
-                ("seed", seed, _u32),
-                ("target_error", target_error, _f64),
-                ("absolute_error_lux", absolute_error_lux, _f64),
-                ("time_budget_s", time_budget_s, _f64),
-                ("max_diffuse_bounces", max_diffuse_bounces, _u32),
-                ("min_samples", min_samples, _u32),
-                ("max_samples", max_samples, _u32),
-                ("use_portals", use_portals, _u8),
-            ),
+        kinds = dict(
+            seed=_u32, target_error=_f64, absolute_error_lux=_f64, time_budget_s=_f64,
+            max_diffuse_bounces=_u32, min_samples=_u32, max_samples=_u32, use_portals=_u8,
         )
-        lux_p, lux = _double_out(rays.rows)
+        _set_options(o, tuple((name, options[name], kinds[name]) for name in kinds))
+        value_p, value = _double_out(rays.rows)
         se_p, se = _double_out(rays.rows)
-        check(lib().sol_sensors_compute(h, rays.ptr, rays.rows, byref(o), lux_p, se_p))
-        return Sensors(lux, se)
+        check(function(h, rays.ptr, rays.rows, byref(o), value_p, se_p))
+        return value, se
 
     def annual(
         self,

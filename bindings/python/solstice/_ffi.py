@@ -355,6 +355,10 @@ _PROTOTYPES = {
         c_int32,
         [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD],
     ),
+    "sol_rays_luminance": (
+        c_int32,
+        [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD],
+    ),
     "sol_weather_load": (c_int32, [c_char_p, POINTER(c_void_p)]),
     "sol_weather_free": (None, [c_void_p]),
     "sol_annual_options_default": (None, [POINTER(SolAnnualOptions)]),

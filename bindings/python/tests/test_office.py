@@ -137,3 +137,21 @@ def test_sensors_and_sky_from_arrays():
         assert lux.shape == (2,) and se.shape == (2,)
         assert np.isfinite(lux).all() and (lux > 1).all() and (se >= 0).all()
         assert lux[0] > lux[1], "daylight falls off with depth"
+
+
+def test_luminance_along_rays():
+    """Scene.luminance: the uniform sky is 10 W/sr/m² in every direction (1790 cd/m²) and its
+    ground glow 2 W/sr/m² (358 cd/m²); a luminance meter in the office looking at the sky
+    through the window reads the sky times the glazing's transmissivity, less than outside."""
+    with solstice.Scene() as scene:
+        scene.load(str(OFFICE / "sky_uniform.rad"))
+        rays = np.array([[0, 0, 0, 0, 0, 1], [5, -3, 2, 0, 0, -7]], dtype=float)
+        cd, se = scene.luminance(rays, seed=3, target_error=0.01)
+        assert cd.shape == (2,) and se.shape == (2,)
+        assert abs(cd[0] - 1790.0) < 1e-3 * 1790.0 and abs(cd[1] - 358.0) < 1e-3 * 358.0, cd
+        scene.load(str(OFFICE / "materials.rad"))
+        scene.load(str(OFFICE / "office.rad"))
+        inside, _ = scene.luminance([[1.8, 1.0, 1.2, -0.1, -1, 0.7]], seed=3, target_error=0.01)
+        assert 0.6 * 1790.0 < inside[0] < 0.95 * 1790.0, inside
+        with pytest.raises(solstice.InvalidArgumentError, match="rays"):
+            scene.luminance([[0, 0, 0, 0, 0, 0]])

@@ -24,6 +24,9 @@ USAGE:
       Illuminance (lux) at rtrace-style points 'x y z dx dy dz', one per line, in input order.
       --points FILE       read points from FILE instead of standard input
       --irradiance        print R G B irradiance (W/m²) instead of lux
+      --luminance         luminance (cd/m²) along each ray instead, as rtrace -ov without -I:
+                          'x y z dx dy dz' is a point luminance meter's origin and view
+                          direction (with --irradiance: R G B radiance, W/sr/m²)
       --target-error X    relative standard error to reach per sensor (default 0.03)
       --time S            time budget in seconds (stops refining when spent)
       --seed N            random seed (default 1): the same seed gives the same numbers

@@ -1,10 +1,11 @@
-//! `solstice sensors`: rtrace -I style illuminance at points.
+//! `solstice sensors`: rtrace -I style illuminance at points; with `--luminance`, luminance along
+//! rays (rtrace -ov without -I).
 
 use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
 use solstice::error::{Error, Result};
 use solstice::points::parse_points;
 use solstice::trace::PreparedScene;
-use solstice::trace::sensors::{SensorOptions, compute_sensors};
+use solstice::trace::sensors::{SensorOptions, compute_luminance, compute_sensors};
 use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -14,6 +15,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let mut files = Vec::new();
     let mut points_file: Option<PathBuf> = None;
     let mut irradiance = false;
+    let mut luminance = false;
     let mut stats = false;
     let mut threads: Option<usize> = None;
     let mut o = Opts { args, i: 0 };
@@ -22,6 +24,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         match a {
             "--points" => points_file = Some(PathBuf::from(o.value(a)?)),
             "--irradiance" => irradiance = true,
+            "--luminance" => luminance = true,
             "--stats" => stats = true,
             "--target-error" => options.target_error = o.positive(a)?,
             "--time" => options.time_budget = Some(Duration::from_secs_f64(o.positive(a)?)),
@@ -55,9 +58,20 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let t1 = Instant::now();
     let prepared = PreparedScene::new(&scene);
     let t2 = Instant::now();
-    let results = compute_sensors(&prepared, &sensors, &options)?;
+    // Per point: (RGB mean, lux or cd/m², its standard error, samples).
+    let results: Vec<([f64; 3], f64, f64, u32)> = if luminance {
+        compute_luminance(&prepared, &sensors, &options)?
+            .into_iter()
+            .map(|r| (r.radiance, r.luminance, r.std_error, r.samples))
+            .collect()
+    } else {
+        compute_sensors(&prepared, &sensors, &options)?
+            .into_iter()
+            .map(|r| (r.irradiance, r.lux, r.std_error_lux, r.samples))
+            .collect()
+    };
     if stats {
-        let samples: u64 = results.iter().map(|r| r.samples as u64).sum();
+        let samples: u64 = results.iter().map(|r| r.3 as u64).sum();
         eprintln!(
             "solstice: {} triangles, {} meshes; read {:.3} s, prepare {:.3} s, trace {:.3} s, {} samples",
             scene.triangle_count(),
@@ -69,13 +83,10 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         );
     }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for r in &results {
-        let line = if irradiance {
-            format!("{:.6e}\t{:.6e}\t{:.6e}", r.irradiance[0], r.irradiance[1], r.irradiance[2])
-        } else {
-            format!("{:.6}", r.lux)
-        };
-        if stats { writeln!(out, "{line}\t{:.6}\t{}", r.std_error_lux, r.samples) } else { writeln!(out, "{line}") }
+    for (rgb, value, std_error, samples) in &results {
+        let line =
+            if irradiance { format!("{:.6e}\t{:.6e}\t{:.6e}", rgb[0], rgb[1], rgb[2]) } else { format!("{value:.6}") };
+        if stats { writeln!(out, "{line}\t{std_error:.6}\t{samples}") } else { writeln!(out, "{line}") }
             .map_err(|e| Error::io(format!("standard output: {e}")))?;
     }
     Ok(())
