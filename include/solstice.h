@@ -472,10 +472,21 @@ typedef struct SolRegionResult {
     double tal;
     double tal_std_error;
     /**
-     * L_region / L_surround.
+     * L_region / L_surround: the first name of this figure, kept for compatibility (= 1/`crd`).
      */
     double contrast;
     double contrast_std_error;
+    /**
+     * Visual contrast CRv = L_high / L_low of the region and its surround (≥ 1). Since ABI 1.3:
+     * written only for callers whose `SolGlare` has `region_result_size` (see there).
+     */
+    double crv;
+    double crv_std_error;
+    /**
+     * Luminance ratio CRd = L_surround / L_task, the region being the task. Since ABI 1.3.
+     */
+    double crd;
+    double crd_std_error;
 } SolRegionResult;
 
 /**
@@ -526,6 +537,14 @@ typedef struct SolGlare {
      */
     uint32_t regions_capacity;
     uint32_t reserved;
+    /**
+     * Output (since ABI 1.3): the size of each `regions` element written, i.e. the
+     * `SolRegionResult` of the caller's version. A caller whose `SolGlare` is this size or larger
+     * gets `sizeof(SolRegionResult)` elements with CRv and CRd; an older, smaller `SolGlare`
+     * gets the 32-byte elements of ABI 1.0–1.2, so old binaries keep working.
+     */
+    uint32_t region_result_size;
+    uint32_t reserved2;
 } SolGlare;
 
 /**

@@ -49,6 +49,22 @@ fn render_and_glare_json_parse() {
     assert!(v[0].get("dgp").is_some(), "{:?}", v[0]);
     let v = json_values("glare --json", &solstice(&["glare", &hdr, "--json", "--task", "24", "24", "30"]));
     assert!(v[0].get("dgp").is_some(), "{:?}", v[0]);
+    // Contrasts as the thesis names them beside the first "contrast" (L_t/L_s): CRd = L_s/L_t
+    // and CRv = L_high/L_low, computed from the regions' luminances that the JSON reports.
+    let glare = ["glare", &hdr, "--json", "--region", "a", "rect", "0", "0", "24", "48", "--region", "b", "rect"];
+    let v = json_values(
+        "glare --contrast",
+        &solstice(&[&glare[..], &["24", "0", "48", "48", "--contrast", "a", "b"]].concat()),
+    );
+    let (la, lb) =
+        (v[0]["regions"]["a"]["luminance"].as_f64().unwrap(), v[0]["regions"]["b"]["luminance"].as_f64().unwrap());
+    let close = |key: &str, want: f64| {
+        let got = v[0][key]["a/b"].as_f64().unwrap_or_else(|| panic!("no {key} in {}", v[0]));
+        assert!((got - want).abs() <= 1e-9 * want, "{key}: {got}, expected {want}");
+    };
+    close("contrast", la / lb);
+    close("crd", lb / la);
+    close("crv", la.max(lb) / la.min(lb));
     let _ = std::fs::remove_dir_all(&d);
 }
 

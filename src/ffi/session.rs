@@ -118,6 +118,48 @@ unsafe fn read_sized<T: Copy>(f: &str, arg: &str, p: *const T, min: usize, init:
     Ok(unsafe { std::ptr::read_unaligned(p) })
 }
 
+/// Read a struct that grows by appending fields: the caller's `size` bytes of it (at least
+/// `min`), the fields it does not have zeroed. Returns the struct and the caller's size.
+///
+/// # Safety
+/// `p` NULL or valid for reads of its `size` field's bytes.
+unsafe fn read_versioned<T: Copy>(
+    f: &str,
+    arg: &str,
+    p: *const T,
+    min: usize,
+    init: &str,
+) -> Result<(T, usize), FfiError> {
+    if p.is_null() {
+        return Err(FfiError::null(f, arg));
+    }
+    // SAFETY: non-NULL; every version of the struct starts with a u32 `size`.
+    let size = unsafe { std::ptr::read_unaligned(p.cast::<u32>()) } as usize;
+    if size < min {
+        return Err(FfiError::invalid(
+            f,
+            format!("{arg}->size is {size} but the struct is at least {min} bytes (initialise it with {init})"),
+        ));
+    }
+    let mut v = std::mem::MaybeUninit::<T>::zeroed();
+    let n = size.min(std::mem::size_of::<T>());
+    // SAFETY: `n` bytes are readable by contract; every T here is plain data, valid when zeroed.
+    unsafe {
+        std::ptr::copy_nonoverlapping(p.cast::<u8>(), v.as_mut_ptr().cast::<u8>(), n);
+        Ok((v.assume_init(), size))
+    }
+}
+
+/// Write the first `size` bytes (at most the whole struct) of `v` to the caller's `p`.
+///
+/// # Safety
+/// `p` valid for writes of `size.min(size_of::<T>())` bytes.
+unsafe fn write_versioned<T: Copy>(p: *mut T, v: &T, size: usize) {
+    let n = size.min(std::mem::size_of::<T>());
+    // SAFETY: forwarded from the caller's contract.
+    unsafe { std::ptr::copy_nonoverlapping((v as *const T).cast::<u8>(), p.cast::<u8>(), n) };
+}
+
 /// Fills `*out` with RADIANCE's default view (`-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45
 /// -vv 45`). NULL is ignored.
 ///
@@ -751,10 +793,22 @@ pub struct SolRegionResult {
     /// Task-area luminance: the region's solid-angle-weighted mean luminance, cd/m².
     pub tal: f64,
     pub tal_std_error: f64,
-    /// L_region / L_surround.
+    /// L_region / L_surround: the first name of this figure, kept for compatibility (= 1/`crd`).
     pub contrast: f64,
     pub contrast_std_error: f64,
+    /// Visual contrast CRv = L_high / L_low of the region and its surround (≥ 1). Since ABI 1.3:
+    /// written only for callers whose `SolGlare` has `region_result_size` (see there).
+    pub crv: f64,
+    pub crv_std_error: f64,
+    /// Luminance ratio CRd = L_surround / L_task, the region being the task. Since ABI 1.3.
+    pub crd: f64,
+    pub crd_std_error: f64,
 }
+
+/// `SolRegionResult` of ABI 1.0–1.2 (TAL and contrast only): what callers whose `SolGlare` is
+/// the first version's size receive.
+const REGION_RESULT_V1_SIZE: usize = 32;
+const _: () = assert!(std::mem::offset_of!(SolRegionResult, crv) == REGION_RESULT_V1_SIZE);
 
 /// Glare figures of the current image, each with its standard error (from the frame-to-frame
 /// variance of the pixels; 0 until two full frames exist, i.e. `frames` ≥ 3). Set `size`, and `regions` /
@@ -786,10 +840,16 @@ pub struct SolGlare {
     /// Elements in `regions`: the first min(n_regions, regions_capacity) are written.
     pub regions_capacity: u32,
     pub reserved: u32,
+    /// Output (since ABI 1.3): the size of each `regions` element written, i.e. the
+    /// `SolRegionResult` of the caller's version. A caller whose `SolGlare` is this size or larger
+    /// gets `sizeof(SolRegionResult)` elements with CRv and CRd; an older, smaller `SolGlare`
+    /// gets the 32-byte elements of ABI 1.0–1.2, so old binaries keep working.
+    pub region_result_size: u32,
+    pub reserved2: u32,
 }
 
 const GLARE_V1_SIZE: usize = 96;
-const _: () = assert!(std::mem::size_of::<SolGlare>() == GLARE_V1_SIZE);
+const _: () = assert!(std::mem::offset_of!(SolGlare, region_result_size) == GLARE_V1_SIZE);
 
 /// Computes the glare figures of the current image into `*out` (once per frame; later calls
 /// for the same frame are free).
@@ -809,7 +869,13 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
         let s = unsafe { session_arg(F, session) }?;
-        let g = unsafe { read_sized(F, "out", out, GLARE_V1_SIZE, "sizeof(SolGlare)") }?;
+        let (g, size) = unsafe { read_versioned(F, "out", out, GLARE_V1_SIZE, "sizeof(SolGlare)") }?;
+        // The caller's SolGlare version decides its regions' element layout (see the field).
+        let element = if size >= std::mem::size_of::<SolGlare>() {
+            std::mem::size_of::<SolRegionResult>()
+        } else {
+            REGION_RESULT_V1_SIZE
+        };
         if g.regions_capacity > 0 && g.regions.is_null() {
             return Err(FfiError::null(F, "out->regions"));
         }
@@ -824,9 +890,17 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
                 tal_std_error: r.tal_se,
                 contrast: r.contrast,
                 contrast_std_error: r.contrast_se,
+                crv: r.crv,
+                crv_std_error: r.crv_se,
+                crd: r.crd,
+                crd_std_error: r.crd_se,
             };
-            // SAFETY: `regions` holds `regions_capacity` ≥ n elements by contract.
-            unsafe { g.regions.add(k).write_unaligned(v) };
+            // SAFETY: `regions` holds `regions_capacity` ≥ n elements of `element` bytes (the
+            // caller's version) by contract; only that many bytes of `v` are copied.
+            unsafe {
+                let dst = g.regions.cast::<u8>().add(k * element);
+                std::ptr::copy_nonoverlapping((&v as *const SolRegionResult).cast::<u8>(), dst, element);
+            }
         }
         let v = SolGlare {
             size: g.size,
@@ -844,9 +918,11 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
             regions: g.regions,
             regions_capacity: g.regions_capacity,
             reserved: 0,
+            region_result_size: element as u32,
+            reserved2: 0,
         };
-        // SAFETY: at least the v1 size is writable.
-        unsafe { std::ptr::write_unaligned(out, v) };
+        // SAFETY: the caller's `size` (≥ the v1 size) bytes are writable; no more are written.
+        unsafe { write_versioned(out, &v, size) };
         Ok(())
     })
 }

@@ -44,9 +44,15 @@ pub struct RegionEstimate {
     /// Task-area luminance: the region's ω-weighted mean luminance (cd/m²).
     pub tal: f64,
     pub tal_se: f64,
-    /// L_region / L_surround.
+    /// L_region / L_surround (the first name of this figure, kept for compatibility; it is 1/CRd).
     pub contrast: f64,
     pub contrast_se: f64,
+    /// Visual contrast CRv = L_high / L_low of the region and its surround (thesis eq. 2.1), ≥ 1.
+    pub crv: f64,
+    pub crv_se: f64,
+    /// Luminance ratio CRd = L_surround / L_task, the region being the task (thesis eq. 5.6).
+    pub crd: f64,
+    pub crd_se: f64,
 }
 
 /// The glare figures of one frame.
@@ -240,13 +246,24 @@ fn region_estimate(
         }
     }
     let (surround, surround_se) = if om > 0.0 { (sum / om, var.sqrt() / om) } else { (0.0, 0.0) };
-    let (contrast, contrast_se) = if surround > 0.0 && tal > 0.0 {
-        let c = tal / surround;
-        (c, c * ((tal_se / tal).powi(2) + (surround_se / surround).powi(2)).sqrt())
-    } else {
-        (0.0, 0.0)
-    };
-    Ok(RegionEstimate { name: reg.name.clone(), tal, tal_se, contrast, contrast_se })
+    if !(surround > 0.0 && tal > 0.0) {
+        return Ok(RegionEstimate { name: reg.name.clone(), tal, tal_se, ..RegionEstimate::default() });
+    }
+    // Every ratio of the two means has the same relative standard error (first order).
+    let rel_se = ((tal_se / tal).powi(2) + (surround_se / surround).powi(2)).sqrt();
+    let (contrast, crd) = (tal / surround, surround / tal);
+    let crv = contrast.max(crd);
+    Ok(RegionEstimate {
+        name: reg.name.clone(),
+        tal,
+        tal_se,
+        contrast,
+        contrast_se: contrast * rel_se,
+        crv,
+        crv_se: crv * rel_se,
+        crd,
+        crd_se: crd * rel_se,
+    })
 }
 
 #[cfg(test)]

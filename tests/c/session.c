@@ -347,6 +347,32 @@ static void test_session(const char *root, const char *tmp) {
               results[k].contrast);
     }
     CHECK(results[1].tal == results[2].tal, "the same cone twice differs");
+    /* CRd = L_surround / L_task is 1/contrast; CRv = L_high / L_low is the larger of the two. */
+    CHECK(g.region_result_size == sizeof(SolRegionResult), "element size %u", g.region_result_size);
+    for (int k = 0; k < 3; k++) {
+        double c = results[k].contrast, d = results[k].crd;
+        CHECK(fabs(c * d - 1.0) < 1e-9 && results[k].crv == (c > d ? c : d) && results[k].crv >= 1.0 &&
+                  fabs(results[k].crd_std_error / d - results[k].contrast_std_error / c) < 1e-9,
+              "region %d: contrast %g, CRd %g, CRv %g", k, c, d, results[k].crv);
+    }
+
+    /* A caller built against ABI 1.0-1.2 (SolGlare of 96 bytes) gets 32-byte elements: TAL and
+     * contrast in its layout, nothing written past them. */
+    double old[3 * 4 + 1];
+    for (int i = 0; i < 13; i++) old[i] = -7.0;
+    SolGlare g1;
+    memset(&g1, 0, sizeof g1);
+    g1.size = 96;
+    g1.regions = (SolRegionResult *)(void *)old;
+    g1.regions_capacity = 3;
+    g1.region_result_size = 12345; /* beyond the old size: neither read nor written */
+    CHECK_STATUS(sol_session_glare(session, &g1), SOL_OK);
+    CHECK(g1.region_result_size == 12345, "wrote past the old SolGlare: %u", g1.region_result_size);
+    for (int k = 0; k < 3; k++) {
+        CHECK(old[4 * k] == results[k].tal && old[4 * k + 2] == results[k].contrast,
+              "old layout region %d: TAL %g contrast %g", k, old[4 * k], old[4 * k + 2]);
+    }
+    CHECK(old[12] == -7.0, "wrote past the old elements");
     printf("session: %ux%u, %u frames, Ev %.0f ± %.0f lx, DGP %.3f ± %.3f, %u sources, "
            "window TAL %.0f cd/m2\n",
            w, h, g.frames, g.ev, g.ev_std_error, g.dgp, g.dgp_std_error, g.n_sources,

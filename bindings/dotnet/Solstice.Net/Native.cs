@@ -88,6 +88,8 @@ namespace Solstice
         public double tal_std_error;
         public double contrast;
         public double contrast_std_error;
+        public double crv, crv_std_error; // since ABI 1.3
+        public double crd, crd_std_error;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -104,6 +106,8 @@ namespace Solstice
         public IntPtr regions; // SolRegionResult*, the caller's pinned array
         public uint regions_capacity;
         public uint reserved;
+        public uint region_result_size; // since ABI 1.3: output, the element size written
+        public uint reserved2;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -167,14 +171,15 @@ namespace Solstice
         internal const string Lib = "solstice";
         private const CallingConvention C = CallingConvention.Cdecl;
 
-        /// <summary>The v1 struct sizes from solstice.h; a mismatch means this file is wrong.</summary>
+        /// <summary>The struct sizes of solstice.h (ABI 1.3; SolRegionResult and SolGlare grew in
+        /// 1.3 from 32 and 96 bytes); a mismatch means this file is wrong.</summary>
         internal static readonly Type[] V1Structs =
         {
             typeof(SolSensorOptions), typeof(SolView), typeof(SolSessionOptions), typeof(SolFrameInfo),
             typeof(SolRegion), typeof(SolRegionResult), typeof(SolGlare), typeof(SolSky),
             typeof(SolAnnualOptions), typeof(SolAnnualMetrics),
         };
-        internal static readonly int[] V1Sizes = { 48, 128, 64, 32, 72, 32, 96, 80, 80, 64 };
+        internal static readonly int[] V1Sizes = { 48, 128, 64, 32, 72, 64, 104, 80, 80, 64 };
 
         // Mono resolves a P/Invoke when it JIT-compiles (or inlines) a method that calls it, and
         // remembers a failure. So the imports are called only through these non-inlined

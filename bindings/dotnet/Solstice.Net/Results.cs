@@ -97,7 +97,9 @@ namespace Solstice
         }
     }
 
-    /// <summary>One region's task-area luminance (cd/m²) and contrast, with standard errors.</summary>
+    /// <summary>One region's task-area luminance (cd/m²) and contrasts, with standard errors:
+    /// Contrast = L_region / L_surround (the first name, kept), Crv = L_high / L_low of the region
+    /// and its surround, Crd = L_surround / L_task.</summary>
     public sealed class RegionResult
     {
         public string Name { get; private set; }
@@ -105,6 +107,10 @@ namespace Solstice
         public double TalStdError { get; private set; }
         public double Contrast { get; private set; }
         public double ContrastStdError { get; private set; }
+        public double Crv { get; private set; }
+        public double CrvStdError { get; private set; }
+        public double Crd { get; private set; }
+        public double CrdStdError { get; private set; }
 
         internal RegionResult(string name, SolRegionResult c)
         {
@@ -113,6 +119,10 @@ namespace Solstice
             TalStdError = c.tal_std_error;
             Contrast = c.contrast;
             ContrastStdError = c.contrast_std_error;
+            Crv = c.crv;
+            CrvStdError = c.crv_std_error;
+            Crd = c.crd;
+            CrdStdError = c.crd_std_error;
         }
     }
 

@@ -278,6 +278,7 @@ namespace Solstice.Tests
                     Assert.Finite(g.Regions[1].Tal, "lower band TAL");
                     Assert.True(g.Regions[0].Tal > g.Regions[1].Tal, "window (" + g.Regions[0].Tal + ") not brighter than the lower band (" + g.Regions[1].Tal + ")");
                     Assert.Finite(g.Regions[0].Contrast, "window contrast");
+                    Assert.True(Math.Abs(g.Regions[0].Crd * g.Regions[0].Contrast - 1) < 1e-9 && g.Regions[0].Crv >= 1, "CRd " + g.Regions[0].Crd + ", CRv " + g.Regions[0].Crv);
                     Console.WriteLine("  fisheye 64²: DGP " + g.Dgp.ToString("F3") + " ± " + g.DgpStdError.ToString("F3")
                         + ", Ev " + g.Ev.ToString("F0") + " ± " + g.EvStdError.ToString("F0") + " lux, window TAL "
                         + g.Regions[0].Tal.ToString("F0") + " cd/m²");

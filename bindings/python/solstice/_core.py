@@ -193,13 +193,19 @@ class FrameInfo:
 
 @dataclass(frozen=True)
 class RegionResult:
-    """One region's task-area luminance (cd/m²) and contrast, with standard errors."""
+    """One region's task-area luminance (cd/m²) and contrasts, with standard errors:
+    ``contrast`` = L_region / L_surround (the first name, kept), ``crv`` = L_high / L_low of the
+    region and its surround, ``crd`` = L_surround / L_task."""
 
     name: str
     tal: float
     tal_std_error: float
     contrast: float
     contrast_std_error: float
+    crv: float
+    crv_std_error: float
+    crd: float
+    crd_std_error: float
 
 
 @dataclass(frozen=True)
@@ -946,7 +952,10 @@ class Session(_Handle):
         for k in range(c.n_regions):
             r = results[k]
             label = self._region_names[k] if k < len(self._region_names) else f"region {k}"
-            regions.append(RegionResult(label, r.tal, r.tal_std_error, r.contrast, r.contrast_std_error))
+            regions.append(RegionResult(
+                label, r.tal, r.tal_std_error, r.contrast, r.contrast_std_error, r.crv, r.crv_std_error,
+                r.crd, r.crd_std_error,
+            ))
         return Glare(
             c.frames, c.n_sources, c.ev, c.ev_std_error, c.dgp, c.dgp_std_error, c.dgps,
             c.dgps_std_error, c.ugr, c.ugr_std_error, regions,

@@ -235,6 +235,10 @@ class SolRegionResult(Structure):
         ("tal_std_error", c_double),
         ("contrast", c_double),
         ("contrast_std_error", c_double),
+        ("crv", c_double),
+        ("crv_std_error", c_double),
+        ("crd", c_double),
+        ("crd_std_error", c_double),
     ]
 
 
@@ -255,6 +259,8 @@ class SolGlare(Structure):
         ("regions", POINTER(SolRegionResult)),
         ("regions_capacity", c_uint32),
         ("reserved", c_uint32),
+        ("region_result_size", c_uint32),
+        ("reserved2", c_uint32),
     ]
 
 

@@ -104,6 +104,7 @@ def test_office_from_numpy_arrays_matches_rad_file(view_file, tmp_path):
         assert [r.name for r in g.regions] == ["centre", "region 1"] and (centre, desk) == (0, 1)
         for r in g.regions:
             assert r.tal > 0 and math.isfinite(r.tal_std_error) and r.contrast > 0
+            assert abs(r.crd * r.contrast - 1) < 1e-9 and r.crv == max(r.contrast, r.crd) >= 1
         session.save_hdr(tmp_path / "office.hdr")
         assert (tmp_path / "office.hdr").read_bytes().startswith(b"#?RADIANCE")
         frames = info.frames_total

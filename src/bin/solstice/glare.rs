@@ -213,7 +213,9 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
         region_means.insert(nr.name.clone(), st.mean);
         regions.insert(nr.name.clone(), entry);
     }
-    let mut contrasts = serde_json::Map::new();
+    // Per --contrast pair: "contrast" L_t/L_s (the first name, kept), "crv" L_high/L_low and
+    // "crd" L_surround/L_task (the thesis' CRv and CRd), keyed "task/surround".
+    let (mut contrasts, mut crv, mut crd) = (serde_json::Map::new(), serde_json::Map::new(), serde_json::Map::new());
     for (t, s) in &req.contrasts {
         let (Some(lt), Some(ls)) = (region_means.get(t), region_means.get(s)) else {
             return Err(Error::invalid(format!("option --contrast {t} {s}: both must be regions given with --region")));
@@ -221,7 +223,12 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
         if *ls <= 0.0 {
             return Err(Error::invalid(format!("option --contrast {t} {s}: region '{s}' is black")));
         }
+        if *lt <= 0.0 {
+            return Err(Error::invalid(format!("option --contrast {t} {s}: region '{t}' is black")));
+        }
         contrasts.insert(format!("{t}/{s}"), json!(lt / ls));
+        crv.insert(format!("{t}/{s}"), json!(lt.max(*ls) / lt.min(*ls)));
+        crd.insert(format!("{t}/{s}"), json!(ls / lt));
     }
     let ev_se = variance.map(|var| uncertainty::ev_std_error(&geom, var));
     let source_se = variance.map(|var| uncertainty::source_std_errors(&geom, var, &r));
@@ -245,6 +252,8 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
         }
         if !contrasts.is_empty() {
             v["contrast"] = Value::Object(contrasts);
+            v["crv"] = Value::Object(crv);
+            v["crd"] = Value::Object(crd);
         }
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| Error::io(e.to_string()))?);
     } else {
@@ -277,7 +286,8 @@ fn report(img: &LuminanceImage, req: &MetricsRequest, variance: Variance) -> Res
             }
         }
         for (name, c) in &contrasts {
-            println!("contrast {name}: {:.4}", c.as_f64().unwrap_or(0.0));
+            let f = |m: &serde_json::Map<String, Value>| m[name].as_f64().unwrap_or(0.0);
+            println!("contrast {name}: {:.4} (CRv {:.4}, CRd {:.4})", c.as_f64().unwrap_or(0.0), f(&crv), f(&crd));
         }
     }
     Ok(())
