@@ -317,15 +317,16 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The v1 sizes from the header; a mismatch means this file and solstice.h disagree.
+# The struct sizes of the header (ABI 1.3: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# 96 bytes); a mismatch means this file and solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 48),
     (SolView, 128),
     (SolSessionOptions, 64),
     (SolFrameInfo, 32),
     (SolRegion, 72),
-    (SolRegionResult, 32),
-    (SolGlare, 96),
+    (SolRegionResult, 64),
+    (SolGlare, 104),
     (SolSky, 80),
     (SolAnnualOptions, 80),
     (SolAnnualMetrics, 64),
