@@ -34,6 +34,13 @@ if [ -n "$RAD" ] && [ -x "$RAD/bin/getinfo" ]; then
   export SOLSTICE_RADIANCE="$PWD/$RAD" SOLSTICE_REQUIRE_RADIANCE=1
 fi
 
+# Code health, checked first and reported at the end: the tree formatted with rustfmt.toml.
+health_failed=0
+if ! cargo fmt --check >/dev/null; then
+  echo "test.sh: cargo fmt --check failed: the tree is not formatted (run cargo fmt)"
+  health_failed=1
+fi
+
 # Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI
 # header check and a C client compiled with gcc against the built library).
 log=$(mktemp)
@@ -58,4 +65,7 @@ bindings/dotnet/run_tests.sh "$site/solstice/libsolstice.so" 2>&1 | tee -a "$log
 # One closing line over all test binaries (the last binary cargo runs is the empty doc-test one).
 awk '/^test result:/ || /^[0-9]+ (passed|failed)/ || /^[a-z-]+: [0-9]+ passed/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "test.sh: %d passed, %d failed\n", p, f }' "$log"
-exit "$hosts_failed"
+# Clippy's lints as errors, on every target (after the tests, so a lint never hides a failure).
+cargo clippy --release --all-targets -- -D warnings || health_failed=1
+[ "$health_failed" = 0 ] || echo "test.sh: code health checks failed (cargo fmt --check / clippy -D warnings)"
+[ "$hosts_failed" = 0 ] && [ "$health_failed" = 0 ]

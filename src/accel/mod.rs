@@ -295,7 +295,7 @@ impl Accel {
             let to_local =
                 Affine3A::from_mat3_translation(to_local_d.matrix3.as_mat3(), to_local_d.translation.as_vec3());
             let translation_only = to_scene_d.matrix3 == glam::DMat3::IDENTITY;
-            let normal_matrix = Mat3A::from(to_local.matrix3).transpose();
+            let normal_matrix = to_local.matrix3.transpose();
             let b = &blas[i].local_bounds;
             let mut bounds = Aabb::empty();
             for k in 0..8 {

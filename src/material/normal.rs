@@ -10,7 +10,7 @@ const FRESNEL_THRESHOLD: f32 = 0.017999;
 
 /// RADIANCE 6.0a's Fresnel approximation FRESNE(ci) (6.1a changed the constant).
 pub fn fresnel_approx(cos_i: f32) -> f32 {
-    (-5.85 * cos_i).exp() - 0.00202943064
+    (-5.85 * cos_i).exp() - 0.002_029_430_6
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

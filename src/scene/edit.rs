@@ -8,6 +8,10 @@ use super::{MaterialId, Mesh, ModifierDef, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DVec3};
 
+/// A validated mesh: its local origin, vertices relative to it, triangles, and how many
+/// degenerate triangles were dropped.
+type MeshGeometry = (DVec3, Vec<glam::Vec3>, Vec<[u32; 3]>, usize);
+
 impl Scene {
     fn check_mesh_id(&self, id: usize) -> Result<()> {
         match self.meshes.get(id) {
@@ -27,8 +31,8 @@ impl Scene {
 
     /// Validate flat `xyz` (3 per vertex) and `indices` (3 per triangle) and build the mesh's
     /// local frame; degenerate triangles (zero area) are dropped and counted.
-    fn mesh_geometry(xyz: &[f64], indices: &[u32]) -> Result<(DVec3, Vec<glam::Vec3>, Vec<[u32; 3]>, usize)> {
-        if xyz.len() % 3 != 0 || indices.len() % 3 != 0 {
+    fn mesh_geometry(xyz: &[f64], indices: &[u32]) -> Result<MeshGeometry> {
+        if !xyz.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) {
             return Err(Error::invalid("vertex and index arrays must hold 3 values per vertex / triangle"));
         }
         let n = xyz.len() / 3;

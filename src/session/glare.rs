@@ -15,6 +15,7 @@
 //!    mean luminance capped just below the source threshold, so that nothing else becomes a
 //!    source. evalglare's metrics run on it, with Ev taken from the mean image itself (evalglare's
 //!    `-i`), so Ev, DGPs and each source's luminance stay unbiased.
+//!
 //! From frame 16 on both images equal the mean image wherever evalglare would find no source,
 //! so the converged numbers are evalglare's.
 //!

@@ -117,6 +117,10 @@ struct Image {
     converged: bool,
 }
 
+/// Sun pixels of a view: the view generation, the suns (direction, radiance) they were found
+/// for, and the pixels.
+type ViewSuns = (u64, Vec<[f32; 6]>, Arc<Vec<SunPixel>>);
+
 struct State {
     view: View,
     /// Bumped by a view change or a reset: frames rendered for an older one are dropped.
@@ -127,7 +131,7 @@ struct State {
     /// Duration of the last full frame (to keep `step` within its budget).
     last_frame: Duration,
     /// Sun pixels of the view (generation) and the suns (direction, radiance) they were found for.
-    suns: Option<(u64, Vec<[f32; 6]>, Arc<Vec<SunPixel>>)>,
+    suns: Option<ViewSuns>,
 }
 
 struct Inner {

@@ -209,8 +209,8 @@ fn refine(
                     if !lux.is_finite() {
                         continue; // never let one bad sample poison the mean
                     }
-                    for c in 0..3 {
-                        a.rgb[c] += e[c];
+                    for (sum, v) in a.rgb.iter_mut().zip(e) {
+                        *sum += v;
                     }
                     a.lux_sum += lux;
                     a.lux_sq += lux * lux;
