@@ -19,6 +19,9 @@ command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
 command -v mcs >/dev/null 2>&1 || need+=(mono-mcs)
 command -v mono >/dev/null 2>&1 || need+=(mono-runtime)
 [ -x /usr/bin/python3 ] && /usr/bin/python3 -m pip --version >/dev/null 2>&1 || need+=(python3-pip)
+# lavapipe (Mesa's Vulkan on the CPU): the GPU engine's tests (tests/gpu.rs) run on it.
+[ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 \
+  || need+=(mesa-vulkan-drivers)
 if [ ${#need[@]} -gt 0 ]; then
   apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${need[@]}"
 fi
@@ -32,6 +35,10 @@ fi
 RAD=$(ls -d .venv/lib/python3*/site-packages/pyradiance 2>/dev/null | head -1 || true)
 if [ -n "$RAD" ] && [ -x "$RAD/bin/getinfo" ]; then
   export SOLSTICE_RADIANCE="$PWD/$RAD" SOLSTICE_REQUIRE_RADIANCE=1
+fi
+# With lavapipe installed, the GPU tests must run, not skip.
+if ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1; then
+  export SOLSTICE_REQUIRE_GPU=1
 fi
 
 # Rust tests: unit tests, integration tests (stored RADIANCE references, analytic cases, the C ABI

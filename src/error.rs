@@ -15,6 +15,9 @@ pub enum ErrorKind {
     Unsupported,
     /// The computation was cancelled or ran out of budget.
     Cancelled,
+    /// The GPU engine failed: no usable adapter, a device error (validation, out of memory,
+    /// a limit exceeded) or a lost device.
+    Gpu,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +41,9 @@ impl Error {
     }
     pub fn unsupported(message: impl Into<String>) -> Self {
         Self::new(ErrorKind::Unsupported, message)
+    }
+    pub fn gpu(message: impl Into<String>) -> Self {
+        Self::new(ErrorKind::Gpu, message)
     }
     /// Prefix the message with a location such as `office.rad:12`.
     pub fn at(mut self, location: &str) -> Self {

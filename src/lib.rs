@@ -6,6 +6,7 @@
 //! - [`material`]: RADIANCE material models
 //! - [`sky`]: solar position, gensky and gendaylit skies
 //! - [`accel`]: two-level BVH (obvhs)
+//! - [`gpu`]: the GPU engine (wgpu compute, WGSL in `shaders/`)
 //! - [`annual`]: sky matrices, daylight coefficients, matrix products, climate-based metrics
 //! - [`trace`]: sampling, sources, path tracing, sensors
 //! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
@@ -23,6 +24,7 @@ pub mod bench;
 pub mod color;
 pub mod error;
 pub mod ffi;
+pub mod gpu;
 pub mod image;
 pub mod material;
 pub mod metrics;

@@ -14,6 +14,7 @@ mod c_abi;
 mod fuzz_inputs;
 mod generators;
 mod glare;
+mod gpu;
 mod header;
 mod image_views;
 mod input_errors;

@@ -41,7 +41,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// Major version of the C ABI: a wrapper built against another major must refuse to load.
 pub const SOL_ABI_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C ABI: additions only (new functions, new trailing struct fields).
-pub const SOL_ABI_VERSION_MINOR: u32 = 2;
+pub const SOL_ABI_VERSION_MINOR: u32 = 3;
 
 static VERSION_STRING: &std::ffi::CStr =
     match std::ffi::CStr::from_bytes_with_nul(concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
@@ -156,6 +156,24 @@ pub unsafe extern "C" fn sol_last_error(buf: *mut c_char, len: usize) -> usize {
     })
 }
 
+/// Copies a description of the engines into `buf` (at most `len` bytes including the NUL;
+/// longer text is truncated at a UTF-8 character boundary) and returns the text's full length in
+/// bytes, excluding the NUL, as `sol_last_error` does: call with NULL and 0 to size the buffer.
+/// The text has one line per GPU adapter found (name, type, backend, driver, limits), then
+/// `gpu: ...` (the adapter `SOL_ENGINE_GPU` uses, or why there is none) and `auto: ...`
+/// (`cpu`, or `gpu` and the adapter); `no GPU adapter` when there is none at all.
+///
+/// # Safety
+/// `buf` must be NULL or point to at least `len` writable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_engine_info(buf: *mut c_char, len: usize) -> usize {
+    boundary("sol_engine_info", 0, || {
+        let text = crate::gpu::engine_info();
+        // SAFETY: forwarded from the caller's contract.
+        unsafe { copy_message(&text, buf, len) }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,6 +224,7 @@ mod tests {
             (ErrorKind::InvalidArgument, SOL_STATUS_INVALID_ARGUMENT),
             (ErrorKind::Unsupported, SOL_STATUS_UNSUPPORTED),
             (ErrorKind::Cancelled, SOL_STATUS_CANCELLED),
+            (ErrorKind::Gpu, SOL_STATUS_GPU_ERROR),
         ];
         for (kind, status) in cases {
             assert_eq!(status_of_kind(kind), status);
@@ -224,13 +243,14 @@ mod tests {
             (SOL_STATUS_CANCELLED, 6, "SOL_STATUS_CANCELLED"),
             (SOL_STATUS_BUFFER_TOO_SMALL, 7, "SOL_STATUS_BUFFER_TOO_SMALL"),
             (SOL_STATUS_PANIC, 8, "SOL_STATUS_PANIC"),
+            (SOL_STATUS_GPU_ERROR, 9, "SOL_STATUS_GPU_ERROR"),
         ];
         for (status, value, name) in fixed {
             assert_eq!(status, value);
             let p = sol_status_name(status);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), name);
         }
-        for unknown in [-1, 9, 1000, i32::MIN, i32::MAX] {
+        for unknown in [-1, 10, 1000, i32::MIN, i32::MAX] {
             let p = sol_status_name(unknown);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), "unknown status");
         }

@@ -37,11 +37,26 @@ pub struct SolSensorOptions {
     pub use_portals: u8,
     /// Must be zero (room for future flags).
     pub reserved: [u8; 3],
+    /// Which engine traces: `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU` (fails with
+    /// `SOL_STATUS_GPU_ERROR` naming what is missing when there is no GPU adapter; a CPU
+    /// adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if
+    /// there is one, else the CPU engine). Same seeds and options on either engine. Added in
+    /// ABI 1.3; callers with the 48-byte struct get the CPU engine.
+    pub engine: u32,
 }
+
+/// The CPU engine (multi-core path tracer).
+pub const SOL_ENGINE_CPU: u32 = 0;
+/// The GPU engine (wgpu compute on Vulkan, Metal or DX12; lavapipe included).
+pub const SOL_ENGINE_GPU: u32 = 1;
+/// A discrete or integrated GPU when there is one, else the CPU engine.
+pub const SOL_ENGINE_AUTO: u32 = 2;
 
 /// The size of the first version of `SolSensorOptions`, the smallest accepted.
 const SENSOR_OPTIONS_V1_SIZE: usize = 48;
-const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == SENSOR_OPTIONS_V1_SIZE);
+/// The size with `engine` (ABI 1.3).
+const SENSOR_OPTIONS_V2_SIZE: usize = 56;
+const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == SENSOR_OPTIONS_V2_SIZE);
 
 impl Default for SolSensorOptions {
     fn default() -> Self {
@@ -57,6 +72,7 @@ impl Default for SolSensorOptions {
             max_samples: d.max_samples,
             use_portals: d.trace.use_portals as u8,
             reserved: [0; 3],
+            engine: d.engine as u32,
         }
     }
 }
@@ -120,6 +136,11 @@ impl SolSensorOptions {
         };
         if self.reserved != [0; 3] {
             return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
+        }
+        if self.size as usize >= SENSOR_OPTIONS_V2_SIZE {
+            o.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
+                bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
+            })?;
         }
         Ok(o)
     }
@@ -215,8 +236,19 @@ pub unsafe extern "C" fn sol_sensors_compute(
                     ),
                 ));
             }
-            // SAFETY: the caller's struct holds at least `size` >= sizeof(ours) bytes.
-            unsafe { options.read() }.to_options(F)?
+            // An older caller's struct is shorter: copy the bytes it has over our defaults.
+            let mut ours = SolSensorOptions::default();
+            let n = (size as usize).min(std::mem::size_of::<SolSensorOptions>());
+            // SAFETY: the caller's struct holds at least `size` >= n bytes; ours holds n.
+            unsafe {
+                std::ptr::copy_nonoverlapping(
+                    options.cast::<u8>(),
+                    (&mut ours as *mut SolSensorOptions).cast::<u8>(),
+                    n,
+                )
+            };
+            ours.size = size;
+            ours.to_options(F)?
         };
         if n_sensors == 0 {
             return Ok(());
@@ -279,13 +311,15 @@ mod tests {
 
     #[test]
     fn options_layout_and_defaults() {
-        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 48);
+        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 56);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, target_error), 8);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, use_portals), 44);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, engine), 48);
         let mut o = std::mem::MaybeUninit::<SolSensorOptions>::uninit();
         unsafe { sol_sensor_options_default(o.as_mut_ptr()) };
         let o = unsafe { o.assume_init() };
-        assert_eq!(o.size, 48);
+        assert_eq!(o.size, 56);
+        assert_eq!(o.engine, SOL_ENGINE_CPU);
         assert_eq!(o.max_diffuse_bounces, u32::MAX);
         assert_eq!(o.use_portals, 1);
         assert!(o.to_options("f").is_ok());
@@ -304,6 +338,7 @@ mod tests {
             (SolSensorOptions { use_portals: 2, ..d }, "options->use_portals"),
             (SolSensorOptions { reserved: [0, 1, 0], ..d }, "options->reserved"),
             (SolSensorOptions { min_samples: 10, max_samples: 5, ..d }, "min_samples"),
+            (SolSensorOptions { engine: 3, ..d }, "options->engine is 3"),
         ];
         for (o, expect) in cases {
             let e = o.to_options("sol_f").unwrap_err();
@@ -312,6 +347,10 @@ mod tests {
         }
         // Larger sizes (a newer header) are accepted.
         assert!(SolSensorOptions { size: 64, ..d }.to_options("f").is_ok());
+        // The engine is read from callers that have it; a v1 (48-byte) caller gets the CPU.
+        let gpu = SolSensorOptions { engine: SOL_ENGINE_GPU, ..d };
+        assert_eq!(gpu.to_options("f").unwrap().engine, crate::gpu::Engine::Gpu);
+        assert_eq!(SolSensorOptions { size: 48, ..gpu }.to_options("f").unwrap().engine, crate::gpu::Engine::Cpu);
         let o =
             SolSensorOptions { time_budget_s: 1.5, target_error: 0.01, max_diffuse_bounces: 2, use_portals: 0, ..d }
                 .to_options("f")

@@ -29,6 +29,10 @@ pub const SOL_STATUS_BUFFER_TOO_SMALL: SolStatus = 7;
 /// The library caught an internal panic (a bug in Solstice); the last error has its message.
 /// Handles passed to the failing call stay valid and may be freed.
 pub const SOL_STATUS_PANIC: SolStatus = 8;
+/// The GPU engine failed: no usable GPU adapter (`SOL_ENGINE_GPU` with none), a device error
+/// (shader validation, out of memory, a buffer over the adapter's limits) or a lost device. The
+/// message names the adapter and what failed; the library and its handles stay usable.
+pub const SOL_STATUS_GPU_ERROR: SolStatus = 9;
 
 /// Map the crate's error kinds to status codes.
 pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
@@ -38,6 +42,7 @@ pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
         ErrorKind::InvalidArgument => SOL_STATUS_INVALID_ARGUMENT,
         ErrorKind::Unsupported => SOL_STATUS_UNSUPPORTED,
         ErrorKind::Cancelled => SOL_STATUS_CANCELLED,
+        ErrorKind::Gpu => SOL_STATUS_GPU_ERROR,
     }
 }
 
@@ -53,6 +58,7 @@ pub(crate) fn status_name(status: SolStatus) -> &'static std::ffi::CStr {
         SOL_STATUS_CANCELLED => c"SOL_STATUS_CANCELLED",
         SOL_STATUS_BUFFER_TOO_SMALL => c"SOL_STATUS_BUFFER_TOO_SMALL",
         SOL_STATUS_PANIC => c"SOL_STATUS_PANIC",
+        SOL_STATUS_GPU_ERROR => c"SOL_STATUS_GPU_ERROR",
         _ => c"unknown status",
     }
 }

@@ -91,6 +91,11 @@ impl GuidedCdf {
         (if i == 0 { 0.0 } else { self.cdf[i - 1] }, self.cdf[i])
     }
 
+    /// The cumulative values.
+    pub fn values(&self) -> &[f32] {
+        &self.cdf
+    }
+
     #[inline]
     pub fn total(&self) -> f32 {
         *self.cdf.last().unwrap_or(&0.0)

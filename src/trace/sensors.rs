@@ -6,7 +6,8 @@
 use super::integrator::{PreparedScene, TraceSettings, Tracer};
 use super::rng::Sampler;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
-use crate::error::{Error, Result};
+use crate::error::{Error, ErrorKind, Result};
+use crate::gpu::{AdapterChoice, Engine, Gpu};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -29,6 +30,8 @@ pub struct SensorOptions {
     pub max_samples: u32,
     pub time_budget: Option<Duration>,
     pub seed: u32,
+    /// Which engine traces the samples (same seeds and options on either).
+    pub engine: Engine,
 }
 
 impl Default for SensorOptions {
@@ -41,6 +44,7 @@ impl Default for SensorOptions {
             max_samples: 1 << 20,
             time_budget: None,
             seed: 1,
+            engine: Engine::Cpu,
         }
     }
 }
@@ -100,27 +104,102 @@ pub fn validate_sensors(sensors: &[Sensor]) -> Result<()> {
     Ok(())
 }
 
+/// Illuminance at `sensors` on the engine `options.engine` names: `Gpu` fails with an error naming
+/// what is missing when there is no GPU adapter; `Auto` uses a discrete or integrated GPU when
+/// there is one and the CPU engine otherwise (and when the GPU fails).
 pub fn compute_sensors(
     scene: &PreparedScene,
     sensors: &[Sensor],
     options: &SensorOptions,
 ) -> Result<Vec<SensorResult>> {
     validate_sensors(sensors)?;
+    match options.engine {
+        Engine::Cpu => compute_sensors_cpu(scene, sensors, options),
+        Engine::Gpu => compute_sensors_on(&*Gpu::open(AdapterChoice::Any)?, scene, sensors, options),
+        Engine::Auto => match Gpu::open(AdapterChoice::Hardware) {
+            Ok(gpu) => match compute_sensors_on(&gpu, scene, sensors, options) {
+                Err(e) if e.kind == ErrorKind::Gpu => compute_sensors_cpu(scene, sensors, options),
+                r => r,
+            },
+            Err(_) => compute_sensors_cpu(scene, sensors, options),
+        },
+    }
+}
+
+/// The sensors' points in the scene frame with unit directions.
+fn sensor_frame(scene: &PreparedScene, sensors: &[Sensor]) -> Vec<(glam::Vec3, glam::Vec3)> {
+    sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect()
+}
+
+fn compute_sensors_cpu(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+) -> Result<Vec<SensorResult>> {
+    let tracer = Tracer::new(scene, &options.trace);
+    let frame = sensor_frame(scene, sensors);
+    refine(sensors.len(), options, |plans| {
+        Ok(plans
+            .par_iter()
+            .map(|&(i, start, more)| {
+                let mut sums = [0.0f64; 5];
+                let (p, n) = frame[i];
+                for k in 0..more {
+                    let mut sampler = Sampler::new(options.seed, i as u32, start + k);
+                    let e = tracer.irradiance_sample(p, n, &mut sampler);
+                    let e = [e.x as f64, e.y as f64, e.z as f64];
+                    let lux = WHITE_EFFICACY
+                        * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);
+                    if !lux.is_finite() {
+                        continue; // never let one bad sample poison the mean
+                    }
+                    for c in 0..3 {
+                        sums[c] += e[c];
+                    }
+                    sums[3] += lux;
+                    sums[4] += lux * lux;
+                }
+                sums
+            })
+            .collect())
+    })
+}
+
+/// [`compute_sensors`] on the GPU engine, on device `gpu` (sensors already validated).
+pub fn compute_sensors_on(
+    gpu: &Gpu,
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+) -> Result<Vec<SensorResult>> {
+    validate_sensors(sensors)?;
+    if sensors.len() > u32::MAX as usize {
+        return Err(Error::invalid(format!("{} sensors: at most 2^32 on the GPU engine", sensors.len())));
+    }
+    let kernel = crate::gpu::sensors::SensorKernel::new(gpu, scene, &sensor_frame(scene, sensors), options)?;
+    refine(sensors.len(), options, |plans| kernel.run(plans))
+}
+
+/// Refine every sensor until it converges (or the budget is spent): each round plans how many
+/// more samples each unconverged sensor gets, `evaluate` traces them, for (sensor, first sample
+/// index, count) each, and returns their sums (RGB, lux, lux²) in the same order.
+fn refine(
+    n_sensors: usize,
+    options: &SensorOptions,
+    mut evaluate: impl FnMut(&[(usize, u32, u32)]) -> Result<Vec<[f64; 5]>>,
+) -> Result<Vec<SensorResult>> {
     let start = Instant::now();
     let deadline = options.time_budget.map(|b| start + b);
-    let tracer = Tracer::new(scene, &options.trace);
-    let frame: Vec<(glam::Vec3, glam::Vec3)> =
-        sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect();
-    let mut acc = vec![Accumulator::default(); sensors.len()];
+    let mut acc = vec![Accumulator::default(); n_sensors];
     let round_samples = options.min_samples.max(2);
     loop {
-        let todo: Vec<usize> = (0..sensors.len()).filter(|&i| !acc[i].converged(options)).collect();
+        let todo: Vec<usize> = (0..n_sensors).filter(|&i| !acc[i].converged(options)).collect();
         if todo.is_empty() {
             break;
         }
         // How many more samples each sensor gets this round: enough to reach the target if the
         // variance estimate holds, at most 4× what it has, at least the first round's size.
-        let plans: Vec<(usize, u32)> = todo
+        let plans: Vec<(usize, u32, u32)> = todo
             .iter()
             .map(|&i| {
                 let a = &acc[i];
@@ -134,35 +213,18 @@ pub fn compute_sensors(
                         .min(a.n.saturating_mul(4))
                         .max(round_samples / 2)
                 };
-                (i, more.min(options.max_samples - a.n))
+                (i, a.n, more.min(options.max_samples - a.n))
             })
             .collect();
-        let updates: Vec<(usize, Accumulator)> = plans
-            .par_iter()
-            .map(|&(i, more)| {
-                let mut a = acc[i].clone();
-                let (p, n) = frame[i];
-                for k in 0..more {
-                    let mut sampler = Sampler::new(options.seed, i as u32, a.n + k);
-                    let e = tracer.irradiance_sample(p, n, &mut sampler);
-                    let e = [e.x as f64, e.y as f64, e.z as f64];
-                    let lux = WHITE_EFFICACY
-                        * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);
-                    if !lux.is_finite() {
-                        continue; // never let one bad sample poison the mean
-                    }
-                    for c in 0..3 {
-                        a.rgb[c] += e[c];
-                    }
-                    a.lux_sum += lux;
-                    a.lux_sq += lux * lux;
-                }
-                a.n += more;
-                (i, a)
-            })
-            .collect();
-        for (i, a) in updates {
-            acc[i] = a;
+        let sums = evaluate(&plans)?;
+        for (&(i, _, more), s) in plans.iter().zip(sums) {
+            let a = &mut acc[i];
+            for c in 0..3 {
+                a.rgb[c] += s[c];
+            }
+            a.lux_sum += s[3];
+            a.lux_sq += s[4];
+            a.n += more;
         }
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;

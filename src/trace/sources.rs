@@ -59,7 +59,8 @@ impl Environment {
         Environment { distant, materials: scene.materials.clone() }
     }
 
-    fn emitted(&self, d: &Distant, dir: Vec3) -> Vec3 {
+    /// What distant source `d` emits toward `dir` (its material's radiance times its patterns).
+    pub fn emitted(&self, d: &Distant, dir: Vec3) -> Vec3 {
         let m = &self.materials[d.material as usize];
         let base = match &m.material {
             Material::Light(l) => l.radiance,
@@ -164,6 +165,11 @@ impl SkyDistribution {
         let phi = 2.0 * PI * (ip as f32 + u2) / SKY_NPHI as f32;
         let r = (1.0 - z * z).max(0.0).sqrt();
         (Vec3::new(r * phi.cos(), r * phi.sin(), z), w / total / CELL_SOLID_ANGLE)
+    }
+
+    /// The cumulative weights of the cells (z-major, 64 × 128), for the GPU engine's copy.
+    pub fn cdf_values(&self) -> &[f32] {
+        self.cdf.values()
     }
 
     #[inline]
@@ -319,6 +325,12 @@ impl Portals {
         sum / self.total_area
     }
 
+    /// The portal triangles in sampling order with their unit normals and cumulative areas (for
+    /// the GPU engine's copy).
+    pub fn triangles(&self) -> impl Iterator<Item = (&[Vec3; 3], Vec3, f32)> {
+        self.tris.iter().zip(&self.normals).zip(&self.cdf).map(|((t, n), c)| (t, *n, *c))
+    }
+
     /// A uniformly distributed point on the portal set (pdf 1/total_area per unit area), with the
     /// unit normal of its triangle.
     #[inline]
@@ -394,6 +406,12 @@ impl SurfaceLights {
             return None;
         }
         Some(SurfaceLights { tris, cdf })
+    }
+
+    /// Each emitting triangle in sampling order: vertices, unit normal, area, radiance and
+    /// cumulative power (for the GPU engine's copy).
+    pub fn triangles(&self) -> impl Iterator<Item = ([Vec3; 3], Vec3, f32, Vec3, f32)> + '_ {
+        self.tris.iter().zip(&self.cdf).map(|(t, c)| (t.v, t.normal, t.area, t.radiance, *c))
     }
 
     #[inline]

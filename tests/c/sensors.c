@@ -94,6 +94,7 @@ static void test_versions_and_names(void) {
         {SOL_STATUS_CANCELLED, "SOL_STATUS_CANCELLED"},
         {SOL_STATUS_BUFFER_TOO_SMALL, "SOL_STATUS_BUFFER_TOO_SMALL"},
         {SOL_STATUS_PANIC, "SOL_STATUS_PANIC"},
+        {SOL_STATUS_GPU_ERROR, "SOL_STATUS_GPU_ERROR"},
         {-1, "unknown status"},
         {12345, "unknown status"},
     };
@@ -107,7 +108,8 @@ static void test_versions_and_names(void) {
     CHECK(SOL_OK == 0 && SOL_STATUS_NULL_ARGUMENT == 1 && SOL_STATUS_INVALID_ARGUMENT == 2 &&
               SOL_STATUS_PARSE_ERROR == 3 && SOL_STATUS_IO_ERROR == 4 &&
               SOL_STATUS_UNSUPPORTED == 5 && SOL_STATUS_CANCELLED == 6 &&
-              SOL_STATUS_BUFFER_TOO_SMALL == 7 && SOL_STATUS_PANIC == 8,
+              SOL_STATUS_BUFFER_TOO_SMALL == 7 && SOL_STATUS_PANIC == 8 &&
+              SOL_STATUS_GPU_ERROR == 9,
           "status values changed");
     CHECK(sizeof(SolStatus) == 4, "SolStatus is %zu bytes", sizeof(SolStatus));
 }
@@ -179,8 +181,9 @@ static void test_analytic(const char *root, const char *tmp) {
 
     SolSensorOptions o;
     sol_sensor_options_default(&o);
-    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 48, "size %u", o.size);
+    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 56, "size %u", o.size);
     CHECK(o.max_diffuse_bounces == 0xFFFFFFFFu && o.use_portals == 1, "defaults");
+    CHECK(o.engine == SOL_ENGINE_CPU, "default engine %u", o.engine);
     o.target_error = 0.005;
 
     const double E = PI * 10.0 * 179.0;
@@ -258,6 +261,47 @@ static void test_office(const char *root) {
     /* Daylight falls off with depth in a side-lit room. */
     CHECK(lux[0] > lux[1] && lux[1] > lux[3], "no fall-off: %f %f %f", lux[0], lux[1], lux[3]);
     sol_scene_free(scene);
+}
+
+/* sol_engine_info sizes like sol_last_error; SOL_ENGINE_GPU runs or fails with a GPU status naming
+   what is missing; SOL_ENGINE_AUTO always runs (on the CPU engine without a hardware GPU). */
+static void test_engines(const char *root) {
+    size_t need = sol_engine_info(NULL, 0);
+    CHECK(need > 0, "sol_engine_info length %zu", need);
+    char *info = malloc(need + 1);
+    CHECK(info && sol_engine_info(info, need + 1) == need && strlen(info) == need, "sol_engine_info text");
+    CHECK(contains(info, "auto: "), "engine info: '%s'", info);
+    int no_adapter = contains(info, "no GPU adapter");
+    char small[8];
+    CHECK(sol_engine_info(small, sizeof small) == need && strlen(small) == sizeof small - 1, "truncated");
+
+    char sky[1024];
+    join(sky, sizeof sky, root, "samples/office/sky_uniform.rad");
+    SolScene *scene = NULL;
+    CHECK_STATUS(sol_scene_new(&scene), SOL_OK);
+    CHECK_STATUS(sol_scene_load(scene, sky), SOL_OK);
+    double rays[6] = {0, 0, 0, 0, 0, 1};
+    double lux = -1, se = -1;
+    const double E = PI * 10.0 * 179.0;
+    SolSensorOptions o;
+    sol_sensor_options_default(&o);
+    o.target_error = 0.02;
+    o.engine = SOL_ENGINE_AUTO;
+    CHECK_STATUS(sol_sensors_compute(scene, rays, 1, &o, &lux, &se), SOL_OK);
+    CHECK(near(lux, E, 0.08), "auto: %f lux, expected %f", lux, E);
+    o.engine = SOL_ENGINE_GPU;
+    SolStatus s = sol_sensors_compute(scene, rays, 1, &o, &lux, &se);
+    if (no_adapter) {
+        CHECK(s == SOL_STATUS_GPU_ERROR && contains(last_error(), "no GPU adapter"), "gpu without adapter: %d '%s'",
+              s, last_error());
+    } else {
+        CHECK(s == SOL_OK && near(lux, E, 0.08), "gpu: status %d, %f lux ('%s')", s, lux, last_error());
+    }
+    o.engine = 3;
+    CHECK_STATUS(sol_sensors_compute(scene, rays, 1, &o, &lux, &se), SOL_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(last_error(), "options->engine is 3"), "'%s'", last_error());
+    sol_scene_free(scene);
+    free(info);
 }
 
 static void test_invalid_inputs(const char *root, const char *tmp) {
@@ -368,6 +412,7 @@ int main(int argc, char **argv) {
     test_thread_local_error();
     test_analytic(root, tmp);
     test_office(root);
+    test_engines(root);
     test_invalid_inputs(root, tmp);
 
     char path[1024];

@@ -596,10 +596,12 @@ class Scene(_Handle):
         min_samples: Optional[int] = None,
         max_samples: Optional[int] = None,
         use_portals: Optional[bool] = None,
+        engine: Optional[int] = None,
     ) -> Sensors:
         """Illuminance at sensors: ``points`` N×6 (``x y z dx dy dz``). Returns
         ``Sensors(lux, std_error)``, two length-N arrays. Unset options keep the library's
-        defaults (``sol_sensor_options_default``)."""
+        defaults (``sol_sensor_options_default``). ``engine``: ``SOL_ENGINE_CPU`` (0),
+        ``SOL_ENGINE_GPU`` (1) or ``SOL_ENGINE_AUTO`` (2)."""
         h = self._h("sensors")
         rays = _Doubles(points, 6, "points")
         o = SolSensorOptions()
@@ -615,6 +617,7 @@ class Scene(_Handle):
                 ("min_samples", min_samples, _u32),
                 ("max_samples", max_samples, _u32),
                 ("use_portals", use_portals, _u8),
+                ("engine", engine, _u32),
             ),
         )
         lux_p, lux = _double_out(rays.rows)

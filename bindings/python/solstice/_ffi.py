@@ -163,6 +163,7 @@ class SolSensorOptions(Structure):
         ("max_samples", c_uint32),
         ("use_portals", c_uint8),
         ("reserved", c_uint8 * 3),
+        ("engine", c_uint32),
     ]
 
 
@@ -313,7 +314,7 @@ SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
 # The v1 sizes from the header; a mismatch means this file and solstice.h disagree.
 for _s, _n in (
-    (SolSensorOptions, 48),
+    (SolSensorOptions, 56),
     (SolView, 128),
     (SolSessionOptions, 64),
     (SolFrameInfo, 32),

@@ -20,6 +20,9 @@ const HELP: &str = "\
 solstice — daylight and glare simulation with RADIANCE-compatible physics
 
 USAGE:
+  solstice gpu-info
+      The engines and GPU adapters found: adapter, backend, driver, limits (\"no GPU adapter\"
+      when there is none), and what --engine gpu and --engine auto would use.
   solstice sensors [options] SCENE_FILE... [< points]
       Illuminance (lux) at rtrace-style points 'x y z dx dy dz', one per line, in input order.
       --points FILE       read points from FILE instead of standard input
@@ -30,6 +33,9 @@ USAGE:
       --threads N         worker threads (default: all cores)
       --stats             also print each sensor's standard error and sample count
       --no-portals        do not sample glazing as portals for sky light
+      --engine E          cpu (default), gpu (the GPU engine; any Vulkan/Metal/DX12 adapter,
+                          lavapipe included; fails if there is none) or auto (a discrete or
+                          integrated GPU if there is one, else the CPU)
       RADIANCE names accepted: -ab N (max diffuse bounces), -lw X (roulette weight),
       -lr N (depth cap), -st X (specular threshold), -ad N (minimum samples per sensor),
       -n N (threads), -I (always on). Options about RADIANCE's irradiance cache or its
@@ -81,6 +87,10 @@ fn run(args: &[String]) -> Result<()> {
             Ok(())
         }
         Some("sensors") => sensors::cmd_sensors(&args[1..]),
+        Some("gpu-info") => {
+            print!("{}", solstice::gpu::engine_info());
+            Ok(())
+        }
         Some("sky") => cmd_sky(&args[1..]),
         Some("demo") => demo::cmd_demo(&args[1..]),
         Some("bench") => cmd_bench(&args[1..]),

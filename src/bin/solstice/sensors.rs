@@ -26,6 +26,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
             "--target-error" => options.target_error = o.positive(a)?,
             "--time" => options.time_budget = Some(Duration::from_secs_f64(o.positive(a)?)),
             "--seed" => options.seed = o.number(a, "an integer seed")?,
+            "--engine" => options.engine = solstice::gpu::Engine::parse(o.value(a)?).map_err(|e| e.at(a))?,
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "-ad" => options.min_samples = o.number::<u32>(a, "an integer")?.max(2),
             "-I" | "-I+" | "-h" | "-h-" | "-h+" => {}
@@ -59,13 +60,14 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     if stats {
         let samples: u64 = results.iter().map(|r| r.samples as u64).sum();
         eprintln!(
-            "solstice: {} triangles, {} meshes; read {:.3} s, prepare {:.3} s, trace {:.3} s, {} samples",
+            "solstice: {} triangles, {} meshes; read {:.3} s, prepare {:.3} s, trace {:.3} s, {} samples, engine {:?}",
             scene.triangle_count(),
             scene.meshes.len(),
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             t2.elapsed().as_secs_f64(),
-            samples
+            samples,
+            options.engine
         );
     }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());

@@ -1,0 +1,83 @@
+// common.wgsl: the scene as the kernels read it (written by src/gpu/scene.rs; the Rust records
+// there are the authority on layout) and the bindings every stage shares.
+//
+// Layout of the two-level BVH:
+// - `nodes`: the obvhs CWBVH nodes (80 bytes = 20 words each, exactly as obvhs stores them) of
+//   every bottom level, one after the other, then the top level's nodes, then the top level's
+//   primitive indices (instance of each top-level leaf slot). Node indices inside a bottom level
+//   are relative to its instance's `info.x`.
+// - `tris`: per leaf slot of every bottom level (in leaf order, so a leaf's slot indexes it
+//   directly) three vec4: v0 (w = mesh id as an exact f32), e1 = v1 − v0, e2 = v2 − v0.
+// - `instances`: scene-to-local affine rows, normal-matrix rows, scene-frame bounds, and
+//   (node offset, triangle offset, translation-only flag, 0).
+// - `meshes`: per scene mesh, material index (bits 0–29), flat (bit 30), portal (bit 31).
+
+struct Params {
+    seed: u32,
+    n_instances: u32,
+    tlas_root: u32,
+    tlas_prims: u32,
+    n_distant: u32,
+    distant_off: u32,
+    sky_off: u32,
+    n_portals: u32,
+    portal_off: u32,
+    n_lights: u32,
+    light_off: u32,
+    max_depth: u32,
+    max_diffuse: u32,
+    flags: u32,
+    deep_bounces: u32,
+    n_sky: u32,
+    specular_threshold: f32,
+    min_weight: f32,
+    deep_survival: f32,
+    portal_area: f32,
+    portal_fraction: f32,
+    indirect_portal_fraction: f32,
+    sky_total: f32,
+    light_total: f32,
+}
+
+const FLAG_PORTALS: u32 = 1u;
+const FLAG_DIRECT_ONLY: u32 = 2u;
+const FLAG_SKY_MIXTURE: u32 = 4u;
+
+struct Instance {
+    to_local: array<vec4<f32>, 3>,
+    normal_rows: array<vec4<f32>, 3>,
+    lo: vec4<f32>,
+    hi: vec4<f32>,
+    info: vec4<u32>,
+}
+
+// kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow.
+// color: rgb (colour, glass transmissivity, mirror colour or emitted radiance), w = spec.
+// p: rough, trans, tspec, glass index. Patterns: head.y of them (at most 2), kinds in head.z and
+// head.w (1 skybr, 2 perezlum, 3 evaluates to 0), 12 arguments each in pat[3k..3k+3].
+struct Material {
+    head: vec4<u32>,
+    color: vec4<f32>,
+    p: vec4<f32>,
+    pat: array<vec4<f32>, 6>,
+}
+
+const M_PLASTIC: u32 = 0u;
+const M_METAL: u32 = 1u;
+const M_TRANS: u32 = 2u;
+const M_GLASS: u32 = 3u;
+const M_MIRROR: u32 = 4u;
+const M_LIGHT: u32 = 5u;
+const M_GLOW: u32 = 6u;
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> nodes: array<u32>;
+@group(0) @binding(2) var<storage, read> tris: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> instances: array<Instance>;
+@group(0) @binding(4) var<storage, read> meshes: array<u32>;
+@group(0) @binding(5) var<storage, read> materials: array<Material>;
+// Sources: distant sources (3 vec4 each: dir + solid angle; cos_half, is_light, material index, 0 (exact f32 values);
+// sun radiance), the sky's cumulative distribution (4 per vec4), portal triangles (4 vec4:
+// v0, v1, v2 with w = cdf, unit normal) and light triangles (5 vec4: v0, v1, v2, normal + area,
+// radiance + cdf), at the offsets in `params`.
+@group(0) @binding(6) var<storage, read> tables: array<vec4<f32>>;

@@ -1,0 +1,418 @@
+// integrator.wgsl: the CPU engine's path tracer (src/trace/integrator.rs, SceneSky only),
+// step for step and drawing from the sample sequence in the same order: source sampling at each
+// vertex with a diffuse part (suns by their disc, light surfaces by power, the sky by the
+// mixture of portal and sky-brightness sampling, balanced against the indirect ray), one
+// scattering event chosen by brightness, glass and mirrors followed specularly, RADIANCE's
+// -lw roulette and -lr depth cap. Not carried over yet: the sunlit-patch strategy (its MIS
+// partner weight is then 1, which keeps the estimate unbiased) and pre-traced sun landings.
+
+struct Vertex {
+    p: vec3<f32>,
+    n: vec3<f32>,
+    d: vec3<f32>,
+    hit: NormalHit,
+    lobes: Lobes,
+}
+
+struct ShadowState {
+    t: vec3<f32>,
+}
+
+struct Mis {
+    on: bool,
+    bsdf_pdf: f32,
+    portal_pdf: f32,
+}
+
+fn mesh_material(mesh: u32) -> u32 {
+    return meshes[mesh] & 0x3fffffffu;
+}
+
+fn mesh_flat(mesh: u32) -> bool {
+    return (meshes[mesh] & 0x40000000u) != 0u;
+}
+
+// The per-surface step of a shadow query (Tracer::transmit_from's visitor): glass and
+// pure-specular trans pass with their transmittance; anything else is opaque (returns true).
+fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
+    let mesh = tri_mesh(tri);
+    let m = mesh_material(mesh);
+    let kind = materials[m].head.x;
+    if (kind == M_GLASS) {
+        let cos = dot(tri_normal(inst, tri), dir);
+        (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+        return false;
+    }
+    if (kind == M_TRANS) {
+        let ng = tri_normal(inst, tri);
+        let cos = dot(ng, dir);
+        let n = select(-ng, ng, cos < 0.0);
+        let h = normal_at_hit(m, pattern_at(m, dir), dot(n, -dir), mesh_flat(mesh));
+        if (!h.pure_spec || h.tspec <= FTINY) {
+            return true;
+        }
+        (*st).t *= h.color * h.tspec;
+        return false;
+    }
+    return true;
+}
+
+// Transmittance from `p` (surface normal `n`, either side) along `dir` up to `tmax`; w = 0 when
+// something opaque is in the way.
+fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32) -> vec4<f32> {
+    let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
+    var st = ShadowState(vec3<f32>(1.0));
+    if (!unoccluded(origin, dir, tmax, &st) || max3(st.t) <= 0.0) {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(st.t, 1.0);
+}
+
+fn event_weight(l: Lobes, ambient: bool, e: u32) -> f32 {
+    let amb = select(0.0, 1.0, ambient);
+    switch e {
+        case 0u: { return amb * bright(l.diffuse_reflect); }
+        case 1u: { return amb * bright(l.diffuse_transmit); }
+        case 2u: { return bright(l.specular_reflect); }
+        case 3u: { return bright(l.straight_transmit); }
+        case 4u: { return bright(l.glossy_reflect); }
+        default: { return bright(l.glossy_transmit); }
+    }
+}
+
+fn event_total(l: Lobes, ambient: bool) -> f32 {
+    var t = 0.0;
+    for (var e = 0u; e < 6u; e++) {
+        t += event_weight(l, ambient, e);
+    }
+    return t;
+}
+
+fn roulette(throughput: ptr<function, vec3<f32>>, w0: f32, limit: f32, s: ptr<function, Sampler>) -> bool {
+    let w = bright(*throughput) / w0;
+    if (!(w > 0.0) || !(w < INF)) {
+        return false;
+    }
+    if (w < limit) {
+        let q = w / limit;
+        if (next_1d(s) >= q) {
+            return false;
+        }
+        *throughput /= q;
+    }
+    return true;
+}
+
+fn portals_on() -> bool {
+    return params.n_portals > 0u;
+}
+
+fn portal_pdf(p: vec3<f32>, dir: vec3<f32>) -> f32 {
+    if (!portals_on()) {
+        return 0.0;
+    }
+    return portal_pdf_along(p, dir);
+}
+
+fn sky_pdf(dir: vec3<f32>, ppdf: f32) -> f32 {
+    if ((params.flags & FLAG_SKY_MIXTURE) == 0u) {
+        return 0.0;
+    }
+    return (1.0 - params.portal_fraction) * sky_dir_pdf(dir) + params.portal_fraction * ppdf;
+}
+
+fn diffuse_direction_pdf(cos: f32, ppdf: f32) -> f32 {
+    let b = params.indirect_portal_fraction;
+    return (1.0 - b) * max(cos, 0.0) / PI + b * ppdf;
+}
+
+fn diffuse_pdf(v: Vertex, dir: vec3<f32>, ppdf: f32) -> f32 {
+    let total = event_total(v.lobes, true);
+    if (total <= 0.0) {
+        return 0.0;
+    }
+    let cos = dot(v.n, dir);
+    let e = select(1u, 0u, cos > 0.0);
+    return event_weight(v.lobes, true, e) / total * diffuse_direction_pdf(abs(cos), ppdf);
+}
+
+fn diffuse_cos(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
+    let cos = dot(v.n, dir);
+    if (cos > 0.0) {
+        return v.lobes.diffuse_reflect * (cos / PI);
+    }
+    return v.lobes.diffuse_transmit * (-cos / PI);
+}
+
+fn sky_term(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
+    let f = diffuse_cos(v, dir);
+    if (!(max3(f) > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    let tr = transmit_from(v.p, v.n, dir, INF);
+    if (tr.w == 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let le = escaped(dir, true);
+    if (!(max3(le) > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    let ppdf = portal_pdf(v.p, dir);
+    let q = sky_pdf(dir, ppdf);
+    var p_b = 0.0;
+    if ((params.flags & FLAG_DIRECT_ONLY) == 0u) {
+        p_b = diffuse_pdf(v, dir, ppdf);
+    }
+    if (!(q + p_b > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    return le * tr.xyz * f / (q + p_b);
+}
+
+// Tracer::direct without the sunlit patch.
+fn direct(v: Vertex, ambient: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < params.n_distant; i++) {
+        let info = distant_info(i);
+        if (info.y == 0.0) {
+            continue;
+        }
+        let dd = distant_dir(i);
+        let l = uniform_cone(dd.xyz, info.x, next_2d(s));
+        let coef = direct_coef(v.hit, v.n, v.d, l, dd.w);
+        if (max3(coef) > 0.0) {
+            let tr = transmit_from(v.p, v.n, l, INF);
+            if (tr.w != 0.0) {
+                sum += tables[params.distant_off + 3u * i + 2u].xyz * coef * tr.xyz;
+            }
+        }
+    }
+    if (params.n_lights > 0u) {
+        let u = next_2d(s);
+        let u3 = next_1d(s);
+        let ls = light_sample(u.x, u.y, u3);
+        let to = ls.point - v.p;
+        let dist2 = dot(to, to);
+        let dist = sqrt(dist2);
+        let l = to / dist;
+        let cos_l = -dot(ls.normal, l);
+        if (cos_l > 0.0 && dist > 0.0) {
+            let omega = cos_l / (dist2 * ls.pdf_area);
+            let coef = direct_coef(v.hit, v.n, v.d, l, omega);
+            if (max3(coef) > 0.0) {
+                let tr = transmit_from(v.p, v.n, l, dist * (1.0 - 1e-4));
+                if (tr.w != 0.0) {
+                    sum += ls.radiance * coef * tr.xyz;
+                }
+            }
+        }
+    }
+    if (ambient && has_diffuse(v.lobes) && (params.flags & FLAG_SKY_MIXTURE) != 0u) {
+        let u = next_2d(s);
+        let choose = next_1d(s);
+        var dir: vec3<f32>;
+        if (portals_on() && choose < params.portal_fraction) {
+            let u3 = next_1d(s);
+            let q = portal_sample_point(u.x, u.y, u3);
+            dir = normalize_or_zero(q.p - v.p);
+        } else {
+            dir = sky_sample_dir(u).dir;
+        }
+        sum += sky_term(v, dir);
+    }
+    return sum;
+}
+
+struct Path {
+    throughput: vec3<f32>,
+    l: vec3<f32>,
+    depth: u32,
+}
+
+// Tracer::follow: through specular events to the next normal-material vertex (true) or the end
+// of the path (false); emission met on the way goes into `path.l`.
+fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: Mis, indirect: bool,
+          s: ptr<function, Sampler>, out: ptr<function, Vertex>) -> bool {
+    var origin = origin0;
+    var dir = dir0;
+    var mis = mis0;
+    loop {
+        let hit = closest(origin, dir, INF);
+        if (hit.inst == 0xffffffffu) {
+            let le = escaped(dir, indirect);
+            var weight = 1.0;
+            if (mis.on) {
+                let q = sky_pdf(dir, mis.portal_pdf);
+                weight = mis.bsdf_pdf / (mis.bsdf_pdf + q);
+            }
+            (*path).l += (*path).throughput * le * weight;
+            return false;
+        }
+        let p = origin + dir * hit.t;
+        let ng = tri_normal(hit.inst, hit.tri);
+        let cos_in = dot(ng, dir);
+        let front = cos_in < 0.0;
+        let n = select(-ng, ng, front);
+        let mesh = tri_mesh(hit.tri);
+        let m = mesh_material(mesh);
+        let kind = materials[m].head.x;
+        let pattern = pattern_at(m, dir);
+        if (kind == M_GLOW) {
+            if (front) {
+                (*path).l += (*path).throughput * materials[m].color.xyz * pattern;
+            }
+            return false;
+        }
+        if (kind == M_LIGHT) {
+            if (front && !indirect) {
+                (*path).l += (*path).throughput * materials[m].color.xyz * pattern;
+            }
+            return false;
+        }
+        if (kind == M_MIRROR) {
+            if (!front) {
+                return false;
+            }
+            (*path).throughput *= materials[m].color.xyz * pattern;
+            dir = reflect_dir(dir, n);
+            mis.on = false;
+            origin = offset_point(p, n);
+        } else if (kind == M_GLASS) {
+            let g = glass_coefficients(m, abs(cos_in));
+            let t = g.t * pattern;
+            let bt = bright(t);
+            let br = bright(g.r);
+            if (bt + br <= 0.0) {
+                return false;
+            }
+            if (next_1d(s) * (bt + br) < bt) {
+                (*path).throughput *= t * ((bt + br) / bt);
+                origin = offset_point(p, -n);
+            } else {
+                (*path).throughput *= g.r * ((bt + br) / br);
+                dir = reflect_dir(dir, n);
+                mis.on = false;
+                origin = offset_point(p, n);
+            }
+        } else {
+            let h = normal_at_hit(m, pattern, dot(n, -dir), mesh_flat(mesh));
+            *out = Vertex(p, n, dir, h, lobes_of(h, params.specular_threshold));
+            return true;
+        }
+        (*path).depth += 1u;
+        var tp = (*path).throughput;
+        let alive = (*path).depth <= params.max_depth && roulette(&tp, 1.0, params.min_weight, s);
+        (*path).throughput = tp;
+        if (!alive) {
+            return false;
+        }
+    }
+    return false;
+}
+
+// Tracer::from_vertex_with: continue a path from vertex `v0`.
+fn from_vertex(v0: Vertex, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+    var v = v0;
+    var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
+    var diffuse = 0u;
+    var indirect = indirect0;
+    let direct_only = (params.flags & FLAG_DIRECT_ONLY) != 0u;
+    let w0 = max(bright(path.throughput), 1e-30);
+    loop {
+        let ambient = diffuse < params.max_diffuse;
+        path.l += path.throughput * direct(v, ambient || direct_only, s);
+        let amb_events = ambient && !direct_only;
+        let total = event_total(v.lobes, amb_events);
+        if (total <= 0.0) {
+            return path.l;
+        }
+        var pick = next_1d(s) * total;
+        var event = 0u;
+        while (event < 5u && pick >= event_weight(v.lobes, amb_events, event)) {
+            pick -= event_weight(v.lobes, amb_events, event);
+            event += 1u;
+        }
+        let p_event = event_weight(v.lobes, amb_events, event) / total;
+        var u = next_2d(s);
+        var mis = Mis(false, 0.0, 0.0);
+        var dir: vec3<f32>;
+        if (event <= 1u) {
+            let side = select(-v.n, v.n, event == 0u);
+            if (next_1d(s) < params.indirect_portal_fraction) {
+                let u3 = next_1d(s);
+                let q = portal_sample_point(u.x, u.y, u3);
+                dir = normalize_or_zero(q.p - v.p);
+            } else {
+                dir = cosine_hemisphere(side, u);
+            }
+            let cos = dot(side, dir);
+            if (cos <= 0.0) {
+                return path.l;
+            }
+            let ppdf = portal_pdf(v.p, dir);
+            let pdf = p_event * diffuse_direction_pdf(cos, ppdf);
+            let coef = select(v.lobes.diffuse_transmit, v.lobes.diffuse_reflect, event == 0u);
+            path.throughput *= coef * (cos / PI / pdf);
+            mis = Mis(true, pdf, ppdf);
+            diffuse += 1u;
+            indirect = true;
+        } else if (event == 2u) {
+            path.throughput *= v.lobes.specular_reflect / p_event;
+            dir = reflect_dir(v.d, v.n);
+        } else if (event == 3u) {
+            path.throughput *= v.lobes.straight_transmit / p_event;
+            dir = v.d;
+        } else {
+            let reflect_lobe = event == 4u;
+            var out = vec4<f32>(0.0);
+            for (var k = 0u; k < 10u; k++) {
+                if (reflect_lobe) {
+                    out = sample_glossy_reflect(v.n, v.d, v.lobes.alpha2, u);
+                } else {
+                    out = sample_glossy_transmit(v.n, v.d, v.lobes.alpha2, u);
+                }
+                if (out.w != 0.0) {
+                    break;
+                }
+                u.x = next_1d(s);
+                u.y = next_1d(s);
+            }
+            if (out.w == 0.0) {
+                return path.l;
+            }
+            dir = out.xyz;
+            let coef = select(v.lobes.glossy_transmit, v.lobes.glossy_reflect, reflect_lobe);
+            path.throughput *= coef / p_event;
+            indirect = true;
+        }
+        path.depth += 1u;
+        if (event <= 1u && diffuse > params.deep_bounces && params.deep_survival < 1.0) {
+            if (next_1d(s) >= params.deep_survival) {
+                return path.l;
+            }
+            path.throughput /= params.deep_survival;
+        }
+        if (path.depth > params.max_depth) {
+            return path.l;
+        }
+        var tp = path.throughput;
+        if (!roulette(&tp, w0, params.min_weight, s)) {
+            return path.l;
+        }
+        path.throughput = tp;
+        let origin = offset_point(v.p, select(-v.n, v.n, dot(dir, v.n) >= 0.0));
+        var next: Vertex;
+        if (!follow(origin, dir, &path, mis, indirect, s, &next)) {
+            return path.l;
+        }
+        v = next;
+    }
+    return path.l;
+}
+
+// Tracer::irradiance_sample: rtrace -I's virtual Lambertian surface (colour π) at `p` facing `n`.
+fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
+    let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
+    let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold));
+    return from_vertex(v, true, s);
+}

@@ -1,0 +1,327 @@
+//! A prepared scene flattened into the records the kernels read (layout documented in
+//! `shaders/common.wgsl`; these structs are its authority). Building the records needs no GPU,
+//! so their layout is unit-tested on any machine.
+
+use crate::accel::Accel;
+use crate::error::{Error, Result};
+use crate::material::{Material, NormalKind};
+use crate::scene::Pattern;
+use crate::sky::SkyFunction;
+use crate::sky::skyfunc::{check_perezlum_args, check_skybright_args};
+use crate::trace::{PreparedScene, TraceSettings};
+use bytemuck::{Pod, Zeroable};
+
+/// The kernels' uniform parameters (`Params` in common.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Params {
+    pub seed: u32,
+    pub n_instances: u32,
+    pub tlas_root: u32,
+    pub tlas_prims: u32,
+    pub n_distant: u32,
+    pub distant_off: u32,
+    pub sky_off: u32,
+    pub n_portals: u32,
+    pub portal_off: u32,
+    pub n_lights: u32,
+    pub light_off: u32,
+    pub max_depth: u32,
+    pub max_diffuse: u32,
+    pub flags: u32,
+    pub deep_bounces: u32,
+    pub n_sky: u32,
+    pub specular_threshold: f32,
+    pub min_weight: f32,
+    pub deep_survival: f32,
+    pub portal_area: f32,
+    pub portal_fraction: f32,
+    pub indirect_portal_fraction: f32,
+    pub sky_total: f32,
+    pub light_total: f32,
+}
+
+pub const FLAG_PORTALS: u32 = 1;
+pub const FLAG_DIRECT_ONLY: u32 = 2;
+pub const FLAG_SKY_MIXTURE: u32 = 4;
+
+/// `Instance` in common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct InstanceRecord {
+    pub to_local: [[f32; 4]; 3],
+    pub normal_rows: [[f32; 4]; 3],
+    pub lo: [f32; 4],
+    pub hi: [f32; 4],
+    /// Node offset, triangle offset, translation-only flag, node count.
+    pub info: [u32; 4],
+}
+
+/// `Material` in common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct MaterialRecord {
+    pub head: [u32; 4],
+    pub color: [f32; 4],
+    pub p: [f32; 4],
+    pub pat: [[f32; 4]; 6],
+}
+
+const _: () = assert!(std::mem::size_of::<Params>() == 96);
+const _: () = assert!(std::mem::size_of::<InstanceRecord>() == 144);
+const _: () = assert!(std::mem::size_of::<MaterialRecord>() == 144);
+const _: () = assert!(std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>() == 80);
+
+/// Everything the kernels read about a scene, ready to upload.
+pub struct SceneRecords {
+    pub params: Params,
+    /// CWBVH nodes (20 words each) of every bottom level, then the top level's nodes and its
+    /// primitive indices.
+    pub nodes: Vec<u32>,
+    pub tris: Vec<[f32; 4]>,
+    pub instances: Vec<InstanceRecord>,
+    pub meshes: Vec<u32>,
+    pub materials: Vec<MaterialRecord>,
+    pub tables: Vec<[f32; 4]>,
+}
+
+/// Mesh ids travel as exact f32 values.
+const MAX_EXACT: usize = 1 << 24;
+
+fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
+    [v.x, v.y, v.z, w]
+}
+
+fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
+    let Pattern::Sky(f) = p;
+    let (kind, args, ok) = match f {
+        SkyFunction::SkyBright { args } => (1, args, check_skybright_args(args).is_ok()),
+        SkyFunction::PerezLum { args } => (2, args, check_perezlum_args(args).is_ok()),
+    };
+    if args.len() > 12 {
+        return Err(Error::unsupported(format!("{who}: a pattern with {} arguments on the GPU engine", args.len())));
+    }
+    let mut a = [0.0f32; 12];
+    for (k, v) in args.iter().enumerate() {
+        a[k] = *v as f32;
+    }
+    // A function with bad arguments evaluates to 0, as on the CPU.
+    Ok((if ok { kind } else { 3 }, a))
+}
+
+fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
+    let mut out = Vec::with_capacity(scene.materials.len());
+    for m in &scene.materials {
+        let who = format!("material '{}' ({})", m.name, m.origin);
+        let mut r = MaterialRecord::default();
+        match &m.material {
+            Material::Normal(n) => {
+                r.head[0] = match n.kind {
+                    NormalKind::Plastic => 0,
+                    NormalKind::Metal => 1,
+                    NormalKind::Trans => 2,
+                };
+                r.color = v4(n.color, n.spec);
+                r.p = [n.rough, n.trans, n.tspec, 0.0];
+            }
+            Material::Glass(g) => {
+                r.head[0] = 3;
+                r.color = v4(g.transmissivity, 0.0);
+                r.p = [0.0, 0.0, 0.0, g.index];
+            }
+            Material::Mirror(mi) => {
+                r.head[0] = 4;
+                r.color = v4(mi.color, 0.0);
+            }
+            Material::Light(l) => {
+                r.head[0] = 5;
+                r.color = v4(l.radiance, 0.0);
+            }
+            Material::Glow(g) => {
+                r.head[0] = 6;
+                r.color = v4(g.radiance, 0.0);
+            }
+        }
+        if m.patterns.len() > 2 {
+            return Err(Error::unsupported(format!(
+                "{who}: {} patterns in its modifier chain; the GPU engine takes at most 2",
+                m.patterns.len()
+            )));
+        }
+        r.head[1] = m.patterns.len() as u32;
+        for (k, p) in m.patterns.iter().enumerate() {
+            let (kind, args) = pattern_record(p, &who)?;
+            r.head[2 + k] = kind;
+            for j in 0..3 {
+                r.pat[3 * k + j] = [args[4 * j], args[4 * j + 1], args[4 * j + 2], args[4 * j + 3]];
+            }
+        }
+        out.push(r);
+    }
+    Ok(out)
+}
+
+fn rows(m: glam::Mat3A, t: glam::Vec3A) -> [[f32; 4]; 3] {
+    [
+        [m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x],
+        [m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y],
+        [m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z],
+    ]
+}
+
+fn push_nodes(nodes: &mut Vec<u32>, bvh: &obvhs::cwbvh::CwBvh) {
+    nodes.extend_from_slice(bytemuck::cast_slice(&bvh.nodes));
+}
+
+fn geometry(accel: &Accel, rec: &mut SceneRecords) -> Result<()> {
+    let mut node_offsets = Vec::new();
+    let mut tri_offsets = Vec::new();
+    for b in &accel.blas {
+        node_offsets.push((rec.nodes.len() / 20) as u32);
+        tri_offsets.push((rec.tris.len() / 3) as u32);
+        push_nodes(&mut rec.nodes, &b.bvh);
+        for (t, &mesh) in b.triangles.iter().zip(&b.mesh_of_slot) {
+            if mesh as usize >= MAX_EXACT {
+                return Err(Error::unsupported(format!("mesh {mesh}: more than {MAX_EXACT} meshes on the GPU engine")));
+            }
+            rec.tris.push(v4(t.v0.into(), mesh as f32));
+            rec.tris.push(v4(t.e1.into(), 0.0));
+            rec.tris.push(v4(t.e2.into(), 0.0));
+        }
+    }
+    for inst in &accel.instances {
+        let b = inst.blas as usize;
+        let n = glam::Mat3A::from(inst.normal_matrix);
+        rec.instances.push(InstanceRecord {
+            to_local: rows(inst.to_local.matrix3, inst.to_local.translation),
+            normal_rows: rows(n, glam::Vec3A::ZERO),
+            lo: v4(inst.bounds.min.into(), 0.0),
+            hi: v4(inst.bounds.max.into(), 0.0),
+            info: [node_offsets[b], tri_offsets[b], inst.translation_only as u32, accel.blas[b].bvh.nodes.len() as u32],
+        });
+    }
+    rec.params.n_instances = accel.instances.len() as u32;
+    rec.params.tlas_root = (rec.nodes.len() / 20) as u32;
+    push_nodes(&mut rec.nodes, &accel.tlas);
+    rec.params.tlas_prims = rec.nodes.len() as u32;
+    rec.nodes.extend_from_slice(&accel.tlas.primitive_indices);
+    Ok(())
+}
+
+/// Flatten `scene` for the kernels, with the tracer settings that the parameters carry.
+pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Result<SceneRecords> {
+    let mut rec = SceneRecords {
+        params: Params::default(),
+        nodes: Vec::new(),
+        tris: Vec::new(),
+        instances: Vec::new(),
+        meshes: Vec::new(),
+        materials: material_records(scene)?,
+        tables: Vec::new(),
+    };
+    geometry(&scene.accel, &mut rec)?;
+    let portals = scene.portals.as_ref().filter(|_| settings.use_portals);
+    rec.meshes = (0..scene.accel.mesh_material.len())
+        .map(|i| {
+            let portal = scene.portals.as_ref().is_some_and(|p| p.is_portal[i]);
+            (scene.accel.mesh_material[i] & 0x3fff_ffff)
+                | ((scene.accel.mesh_flat[i] as u32) << 30)
+                | ((portal as u32) << 31)
+        })
+        .collect();
+    if scene.materials.len() > 0x3fff_ffff {
+        return Err(Error::unsupported("more than 2^30 materials on the GPU engine"));
+    }
+    let p = &mut rec.params;
+    p.seed = seed;
+    // Distant sources.
+    p.distant_off = rec.tables.len() as u32;
+    p.n_distant = scene.env.distant.len() as u32;
+    for d in &scene.env.distant {
+        rec.tables.push(v4(d.dir, d.solid_angle));
+        rec.tables.push([d.cos_half, d.is_light as u32 as f32, d.material as f32, 0.0]);
+        let sun = if d.is_light { scene.env.emitted(d, d.dir) } else { glam::Vec3::ZERO };
+        rec.tables.push(v4(sun, 0.0));
+    }
+    // Sky distribution.
+    p.sky_off = rec.tables.len() as u32;
+    if let Some(sky) = &scene.sky {
+        let cdf = sky.cdf_values();
+        p.n_sky = cdf.len() as u32;
+        p.sky_total = *cdf.last().unwrap_or(&0.0);
+        p.flags |= FLAG_SKY_MIXTURE;
+        for c in cdf.chunks(4) {
+            let mut v = [0.0; 4];
+            v[..c.len()].copy_from_slice(c);
+            rec.tables.push(v);
+        }
+    }
+    // Portals (only when the settings use them: the CPU engine's fractions are 0 otherwise).
+    p.portal_off = rec.tables.len() as u32;
+    if let Some(portals) = portals {
+        for (t, n, c) in portals.triangles() {
+            rec.tables.push(v4(t[0], c));
+            rec.tables.push(v4(t[1], 0.0));
+            rec.tables.push(v4(t[2], 0.0));
+            rec.tables.push(v4(n, 0.0));
+            p.n_portals += 1;
+        }
+        p.portal_area = portals.total_area;
+        p.portal_fraction = 0.6;
+        p.indirect_portal_fraction = 0.1;
+        p.flags |= FLAG_PORTALS;
+    }
+    // Light surfaces.
+    p.light_off = rec.tables.len() as u32;
+    if let Some(lights) = &scene.lights {
+        for (v, n, area, radiance, c) in lights.triangles() {
+            rec.tables.push(v4(v[0], 0.0));
+            rec.tables.push(v4(v[1], 0.0));
+            rec.tables.push(v4(v[2], 0.0));
+            rec.tables.push(v4(n, area));
+            rec.tables.push(v4(radiance, c));
+            p.n_lights += 1;
+            p.light_total = c;
+        }
+    }
+    // Settings.
+    p.max_depth = settings.max_depth;
+    p.max_diffuse = settings.max_diffuse_bounces;
+    p.deep_bounces = settings.deep_bounces;
+    p.deep_survival = settings.deep_survival;
+    p.specular_threshold = settings.specular_threshold;
+    p.min_weight = settings.min_weight;
+    if settings.direct_only {
+        p.flags |= FLAG_DIRECT_ONLY;
+    }
+    Ok(rec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    #[test]
+    fn records_of_a_small_room() {
+        let text = "void plastic wall 0 0 5 .5 .5 .5 0 0\n\
+                    void glass pane 0 0 3 .9 .9 .9\n\
+                    wall polygon floor 0 0 12 0 0 0  4 0 0  4 4 0  0 4 0\n\
+                    pane polygon win 0 0 12 0 0 1  0 4 1  0 4 2  0 0 2\n\
+                    void glow skyglow 0 0 4 1 1 1 0\n\
+                    skyglow source sky 0 0 4 0 0 1 180\n";
+        let mut scene = Scene::new();
+        crate::scene::rad::load_rad_text(&mut scene, text, "room.rad").unwrap();
+        let prepared = PreparedScene::new(&scene);
+        let rec = build(&prepared, &TraceSettings::default(), 7).unwrap();
+        assert_eq!(rec.nodes.len() % 20, rec.params.tlas_prims as usize % 20);
+        assert_eq!(rec.tris.len(), 3 * 4, "two quads, two triangles each");
+        assert_eq!(rec.params.n_portals, 2);
+        assert_eq!(rec.params.n_distant, 1);
+        assert_eq!(rec.params.n_sky, 8192);
+        assert_eq!(rec.materials[1].head[0], 3);
+        assert!((rec.params.portal_area - 4.0).abs() < 1e-5);
+        // Every triangle's mesh id is a real mesh.
+        assert!(rec.tris.chunks(3).all(|t| (t[0][3] as usize) < rec.meshes.len()));
+    }
+}

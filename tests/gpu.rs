@@ -1,0 +1,239 @@
+//! The GPU engine against the CPU engine (issue 17), on whatever adapter `--engine gpu` picks:
+//! lavapipe (Mesa's Vulkan on the CPU) in CI, a real GPU where there is one.
+//!
+//! Without any Vulkan/Metal/DX12 adapter these tests say so and pass, unless
+//! `SOLSTICE_REQUIRE_GPU=1` (test.sh sets it after installing mesa-vulkan-drivers), where that
+//! is a failure.
+//!
+//! Parity criterion: per sensor, |GPU − CPU| within 3 combined standard errors
+//! √(SE_gpu² + SE_cpu²); with 160 independent sensors a few 3σ excursions are expected by chance
+//! (0.27 % each), so the test asserts at most 2 % of sensors beyond 3σ and none beyond 4.5σ, plus
+//! a mean relative bias within 0.5 % over sensors above 50 lux (see each test for how).
+
+use crate::common;
+
+use common::*;
+use solstice::gpu::shaders::Stage;
+use solstice::gpu::{AdapterChoice, Engine, Gpu};
+use solstice::points::parse_points;
+use solstice::scene::Scene;
+use solstice::trace::PreparedScene;
+use solstice::trace::rng::Sampler;
+use solstice::trace::sensors::{SensorOptions, compute_sensors};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The device `--engine gpu` uses, or None (after saying why) when there is no adapter.
+fn gpu_or_skip(test: &str) -> Option<Arc<Gpu>> {
+    match Gpu::open(AdapterChoice::Any) {
+        Ok(g) => {
+            println!("{test}: on {}", g.describe());
+            Some(g)
+        }
+        Err(e) => {
+            if std::env::var("SOLSTICE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("{test}: SOLSTICE_REQUIRE_GPU=1 but {}", e.message);
+            }
+            println!("{test}: skipped, {}", e.message);
+            None
+        }
+    }
+}
+
+fn office(sky: &str) -> (PreparedScene, Vec<solstice::trace::sensors::Sensor>) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let mut scene = Scene::new();
+    for f in ["materials.rad", "office.rad", &format!("sky_{sky}.rad")] {
+        scene.load(&dir.join(f)).unwrap_or_else(|e| panic!("{f}: {}", e.message));
+    }
+    let pts = dir.join("grid.pts");
+    let sensors = parse_points(&std::fs::read_to_string(&pts).unwrap(), "grid.pts").unwrap();
+    (PreparedScene::new(&scene), sensors)
+}
+
+/// GPU against CPU on the office's 160 sensors with `samples` samples each (fixed counts, so that
+/// both engines trace the same sample indices with the same seeds).
+fn parity(sky: &str, samples: u32) -> (usize, f64, f64, f64) {
+    let test = format!("gpu office {sky}");
+    let (prep, sensors) = office(sky);
+    let cpu_o = SensorOptions { seed: 17, min_samples: samples, max_samples: samples, ..SensorOptions::default() };
+    let gpu_o = SensorOptions { engine: Engine::Gpu, ..cpu_o.clone() };
+    let t0 = Instant::now();
+    let cpu = compute_sensors(&prep, &sensors, &cpu_o).unwrap();
+    let t_cpu = t0.elapsed();
+    let t1 = Instant::now();
+    let gpu = compute_sensors(&prep, &sensors, &gpu_o).unwrap_or_else(|e| panic!("{test}: {}", e.message));
+    let t_gpu = t1.elapsed();
+    let (mut beyond3, mut worst, mut rel, mut rel_var) = (0, 0.0f64, Vec::new(), 0.0);
+    for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        assert_eq!(c.samples, g.samples);
+        let se = (c.std_error_lux.powi(2) + g.std_error_lux.powi(2)).sqrt().max(1e-9);
+        let z = (g.lux - c.lux) / se;
+        if z.abs() > 3.0 {
+            beyond3 += 1;
+            println!(
+                "{test}: sensor {i}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} lux (z {z:+.2})",
+                c.lux, c.std_error_lux, g.lux, g.std_error_lux
+            );
+        }
+        worst = worst.max(z.abs());
+        if c.lux > 50.0 {
+            rel.push((g.lux - c.lux) / c.lux);
+            rel_var += (se / c.lux).powi(2);
+        }
+    }
+    let n = rel.len() as f64;
+    let bias = rel.iter().sum::<f64>() / n;
+    let bias_se = rel_var.sqrt() / n;
+    println!(
+        "{test}: {} sensors × {samples} samples, {beyond3} beyond 3σ, worst |z| {worst:.2}, mean bias {:+.3} % \
+         (SE {:.3} %) over {} sensors > 50 lx; CPU {:.2} s, GPU {:.2} s",
+        sensors.len(),
+        bias * 100.0,
+        bias_se * 100.0,
+        rel.len(),
+        t_cpu.as_secs_f64(),
+        t_gpu.as_secs_f64(),
+    );
+    assert!(beyond3 as f64 <= 0.02 * sensors.len() as f64, "{test}: {beyond3} sensors beyond 3 combined SE");
+    assert!(worst <= 4.5, "{test}: a sensor {worst:.2} combined SE from the CPU engine");
+    (beyond3, worst, bias, bias_se)
+}
+
+/// Samples per sensor in the parity tests: few enough for lavapipe in CI;
+/// `SOLSTICE_GPU_PARITY_SAMPLES` raises it (bench/gpu.sh does, on a real GPU).
+fn parity_samples(default: u32) -> u32 {
+    std::env::var("SOLSTICE_GPU_PARITY_SAMPLES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// Overcast: no sun, so the GPU engine runs the CPU engine's estimator step for step on the same
+/// sample sequences; the engines differ only by rounding, and the mean bias must be within
+/// 0.5 % outright.
+#[test]
+fn office_overcast_matches_cpu() {
+    if gpu_or_skip("gpu office overcast").is_none() {
+        return;
+    }
+    let (_, _, bias, _) = parity("overcast", parity_samples(64));
+    assert!(bias.abs() <= 0.005, "mean bias {:+.3} %", bias * 100.0);
+}
+
+/// Clear sky: the CPU engine's sunlit-patch strategy is not on the GPU yet, so the estimators
+/// differ (both unbiased) and agree only statistically: per sensor as above, and the mean bias
+/// within 0.5 % plus 3 of its standard errors (at CI's sample counts that standard error is
+/// larger than 0.5 %; bench/gpu.sh runs it with enough samples on a real GPU).
+#[test]
+fn office_clear_matches_cpu() {
+    if gpu_or_skip("gpu office clear").is_none() {
+        return;
+    }
+    let (_, _, bias, bias_se) = parity("clear", parity_samples(64));
+    assert!(bias.abs() <= 0.005 + 3.0 * bias_se, "mean bias {:+.3} % (SE {:.3} %)", bias * 100.0, bias_se * 100.0);
+}
+
+/// Uniform sky of radiance L over an open plane: E = π·L exactly, as tight as the CPU test
+/// (analytic.rs): within 0.5 % and within 4 SE (+0.05 % for single precision).
+#[test]
+fn uniform_sky_is_analytic() {
+    if gpu_or_skip("gpu uniform sky").is_none() {
+        return;
+    }
+    let l = 10.0;
+    let (_, prep) = prepare(&uniform_sky(l, 2.0));
+    let sensors = [sensor([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), sensor([3.0, -2.0, 1.5], [0.0, 0.0, 1.0])];
+    let o = SensorOptions { engine: Engine::Gpu, ..options(11, 0.001) };
+    let res = compute_sensors(&prep, &sensors, &o).unwrap_or_else(|e| panic!("{}", e.message));
+    let expected = 179.0 * std::f64::consts::PI * l;
+    for r in &res {
+        println!(
+            "gpu uniform sky: E = {:.3} lux, expected {expected:.3}, SE {:.4} ({} samples)",
+            r.lux, r.std_error_lux, r.samples
+        );
+        assert!(r.std_error_lux < 0.001 * expected, "SE {} too large for a 0.5 % test", r.std_error_lux);
+        assert!((r.lux - expected).abs() <= 0.005 * expected, "E = {} lux, expected {expected}", r.lux);
+        assert!(
+            (r.lux - expected).abs() <= 4.0 * r.std_error_lux + 5e-4 * expected,
+            "E = {} lux, expected {expected}",
+            r.lux
+        );
+    }
+}
+
+/// The kernels draw the CPU engine's sample sequences value for value.
+#[test]
+fn sampler_matches_cpu() {
+    let Some(gpu) = gpu_or_skip("gpu sampler") else { return };
+    let keys: Vec<[u32; 4]> =
+        (0..256u32).map(|i| [i % 5 + 1, i.wrapping_mul(2_654_435_761), i * 7 + (i >> 3) * 1_000_003, 0]).collect();
+    let draws = solstice::gpu::sensors::sampler_check(&gpu, &keys).unwrap_or_else(|e| panic!("{}", e.message));
+    for (k, d) in keys.iter().zip(draws.chunks(2)) {
+        let mut s = Sampler::new(k[0], k[1], k[2]);
+        let (a, b) = s.next_2d();
+        let (c, e) = (s.next_1d(), s.next_1d());
+        for _ in 0..12 {
+            s.next_2d();
+        }
+        let (f, g) = s.next_2d();
+        let h = s.next_1d();
+        assert_eq!([d[0][0], d[0][1], d[0][2], d[0][3]], [a, b, c, e], "key {k:?}");
+        assert_eq!([d[1][0], d[1][1], d[1][2]], [f, g, h], "key {k:?} (PCG part)");
+    }
+}
+
+/// A broken shader through the test hook: an error status with the file and line, no panic,
+/// and the device still works afterwards.
+#[test]
+fn broken_shader_is_an_error() {
+    let Some(gpu) = gpu_or_skip("gpu broken shader") else { return };
+    let source = Stage::SamplerCheck.source().replace("fn sampler_check(", "fn sampler_check(broken ");
+    let e =
+        solstice::gpu::sensors::pipeline(&gpu, Stage::SamplerCheck, &source).err().expect("a broken shader compiled");
+    println!("broken shader: {}", e.message);
+    assert_eq!(e.kind, solstice::ErrorKind::Gpu);
+    assert!(e.message.contains("shader error"), "{}", e.message);
+    assert!(solstice::gpu::sensors::sampler_check(&gpu, &[[1, 2, 3, 0]]).is_ok(), "device unusable after the error");
+}
+
+/// A buffer over the adapter's limits is refused with a message naming the limit.
+#[test]
+fn buffer_over_the_limit_is_an_error() {
+    let Some(gpu) = gpu_or_skip("gpu buffer limit") else { return };
+    let too_big = gpu.limits.max_buffer_size.max(gpu.limits.max_storage_buffer_binding_size as u64) + 16;
+    let e = gpu.check_buffer("a test buffer", too_big).unwrap_err();
+    println!("buffer limit: {}", e.message);
+    assert!(e.message.contains("over the adapter's limit"), "{}", e.message);
+}
+
+/// A lost device (destroyed here) makes the next run fail with a message, not a panic.
+#[test]
+fn lost_device_is_an_error() {
+    if gpu_or_skip("gpu device loss").is_none() {
+        return;
+    }
+    let gpu = Gpu::open_new(AdapterChoice::Any).unwrap();
+    gpu.device.destroy();
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    let (_, prep) = prepare(&uniform_sky(1.0, 1.0));
+    let sensors = [sensor([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])];
+    let o = SensorOptions { engine: Engine::Gpu, ..options(1, 0.05) };
+    let e = solstice::trace::sensors::compute_sensors_on(&gpu, &prep, &sensors, &o).unwrap_err();
+    println!("device loss: {}", e.message);
+    assert_eq!(e.kind, solstice::ErrorKind::Gpu);
+}
+
+/// `auto` never picks a CPU adapter: where only lavapipe exists it runs on the CPU engine and
+/// gives the CPU engine's numbers exactly.
+#[test]
+fn auto_without_a_hardware_gpu_is_the_cpu_engine() {
+    if Gpu::open(AdapterChoice::Hardware).is_ok() {
+        println!("auto: a hardware GPU exists; nothing to check here");
+        return;
+    }
+    let (_, prep) = prepare(&uniform_sky(1.0, 1.0));
+    let sensors = [sensor([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])];
+    let cpu = compute_sensors(&prep, &sensors, &options(5, 0.02)).unwrap();
+    let auto = compute_sensors(&prep, &sensors, &SensorOptions { engine: Engine::Auto, ..options(5, 0.02) }).unwrap();
+    assert_eq!(cpu[0].lux, auto[0].lux);
+    assert_eq!(cpu[0].samples, auto[0].samples);
+}
