@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 2
+#define SOL_ABI_VERSION_MINOR 3
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -35,6 +35,21 @@
 #define SOL_MATRIX_FLOAT 1
 
 #define SOL_MATRIX_DOUBLE 2
+
+/**
+ * The CPU engine (multi-core path tracer).
+ */
+#define SOL_ENGINE_CPU 0
+
+/**
+ * The GPU engine (wgpu compute on Vulkan, Metal or DX12; lavapipe included).
+ */
+#define SOL_ENGINE_GPU 1
+
+/**
+ * A discrete or integrated GPU when there is one, else the CPU engine.
+ */
+#define SOL_ENGINE_AUTO 2
 
 /**
  * `-vtv` perspective.
@@ -311,6 +326,14 @@ typedef struct SolSensorOptions {
      * Must be zero (room for future flags).
      */
     uint8_t reserved[3];
+    /**
+     * Which engine traces: `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU` (fails with
+     * `SOL_STATUS_GPU_ERROR` naming what is missing when there is no GPU adapter; a CPU
+     * adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if
+     * there is one, else the CPU engine). Same seeds and options on either engine. Added in
+     * ABI 1.3; callers with the 48-byte struct get the CPU engine.
+     */
+    uint32_t engine;
 } SolSensorOptions;
 
 /**
@@ -622,6 +645,13 @@ typedef struct SolSky {
  */
 #define SOL_STATUS_PANIC 8
 
+/**
+ * The GPU engine failed: no usable GPU adapter (`SOL_ENGINE_GPU` with none), a device error
+ * (shader validation, out of memory, a buffer over the adapter's limits) or a lost device. The
+ * message names the adapter and what failed; the library and its handles stay usable.
+ */
+#define SOL_STATUS_GPU_ERROR 9
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -649,6 +679,19 @@ const char *sol_version(void);
  * `buf` must be NULL or point to at least `len` writable bytes.
  */
 size_t sol_last_error(char *buf, size_t len);
+
+/**
+ * Copies a description of the engines into `buf` (at most `len` bytes including the NUL;
+ * longer text is truncated at a UTF-8 character boundary) and returns the text's full length in
+ * bytes, excluding the NUL, as `sol_last_error` does: call with NULL and 0 to size the buffer.
+ * The text has one line per GPU adapter found (name, type, backend, driver, limits), then
+ * `gpu: ...` (the adapter `SOL_ENGINE_GPU` uses, or why there is none) and `auto: ...`
+ * (`cpu`, or `gpu` and the adapter); `no GPU adapter` when there is none at all.
+ *
+ * # Safety
+ * `buf` must be NULL or point to at least `len` writable bytes.
+ */
+size_t sol_engine_info(char *buf, size_t len);
 
 /**
  * Reads an EPW or `.wea` weather file into `*out`. Errors name the file and line.

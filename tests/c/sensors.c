@@ -38,6 +38,13 @@ static int checks = 0;
 
 static const double PI = 3.14159265358979323846;
 
+/* LeakSanitizer (the AddressSanitizer run) reads this: Mesa's Vulkan drivers (lavapipe, loaded by
+   sol_engine_info and SOL_ENGINE_GPU) keep a few allocations until exit, which are not ours. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) {
+    return "leak:libvulkan_lvp.so\nleak:libvulkan.so\nleak:libvulkan_radeon.so\nleak:libvulkan_intel.so\n";
+}
+
 /* The calling thread's last error, in a static buffer (size query first, as a host would). */
 static const char *last_error(void) {
     static char buf[2048];
