@@ -1,12 +1,13 @@
-//! Illuminance at sensor points, rtrace -I style, computed until each sensor's standard error is
-//! under a target (or a time budget is spent). Sensors are refined in rounds so that a time budget
+//! Illuminance at sensor points, rtrace -I style, and luminance along rays (rtrace -ov), computed
+//! until each point's standard error is under a target (or a time budget is spent). Sensors are refined in rounds so that a time budget
 //! is shared fairly, and every sample depends only on (seed, sensor, sample index): results do not
 //! depend on the number of threads.
 
 use super::integrator::{PreparedScene, TraceSettings, Tracer};
 use super::rng::Sampler;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
-use crate::error::{Error, Result};
+use crate::error::{Error, ErrorKind, Result};
+use crate::gpu::{AdapterChoice, Engine, Gpu};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -29,6 +30,8 @@ pub struct SensorOptions {
     pub max_samples: u32,
     pub time_budget: Option<Duration>,
     pub seed: u32,
+    /// Which engine traces the samples (same seeds and options on either).
+    pub engine: Engine,
 }
 
 impl Default for SensorOptions {
@@ -41,6 +44,7 @@ impl Default for SensorOptions {
             max_samples: 1 << 20,
             time_budget: None,
             seed: 1,
+            engine: Engine::Cpu,
         }
     }
 }
@@ -66,6 +70,14 @@ struct Accumulator {
 }
 
 impl Accumulator {
+    fn mean_rgb(&self) -> [f64; 3] {
+        let n = self.n.max(1) as f64;
+        [self.rgb[0] / n, self.rgb[1] / n, self.rgb[2] / n]
+    }
+    /// The standard error as reported: 0 when fewer than two samples give no estimate.
+    fn reported_std_error(&self) -> f64 {
+        if self.n >= 2 { self.std_error() } else { 0.0 }
+    }
     fn mean_lux(&self) -> f64 {
         if self.n == 0 { 0.0 } else { self.lux_sum / self.n as f64 }
     }
@@ -77,14 +89,6 @@ impl Accumulator {
         let mean = self.lux_sum / n;
         let var = ((self.lux_sq / n) - mean * mean).max(0.0) * n / (n - 1.0);
         (var / n).sqrt()
-    }
-    fn mean_rgb(&self) -> [f64; 3] {
-        let n = self.n.max(1) as f64;
-        [self.rgb[0] / n, self.rgb[1] / n, self.rgb[2] / n]
-    }
-    /// The standard error as reported: 0 when fewer than two samples give no estimate.
-    fn reported_std_error(&self) -> f64 {
-        if self.n >= 2 { self.std_error() } else { 0.0 }
     }
     fn converged(&self, o: &SensorOptions) -> bool {
         self.n >= o.max_samples
@@ -108,22 +112,37 @@ pub fn validate_sensors(sensors: &[Sensor]) -> Result<()> {
     Ok(())
 }
 
-/// Illuminance at each sensor (rtrace -I): irradiance over the hemisphere its direction faces.
+/// Illuminance at `sensors` on the engine `options.engine` names: `Gpu` fails with an error naming
+/// what is missing when there is no GPU adapter; `Auto` uses a discrete or integrated GPU when
+/// there is one and the CPU engine otherwise (and when the GPU fails).
 pub fn compute_sensors(
     scene: &PreparedScene,
     sensors: &[Sensor],
     options: &SensorOptions,
 ) -> Result<Vec<SensorResult>> {
-    let sums = refine(scene, sensors, options, |tracer, p, d, sampler| tracer.irradiance_sample(p, d, sampler))?;
-    Ok(sums
-        .iter()
+    validate_sensors(sensors)?;
+    match options.engine {
+        Engine::Cpu => compute_sensors_cpu(scene, sensors, options),
+        Engine::Gpu => compute_sensors_on(&*Gpu::open(AdapterChoice::Any)?, scene, sensors, options),
+        Engine::Auto => match Gpu::open(AdapterChoice::Hardware) {
+            Ok(gpu) => match compute_sensors_on(&gpu, scene, sensors, options) {
+                Err(e) if e.kind == ErrorKind::Gpu => compute_sensors_cpu(scene, sensors, options),
+                r => r,
+            },
+            Err(_) => compute_sensors_cpu(scene, sensors, options),
+        },
+    }
+}
+
+fn sensor_results(sums: &[Accumulator]) -> Vec<SensorResult> {
+    sums.iter()
         .map(|a| SensorResult {
             irradiance: a.mean_rgb(),
             lux: a.mean_lux(),
             std_error_lux: a.reported_std_error(),
             samples: a.n,
         })
-        .collect())
+        .collect()
 }
 
 /// Luminance along a ray (rtrace without -I: a point luminance meter), for contrast and
@@ -141,9 +160,19 @@ pub struct RayLuminance {
 
 /// Luminance seen along each ray: `position` is the ray's origin and `direction` where it looks
 /// (rtrace -ov on `x y z dx dy dz`). The options' error targets apply in cd/m²
-/// (`absolute_error_lux` is read as the absolute target in cd/m²).
+/// (`absolute_error_lux` is read as the absolute target in cd/m²). The CPU engine computes it
+/// whatever `options.engine` says: the GPU engine has no radiance kernel yet.
 pub fn compute_luminance(scene: &PreparedScene, rays: &[Sensor], options: &SensorOptions) -> Result<Vec<RayLuminance>> {
-    let sums = refine(scene, rays, options, |tracer, p, d, sampler| tracer.radiance_sample(p, d, sampler))?;
+    validate_sensors(rays)?;
+    if options.engine == Engine::Gpu {
+        return Err(Error::unsupported("luminance along rays runs on the CPU engine only (use engine cpu or auto)"));
+    }
+    let tracer = Tracer::new(scene, &options.trace);
+    let sums = refine(
+        rays.len(),
+        options,
+        cpu_samples(&tracer, &sensor_frame(scene, rays), options.seed, |t, p, d, s| t.radiance_sample(p, d, s)),
+    )?;
     Ok(sums
         .iter()
         .map(|a| RayLuminance {
@@ -155,30 +184,95 @@ pub fn compute_luminance(scene: &PreparedScene, rays: &[Sensor], options: &Senso
         .collect())
 }
 
-/// Refine per-point estimates of `sample` (W/m² or W·sr⁻¹·m⁻² per channel) in rounds until each
-/// point's standard error (in lm units: ×179 with RADIANCE's weights) meets the options' target.
-fn refine(
+/// The sensors' points in the scene frame with unit directions.
+fn sensor_frame(scene: &PreparedScene, sensors: &[Sensor]) -> Vec<(glam::Vec3, glam::Vec3)> {
+    sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect()
+}
+
+fn compute_sensors_cpu(
     scene: &PreparedScene,
     sensors: &[Sensor],
     options: &SensorOptions,
-    sample: impl Fn(&Tracer, glam::Vec3, glam::Vec3, &mut Sampler) -> glam::Vec3 + Sync,
-) -> Result<Vec<Accumulator>> {
+) -> Result<Vec<SensorResult>> {
+    let tracer = Tracer::new(scene, &options.trace);
+    let frame = sensor_frame(scene, sensors);
+    let sums = refine(
+        sensors.len(),
+        options,
+        cpu_samples(&tracer, &frame, options.seed, |t, p, n, s| t.irradiance_sample(p, n, s)),
+    )?;
+    Ok(sensor_results(&sums))
+}
+
+/// The CPU engine's `evaluate` for [`refine`]: `sample` traced in parallel over the planned
+/// points, each sample seeded by (seed, point, sample index).
+fn cpu_samples<'a>(
+    tracer: &'a Tracer<'a>,
+    frame: &'a [(glam::Vec3, glam::Vec3)],
+    seed: u32,
+    sample: impl Fn(&Tracer, glam::Vec3, glam::Vec3, &mut Sampler) -> glam::Vec3 + Sync + 'a,
+) -> impl FnMut(&[(usize, u32, u32)]) -> Result<Vec<[f64; 5]>> + 'a {
+    move |plans| {
+        Ok(plans
+            .par_iter()
+            .map(|&(i, start, more)| {
+                let mut sums = [0.0f64; 5];
+                let (p, n) = frame[i];
+                for k in 0..more {
+                    let mut sampler = Sampler::new(seed, i as u32, start + k);
+                    let e = sample(tracer, p, n, &mut sampler);
+                    let e = [e.x as f64, e.y as f64, e.z as f64];
+                    let lux = WHITE_EFFICACY
+                        * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);
+                    if !lux.is_finite() {
+                        continue; // never let one bad sample poison the mean
+                    }
+                    for (sum, v) in sums.iter_mut().zip(e) {
+                        *sum += v;
+                    }
+                    sums[3] += lux;
+                    sums[4] += lux * lux;
+                }
+                sums
+            })
+            .collect())
+    }
+}
+
+/// [`compute_sensors`] on the GPU engine, on device `gpu` (sensors already validated).
+pub fn compute_sensors_on(
+    gpu: &Gpu,
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+) -> Result<Vec<SensorResult>> {
     validate_sensors(sensors)?;
+    if sensors.len() > u32::MAX as usize {
+        return Err(Error::invalid(format!("{} sensors: at most 2^32 on the GPU engine", sensors.len())));
+    }
+    let kernel = crate::gpu::sensors::SensorKernel::new(gpu, scene, &sensor_frame(scene, sensors), options)?;
+    Ok(sensor_results(&refine(sensors.len(), options, |plans| kernel.run(plans))?))
+}
+/// Refine every sensor until it converges (or the budget is spent): each round plans how many
+/// more samples each unconverged sensor gets, `evaluate` traces them, for (sensor, first sample
+/// index, count) each, and returns their sums (RGB, lux, lux²) in the same order.
+fn refine(
+    n_sensors: usize,
+    options: &SensorOptions,
+    mut evaluate: impl FnMut(&[(usize, u32, u32)]) -> Result<Vec<[f64; 5]>>,
+) -> Result<Vec<Accumulator>> {
     let start = Instant::now();
     let deadline = options.time_budget.map(|b| start + b);
-    let tracer = Tracer::new(scene, &options.trace);
-    let frame: Vec<(glam::Vec3, glam::Vec3)> =
-        sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect();
-    let mut acc = vec![Accumulator::default(); sensors.len()];
+    let mut acc = vec![Accumulator::default(); n_sensors];
     let round_samples = options.min_samples.max(2);
     loop {
-        let todo: Vec<usize> = (0..sensors.len()).filter(|&i| !acc[i].converged(options)).collect();
+        let todo: Vec<usize> = (0..n_sensors).filter(|&i| !acc[i].converged(options)).collect();
         if todo.is_empty() {
             break;
         }
         // How many more samples each sensor gets this round: enough to reach the target if the
         // variance estimate holds, at most 4× what it has, at least the first round's size.
-        let plans: Vec<(usize, u32)> = todo
+        let plans: Vec<(usize, u32, u32)> = todo
             .iter()
             .map(|&i| {
                 let a = &acc[i];
@@ -192,35 +286,18 @@ fn refine(
                         .min(a.n.saturating_mul(4))
                         .max(round_samples / 2)
                 };
-                (i, more.min(options.max_samples - a.n))
+                (i, a.n, more.min(options.max_samples - a.n))
             })
             .collect();
-        let updates: Vec<(usize, Accumulator)> = plans
-            .par_iter()
-            .map(|&(i, more)| {
-                let mut a = acc[i].clone();
-                let (p, n) = frame[i];
-                for k in 0..more {
-                    let mut sampler = Sampler::new(options.seed, i as u32, a.n + k);
-                    let e = sample(&tracer, p, n, &mut sampler);
-                    let e = [e.x as f64, e.y as f64, e.z as f64];
-                    let lux = WHITE_EFFICACY
-                        * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);
-                    if !lux.is_finite() {
-                        continue; // never let one bad sample poison the mean
-                    }
-                    for (sum, v) in a.rgb.iter_mut().zip(e) {
-                        *sum += v;
-                    }
-                    a.lux_sum += lux;
-                    a.lux_sq += lux * lux;
-                }
-                a.n += more;
-                (i, a)
-            })
-            .collect();
-        for (i, a) in updates {
-            acc[i] = a;
+        let sums = evaluate(&plans)?;
+        for (&(i, _, more), s) in plans.iter().zip(sums) {
+            let a = &mut acc[i];
+            for (sum, v) in a.rgb.iter_mut().zip(s) {
+                *sum += v;
+            }
+            a.lux_sum += s[3];
+            a.lux_sq += s[4];
+            a.n += more;
         }
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;

@@ -17,6 +17,8 @@ namespace Solstice
         BufferTooSmall = 7,
         /// <summary>The library caught an internal panic (a bug in Solstice).</summary>
         Panic = 8,
+        /// <summary>The GPU engine failed or has no adapter (since ABI 1.4); the message says why.</summary>
+        GpuError = 9,
     }
 
     /// <summary>A Solstice call failed. <see cref="Status"/> is the library's status,

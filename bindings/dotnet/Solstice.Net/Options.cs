@@ -32,8 +32,16 @@ namespace Solstice
         /// <summary>Sample glazing as portals for sky light (default true).</summary>
         public bool UsePortals { get { return c.use_portals != 0; } set { c.use_portals = value ? (byte)1 : (byte)0; } }
 
+        /// <summary>Which engine traces (SOL_ENGINE_*): Cpu by default; Gpu fails with
+        /// Status.GpuError naming what is missing when there is no adapter; Auto takes a discrete
+        /// or integrated GPU when there is one, else the CPU.</summary>
+        public Engine Engine { get { return (Engine)c.engine; } set { c.engine = (uint)value; } }
+
         internal SolSensorOptions ToNative() { return c; }
     }
+
+    /// <summary>SOL_ENGINE_*: the engine that traces a computation.</summary>
+    public enum Engine : uint { Cpu = 0, Gpu = 1, Auto = 2 }
 
     /// <summary>SOL_METRIC_*: the metric whose standard error ends a session's refinement.</summary>
     public enum StopMetric : uint { None = 0, Dgp = 1, Ev = 2, Ugr = 3 }

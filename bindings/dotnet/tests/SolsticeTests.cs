@@ -93,7 +93,10 @@ namespace Solstice.Tests
                 scene.SetSky(BoxRoom.SummerSky());
                 double[] rays = { 2.0, 2.5, 0.8, 0, 0, 1 };
                 var o = new SensorOptions { Seed = 5, TargetError = 0.05, MaxSamples = 2048 };
+                Assert.Equal(Engine.Cpu, o.Engine, "default engine");
                 double lit = scene.Sensors(rays, o).Lux[0];
+                // Auto without a hardware GPU (lavapipe is never picked by auto) is the CPU engine, same seed, same number.
+                Assert.Equal(lit, scene.Sensors(rays, new SensorOptions { Seed = 5, TargetError = 0.05, MaxSamples = 2048, Engine = Engine.Auto }).Lux[0], "auto engine");
                 Assert.True(lit > 50 && lit < 20000, "desk in the box room: " + lit + " lux");
 
                 // Each edit bumps the version and changes what the sensor sees.

@@ -609,14 +609,16 @@ class Scene(_Handle):
         min_samples: Optional[int] = None,
         max_samples: Optional[int] = None,
         use_portals: Optional[bool] = None,
+        engine: Optional[int] = None,
     ) -> Sensors:
         """Illuminance at sensors: ``points`` N×6 (``x y z dx dy dz``). Returns
         ``Sensors(lux, std_error)``, two length-N arrays. Unset options keep the library's
-        defaults (``sol_sensor_options_default``)."""
+        defaults (``sol_sensor_options_default``). ``engine``: ``SOL_ENGINE_CPU`` (0),
+        ``SOL_ENGINE_GPU`` (1) or ``SOL_ENGINE_AUTO`` (2)."""
         options = dict(
             seed=seed, target_error=target_error, absolute_error_lux=absolute_error_lux,
             time_budget_s=time_budget_s, max_diffuse_bounces=max_diffuse_bounces,
-            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals,
+            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals, engine=engine,
         )
         return Sensors(*self._rays("sensors", lib().sol_sensors_compute, points, options))
 
@@ -639,7 +641,7 @@ class Scene(_Handle):
         options = dict(
             seed=seed, target_error=target_error, absolute_error_lux=absolute_error,
             time_budget_s=time_budget_s, max_diffuse_bounces=max_diffuse_bounces,
-            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals,
+            min_samples=min_samples, max_samples=max_samples, use_portals=use_portals, engine=None,
         )
         return Luminance(*self._rays("luminance", lib().sol_rays_luminance, points=rays, options=options))
 
@@ -651,7 +653,7 @@ class Scene(_Handle):
         lib().sol_sensor_options_default(byref(o))
         kinds = dict(
             seed=_u32, target_error=_f64, absolute_error_lux=_f64, time_budget_s=_f64,
-            max_diffuse_bounces=_u32, min_samples=_u32, max_samples=_u32, use_portals=_u8,
+            max_diffuse_bounces=_u32, min_samples=_u32, max_samples=_u32, use_portals=_u8, engine=_u32,
         )
         _set_options(o, tuple((name, options[name], kinds[name]) for name in kinds))
         value_p, value = _double_out(rays.rows)

@@ -44,6 +44,7 @@ SOL_STATUS_UNSUPPORTED = 5
 SOL_STATUS_CANCELLED = 6
 SOL_STATUS_BUFFER_TOO_SMALL = 7
 SOL_STATUS_PANIC = 8
+SOL_STATUS_GPU_ERROR = 9
 
 VIEW_KINDS = {
     "perspective": 0, "v": 0,
@@ -124,6 +125,12 @@ class PanicError(SolsticeError):
     status, status_name = SOL_STATUS_PANIC, "SOL_STATUS_PANIC"
 
 
+class GpuError(SolsticeError):
+    """The GPU engine failed or found no adapter (ABI 1.4); the message says what is missing."""
+
+    status, status_name = SOL_STATUS_GPU_ERROR, "SOL_STATUS_GPU_ERROR"
+
+
 class ClosedError(InvalidArgumentError):
     """A method was called on a closed Scene or Session. The wrapper never passes a freed handle
     to the library (its address could belong to a newer object by then)."""
@@ -144,6 +151,7 @@ _BY_STATUS = {
         CancelledError,
         BufferTooSmallError,
         PanicError,
+        GpuError,
     )
 }
 
@@ -163,6 +171,7 @@ class SolSensorOptions(Structure):
         ("max_samples", c_uint32),
         ("use_portals", c_uint8),
         ("reserved", c_uint8 * 3),
+        ("engine", c_uint32),
     ]
 
 
@@ -317,10 +326,10 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The struct sizes of the header (ABI 1.3: SolRegionResult and SolGlare grew in 1.3 from 32 and
-# 96 bytes); a mismatch means this file and solstice.h disagree.
+# The struct sizes of the header (ABI 1.4: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# 96 bytes, SolSensorOptions in 1.4 from 48); a mismatch means this file and solstice.h disagree.
 for _s, _n in (
-    (SolSensorOptions, 48),
+    (SolSensorOptions, 56),
     (SolView, 128),
     (SolSessionOptions, 64),
     (SolFrameInfo, 32),
