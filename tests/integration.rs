@@ -10,6 +10,7 @@ mod analytic;
 mod annual_dc;
 mod annual_metrics;
 mod annual_pipeline;
+mod antimatter;
 mod c_abi;
 mod fuzz_inputs;
 mod generators;

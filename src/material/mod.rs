@@ -7,6 +7,7 @@
 //! to hit them; rough specular reflection at or below the specular threshold (-st) is folded into
 //! the diffuse (ambient) coefficient for indirect light, exactly as `SP_RBLT` does.
 
+pub mod antimatter;
 pub mod emitter;
 pub mod glass;
 pub mod mirror;
@@ -15,6 +16,7 @@ pub mod normal;
 use crate::error::{Error, Result};
 use glam::Vec3;
 
+pub use antimatter::Antimatter;
 pub use emitter::{Glow, Light};
 pub use glass::Glass;
 pub use mirror::Mirror;
@@ -31,6 +33,8 @@ pub enum Material {
     Mirror(Mirror),
     Light(Light),
     Glow(Glow),
+    /// Built by the .rad reader, which resolves its modifier names (see [`Antimatter`]).
+    Antimatter(Antimatter),
 }
 
 impl Material {

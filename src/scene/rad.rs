@@ -7,7 +7,7 @@ use super::tessellate::{self, Triangles};
 use super::xform::Expander;
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
 use crate::error::{Error, Result};
-use crate::material::Material;
+use crate::material::{Antimatter, Material};
 use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3};
 use std::collections::HashMap;
@@ -192,6 +192,15 @@ impl<'s> RadReader<'s> {
                 self.check_parent(&p.modifier, &what)?;
                 self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
             }
+            "antimatter" => {
+                let antimatter = self.antimatter(&p, &what)?;
+                self.check_parent(&p.modifier, &what)?;
+                self.scene.define_modifier(
+                    &p.name,
+                    ModifierDef::Material { material: Material::Antimatter(antimatter), parent },
+                    location,
+                );
+            }
             "brightfunc" => {
                 if p.strings.len() != 2 {
                     return Err(Error::unsupported(format!(
@@ -284,6 +293,53 @@ impl<'s> RadReader<'s> {
         Ok(())
     }
 
+    /// `void antimatter name N mod1 .. modN 0 0`: the listed modifiers resolved as RADIANCE's
+    /// m_clip does (the definition current when the antimatter is read; an unknown one is skipped
+    /// with a warning, `void` skipped), mod1 also the material of cut faces unless it is `void`.
+    fn antimatter(&mut self, p: &Primitive, what: &str) -> Result<Antimatter> {
+        if p.strings.is_empty() {
+            return Err(Error::parse(format!("{what} needs at least one modifier name (mod1 shades its cut faces)")));
+        }
+        if !p.reals.is_empty() {
+            return Err(Error::parse(format!("{what} takes no real arguments, got {}", p.reals.len())));
+        }
+        let mut clipped = Vec::new();
+        for name in &p.strings {
+            if name == "void" {
+                continue;
+            }
+            if !self.scene.modifiers.contains_key(name) {
+                self.scene.warnings.push(format!("{what}: unknown modifier '{name}' ignored (as RADIANCE does)"));
+                continue;
+            }
+            if let Some(id) = self.surface_material(name, what)? {
+                if !clipped.contains(&id) {
+                    clipped.push(id);
+                }
+            }
+        }
+        let shade = match p.strings[0].as_str() {
+            "void" => None,
+            first => {
+                if !self.scene.modifiers.contains_key(first) {
+                    return Err(Error::parse(format!(
+                        "{what}: its first modifier '{first}' (which shades cut faces) is unknown"
+                    )));
+                }
+                let id = self.surface_material(first, what)?;
+                if let Some(id) = id {
+                    if matches!(self.scene.materials[id as usize].material, Material::Antimatter(_)) {
+                        return Err(Error::unsupported(format!(
+                            "{what}: a cut face shaded by another antimatter '{first}' is not supported"
+                        )));
+                    }
+                }
+                id
+            }
+        };
+        Ok(Antimatter { clipped, shade })
+    }
+
     fn check_parent(&self, modifier: &str, what: &str) -> Result<()> {
         if modifier != "void" && !self.scene.modifiers.contains_key(modifier) {
             return Err(Error::parse(format!("{what} uses unknown modifier '{modifier}'")));
@@ -366,6 +422,13 @@ impl<'s> RadReader<'s> {
                 order.push(key);
             }
             groups.entry(key).or_default().extend(tris);
+        }
+        let slots = crate::trace::clip::clipped_materials(&self.scene.materials).len();
+        if slots > crate::trace::clip::MAX_CLIPPED {
+            return Err(Error::unsupported(format!(
+                "{source_name}: antimatter clips {slots} different modifiers; at most {} are supported",
+                crate::trace::clip::MAX_CLIPPED
+            )));
         }
         if self.degenerate > 0 {
             self.scene.warnings.push(format!("{source_name}: {} degenerate triangle(s) dropped", self.degenerate));
@@ -511,7 +574,6 @@ fn is_known_radiance_type(kind: &str) -> bool {
             | "interface"
             | "illum"
             | "spotlight"
-            | "antimatter"
             | "mist"
             | "prism1"
             | "prism2"

@@ -11,9 +11,12 @@
 //! weight by direction instead (`annual::coefficients`). The tracer is generic over it, so the
 //! ordinary estimators are monomorphised and pay nothing for the choice.
 
+use super::clip::{ClipHit, ClipState, ClipTable};
 use super::rng::{Sampler, hash_combine};
 use super::sampling::cosine_hemisphere;
-use super::sources::{Distant, Environment, Portals, SkyDistribution, SurfaceLights};
+use super::sources::{
+    Distant, Environment, MAX_MIRROR_PLANES, MirrorPlane, Portals, SkyDistribution, SurfaceLights, mirror_planes,
+};
 use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
 use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
@@ -72,6 +75,10 @@ pub struct PreparedScene {
     pub sky: Option<SkyDistribution>,
     pub portals: Option<Portals>,
     pub lights: Option<SurfaceLights>,
+    /// Antimatter's clip slots; None without antimatter (then no ray carries a clip set).
+    pub clip: Option<ClipTable>,
+    /// Planes of flat mirrors, each the aperture of a virtual image of every sun (rtrace -dr 1).
+    pub mirrors: Vec<MirrorPlane>,
 }
 
 impl PreparedScene {
@@ -84,7 +91,10 @@ impl PreparedScene {
         let sky = SkyDistribution::new(&env);
         let portals = Portals::new(&accel, &scene.materials);
         let lights = SurfaceLights::new(&accel, &scene.materials);
-        PreparedScene { accel, materials: scene.materials.clone(), env, sky, portals, lights }
+        let clip = ClipTable::new(&scene.materials);
+        let mut mirrors = mirror_planes(&accel, &scene.materials);
+        mirrors.truncate(MAX_MIRROR_PLANES);
+        PreparedScene { accel, materials: scene.materials.clone(), env, sky, portals, lights, clip, mirrors }
     }
 }
 
@@ -137,6 +147,9 @@ struct Vertex {
     /// How this vertex was reached, when a cosine-sampled diffuse event chose the direction and
     /// only straight-through events followed: the sunlit-patch strategy competes with that path.
     prev: Option<PrevDiffuse>,
+    /// The clip set and crossings of the ray that reached it (antimatter): its reflected and
+    /// shadow rays inherit them.
+    clip: ClipState,
 }
 
 /// The diffuse event that led to a vertex: its solid-angle pdf and the distance travelled.
@@ -318,7 +331,7 @@ impl<'a> Tracer<'a> {
         let lamb = Normal::new(NormalKind::Plastic, Vec3::splat(PI), 0.0, 0.0, 0.0, 0.0);
         let hit = lamb.at_hit(Vec3::ONE, 1.0, false);
         let lobes = hit.lobes(self.settings.specular_threshold);
-        let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes, prev: None };
+        let v = Vertex { p: p + n * 1.1e-4, n, d: -n, hit, lobes, prev: None, clip: ClipState::default() };
         self.from_vertex_with(v, Vec3::ONE, sampler, 0, true, 0, true, sky)
     }
 
@@ -350,6 +363,7 @@ impl<'a> Tracer<'a> {
             !visible_suns,
             false,
             &mut depth,
+            ClipState::default(),
             sampler,
             sky,
         ) {
@@ -476,6 +490,7 @@ impl<'a> Tracer<'a> {
                 false,
                 at_sensor,
                 &mut depth,
+                v.clip,
                 sampler,
                 sky,
             ) {
@@ -503,11 +518,14 @@ impl<'a> Tracer<'a> {
         hide_straight_suns: bool,
         from_sensor: bool,
         depth: &mut u32,
+        mut clip: ClipState,
         sampler: &mut Sampler,
         sky: &mut R,
     ) -> Next {
         let scene = self.scene;
         let w0 = 1.0;
+        // Surfaces passed invisibly (antimatter), bounded in case an offset fails to advance.
+        let mut passes = 0u32;
         // Suns are hidden only until something other than glass transmission turns the path.
         let mut straight = hide_straight_suns;
         // Likewise the sky stays seen directly from the sensor.
@@ -535,7 +553,27 @@ impl<'a> Tracer<'a> {
             if let Some(m) = mis.as_mut() {
                 m.travelled += hit.t;
             }
-            let mat = &scene.materials[hit.material as usize];
+            let mut material = hit.material;
+            // The state a ray going straight on through this surface continues with.
+            let mut straight_on = clip;
+            if let Some(table) = &scene.clip {
+                match table.meet(&mut clip, hit.material, front) {
+                    ClipHit::Surface => table.crossed(&mut straight_on, material, front),
+                    ClipHit::Pass => {
+                        passes += 1;
+                        if passes > MAX_CLIP_PASSES {
+                            return Next::Done;
+                        }
+                        origin = offset_point(p, -n);
+                        continue;
+                    }
+                    ClipHit::CutFace(shade, next) => {
+                        material = shade;
+                        straight_on = next;
+                    }
+                }
+            }
+            let mat = &scene.materials[material as usize];
             let pattern = mat.pattern_at(dir);
             match &mat.material {
                 Material::Glow(g) => {
@@ -571,6 +609,7 @@ impl<'a> Tracer<'a> {
                     if sampler.next_1d() * (bt + br) < bt {
                         *throughput *= t * ((bt + br) / bt);
                         origin = offset_point(p, -n);
+                        clip = straight_on;
                     } else {
                         *throughput *= r * ((bt + br) / br);
                         dir = reflect(dir, n);
@@ -584,8 +623,10 @@ impl<'a> Tracer<'a> {
                     let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
                     let lobes = hit.lobes(self.settings.specular_threshold);
                     let prev = mis.filter(|m| m.patch).map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
-                    return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev });
+                    return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev, clip });
                 }
+                // Antimatter faces are resolved by the clip table above.
+                Material::Antimatter(_) => return Next::Done,
             }
             *depth += 1;
             if *depth > self.settings.max_depth || !roulette(throughput, w0, self.settings.min_weight, sampler) {
@@ -613,7 +654,11 @@ impl<'a> Tracer<'a> {
     /// reaches): not in a direct-only tracer, not at -ab 0, not without portals.
     #[inline]
     fn patch_possible(&self) -> bool {
-        !self.settings.direct_only && self.settings.max_diffuse_bounces > 0 && self.scene.portals.is_some()
+        // Not with antimatter: a landing's clip set would be unknown.
+        !self.settings.direct_only
+            && self.settings.max_diffuse_bounces > 0
+            && self.scene.portals.is_some()
+            && self.scene.clip.is_none()
     }
 
     /// Mixture pdf of sky sampling for `dir`, given the portal-sampling pdf of that direction.
@@ -701,6 +746,23 @@ impl<'a> Tracer<'a> {
                         _ => 1.0,
                     };
                     sum += radiance * coef * tr.t * w;
+                }
+            }
+            // The sun's images in the mirror planes (virtual sources, RADIANCE's -dr 1): the disc
+            // sample reflected. Indirect paths that reach the sun by way of a mirror see it black
+            // (it is a `light`), so this is the only estimate of that light and nothing is counted
+            // twice.
+            for plane in &scene.mirrors {
+                let ln = l.dot(plane.normal);
+                if ln <= 0.0 || plane.normal.dot(v.p) <= plane.offset {
+                    continue; // the sun or the vertex behind the mirror
+                }
+                let lv = l - plane.normal * (2.0 * ln);
+                let coef = v.hit.direct(v.n, v.d, lv, sun.solid_angle);
+                if coef.max_element() > 0.0 && plane.aperture_hit(v.p, lv).is_some() {
+                    if let Some(t) = self.via_mirror(v, lv, l, plane) {
+                        sum += radiance * coef * t;
+                    }
                 }
             }
             match landing {
@@ -847,7 +909,8 @@ impl<'a> Tracer<'a> {
     /// The sun's transmittance from a landing point back out through the portals: None when
     /// something opaque blocks it or it crosses no portal.
     fn landing_sun(&self, landing: &SunLanding) -> Option<Transmission> {
-        self.transmit_from(landing.p, landing.ng, landing.l, f32::INFINITY).filter(|t| t.portal_inv_cos > 0.0)
+        self.transmit_from(landing.p, landing.ng, landing.l, f32::INFINITY, &ClipState::default())
+            .filter(|t| t.portal_inv_cos > 0.0)
     }
 
     /// A landing point's sunlight reflected to `v` (weighted against `v`'s diffuse event).
@@ -934,6 +997,11 @@ impl<'a> Tracer<'a> {
     /// [`Tracer::radiance_sample_without_visible_suns`] leaves out.
     pub fn glass_transmittance(&self, origin: Vec3, dir: Vec3) -> Vec3 {
         let scene = self.scene;
+        if let Some(table) = &scene.clip {
+            return self
+                .transmit_clipped(table, origin, dir, f32::INFINITY, ClipState::default(), true)
+                .map_or(Vec3::ZERO, |t| t.t);
+        }
         let mut t_total = Vec3::ONE;
         let clear = scene.accel.unoccluded(origin, dir, f32::INFINITY, |mesh, instance, slot, _t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
@@ -950,14 +1018,17 @@ impl<'a> Tracer<'a> {
     }
 
     fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
-        self.transmit_from(v.p, v.n, dir, tmax)
+        self.transmit_from(v.p, v.n, dir, tmax, &v.clip)
     }
 
     /// [`Tracer::transmit`] from point `p` of a surface with normal `n` (either orientation: the
     /// ray leaves on the side `dir` points to).
-    fn transmit_from(&self, p: Vec3, n: Vec3, dir: Vec3, tmax: f32) -> Option<Transmission> {
+    fn transmit_from(&self, p: Vec3, n: Vec3, dir: Vec3, tmax: f32, clip: &ClipState) -> Option<Transmission> {
         let scene = self.scene;
         let origin = offset_point(p, if dir.dot(n) >= 0.0 { n } else { -n });
+        if let Some(table) = &scene.clip {
+            return self.transmit_clipped(table, origin, dir, tmax, *clip, false);
+        }
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
         let mut only_glass = true;
@@ -995,7 +1066,135 @@ impl<'a> Tracer<'a> {
         }
         Some(Transmission { t: t_total, portal_inv_cos, only_glass })
     }
+
+    /// A shadow ray from vertex `v` toward a sun's image `lv` in mirror `plane`: through glass and
+    /// pure-specular trans to a front-facing mirror triangle of that plane, then, reflected there,
+    /// along `l` to the sun. The transmittance including the mirror's reflectance, or None.
+    fn via_mirror(&self, v: &Vertex, lv: Vec3, l: Vec3, plane: &MirrorPlane) -> Option<Vec3> {
+        let scene = self.scene;
+        let mut clip = v.clip;
+        let mut origin = offset_point(v.p, if lv.dot(v.n) >= 0.0 { v.n } else { -v.n });
+        let mut t_total = Vec3::ONE;
+        for _ in 0..MAX_CLIP_PASSES {
+            let hit = scene.accel.intersect(origin, lv, f32::INFINITY)?;
+            let p = origin + lv * hit.t;
+            let ng = scene.accel.normal(&hit);
+            let cos = ng.dot(lv);
+            let front = cos < 0.0;
+            let n = if front { ng } else { -ng };
+            let mut material = hit.material;
+            let mut straight_on = clip;
+            if let Some(table) = &scene.clip {
+                match table.meet(&mut clip, material, front) {
+                    ClipHit::Pass => {
+                        origin = offset_point(p, -n);
+                        continue;
+                    }
+                    ClipHit::Surface => table.crossed(&mut straight_on, material, front),
+                    ClipHit::CutFace(shade, next) => {
+                        material = shade;
+                        straight_on = next;
+                    }
+                }
+            }
+            let mat = &scene.materials[material as usize];
+            match &mat.material {
+                Material::Mirror(m) if front && material == hit.material && plane.contains(ng, p) => {
+                    // The reflected ray inherits the clip set of the ray that reached the mirror.
+                    let tr = self.transmit_from(p, ng, l, f32::INFINITY, &clip)?;
+                    return Some(t_total * m.color * mat.pattern_at(lv) * tr.t);
+                }
+                Material::Glass(g) => t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(lv),
+                Material::Normal(nm) if nm.kind == NormalKind::Trans => {
+                    let h = nm.at_hit(Vec3::splat(mat.pattern_at(lv)), n.dot(-lv), hit.flat);
+                    if !h.pure || h.tspec <= crate::material::FTINY {
+                        return None;
+                    }
+                    t_total *= h.color * h.tspec;
+                }
+                _ => return None,
+            }
+            clip = straight_on;
+            origin = offset_point(p, -n);
+        }
+        None
+    }
+
+    /// A shadow ray through a scene with antimatter: the surfaces along it in order of distance,
+    /// each met with the ray's clip state (m_clip's rules), passing glass and pure-specular trans
+    /// (`glass_only`: glass alone) and invisible surfaces. Two triangles of one mesh met at the
+    /// same distance (a ray through their shared edge) count once.
+    fn transmit_clipped(
+        &self,
+        table: &ClipTable,
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        mut clip: ClipState,
+        glass_only: bool,
+    ) -> Option<Transmission> {
+        let scene = self.scene;
+        let mut hits: Vec<(f32, u32, u32, u32)> = Vec::new();
+        scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, t| {
+            hits.push((t, mesh, instance, slot));
+            false
+        });
+        hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut t_total = Vec3::ONE;
+        let mut portal_inv_cos = 0.0f32;
+        let mut only_glass = true;
+        let mut last: Option<(f32, u32)> = None;
+        for &(t, mesh, instance, slot) in &hits {
+            if let Some((lt, lm)) = last {
+                if lm == mesh && (t - lt).abs() <= 1e-5 * t.max(1.0) {
+                    continue;
+                }
+            }
+            last = Some((t, mesh));
+            let ng = scene.accel.normal_of(instance, slot);
+            let cos = ng.dot(dir);
+            let front = cos < 0.0;
+            let mut material = scene.accel.mesh_material[mesh as usize];
+            let mut straight_on = clip;
+            match table.meet(&mut clip, material, front) {
+                ClipHit::Pass => continue,
+                ClipHit::Surface => table.crossed(&mut straight_on, material, front),
+                ClipHit::CutFace(shade, next) => {
+                    material = shade;
+                    straight_on = next;
+                }
+            }
+            let mat = &scene.materials[material as usize];
+            match &mat.material {
+                Material::Glass(g) => {
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                    if self.is_portal(mesh) {
+                        portal_inv_cos += 1.0 / cos.abs().max(1e-6);
+                    }
+                }
+                Material::Normal(nm) if nm.kind == NormalKind::Trans && !glass_only => {
+                    let n = if front { ng } else { -ng };
+                    let h =
+                        nm.at_hit(Vec3::splat(mat.pattern_at(dir)), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
+                    if !h.pure || h.tspec <= crate::material::FTINY {
+                        return None;
+                    }
+                    t_total *= h.color * h.tspec;
+                    only_glass = false;
+                }
+                _ => return None,
+            }
+            clip = straight_on;
+        }
+        if t_total.max_element() <= 0.0 {
+            return None;
+        }
+        Some(Transmission { t: t_total, portal_inv_cos, only_glass })
+    }
 }
+
+/// Most invisible surfaces (antimatter) one ray passes before it is given up.
+const MAX_CLIP_PASSES: u32 = 1024;
 
 /// The vertex's diffuse (ambient) BRDF times |cos| toward `dir`, front or back side.
 #[inline]

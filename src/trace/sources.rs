@@ -410,3 +410,77 @@ impl SurfaceLights {
         }
     }
 }
+
+/// One plane of `mirror` surfaces: the front side of a virtual source (RADIANCE's -dr 1 relay).
+/// A distant source in front of it has a virtual image at its reflected direction; a shadow ray
+/// toward that image counts only if it meets a mirror triangle of this plane (the aperture) and,
+/// reflected there, reaches the source.
+#[derive(Clone, Debug)]
+pub struct MirrorPlane {
+    /// Unit front normal (the side that reflects).
+    pub normal: Vec3,
+    /// normal · x for points x of the plane.
+    pub offset: f32,
+    /// Bounds of the plane's mirror triangles (the aperture pretest).
+    pub lo: Vec3,
+    pub hi: Vec3,
+}
+
+impl MirrorPlane {
+    /// Whether a world triangle with unit normal `n` through point `p` lies in this plane.
+    #[inline]
+    pub fn contains(&self, n: Vec3, p: Vec3) -> bool {
+        n.dot(self.normal) > 1.0 - 1e-4 && (p.dot(self.normal) - self.offset).abs() <= 1e-4 * (1.0 + self.offset.abs())
+    }
+
+    /// Where the line from `p` along `dir` meets the plane, if ahead and within the bounds.
+    #[inline]
+    pub fn aperture_hit(&self, p: Vec3, dir: Vec3) -> Option<Vec3> {
+        let denom = dir.dot(self.normal);
+        if denom >= -1e-6 {
+            return None; // not toward the front
+        }
+        let t = (self.offset - p.dot(self.normal)) / denom;
+        if t <= 0.0 {
+            return None;
+        }
+        let q = p + dir * t;
+        let pad = Vec3::splat(1e-3 * (1.0 + (self.hi - self.lo).max_element()));
+        if q.cmpge(self.lo - pad).all() && q.cmple(self.hi + pad).all() { Some(q) } else { None }
+    }
+}
+
+/// Most mirror planes given virtual sources: each costs a shadow ray per sun at every diffuse
+/// vertex whose ray meets its bounds.
+pub const MAX_MIRROR_PLANES: usize = 64;
+
+/// The planes of the scene's flat `mirror` meshes (polygons and rings; curved mirrors get no
+/// virtual sources, as in RADIANCE).
+pub fn mirror_planes(accel: &Accel, materials: &[SceneMaterial]) -> Vec<MirrorPlane> {
+    let mut planes: Vec<MirrorPlane> = Vec::new();
+    for (ii, inst) in accel.instances.iter().enumerate() {
+        let blas = &accel.blas[inst.blas as usize];
+        for slot in 0..blas.triangles.len() {
+            let mesh = blas.mesh_of_slot[slot] as usize;
+            if !accel.mesh_flat[mesh]
+                || !matches!(materials[accel.mesh_material[mesh] as usize].material, Material::Mirror(_))
+            {
+                continue;
+            }
+            let v = accel.triangle_world(ii as u32, slot as u32);
+            let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
+            if n == Vec3::ZERO {
+                continue;
+            }
+            let (lo, hi) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
+            match planes.iter_mut().find(|pl| pl.contains(n, v[0])) {
+                Some(pl) => {
+                    pl.lo = pl.lo.min(lo);
+                    pl.hi = pl.hi.max(hi);
+                }
+                None => planes.push(MirrorPlane { normal: n, offset: n.dot(v[0]), lo, hi }),
+            }
+        }
+    }
+    planes
+}
