@@ -20,6 +20,7 @@ mod image_views;
 mod input_errors;
 mod json_output;
 mod materials;
+mod mirror_shelf;
 mod office;
 mod radiance_interop;
 mod render;

@@ -34,7 +34,8 @@ USAGE:
       -lr N (depth cap), -st X (specular threshold), -ad N (minimum samples per sensor),
       -n N (threads), -I (always on). Options about RADIANCE's irradiance cache or its
       direct-source heuristics (-aa -ar -as -av -aw -dt -dc -dj -ds -dr -dp -ss -h) are
-      accepted and ignored: Solstice computes without those approximations.
+      accepted and ignored: Solstice computes without those approximations (planar mirrors
+      always give each sun a virtual image, as -dr 1 does).
   solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
   solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
   solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER
