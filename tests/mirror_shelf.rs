@@ -65,3 +65,41 @@ fn mirror_light_shelf_lights_the_ceiling_as_rtrace_dr1() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The same shelf whose mirror has an alternate material (`1 wall_mat`): every ray but those aimed
+/// at the sun's image sees a diffuse shelf, the image still lights the ceiling (RADIANCE's
+/// m_mirror). Against rtrace -dr 1 on the same scene (reference_alternate.txt), within 3 %.
+#[test]
+fn mirror_with_an_alternate_material_against_rtrace() {
+    let text = std::fs::read_to_string(data().join("shelf.rad"))
+        .unwrap()
+        .replace("void mirror shelf_mirror 0 0 3", "void mirror shelf_mirror 1 wall_mat 0 3");
+    let sky = std::fs::read_to_string(data().join("sky.rad")).unwrap();
+    let (_, prep) = common::prepare(&format!("{text}\n{sky}"));
+    assert_eq!(prep.mirrors.len(), 1);
+    let sensors: Vec<_> = std::fs::read_to_string(data().join("sensors.pts"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            common::sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+        })
+        .collect();
+    let refs = reference("reference_alternate.txt");
+    let results = common::run(&prep, &sensors, &common::options(13, 0.005));
+    let mut failures = Vec::new();
+    for (i, (r, (m, se))) in results.iter().zip(&refs).enumerate() {
+        let rel = r.lux / m - 1.0;
+        eprintln!(
+            "alternate, sensor {i}: solstice {:.1} ± {:.1}, rtrace {m:.1} ± {se:.1}: {:+.2} %",
+            r.lux,
+            r.std_error_lux,
+            100.0 * rel
+        );
+        if rel.abs() > 0.03 {
+            failures.push(format!("sensor {i}: {:.1} lux vs rtrace {m:.1} ({:+.2} %)", r.lux, 100.0 * rel));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

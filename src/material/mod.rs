@@ -19,7 +19,7 @@ use glam::Vec3;
 pub use antimatter::Antimatter;
 pub use emitter::{Glow, Light};
 pub use glass::Glass;
-pub use mirror::Mirror;
+pub use mirror::{Mirror, MirrorAlternate};
 pub use normal::{Normal, NormalKind};
 
 /// RADIANCE's FTINY.
@@ -86,10 +86,11 @@ impl Material {
             }
             "mirror" => {
                 expect(3)?;
+                // The .rad reader resolves an alternate material's name; here only none is possible.
                 if !strings.is_empty() {
-                    return Err(Error::unsupported("mirror with an alternate material string argument"));
+                    return Err(Error::unsupported("mirror with an alternate material outside a .rad file"));
                 }
-                Material::Mirror(Mirror { color: rgb(0) })
+                Material::Mirror(Mirror { color: rgb(0), alternate: MirrorAlternate::None })
             }
             "light" => {
                 expect(3)?;

@@ -7,7 +7,7 @@ use super::tessellate::{self, Triangles};
 use super::xform::Expander;
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
 use crate::error::{Error, Result};
-use crate::material::{Antimatter, Material};
+use crate::material::{Antimatter, Material, MirrorAlternate};
 use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3};
 use std::collections::HashMap;
@@ -186,6 +186,43 @@ impl<'s> RadReader<'s> {
         let parent = if p.modifier == "void" { None } else { Some(p.modifier.clone()) };
         let location = location.to_string();
         match p.kind.as_str() {
+            "mirror" if !p.strings.is_empty() => {
+                if p.strings.len() != 1 {
+                    return Err(Error::parse(format!(
+                        "{what}: takes at most one string argument (its alternate material)"
+                    )));
+                }
+                let mut material = Material::from_rad(&p.kind, &[], &p.reals)
+                    .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })?;
+                let alt = &p.strings[0];
+                let alternate = if alt == "void" {
+                    MirrorAlternate::Void
+                } else {
+                    if !self.scene.modifiers.contains_key(alt) {
+                        return Err(Error::parse(format!("{what}: unknown alternate material '{alt}'")));
+                    }
+                    match self.surface_material(alt, &what)? {
+                        Some(id)
+                            if matches!(
+                                self.scene.materials[id as usize].material,
+                                Material::Normal(_) | Material::Glass(_)
+                            ) =>
+                        {
+                            MirrorAlternate::Material(id)
+                        }
+                        _ => {
+                            return Err(Error::unsupported(format!(
+                                "{what}: alternate material '{alt}' must be plastic, metal, trans or glass"
+                            )));
+                        }
+                    }
+                };
+                if let Material::Mirror(m) = &mut material {
+                    m.alternate = alternate;
+                }
+                self.check_parent(&p.modifier, &what)?;
+                self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
+            }
             "plastic" | "metal" | "trans" | "glass" | "mirror" | "light" | "glow" => {
                 let material = Material::from_rad(&p.kind, &p.strings, &p.reals)
                     .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })?;

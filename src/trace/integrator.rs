@@ -20,7 +20,7 @@ use super::sources::{
 use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
 use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
-use crate::material::{Lobes, Material, Normal, NormalKind};
+use crate::material::{Lobes, Material, MirrorAlternate, Normal, NormalKind};
 use crate::scene::{Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -573,6 +573,34 @@ impl<'a> Tracer<'a> {
                     }
                 }
             }
+            // A mirror's alternate material (m_mirror): seen from the back and by rays that made
+            // no diffuse or rough event; later rays see the alternate only if it is transparent,
+            // else the mirror (so the sun's image is not counted twice).
+            if let Material::Mirror(m) = &scene.materials[material as usize].material {
+                let pass_ok = !front || !indirect;
+                match m.alternate {
+                    MirrorAlternate::None => {}
+                    MirrorAlternate::Material(alt) => {
+                        let transparent = match &scene.materials[alt as usize].material {
+                            Material::Glass(_) => true,
+                            Material::Normal(nm) => nm.kind == NormalKind::Trans,
+                            _ => false,
+                        };
+                        if pass_ok || transparent {
+                            material = alt;
+                        }
+                    }
+                    MirrorAlternate::Void if pass_ok => {
+                        passes += 1;
+                        if passes > MAX_CLIP_PASSES {
+                            return Next::Done;
+                        }
+                        origin = offset_point(p, -n);
+                        continue;
+                    }
+                    MirrorAlternate::Void => {}
+                }
+            }
             let mat = &scene.materials[material as usize];
             let pattern = mat.pattern_at(dir);
             match &mat.material {
@@ -1011,6 +1039,9 @@ impl<'a> Tracer<'a> {
                     t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
                     false
                 }
+                Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
+                    self.alternate_blocks(m, dir, instance, slot, &mut t_total)
+                }
                 _ => true,
             }
         });
@@ -1057,6 +1088,9 @@ impl<'a> Tracer<'a> {
                     t_total *= h.color * h.tspec;
                     only_glass = false;
                     false
+                }
+                Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
+                    self.alternate_blocks(m, dir, instance, slot, &mut t_total)
                 }
                 _ => true,
             }
@@ -1120,6 +1154,24 @@ impl<'a> Tracer<'a> {
         None
     }
 
+    /// A shadow ray (not aimed at a virtual source) meets a mirror with an alternate material:
+    /// `void` lets it pass, a glass alternate transmits, anything else blocks. (RADIANCE passes a
+    /// `void` one only for shadow rays of points that primary rays reached; here every shadow ray.)
+    fn alternate_blocks(&self, m: &crate::material::Mirror, dir: Vec3, instance: u32, slot: u32, t: &mut Vec3) -> bool {
+        match m.alternate {
+            MirrorAlternate::Void => false,
+            MirrorAlternate::Material(alt) => match &self.scene.materials[alt as usize].material {
+                Material::Glass(g) => {
+                    let cos = self.scene.accel.normal_of(instance, slot).dot(dir);
+                    *t *= g.coefficients(cos.abs()).0 * self.scene.materials[alt as usize].pattern_at(dir);
+                    false
+                }
+                _ => true,
+            },
+            MirrorAlternate::None => true,
+        }
+    }
+
     /// A shadow ray through a scene with antimatter: the surfaces along it in order of distance,
     /// each met with the ray's clip state (m_clip's rules), passing glass and pure-specular trans
     /// (`glass_only`: glass alone) and invisible surfaces. Two triangles of one mesh met at the
@@ -1170,6 +1222,11 @@ impl<'a> Tracer<'a> {
                     t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
                     if self.is_portal(mesh) {
                         portal_inv_cos += 1.0 / cos.abs().max(1e-6);
+                    }
+                }
+                Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
+                    if self.alternate_blocks(m, dir, instance, slot, &mut t_total) {
+                        return None;
                     }
                 }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans && !glass_only => {

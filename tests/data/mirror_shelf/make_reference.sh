@@ -20,3 +20,15 @@ for dr in 1 0; do
     for i in $(seq 1 "$N"); do awk -v n="$N" -v i="$i" 'NR % n == i % n { printf "%s ", $1 } END { print "" }' /tmp/shelf_runs.txt; done
   } > "reference_dr$dr.txt"
 done
+
+# The shelf's mirror with an alternate material (wall_mat): rays not aimed at the sun's image see
+# a diffuse shelf; the image still lights the ceiling.
+sed 's/^void mirror shelf_mirror 0 0 3/void mirror shelf_mirror 1 wall_mat 0 3/' shelf.rad > /tmp/shelf_alt.rad
+oconv /tmp/shelf_alt.rad sky.rad > /tmp/mirror_shelf_alt.oct
+OPTS="-h -I -u+ -dr 1 -ab 12 -lr -12 -lw 1e-5 -aa 0 -ad 16384 -as 0 -dj 0.7 -ds 0.05"
+for run in 1 2 3 4 5 6 7 8; do cat sensors.pts; done \
+  | rtrace $OPTS /tmp/mirror_shelf_alt.oct | rcalc -e '$1=179*(.265*$1+.670*$2+.065*$3)' > /tmp/shelf_runs.txt
+{
+  echo "# shelf_mirror with alternate wall_mat; rtrace $OPTS (8 repeats; one line per sensor)"
+  for i in $(seq 1 "$N"); do awk -v n="$N" -v i="$i" 'NR % n == i % n { printf "%s ", $1 } END { print "" }' /tmp/shelf_runs.txt; done
+} > reference_alternate.txt
