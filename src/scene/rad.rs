@@ -349,10 +349,10 @@ impl<'s> RadReader<'s> {
                 self.scene.warnings.push(format!("{what}: unknown modifier '{name}' ignored (as RADIANCE does)"));
                 continue;
             }
-            if let Some(id) = self.surface_material(name, what)? {
-                if !clipped.contains(&id) {
-                    clipped.push(id);
-                }
+            if let Some(id) = self.surface_material(name, what)?
+                && !clipped.contains(&id)
+            {
+                clipped.push(id);
             }
         }
         let shade = match p.strings[0].as_str() {
@@ -364,12 +364,12 @@ impl<'s> RadReader<'s> {
                     )));
                 }
                 let id = self.surface_material(first, what)?;
-                if let Some(id) = id {
-                    if matches!(self.scene.materials[id as usize].material, Material::Antimatter(_)) {
-                        return Err(Error::unsupported(format!(
-                            "{what}: a cut face shaded by another antimatter '{first}' is not supported"
-                        )));
-                    }
+                if let Some(id) = id
+                    && matches!(self.scene.materials[id as usize].material, Material::Antimatter(_))
+                {
+                    return Err(Error::unsupported(format!(
+                        "{what}: a cut face shaded by another antimatter '{first}' is not supported"
+                    )));
                 }
                 id
             }

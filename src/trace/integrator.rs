@@ -787,10 +787,11 @@ impl<'a> Tracer<'a> {
                 }
                 let lv = l - plane.normal * (2.0 * ln);
                 let coef = v.hit.direct(v.n, v.d, lv, sun.solid_angle);
-                if coef.max_element() > 0.0 && plane.aperture_hit(v.p, lv).is_some() {
-                    if let Some(t) = self.via_mirror(v, lv, l, plane) {
-                        sum += radiance * coef * t;
-                    }
+                if coef.max_element() > 0.0
+                    && plane.aperture_hit(v.p, lv).is_some()
+                    && let Some(t) = self.via_mirror(v, lv, l, plane)
+                {
+                    sum += radiance * coef * t;
                 }
             }
             match landing {
@@ -1197,10 +1198,11 @@ impl<'a> Tracer<'a> {
         let mut only_glass = true;
         let mut last: Option<(f32, u32)> = None;
         for &(t, mesh, instance, slot) in &hits {
-            if let Some((lt, lm)) = last {
-                if lm == mesh && (t - lt).abs() <= 1e-5 * t.max(1.0) {
-                    continue;
-                }
+            if let Some((lt, lm)) = last
+                && lm == mesh
+                && (t - lt).abs() <= 1e-5 * t.max(1.0)
+            {
+                continue;
             }
             last = Some((t, mesh));
             let ng = scene.accel.normal_of(instance, slot);
