@@ -7,6 +7,7 @@
 //! to hit them; rough specular reflection at or below the specular threshold (-st) is folded into
 //! the diffuse (ambient) coefficient for indirect light, exactly as `SP_RBLT` does.
 
+pub mod antimatter;
 pub mod emitter;
 pub mod glass;
 pub mod mirror;
@@ -15,9 +16,10 @@ pub mod normal;
 use crate::error::{Error, Result};
 use glam::Vec3;
 
+pub use antimatter::Antimatter;
 pub use emitter::{Glow, Light};
 pub use glass::Glass;
-pub use mirror::Mirror;
+pub use mirror::{Mirror, MirrorAlternate};
 pub use normal::{Normal, NormalKind};
 
 /// RADIANCE's FTINY.
@@ -31,6 +33,8 @@ pub enum Material {
     Mirror(Mirror),
     Light(Light),
     Glow(Glow),
+    /// Built by the .rad reader, which resolves its modifier names (see [`Antimatter`]).
+    Antimatter(Antimatter),
 }
 
 impl Material {
@@ -82,10 +86,11 @@ impl Material {
             }
             "mirror" => {
                 expect(3)?;
+                // The .rad reader resolves an alternate material's name; here only none is possible.
                 if !strings.is_empty() {
-                    return Err(Error::unsupported("mirror with an alternate material string argument"));
+                    return Err(Error::unsupported("mirror with an alternate material outside a .rad file"));
                 }
-                Material::Mirror(Mirror { color: rgb(0) })
+                Material::Mirror(Mirror { color: rgb(0), alternate: MirrorAlternate::None })
             }
             "light" => {
                 expect(3)?;
