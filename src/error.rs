@@ -15,6 +15,8 @@ pub enum ErrorKind {
     Unsupported,
     /// The computation was cancelled or ran out of budget.
     Cancelled,
+    /// Saved state (a cache file) belongs to another scene than the one it is used with.
+    SceneMismatch,
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -8,6 +8,7 @@
 //! - [`accel`]: two-level BVH (obvhs)
 //! - [`annual`]: sky matrices, daylight coefficients, matrix products, climate-based metrics
 //! - [`trace`]: sampling, sources, path tracing, sensors
+//! - [`cache`]: the multiple-bounce irradiance cache (opt-in, error stated)
 //! - [`image`]: RADIANCE views, RGBE and OpenEXR pictures, tone mapping and false colour
 //! - [`metrics`]: glare (evalglare 3.06), region luminance and contrast, RAMMG noise
 //! - [`render`]: rendering views by progressive path tracing
@@ -20,6 +21,7 @@ pub mod accel;
 pub mod annual;
 pub mod atomic;
 pub mod bench;
+pub mod cache;
 pub mod color;
 pub mod error;
 pub mod ffi;

@@ -11,6 +11,7 @@ mod annual_dc;
 mod annual_metrics;
 mod annual_pipeline;
 mod c_abi;
+mod cache;
 mod fuzz_inputs;
 mod generators;
 mod glare;

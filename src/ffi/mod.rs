@@ -206,6 +206,7 @@ mod tests {
             (ErrorKind::InvalidArgument, SOL_STATUS_INVALID_ARGUMENT),
             (ErrorKind::Unsupported, SOL_STATUS_UNSUPPORTED),
             (ErrorKind::Cancelled, SOL_STATUS_CANCELLED),
+            (ErrorKind::SceneMismatch, super::status::SOL_STATUS_SCENE_MISMATCH),
         ];
         for (kind, status) in cases {
             assert_eq!(status_of_kind(kind), status);

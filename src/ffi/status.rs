@@ -29,6 +29,8 @@ pub const SOL_STATUS_BUFFER_TOO_SMALL: SolStatus = 7;
 /// The library caught an internal panic (a bug in Solstice); the last error has its message.
 /// Handles passed to the failing call stay valid and may be freed.
 pub const SOL_STATUS_PANIC: SolStatus = 8;
+/// Saved state (an irradiance cache file) was built for another scene than the one given.
+pub const SOL_STATUS_SCENE_MISMATCH: SolStatus = 9;
 
 /// Map the crate's error kinds to status codes.
 pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
@@ -38,6 +40,7 @@ pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
         ErrorKind::InvalidArgument => SOL_STATUS_INVALID_ARGUMENT,
         ErrorKind::Unsupported => SOL_STATUS_UNSUPPORTED,
         ErrorKind::Cancelled => SOL_STATUS_CANCELLED,
+        ErrorKind::SceneMismatch => SOL_STATUS_SCENE_MISMATCH,
     }
 }
 
@@ -53,6 +56,7 @@ pub(crate) fn status_name(status: SolStatus) -> &'static std::ffi::CStr {
         SOL_STATUS_CANCELLED => c"SOL_STATUS_CANCELLED",
         SOL_STATUS_BUFFER_TOO_SMALL => c"SOL_STATUS_BUFFER_TOO_SMALL",
         SOL_STATUS_PANIC => c"SOL_STATUS_PANIC",
+        SOL_STATUS_SCENE_MISMATCH => c"SOL_STATUS_SCENE_MISMATCH",
         _ => c"unknown status",
     }
 }

@@ -125,6 +125,50 @@ impl SkyResponse for SceneSky<'_> {
     fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
 }
 
+/// No light from escaped rays: a cache's gather ray leaves sky seen straight from its origin to
+/// the explicit sky sampling of that origin's direct part (see [`Tracer::gather_first`]).
+struct DarkSky;
+
+impl SkyResponse for DarkSky {
+    const SCENE_SOURCES: bool = true;
+
+    #[inline]
+    fn radiance(&self, _dir: Vec3, _indirect: bool) -> Vec3 {
+        Vec3::ZERO
+    }
+
+    #[inline]
+    fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
+}
+
+/// The first diffusely scattering surface met by an irradiance cache's gather ray (through glass
+/// and specular events), with the path's throughput to it.
+pub struct GatherVertex {
+    v: Vertex,
+    throughput: Vec3,
+    depth: u32,
+    /// Distance from the gather origin to the first surface met (glass included).
+    pub first_distance: f32,
+}
+
+impl GatherVertex {
+    /// Where the surface is (scene frame).
+    pub fn position(&self) -> Vec3 {
+        self.v.p
+    }
+
+    /// Its normal, turned toward the side the ray came from.
+    pub fn normal(&self) -> Vec3 {
+        self.v.n
+    }
+
+    /// Throughput × diffuse reflectance / π: what multiplies the surface's indirect irradiance to
+    /// give the radiance it sends back along the gather ray (its diffuse indirect part).
+    pub fn diffuse_factor(&self) -> Vec3 {
+        self.throughput * self.v.lobes.diffuse_reflect / PI
+    }
+}
+
 /// A surface point where a normal material scatters.
 struct Vertex {
     p: Vec3,
@@ -333,6 +377,47 @@ impl<'a> Tracer<'a> {
     /// few pixels too rarely for a stable image.
     pub fn radiance_sample_without_visible_suns(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
         self.primary(origin, dir, sampler, false)
+    }
+
+    /// An irradiance cache's gather ray from `origin` along `dir`: emission met on the way (glow
+    /// surfaces; sky and `light` sources are left to the explicit sampling of direct light), and the
+    /// first diffusely scattering surface, if any.
+    pub fn gather_first(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> (Vec3, Option<GatherVertex>) {
+        let mut l = Vec3::ZERO;
+        let mut throughput = Vec3::ONE;
+        let mut depth = 1;
+        let first = self.scene.accel.intersect(origin, dir, f32::INFINITY).map_or(f32::INFINITY, |h| h.t);
+        match self.follow(
+            origin,
+            dir,
+            &mut throughput,
+            &mut l,
+            None,
+            true,
+            false,
+            false,
+            &mut depth,
+            sampler,
+            &mut DarkSky,
+        ) {
+            Next::Vertex(v) => (l, Some(GatherVertex { v, throughput, depth, first_distance: first })),
+            Next::Done => (l, None),
+        }
+    }
+
+    /// Radiance a gather vertex sends back along its ray from the sources (sun, sky, lights) by
+    /// explicit sampling at full weight, throughput applied. `self` must be a direct-only tracer.
+    pub fn gather_direct(&self, g: &GatherVertex, sampler: &mut Sampler) -> Vec3 {
+        debug_assert!(self.settings.direct_only, "gather_direct needs a direct-only tracer");
+        let sky = &mut SceneSky(&self.scene.env);
+        g.throughput * self.direct(&g.v, true, false, false, g.throughput, sampler, sky)
+    }
+
+    /// Everything a gather vertex sends back along its ray, by unbiased path tracing from it
+    /// (the cache's fallback where no record covers the vertex). `self`: a full tracer.
+    pub fn gather_path(&self, g: GatherVertex, sampler: &mut Sampler) -> Vec3 {
+        let sky = &mut SceneSky(&self.scene.env);
+        self.from_vertex_with(g.v, g.throughput, sampler, 1, true, g.depth, false, sky)
     }
 
     fn primary(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler, visible_suns: bool) -> Vec3 {

@@ -105,10 +105,28 @@ pub fn compute_sensors(
     sensors: &[Sensor],
     options: &SensorOptions,
 ) -> Result<Vec<SensorResult>> {
+    let tracer = Tracer::new(scene, &options.trace);
+    compute_sensors_by(scene, sensors, options, |i, k, p, n| {
+        let mut sampler = Sampler::new(options.seed, i as u32, k);
+        tracer.irradiance_sample(p, n, &mut sampler)
+    })
+}
+
+/// [`compute_sensors`] with another estimator: `sample(sensor, index, p, n)` returns one
+/// irradiance sample (W/m² RGB) of sensor `sensor` at `p` facing `n` (scene frame), and must
+/// depend only on its arguments (and the seed it captures) for results independent of threads.
+pub fn compute_sensors_by<F>(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+    sample: F,
+) -> Result<Vec<SensorResult>>
+where
+    F: Fn(usize, u32, glam::Vec3, glam::Vec3) -> glam::Vec3 + Sync,
+{
     validate_sensors(sensors)?;
     let start = Instant::now();
     let deadline = options.time_budget.map(|b| start + b);
-    let tracer = Tracer::new(scene, &options.trace);
     let frame: Vec<(glam::Vec3, glam::Vec3)> =
         sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect();
     let mut acc = vec![Accumulator::default(); sensors.len()];
@@ -143,8 +161,7 @@ pub fn compute_sensors(
                 let mut a = acc[i].clone();
                 let (p, n) = frame[i];
                 for k in 0..more {
-                    let mut sampler = Sampler::new(options.seed, i as u32, a.n + k);
-                    let e = tracer.irradiance_sample(p, n, &mut sampler);
+                    let e = sample(i, a.n + k, p, n);
                     let e = [e.x as f64, e.y as f64, e.z as f64];
                     let lux = WHITE_EFFICACY
                         * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);

@@ -1,0 +1,156 @@
+//! Building a cache: placement level by level, then irradiance in reverse bounce order — the
+//! deepest level first (its hemisphere samples are path-traced), then each shallower level with
+//! its hemisphere samples reading the records of the levels below it. Every level runs in
+//! parallel over its records; every sample's random numbers depend only on (seed, level, record,
+//! sample), so the cache is the same on any thread count.
+
+use super::lookup::RecordTree;
+use super::placement::{Candidate, Coverage, place_level, ray_candidates, sensor_candidates};
+use super::{CacheOptions, IrradianceCache, Record, lookup_in};
+use crate::error::{Error, ErrorKind, Result};
+use crate::trace::rng::{Sampler, hash_combine};
+use crate::trace::sampling::cosine_hemisphere;
+use crate::trace::sensors::{Sensor, validate_sensors};
+use crate::trace::{PreparedScene, TraceSettings, Tracer};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::f32::consts::PI;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+const IRRADIANCE_KEY: u32 = 0x0ca0_1e44;
+
+/// The two tracers a cache uses: direct light only (sources sampled at full weight, nothing
+/// continued diffusely) and the full path tracer (fallback, deepest level).
+pub(crate) struct Tracers<'a> {
+    pub direct: Tracer<'a>,
+    pub full: Tracer<'a>,
+}
+
+pub(crate) fn direct_settings(trace: &TraceSettings) -> TraceSettings {
+    TraceSettings { direct_only: true, ..trace.clone() }
+}
+
+/// One gather sample from `origin` along `dir`: π × the radiance that came back (so that the mean
+/// over cosine-distributed directions is irradiance), the indirect part read from the records of
+/// a level deeper than `above_level` where one covers the surface hit, path-traced otherwise.
+/// Returns the sample and whether it missed the cache.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn gather_sample(
+    t: &Tracers,
+    records: &[Record],
+    tree: &RecordTree,
+    accuracy: f32,
+    origin: Vec3,
+    dir: Vec3,
+    above_level: u8,
+    s: &mut Sampler,
+) -> (Vec3, bool) {
+    let (emitted, g) = t.direct.gather_first(origin, dir, s);
+    let Some(g) = g else { return (emitted * PI, false) };
+    let accel = &t.direct.scene.accel;
+    match lookup_in(records, tree, accuracy, accel, g.position(), g.normal(), above_level) {
+        Some(e) => {
+            let d = t.direct.gather_direct(&g, s);
+            ((emitted + d + g.diffuse_factor() * e) * PI, false)
+        }
+        None => ((emitted + t.full.gather_path(g, s)) * PI, true),
+    }
+}
+
+/// Build a cache for `sensors` and primary rays `view_rays` (origin, unit direction; world
+/// coordinates) of `scene`. `progress` gets the fraction done on the calling thread between
+/// stages; setting `cancel` stops the build with an `ErrorKind::Cancelled` error.
+pub fn build_cache(
+    scene: &PreparedScene,
+    scene_fingerprint: u64,
+    sensors: &[Sensor],
+    view_rays: &[(DVec3, DVec3)],
+    options: &CacheOptions,
+    progress: &mut dyn FnMut(f64),
+    cancel: &AtomicBool,
+) -> Result<IrradianceCache> {
+    options.validate()?;
+    validate_sensors(sensors)?;
+    if sensors.is_empty() && view_rays.is_empty() {
+        return Err(Error::invalid("cache build: no sensors and no views to place records for"));
+    }
+    for (i, (o, d)) in view_rays.iter().enumerate() {
+        if !o.is_finite() || !d.is_finite() || d.length() == 0.0 {
+            return Err(Error::invalid(format!("cache build: view ray {}: not finite or zero direction", i + 1)));
+        }
+    }
+    let start = Instant::now();
+    let cancelled = || {
+        if cancel.load(Ordering::Relaxed) {
+            Err(Error::new(ErrorKind::Cancelled, "cache build: cancelled by the caller"))
+        } else {
+            Ok(())
+        }
+    };
+    let direct_trace = direct_settings(&options.trace);
+    let t = Tracers { direct: Tracer::new(scene, &direct_trace), full: Tracer::new(scene, &options.trace) };
+    let accel = &scene.accel;
+    let a = options.accuracy;
+    let limits = options.radius_limits(accel.size);
+    let seed = options.seed;
+
+    // Coarse geometry sampling, level by level (20 % of the progress bar).
+    let frame: Vec<(Vec3, Vec3)> =
+        sensors.iter().map(|s| (accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect();
+    let rays: Vec<(Vec3, Vec3)> =
+        view_rays.iter().map(|(o, d)| (accel.to_frame(*o), d.normalize().as_vec3())).collect();
+    let mut candidates: Vec<Candidate> = sensor_candidates(&t.direct, &frame, options.placement_rays, seed);
+    candidates.extend(ray_candidates(&t.direct, &rays, seed));
+    let mut coverage = Coverage::new(a, a * limits.1);
+    for level in 1..=options.bounces as u8 {
+        cancelled()?;
+        candidates = place_level(
+            &t.direct,
+            &candidates,
+            &mut coverage,
+            level,
+            options.placement_rays,
+            limits,
+            options.max_records_per_level,
+            seed,
+        );
+        progress(0.2 * level as f64 / options.bounces as f64);
+    }
+    let mut records = coverage.records;
+    let tree = RecordTree::build(&records, a);
+
+    // Irradiance in reverse bounce order (the remaining 80 %, by level).
+    for level in (1..=options.bounces as u8).rev() {
+        cancelled()?;
+        let samples =
+            ((options.gather_samples as f64 * 0.5f64.powi(level as i32 - 1)) as u32).max(options.min_gather_samples);
+        let todo: Vec<usize> = (0..records.len()).filter(|&i| records[i].level == level).collect();
+        let values: Vec<Vec3> = todo
+            .par_iter()
+            .map(|&i| {
+                let r = &records[i];
+                let origin = r.position + r.normal * 1.1e-4;
+                let key = hash_combine(hash_combine(IRRADIANCE_KEY, level as u32), i as u32);
+                let mut sum = Vec3::ZERO;
+                for k in 0..samples {
+                    let mut s = Sampler::new(seed, key, k);
+                    let (u1, u2) = s.next_2d();
+                    let dir = cosine_hemisphere(r.normal, u1, u2);
+                    let (e, _) = gather_sample(&t, &records, &tree, a, origin, dir, level, &mut s);
+                    if e.is_finite() {
+                        sum += e;
+                    }
+                }
+                sum / samples as f32
+            })
+            .collect();
+        for (&i, e) in todo.iter().zip(values) {
+            records[i].irradiance = e;
+        }
+        let done = options.bounces as f64 - level as f64 + 1.0;
+        progress(0.2 + 0.8 * done / options.bounces as f64);
+    }
+    Ok(IrradianceCache::new(records, a, options.bounces, scene_fingerprint, start.elapsed()))
+}

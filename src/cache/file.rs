@@ -1,0 +1,165 @@
+//! The cache file: a little-endian binary file.
+//!
+//! ```text
+//! offset size  field
+//!  0      8    magic "SOLCACHE"
+//!  8      4    format version (u32, currently 1)
+//! 12      8    scene fingerprint (u64, see cache::fingerprint)
+//! 20      4    accuracy (f32)
+//! 24      4    bounces (u32)
+//! 28      8    build time, nanoseconds (u64)
+//! 36      8    record count N (u64)
+//! 44   44·N    records: position xyz, normal xyz, radius, irradiance rgb (f32 each), level (u32)
+//! end     4    CRC-32 of every byte before it
+//! ```
+//! A file that is shorter than its header says, has another magic or version, a wrong checksum,
+//! or was built for another scene is refused with a message that says which.
+
+use super::{IrradianceCache, Record};
+use crate::error::{Error, ErrorKind, Result};
+use glam::Vec3;
+use std::path::Path;
+use std::time::Duration;
+
+pub const MAGIC: &[u8; 8] = b"SOLCACHE";
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 44;
+const RECORD: usize = 44;
+
+pub fn to_bytes(cache: &IrradianceCache) -> Vec<u8> {
+    let mut b = Vec::with_capacity(HEADER + RECORD * cache.records.len() + 4);
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    b.extend_from_slice(&cache.scene_fingerprint.to_le_bytes());
+    b.extend_from_slice(&cache.accuracy.to_le_bytes());
+    b.extend_from_slice(&cache.bounces.to_le_bytes());
+    b.extend_from_slice(&(cache.build_time.as_nanos() as u64).to_le_bytes());
+    b.extend_from_slice(&(cache.records.len() as u64).to_le_bytes());
+    for r in &cache.records {
+        for v in [r.position, r.normal] {
+            for c in v.to_array() {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&r.radius.to_le_bytes());
+        for c in r.irradiance.to_array() {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+        b.extend_from_slice(&(r.level as u32).to_le_bytes());
+    }
+    let crc = crc32fast::hash(&b);
+    b.extend_from_slice(&crc.to_le_bytes());
+    b
+}
+
+/// Parse a cache file's bytes; `name` is used in messages. `fingerprint`: the scene's, or None to
+/// skip the scene check.
+pub fn from_bytes(b: &[u8], name: &str, fingerprint: Option<u64>) -> Result<IrradianceCache> {
+    let bad = |what: String| Error::parse(format!("{name}: {what}"));
+    if b.len() < 8 || &b[..8] != MAGIC {
+        return Err(bad("not a Solstice cache file (no SOLCACHE magic)".into()));
+    }
+    if b.len() < HEADER + 4 {
+        return Err(bad(format!("truncated: {} bytes, the header alone needs {}", b.len(), HEADER + 4)));
+    }
+    let u32_at = |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
+    let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
+    let f32_at = |o: usize| f32::from_le_bytes(b[o..o + 4].try_into().unwrap());
+    let version = u32_at(8);
+    if version != FORMAT_VERSION {
+        return Err(bad(format!("cache format version {version}; this library reads version {FORMAT_VERSION}")));
+    }
+    let n = u64_at(36);
+    let expected = (n as u128) * RECORD as u128 + HEADER as u128 + 4;
+    if b.len() as u128 != expected {
+        return Err(bad(format!("truncated or padded: {} bytes, a cache of {n} records has {expected}", b.len())));
+    }
+    let body = b.len() - 4;
+    if crc32fast::hash(&b[..body]) != u32_at(body) {
+        return Err(bad("checksum mismatch (the file is damaged)".into()));
+    }
+    let file_fp = u64_at(12);
+    if let Some(fp) = fingerprint.filter(|&fp| fp != file_fp) {
+        return Err(Error::new(
+            ErrorKind::SceneMismatch,
+            format!("{name}: built for another scene (fingerprint {file_fp:016x}, this scene's is {fp:016x})"),
+        ));
+    }
+    let accuracy = f32_at(20);
+    let bounces = u32_at(24);
+    if !(accuracy > 0.0 && accuracy <= 1.0) || bounces == 0 || bounces > 32 {
+        return Err(bad(format!("header values out of range (accuracy {accuracy}, bounces {bounces})")));
+    }
+    let build_time = Duration::from_nanos(u64_at(28));
+    let mut records = Vec::with_capacity(n as usize);
+    for i in 0..n as usize {
+        let o = HEADER + i * RECORD;
+        let v = |k: usize| Vec3::new(f32_at(o + 4 * k), f32_at(o + 4 * k + 4), f32_at(o + 4 * k + 8));
+        let r = Record {
+            position: v(0),
+            normal: v(3),
+            radius: f32_at(o + 24),
+            irradiance: v(7),
+            level: u32_at(o + 40).min(255) as u8,
+        };
+        let finite = r.position.is_finite() && r.normal.is_finite() && r.irradiance.is_finite();
+        if !finite || !(r.radius > 0.0) || r.level == 0 || r.level as u32 > bounces {
+            return Err(bad(format!("record {}: values out of range", i + 1)));
+        }
+        records.push(r);
+    }
+    Ok(IrradianceCache::new(records, accuracy, bounces, file_fp, build_time))
+}
+
+pub fn save(cache: &IrradianceCache, path: &Path) -> Result<()> {
+    std::fs::write(path, to_bytes(cache)).map_err(|e| Error::io(format!("{}: cannot write: {e}", path.display())))
+}
+
+pub fn load(path: &Path, fingerprint: Option<u64>) -> Result<IrradianceCache> {
+    let b = std::fs::read(path).map_err(|e| Error::io(format!("{}: cannot read: {e}", path.display())))?;
+    from_bytes(&b, &path.display().to_string(), fingerprint)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cache() -> IrradianceCache {
+        let records = (0..5)
+            .map(|i| Record {
+                position: Vec3::new(i as f32, 1.0, 2.0),
+                normal: Vec3::Z,
+                radius: 0.5,
+                irradiance: Vec3::new(1.0, 2.0, i as f32),
+                level: 1 + (i % 2) as u8,
+            })
+            .collect();
+        IrradianceCache::new(records, 0.15, 2, 0xfeed, Duration::from_millis(12))
+    }
+
+    #[test]
+    fn round_trip_keeps_every_field() {
+        let c = cache();
+        let back = from_bytes(&to_bytes(&c), "t", Some(0xfeed)).unwrap();
+        assert_eq!(back.records, c.records);
+        assert_eq!((back.accuracy, back.bounces, back.scene_fingerprint), (0.15, 2, 0xfeed));
+        assert_eq!(back.build_time, Duration::from_millis(12));
+    }
+
+    #[test]
+    fn damaged_files_are_refused_with_a_reason() {
+        let b = to_bytes(&cache());
+        for cut in [0, 7, 20, HEADER + 3, b.len() - 1] {
+            let e = from_bytes(&b[..cut], "t.cache", None).unwrap_err();
+            assert_eq!(e.kind, ErrorKind::Parse, "cut {cut}: {}", e.message);
+            assert!(e.message.starts_with("t.cache: "), "{}", e.message);
+        }
+        assert!(from_bytes(&b[..b.len() - 1], "t", None).unwrap_err().message.contains("truncated"));
+        let mut flipped = b.clone();
+        flipped[HEADER + 5] ^= 1;
+        assert!(from_bytes(&flipped, "t", None).unwrap_err().message.contains("checksum"));
+        let e = from_bytes(&b, "t", Some(1)).unwrap_err();
+        assert_eq!(e.kind, ErrorKind::SceneMismatch);
+        assert!(e.message.contains("another scene"), "{}", e.message);
+    }
+}
