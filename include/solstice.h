@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 2
+#define SOL_ABI_VERSION_MINOR 3
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -35,6 +35,11 @@
 #define SOL_MATRIX_FLOAT 1
 
 #define SOL_MATRIX_DOUBLE 2
+
+/**
+ * Validation sensors a cached computation uses by default.
+ */
+#define DEFAULT_CACHE_VALIDATION_SENSORS 24
 
 /**
  * `-vtv` perspective.
@@ -140,6 +145,11 @@
  * Perez all-weather sky from direct-normal and diffuse-horizontal irradiance (gendaylit `-W`).
  */
 #define SOL_SKY_PEREZ 6
+
+/**
+ * An irradiance cache built for one scene (opaque; `sol_cache_free`).
+ */
+typedef struct SolCache SolCache;
 
 /**
  * An opaque matrix: rows × columns × components (1 or 3) of single-precision values.
@@ -262,6 +272,118 @@ typedef struct SolAnnualMetrics {
 } SolAnnualMetrics;
 
 /**
+ * Options for `sol_cache_build`. Initialise with `sol_cache_options_default`, then change
+ * fields. The struct grows by appending fields; `size` tells the library which version the
+ * caller has.
+ */
+typedef struct SolCacheOptions {
+    /**
+     * `sizeof(SolCacheOptions)` as the caller compiled it (at least 56).
+     */
+    uint32_t size;
+    /**
+     * Seed; the same seed gives the same cache on any thread count.
+     */
+    uint32_t seed;
+    /**
+     * Levels of records (cached bounces), 1 to 32; light beyond them is path-traced.
+     */
+    uint32_t bounces;
+    /**
+     * Hemisphere samples of a level-1 record (RADIANCE -ad); level n takes 0.5^(n-1) of them.
+     */
+    uint32_t gather_samples;
+    /**
+     * Fewest hemisphere samples of any record (>= 4).
+     */
+    uint32_t min_gather_samples;
+    /**
+     * Rays per sensor, view pixel and record for placing records and sizing their radii (>= 4).
+     */
+    uint32_t placement_rays;
+    /**
+     * Pixels per axis of each view that place records (>= 1).
+     */
+    uint32_t view_resolution;
+    /**
+     * Maximum number of diffuse bounces of the path tracing inside the build (RADIANCE -ab);
+     * `0xFFFFFFFF` = unlimited (the default).
+     */
+    uint32_t max_diffuse_bounces;
+    /**
+     * Interpolation accuracy (RADIANCE -aa), in (0, 1]: a record is valid within accuracy × radius.
+     */
+    double accuracy;
+    /**
+     * Radius resolution (RADIANCE -ar), >= 1: r_min = scene size / resolution.
+     */
+    double resolution;
+    /**
+     * 1 = sample glazing as portals (the default), 0 = do not.
+     */
+    uint8_t use_portals;
+    /**
+     * Must be zero.
+     */
+    uint8_t reserved[7];
+} SolCacheOptions;
+
+/**
+ * A RADIANCE view (`-vt? -vp -vd -vu -vh -vv -vs -vl -vo -va`). Initialise with
+ * `sol_view_default` or `sol_view_parse`. Grows by appending fields.
+ */
+typedef struct SolView {
+    /**
+     * `sizeof(SolView)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * One of the `SOL_VIEW_*` values.
+     */
+    uint32_t kind;
+    double vp[3];
+    double vd[3];
+    double vu[3];
+    double vh;
+    double vv;
+    double vs;
+    double vl;
+    double vo;
+    double va;
+} SolView;
+
+/**
+ * Figures about a cache (`sol_cache_info`).
+ */
+typedef struct SolCacheInfo {
+    /**
+     * `sizeof(SolCacheInfo)` as the caller compiled it: set it before the call (at least 40).
+     */
+    uint32_t size;
+    /**
+     * Levels of records.
+     */
+    uint32_t bounces;
+    /**
+     * Number of records.
+     */
+    uint64_t records;
+    /**
+     * Wall-clock seconds the build took.
+     */
+    double build_time_s;
+    /**
+     * Bytes the cache holds in memory.
+     */
+    uint64_t memory_bytes;
+    /**
+     * The scene version (content fingerprint) the cache was built for; a cache loads only into
+     * a scene with the same fingerprint.
+     */
+    uint64_t scene_version;
+} SolCacheInfo;
+
+/**
  * Options for `sol_sensors_compute`. Always initialise with `sol_sensor_options_default`, then
  * change fields: a zeroed struct means 0 diffuse bounces and no portals.
  * The struct grows by appending fields; `size` tells the library which version the caller has.
@@ -311,31 +433,22 @@ typedef struct SolSensorOptions {
      * Must be zero (room for future flags).
      */
     uint8_t reserved[3];
+    /**
+     * An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
+     * indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.3;
+     * callers compiled against an older header pass a 48-byte struct and get path tracing.
+     */
+    const struct SolCache *cache;
+    /**
+     * With a cache: how many sensors (drawn at random with `seed`) `sol_sensors_compute_with_bias`
+     * traces again without the cache to state the cache's bias; 0 = default (24).
+     */
+    uint32_t cache_validation_sensors;
+    /**
+     * Must be zero.
+     */
+    uint32_t reserved2;
 } SolSensorOptions;
-
-/**
- * A RADIANCE view (`-vt? -vp -vd -vu -vh -vv -vs -vl -vo -va`). Initialise with
- * `sol_view_default` or `sol_view_parse`. Grows by appending fields.
- */
-typedef struct SolView {
-    /**
-     * `sizeof(SolView)` as the caller compiled it.
-     */
-    uint32_t size;
-    /**
-     * One of the `SOL_VIEW_*` values.
-     */
-    uint32_t kind;
-    double vp[3];
-    double vd[3];
-    double vu[3];
-    double vh;
-    double vv;
-    double vs;
-    double vl;
-    double vo;
-    double va;
-} SolView;
 
 /**
  * Session options. Initialise with `sol_session_options_default`, then change fields.
@@ -622,6 +735,11 @@ typedef struct SolSky {
  */
 #define SOL_STATUS_PANIC 8
 
+/**
+ * Saved state (an irradiance cache file) was built for another scene than the one given.
+ */
+#define SOL_STATUS_SCENE_MISMATCH 9
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -769,6 +887,73 @@ SolStatus sol_matrix_save(const struct SolMatrix *matrix, const char *path, uint
  * `matrix` NULL or a matrix handle.
  */
 void sol_matrix_free(struct SolMatrix *matrix);
+
+/**
+ * Fills `*out` with the default cache options, `size` included. NULL is ignored.
+ *
+ * # Safety
+ * `out` NULL or a writable `SolCacheOptions`.
+ */
+void sol_cache_options_default(struct SolCacheOptions *out);
+
+/**
+ * Builds an irradiance cache of `scene` for the sensors (`sensor_rays`: `n_sensors × 6` doubles,
+ * `x y z dx dy dz`) and views (`n_views` `SolView`s, array stride `sizeof(SolView)`) that will
+ * read it: records at what they see and down the bounce tree, irradiance in reverse bounce
+ * order. At least one sensor or view. `options` NULL for the defaults. `progress` (may be
+ * NULL) is called on this thread between stages; setting `*cancel` (may be NULL) to non-zero
+ * from another thread stops the build at the next stage with `SOL_STATUS_CANCELLED`. `*out`
+ * gets the cache (free with `sol_cache_free`).
+ *
+ * # Safety
+ * `scene` a scene handle; arrays valid for their lengths; `options` NULL or a valid struct;
+ * `cancel` NULL or a byte alive for the call; `out` writable.
+ */
+SolStatus sol_cache_build(struct SolScene *scene,
+                          const double *sensor_rays,
+                          size_t n_sensors,
+                          const struct SolView *views,
+                          size_t n_views,
+                          const struct SolCacheOptions *options,
+                          SolProgressFn progress,
+                          void *user,
+                          const uint8_t *cancel,
+                          struct SolCache **out);
+
+/**
+ * Saves a cache to `path` (UTF-8; the format is in BENCHMARKS.md §9 and `cache::file`).
+ *
+ * # Safety
+ * `cache` a cache handle; `path` a NUL-terminated string.
+ */
+SolStatus sol_cache_save(const struct SolCache *cache, const char *path);
+
+/**
+ * Loads a cache file for `scene` into `*out`. A file built for another scene (another
+ * fingerprint: other geometry, materials or sky) gives `SOL_STATUS_SCENE_MISMATCH`; a truncated,
+ * damaged or foreign file `SOL_STATUS_PARSE_ERROR`; an unreadable one `SOL_STATUS_IO_ERROR`; each
+ * with a message naming the file and the reason.
+ *
+ * # Safety
+ * `scene` a scene handle; `path` a NUL-terminated string; `out` writable.
+ */
+SolStatus sol_cache_load(struct SolScene *scene, const char *path, struct SolCache **out);
+
+/**
+ * Writes figures about a cache into `*out`; set `out->size = sizeof(SolCacheInfo)` first.
+ *
+ * # Safety
+ * `cache` a cache handle; `out` a writable `SolCacheInfo` of `out->size` bytes.
+ */
+SolStatus sol_cache_info(const struct SolCache *cache, struct SolCacheInfo *out);
+
+/**
+ * Frees a cache. NULL is a no-op; a handle that is not live is ignored.
+ *
+ * # Safety
+ * `cache` NULL or a handle from `sol_cache_build`/`sol_cache_load` not used by another call.
+ */
+void sol_cache_free(struct SolCache *cache);
 
 /**
  * Writes to `*out` the RADIANCE `glass` transmissivity that gives a pane the normal-incidence
@@ -970,6 +1155,27 @@ SolStatus sol_sensors_compute(struct SolScene *scene,
                               const struct SolSensorOptions *options,
                               double *lux_out,
                               double *std_error_out);
+
+/**
+ * `sol_sensors_compute` with the cache's error stated: with `options->cache` set, also traces
+ * `options->cache_validation_sensors` randomly drawn sensors without the cache and writes each
+ * sensor's expected cache error (`cache_bias_out`, lux, positive = reads high) and its standard
+ * uncertainty (`cache_bias_std_error_out`, lux); how they are formed is in the docs of
+ * `cache::sensors` (BENCHMARKS.md §9). Without a cache both are 0 (path tracing has no cache
+ * bias). Either output may be NULL. Returns as `sol_sensors_compute`, and
+ * `SOL_STATUS_SCENE_MISMATCH` for a cache of another scene.
+ *
+ * # Safety
+ * As `sol_sensors_compute`; the two extra arrays NULL or valid for `n_sensors` doubles.
+ */
+SolStatus sol_sensors_compute_with_bias(struct SolScene *scene,
+                                        const double *rays,
+                                        size_t n_sensors,
+                                        const struct SolSensorOptions *options,
+                                        double *lux_out,
+                                        double *std_error_out,
+                                        double *cache_bias_out,
+                                        double *cache_bias_std_error_out);
 
 /**
  * Fills `*out` with RADIANCE's default view (`-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45

@@ -3,9 +3,12 @@
 //! answering for sensors elsewhere, and the stated bias covering the true error.
 
 use crate::common::*;
+use solstice::ErrorKind;
 use solstice::cache::fingerprint::scene_fingerprint;
-use solstice::cache::sensors::{CachedSensorResult, compute_sensors_cached};
+use solstice::cache::placement::view_rays;
+use solstice::cache::sensors::{cached_sensor_values, compute_sensors_cached};
 use solstice::cache::{CacheOptions, IrradianceCache, build_cache, file};
+use solstice::image::view::View;
 use solstice::points::parse_points;
 use solstice::scene::Scene;
 use solstice::trace::integrator::PreparedScene;
@@ -60,7 +63,8 @@ fn check_office(sky: &str) {
     let cache = build(&scene, &prep, &sensors, &[], &CacheOptions { seed: 7, ..CacheOptions::default() });
     let t_build = t0.elapsed();
     let info = cache.info();
-    let so = SensorOptions { seed: 2024, ..SensorOptions::default() };
+    // 2 % sampling error, so that the 3 % RMS criterion measures the cache more than the noise.
+    let so = SensorOptions { seed: 2024, target_error: 0.02, ..SensorOptions::default() };
     let t1 = Instant::now();
     let (res, val) = compute_sensors_cached(&prep, scene_fingerprint(&scene), &cache, &sensors, &so, 24).unwrap();
     let t_sensors = t1.elapsed();
@@ -128,4 +132,160 @@ fn office_clear_within_issue_tolerances() {
 #[test]
 fn office_overcast_within_issue_tolerances() {
     check_office("overcast");
+}
+
+/// A lit box open to a uniform sky at the top, and a closed box beside it behind a 1 cm gap
+/// (the two walls 1 cm apart, floors coplanar): records on the lit floor next to the wall are
+/// the ones that could leak.
+fn two_boxes() -> String {
+    let mut s = String::from("void plastic grey\n0\n0\n5 0.6 0.6 0.6 0 0\n");
+    s += &uniform_sky(10.0, 2.0);
+    let (x0, x1, y1, h) = (0.0, 2.0, 2.0, 2.0);
+    // Lit box: floor and four walls, no ceiling.
+    s += &polygon("grey", "a_floor", &[[x0, 0.0, 0.0], [x1, 0.0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]);
+    s += &polygon("grey", "a_w0", &[[x0, 0.0, 0.0], [x0, y1, 0.0], [x0, y1, h], [x0, 0.0, h]]);
+    s += &polygon("grey", "a_w1", &[[x1, 0.0, 0.0], [x1, 0.0, h], [x1, y1, h], [x1, y1, 0.0]]);
+    s += &polygon("grey", "a_w2", &[[x0, 0.0, 0.0], [x0, 0.0, h], [x1, 0.0, h], [x1, 0.0, 0.0]]);
+    s += &polygon("grey", "a_w3", &[[x0, y1, 0.0], [x1, y1, 0.0], [x1, y1, h], [x0, y1, h]]);
+    // Closed box 1 cm further along x.
+    s += &box_inward("grey", "b", [x1 + 0.01, 0.0, 0.0], [x1 + 2.01, y1, h]);
+    s
+}
+
+fn box_sensors() -> Vec<Sensor> {
+    let mut v = Vec::new();
+    for k in 0..8 {
+        let y = 0.2 + 0.2 * k as f64;
+        // Lit side, close to the shared wall, and the closed side just across it.
+        v.push(sensor([1.9, y, 0.05], [0.0, 0.0, 1.0]));
+        v.push(sensor([1.0, y, 0.8], [0.0, 0.0, 1.0]));
+        v.push(sensor([2.03, y, 0.02], [0.0, 0.0, 1.0]));
+        v.push(sensor([2.5, y, 0.8], [-1.0, 0.0, 0.0]));
+    }
+    v
+}
+
+#[test]
+fn no_light_through_a_thin_wall() {
+    let text = two_boxes();
+    let (scene, prep) = prepare(&text);
+    let sensors = box_sensors();
+    let o = CacheOptions { seed: 3, gather_samples: 256, ..CacheOptions::default() };
+    let cache = build(&scene, &prep, &sensors, &[], &o);
+    let so = SensorOptions { seed: 5, min_samples: 256, ..SensorOptions::default() };
+    let res = cached_sensor_values(&prep, scene_fingerprint(&scene), &cache, &sensors, &so).unwrap();
+    // Records of the lit floor lie within a valid radius of the closed box's floor sensors.
+    let near = cache.records.iter().filter(|r| r.position.x > 1.7 && r.normal.z > 0.9 && r.irradiance.x > 0.0).count();
+    assert!(near > 0, "no lit records next to the wall: the test would not test anything");
+    let traced = run(&prep, &sensors, &so);
+    let dark: Vec<(f64, f64)> = sensors
+        .iter()
+        .zip(&res)
+        .zip(&traced)
+        .filter(|((s, _), _)| s.position.x > 2.0)
+        .map(|((_, c), t)| (c.lux, t.lux))
+        .collect();
+    println!("thin wall: closed-box sensors (cached, path traced) lx: {dark:?}");
+    for (i, (s, r)) in sensors.iter().zip(&res).enumerate() {
+        if s.position.x > 2.0 {
+            assert_eq!(r.lux, 0.0, "sensor {i} in the closed box reads {} lx", r.lux);
+        } else {
+            assert!(r.lux > 100.0, "sensor {i} in the lit box reads only {} lx", r.lux);
+        }
+    }
+}
+
+#[test]
+fn same_cache_and_results_on_one_and_two_threads() {
+    let (scene, prep) = prepare(&two_boxes());
+    let sensors = box_sensors();
+    let o = CacheOptions { seed: 11, gather_samples: 64, ..CacheOptions::default() };
+    let so = SensorOptions { seed: 2, min_samples: 64, ..SensorOptions::default() };
+    let fp = scene_fingerprint(&scene);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let c = build(&scene, &prep, &sensors, &[], &o);
+            let r = cached_sensor_values(&prep, fp, &c, &sensors, &so).unwrap();
+            (c.records, r.iter().map(|x| (x.lux, x.samples)).collect::<Vec<_>>())
+        })
+    };
+    let (r1, s1) = run(1);
+    let (r2, s2) = run(2);
+    assert!(!r1.is_empty());
+    assert_eq!(r1, r2);
+    assert_eq!(s1, s2);
+}
+
+#[test]
+fn damaged_or_foreign_cache_files_are_refused() {
+    let (scene, prep) = prepare(&two_boxes());
+    let sensors = box_sensors();
+    let o = CacheOptions { seed: 1, gather_samples: 16, min_gather_samples: 16, bounces: 2, ..CacheOptions::default() };
+    let cache = build(&scene, &prep, &sensors, &[], &o);
+    let dir = std::env::temp_dir().join(format!("solstice-cache-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("boxes.cache");
+    file::save(&cache, &path).unwrap();
+    let fp = scene_fingerprint(&scene);
+    let back = file::load(&path, Some(fp)).unwrap();
+    assert_eq!(back.records, cache.records);
+    // Another scene: the same boxes with a darker grey.
+    let other = scene_from_text(&two_boxes().replace("5 0.6 0.6 0.6", "5 0.5 0.5 0.5"));
+    let e = file::load(&path, Some(scene_fingerprint(&other))).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::SceneMismatch, "{}", e.message);
+    assert!(e.message.contains("another scene"), "{}", e.message);
+    let e = cached_sensor_values(&prep, scene_fingerprint(&other), &cache, &sensors, &SensorOptions::default())
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::SceneMismatch);
+    // Truncated.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = file::load(&path, Some(fp)).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Parse);
+    assert!(e.message.contains("truncated") && e.message.contains("boxes.cache"), "{}", e.message);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn cache_from_a_view_answers_for_sensors_elsewhere() {
+    let (scene, prep, sensors) = office("overcast");
+    let refs = office_reference("overcast");
+    let mut view = View::default();
+    view.apply_view_file(&root().join("samples/office/views/desk.vf").display().to_string()).unwrap();
+    let rays = view_rays(&view, 48).unwrap();
+    let cache = build(&scene, &prep, &[], &rays, &CacheOptions { seed: 9, ..CacheOptions::default() });
+    // The back half of the grid: sensors the view's records were not placed for.
+    let pick: Vec<usize> = (0..sensors.len()).filter(|&i| i % 2 == 0).collect();
+    let sub: Vec<Sensor> = pick.iter().map(|&i| sensors[i]).collect();
+    let so = SensorOptions { seed: 77, ..SensorOptions::default() };
+    let (res, val) = compute_sensors_cached(&prep, scene_fingerprint(&scene), &cache, &sub, &so, 16).unwrap();
+    let (mut rel, mut noise2, mut covered) = (Vec::new(), Vec::new(), 0usize);
+    for (r, &i) in res.iter().zip(&pick) {
+        let (m, se) = refs[i];
+        if m <= 50.0 {
+            continue;
+        }
+        rel.push((r.result.lux - m) / m);
+        noise2.push((se / m).powi(2) + (r.result.std_error_lux / m).powi(2));
+        let total = (r.cache_bias_std_error.powi(2) + r.result.std_error_lux.powi(2) + se * se).sqrt();
+        covered += (((r.result.lux - m) - r.cache_bias).abs() <= 2.0 * total) as usize;
+    }
+    let n = rel.len() as f64;
+    let bias = rel.iter().sum::<f64>() / n;
+    let bias_se = noise2.iter().sum::<f64>().sqrt() / n;
+    println!(
+        "cache from desk view: {} records, {} sensors: bias {:+.2} % (± {:.2} %), stated {:+.2} % ± {:.2} %, covered {covered}/{}",
+        cache.records.len(),
+        rel.len(),
+        100.0 * bias,
+        100.0 * bias_se,
+        100.0 * val.relative_bias,
+        100.0 * val.relative_bias_std_error,
+        rel.len()
+    );
+    assert!(bias.abs() <= 0.015 + 3.0 * bias_se, "view-built cache: bias {:+.2} %", 100.0 * bias);
+    let z = (bias - val.relative_bias) / (bias_se.powi(2) + val.relative_bias_std_error.powi(2)).sqrt();
+    assert!(z.abs() <= 3.0, "stated bias {:+.2} % vs measured {:+.2} %", 100.0 * val.relative_bias, 100.0 * bias);
+    assert!(covered as f64 >= 0.9 * n, "stated bias covers {covered} of {n}");
 }

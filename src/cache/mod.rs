@@ -147,10 +147,6 @@ impl IrradianceCache {
         IrradianceCache { records, accuracy, bounces, scene_fingerprint, build_time, tree }
     }
 
-    pub(crate) fn tree(&self) -> &RecordTree {
-        &self.tree
-    }
-
     pub fn info(&self) -> CacheInfo {
         let mut per_level = vec![0usize; self.bounces as usize];
         for r in &self.records {

@@ -22,6 +22,9 @@ pub struct Candidate {
 }
 
 const SENSOR_KEY: u32 = 0x0ca0_5e75;
+/// Candidates that see a surface closer than this fraction of r_min are on a seam (see
+/// [`place_level`]).
+const SEAM_FRACTION: f32 = 0.05;
 const VIEW_KEY: u32 = 0x0ca0_71e3;
 const RECORD_KEY: u32 = 0x0ca0_4ec0;
 
@@ -62,10 +65,18 @@ fn hit_candidate(tracer: &Tracer, origin: Vec3, dir: Vec3, s: &mut Sampler) -> O
     Some((Candidate { p: g.position(), n: g.normal() }, g.first_distance))
 }
 
-/// Geometry rays from a record-to-be: its clamped split-sphere radius and what its hemisphere
-/// sees (the next level's candidates).
-fn probe(tracer: &Tracer, c: &Candidate, rays: u32, seed: u32, key: u32, limits: (f32, f32)) -> (f32, Vec<Candidate>) {
+/// Geometry rays from a record-to-be: its clamped split-sphere radius, what its hemisphere sees
+/// (the next level's candidates), and the nearest surface it saw.
+fn probe(
+    tracer: &Tracer,
+    c: &Candidate,
+    rays: u32,
+    seed: u32,
+    key: u32,
+    limits: (f32, f32),
+) -> (f32, Vec<Candidate>, f32) {
     let origin = c.p + c.n * 1.1e-4;
+    let mut nearest = f32::INFINITY;
     let mut inv_sum = 0.0f32;
     let mut hits = Vec::with_capacity(rays as usize);
     for k in 0..rays {
@@ -74,6 +85,7 @@ fn probe(tracer: &Tracer, c: &Candidate, rays: u32, seed: u32, key: u32, limits:
         let dir = cosine_hemisphere(c.n, u1, u2);
         let (_, g) = tracer.gather_first(origin, dir, &mut s);
         if let Some(g) = g {
+            nearest = nearest.min(g.first_distance);
             inv_sum += 1.0 / g.first_distance.max(1e-6);
             if g.diffuse_factor().max_element() > 0.0 {
                 hits.push(Candidate { p: g.position(), n: g.normal() });
@@ -81,7 +93,7 @@ fn probe(tracer: &Tracer, c: &Candidate, rays: u32, seed: u32, key: u32, limits:
         }
     }
     let harmonic = if inv_sum > 0.0 { rays as f32 / inv_sum } else { f32::INFINITY };
-    (harmonic.clamp(limits.0, limits.1), hits)
+    (harmonic.clamp(limits.0, limits.1), hits, nearest)
 }
 
 /// Records placed so far (all levels), hashed by cell for the coverage test of the greedy pass.
@@ -178,16 +190,18 @@ pub fn place_level(
             break;
         }
         let picked = one_per_cell(candidates, h.max(1e-6), coverage);
-        let probes: Vec<(f32, Vec<Candidate>)> = picked
+        let probes: Vec<(f32, Vec<Candidate>, f32)> = picked
             .par_iter()
             .map(|&i| {
                 let key = hash_combine(hash_combine(RECORD_KEY, level as u32 * 2 + pass), i as u32);
                 probe(tracer, &candidates[i], rays, seed, key, limits)
             })
             .collect();
-        for (&i, (radius, hits)) in picked.iter().zip(probes) {
+        for (&i, (radius, hits, nearest)) in picked.iter().zip(probes) {
             let c = &candidates[i];
-            if placed >= max_records || coverage.covers(c.p, c.n) {
+            // A point on a seam (a floor meeting a wall, hit positions rounded to the wrong side)
+            // may see through it: no record there, its neighbours or path tracing answer.
+            if placed >= max_records || nearest < SEAM_FRACTION * limits.0 || coverage.covers(c.p, c.n) {
                 continue;
             }
             coverage.insert(Record { position: c.p, normal: c.n, radius, irradiance: Vec3::ZERO, level });
@@ -196,4 +210,20 @@ pub fn place_level(
         }
     }
     next
+}
+
+/// Primary rays of `view` on a `resolution` × `resolution` grid of pixel centres (world frame):
+/// what a cache built for the view places its first records from.
+pub fn view_rays(view: &crate::image::view::View, resolution: u32) -> crate::Result<Vec<(glam::DVec3, glam::DVec3)>> {
+    let frame = view.frame()?;
+    let n = resolution.max(1);
+    let mut rays = Vec::with_capacity((n * n) as usize);
+    for j in 0..n {
+        for i in 0..n {
+            if let Some(r) = frame.ray((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64) {
+                rays.push(r);
+            }
+        }
+    }
+    Ok(rays)
 }

@@ -1,13 +1,13 @@
 //! Illuminance at sensors through a cache, with the cache's error stated.
 //!
-//! Each sample of a sensor is the direct part traced as without a cache (sun, sky and `light`
-//! sources sampled explicitly, through glass) plus one gather ray whose first diffuse surface
-//! gives its direct light plus ρ/π × the records' indirect irradiance, or, on a miss, its
-//! path-traced radiance. The sample variance gives the standard error as usual; it does not see
+//! Each sample of a sensor is a path of the path tracer with all its strategies at the sensor
+//! (sun, sky and portal sampling, the sunlit-patch connection, the diffuse ray), ended at the
+//! first diffuse surface it reaches: that surface gives its direct light plus ρ/π × the records'
+//! indirect irradiance, or, on a miss, the path goes on as without a cache. The sample variance gives the standard error as usual; it does not see
 //! the cache's own error, which every sample shares. That error is measured separately:
 //!
 //! **How the cache bias is formed.** `validation_sensors` sensors are drawn at random (fixed seed,
-//! without replacement) and computed again by unbiased path tracing to the same target error.
+//! without replacement) and computed again by unbiased path tracing to half the target error.
 //! Over those of them above `absolute_error_lux`·10, the relative differences
 //! r_j = (cached_j − traced_j) / traced_j give the mean relative bias b̄ and its standard error
 //! SE(b̄) = sd(r)/√m, and the scatter of the cache's error from sensor to sensor
@@ -18,10 +18,9 @@
 //! √(cache_bias_std_error² + std_error²).
 
 use super::IrradianceCache;
-use super::build::{Tracers, direct_settings, gather_sample};
 use crate::error::{Error, Result};
+use crate::trace::integrator::IndirectLookup;
 use crate::trace::rng::{Pcg32, Sampler, hash_combine};
-use crate::trace::sampling::cosine_hemisphere;
 use crate::trace::sensors::{Sensor, SensorOptions, SensorResult, compute_sensors, compute_sensors_by};
 use crate::trace::{PreparedScene, Tracer};
 
@@ -51,7 +50,19 @@ pub struct CacheValidation {
     pub sensors: Vec<usize>,
 }
 
-const GATHER_KEY: u32 = 0x0ca0_6a7e;
+const CACHED_KEY: u32 = 0x0ca0_6a7e;
+
+/// The cache as the path tracer reads it: every record level, shadow-tested.
+struct CacheLookup<'a> {
+    cache: &'a IrradianceCache,
+    accel: &'a crate::accel::Accel,
+}
+
+impl IndirectLookup for CacheLookup<'_> {
+    fn indirect(&self, p: glam::Vec3, n: glam::Vec3) -> Option<glam::Vec3> {
+        self.cache.lookup(self.accel, p, n, 0)
+    }
+}
 const VALIDATION_KEY: u64 = 0x0ca0_7a1d;
 
 /// The validation subset: `count` distinct sensor indices drawn with the seed (partial
@@ -86,17 +97,13 @@ pub fn cached_sensor_values(
             ),
         ));
     }
-    let direct_trace = direct_settings(&options.trace);
-    let t = Tracers { direct: Tracer::new(scene, &direct_trace), full: Tracer::new(scene, &options.trace) };
+    let lookup = CacheLookup { cache, accel: &scene.accel };
+    let tracer = Tracer::new(scene, &options.trace).with_cache(Some(&lookup));
     let seed = options.seed;
     compute_sensors_by(scene, sensors, options, |i, k, p, n| {
-        let mut s = Sampler::new(seed, i as u32, k);
-        let direct = t.direct.irradiance_sample(p, n, &mut s);
-        let mut g = Sampler::new(seed, hash_combine(GATHER_KEY, i as u32), k);
-        let (u1, u2) = g.next_2d();
-        let dir = cosine_hemisphere(n, u1, u2);
-        let (e, _) = gather_sample(&t, &cache.records, cache.tree(), cache.accuracy, p + n * 1.1e-4, dir, 0, &mut g);
-        direct + e
+        // Keys of their own: the validation run's path tracing must be independent of these.
+        let mut s = Sampler::new(seed, hash_combine(CACHED_KEY, i as u32), k);
+        tracer.irradiance_sample(p, n, &mut s)
     })
 }
 
@@ -113,7 +120,9 @@ pub fn compute_sensors_cached(
     let cached = cached_sensor_values(scene, fingerprint, cache, sensors, options)?;
     let subset = validation_subset(sensors.len(), validation_sensors, options.seed);
     let val_sensors: Vec<Sensor> = subset.iter().map(|&i| sensors[i]).collect();
-    let traced = if val_sensors.is_empty() { Vec::new() } else { compute_sensors(scene, &val_sensors, options)? };
+    // Traced to half the target error, so that their own noise hides less of the cache's error.
+    let val_options = SensorOptions { target_error: options.target_error / 2.0, ..options.clone() };
+    let traced = if val_sensors.is_empty() { Vec::new() } else { compute_sensors(scene, &val_sensors, &val_options)? };
     let mut r = Vec::new();
     let mut noise = Vec::new();
     for (&i, u) in subset.iter().zip(&traced) {

@@ -245,17 +245,17 @@ fn overall_fraction(stage: Stage, f: f64) -> f64 {
 }
 
 /// The host's progress callback and cancel byte, polled between chunks of work.
-struct HostProgress {
-    callback: SolProgressFn,
-    user: *mut c_void,
-    cancel_byte: *const u8,
-    cancel: AtomicBool,
+pub(crate) struct HostProgress {
+    pub(crate) callback: SolProgressFn,
+    pub(crate) user: *mut c_void,
+    pub(crate) cancel_byte: *const u8,
+    pub(crate) cancel: AtomicBool,
 }
 
 impl HostProgress {
     /// A cancel request that came with the last report, after the last check inside the run:
     /// the result is dropped all the same, as the host asked.
-    fn check_cancelled(&self, f: &str) -> Result<(), FfiError> {
+    pub(crate) fn check_cancelled(&self, f: &str) -> Result<(), FfiError> {
         if self.cancel.load(Ordering::Relaxed) {
             Err(FfiError::new(super::status::SOL_STATUS_CANCELLED, format!("{f}: cancelled by the caller")))
         } else {
@@ -263,7 +263,7 @@ impl HostProgress {
         }
     }
 
-    fn report(&self, fraction: f64) {
+    pub(crate) fn report(&self, fraction: f64) {
         if let Some(cb) = self.callback {
             // SAFETY: the host's function, called on this (the calling) thread as documented.
             unsafe { cb(fraction, self.user) };

@@ -14,6 +14,7 @@ pub(crate) enum Kind {
     Session,
     Weather,
     Matrix,
+    Cache,
 }
 
 static LIVE: Mutex<Option<HashSet<(Kind, usize)>>> = Mutex::new(None);
@@ -56,5 +57,6 @@ fn name(kind: Kind) -> &'static str {
         Kind::Session => "SolSession",
         Kind::Weather => "SolWeather",
         Kind::Matrix => "SolMatrix",
+        Kind::Cache => "SolCache",
     }
 }

@@ -1,9 +1,12 @@
 //! `sol_sensors_compute`: rtrace -I style illuminance at sensor points.
 
+use super::cache::{SolCache, cache_arg};
 use super::guard;
 use super::scene::SolScene;
 use super::status::{FfiError, SolStatus};
-use crate::trace::sensors::{Sensor, SensorOptions, compute_sensors};
+use crate::cache::fingerprint::scene_fingerprint;
+use crate::cache::sensors::{cached_sensor_values, compute_sensors_cached};
+use crate::trace::sensors::{Sensor, SensorOptions, SensorResult, compute_sensors};
 use glam::DVec3;
 use std::time::Duration;
 
@@ -37,11 +40,23 @@ pub struct SolSensorOptions {
     pub use_portals: u8,
     /// Must be zero (room for future flags).
     pub reserved: [u8; 3],
+    /// An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
+    /// indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.3;
+    /// callers compiled against an older header pass a 48-byte struct and get path tracing.
+    pub cache: *const SolCache,
+    /// With a cache: how many sensors (drawn at random with `seed`) `sol_sensors_compute_with_bias`
+    /// traces again without the cache to state the cache's bias; 0 = default (24).
+    pub cache_validation_sensors: u32,
+    /// Must be zero.
+    pub reserved2: u32,
 }
 
 /// The size of the first version of `SolSensorOptions`, the smallest accepted.
 const SENSOR_OPTIONS_V1_SIZE: usize = 48;
-const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == SENSOR_OPTIONS_V1_SIZE);
+const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == 64);
+
+/// Validation sensors a cached computation uses by default.
+pub const DEFAULT_CACHE_VALIDATION_SENSORS: u32 = 24;
 
 impl Default for SolSensorOptions {
     fn default() -> Self {
@@ -57,6 +72,9 @@ impl Default for SolSensorOptions {
             max_samples: d.max_samples,
             use_portals: d.trace.use_portals as u8,
             reserved: [0; 3],
+            cache: std::ptr::null(),
+            cache_validation_sensors: DEFAULT_CACHE_VALIDATION_SENSORS,
+            reserved2: 0,
         }
     }
 }
@@ -120,6 +138,9 @@ impl SolSensorOptions {
         };
         if self.reserved != [0; 3] {
             return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
+        }
+        if self.reserved2 != 0 {
+            return Err(bad("reserved2", "must be zero", &self.reserved2));
         }
         Ok(o)
     }
@@ -186,82 +207,187 @@ pub unsafe extern "C" fn sol_sensors_compute(
     std_error_out: *mut f64,
 ) -> SolStatus {
     const F: &str = "sol_sensors_compute";
-    guard(F, || {
-        // SAFETY: the caller passes NULL or a live handle.
-        let scene = unsafe { super::scene::scene_arg(F, scene) }?;
-        let n_values = n_sensors
-            .checked_mul(6)
-            .ok_or_else(|| FfiError::invalid(F, format!("n_sensors ({n_sensors}) is too large")))?;
-        check_doubles(F, "rays", rays, n_values)?;
-        check_doubles(F, "lux_out", lux_out, n_sensors)?;
-        if !std_error_out.is_null() {
-            check_doubles(F, "std_error_out", std_error_out, n_sensors)?;
-        }
-        let options = if options.is_null() {
-            SensorOptions::default()
-        } else {
-            if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
-                return Err(FfiError::invalid(F, "argument 'options' is not aligned"));
-            }
-            // Read the `size` field alone first: a caller's older struct may be shorter than ours.
-            // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
-            let size = unsafe { options.cast::<u32>().read() };
-            if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
-                return Err(FfiError::invalid(
-                    F,
-                    format!(
-                        "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
-                         bytes (initialise it with sol_sensor_options_default)"
-                    ),
-                ));
-            }
-            // SAFETY: the caller's struct holds at least `size` >= sizeof(ours) bytes.
-            unsafe { options.read() }.to_options(F)?
-        };
-        if n_sensors == 0 {
-            return Ok(());
-        }
-        // Copy and validate the borrowed input before any computation.
-        // SAFETY: checked non-NULL, aligned and sized above; valid for reads by contract.
-        let values = unsafe { std::slice::from_raw_parts(rays, n_values) };
-        let mut sensors = Vec::with_capacity(n_sensors);
-        for (i, r) in values.chunks_exact(6).enumerate() {
-            const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
-            if let Some(k) = r.iter().position(|v| !v.is_finite()) {
-                return Err(FfiError::invalid(
-                    F,
-                    format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
-                ));
-            }
-            let direction = DVec3::new(r[3], r[4], r[5]);
-            if direction.length_squared() == 0.0 || !direction.length().is_finite() {
-                return Err(FfiError::invalid(
-                    F,
-                    format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
-                ));
-            }
-            sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
-        }
-        let prepared = scene.prepared();
-        let results = compute_sensors(&prepared, &sensors, &options).map_err(|e| FfiError::from_error(F, e))?;
-        if results.len() != n_sensors {
-            return Err(FfiError::new(
-                super::status::SOL_STATUS_PANIC,
-                format!("{F}: internal error: {} results for {n_sensors} sensors", results.len()),
+    let null = std::ptr::null_mut();
+    // SAFETY: forwarded from the caller's contract.
+    guard(F, || unsafe { compute(F, scene, rays, n_sensors, options, [lux_out, std_error_out, null, null]) })
+}
+
+/// `sol_sensors_compute` with the cache's error stated: with `options->cache` set, also traces
+/// `options->cache_validation_sensors` randomly drawn sensors without the cache and writes each
+/// sensor's expected cache error (`cache_bias_out`, lux, positive = reads high) and its standard
+/// uncertainty (`cache_bias_std_error_out`, lux); how they are formed is in the docs of
+/// `cache::sensors` (BENCHMARKS.md §9). Without a cache both are 0 (path tracing has no cache
+/// bias). Either output may be NULL. Returns as `sol_sensors_compute`, and
+/// `SOL_STATUS_SCENE_MISMATCH` for a cache of another scene.
+///
+/// # Safety
+/// As `sol_sensors_compute`; the two extra arrays NULL or valid for `n_sensors` doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sensors_compute_with_bias(
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_sensors: usize,
+    options: *const SolSensorOptions,
+    lux_out: *mut f64,
+    std_error_out: *mut f64,
+    cache_bias_out: *mut f64,
+    cache_bias_std_error_out: *mut f64,
+) -> SolStatus {
+    const F: &str = "sol_sensors_compute_with_bias";
+    let outs = [lux_out, std_error_out, cache_bias_out, cache_bias_std_error_out];
+    // SAFETY: forwarded from the caller's contract.
+    guard(F, || unsafe { compute(F, scene, rays, n_sensors, options, outs) })
+}
+
+/// Sensor rays (`x y z dx dy dz` each) as sensors, every value checked.
+///
+/// # Safety
+/// `rays` NULL or valid for `n_sensors × 6` doubles.
+pub(crate) unsafe fn sensors_arg(f: &str, rays: *const f64, n_sensors: usize) -> Result<Vec<Sensor>, FfiError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
+    let n_values = n_sensors
+        .checked_mul(6)
+        .ok_or_else(|| FfiError::invalid(f, format!("n_sensors ({n_sensors}) is too large")))?;
+    check_doubles(f, "rays", rays, n_values)?;
+    if n_sensors == 0 {
+        return Ok(Vec::new());
+    }
+    // SAFETY: checked non-NULL, aligned and sized above; valid for reads by contract.
+    let values = unsafe { std::slice::from_raw_parts(rays, n_values) };
+    let mut sensors = Vec::with_capacity(n_sensors);
+    for (i, r) in values.chunks_exact(6).enumerate() {
+        if let Some(k) = r.iter().position(|v| !v.is_finite()) {
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
             ));
         }
-        for (i, r) in results.iter().enumerate() {
-            // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no reference
-            // that could alias `rays` (already copied).
-            unsafe {
-                lux_out.add(i).write(r.lux);
-                if !std_error_out.is_null() {
-                    std_error_out.add(i).write(r.std_error_lux);
-                }
+        let direction = DVec3::new(r[3], r[4], r[5]);
+        if direction.length_squared() == 0.0 || !direction.length().is_finite() {
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
+            ));
+        }
+        sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
+    }
+    Ok(sensors)
+}
+
+/// The caller's options, copied up to its `size` (an older, shorter struct keeps our defaults
+/// for the fields it lacks), or the defaults for NULL.
+///
+/// # Safety
+/// `options` NULL or valid for reads of its `size` bytes.
+unsafe fn options_arg(f: &str, options: *const SolSensorOptions) -> Result<SolSensorOptions, FfiError> {
+    if options.is_null() {
+        return Ok(SolSensorOptions::default());
+    }
+    if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
+        return Err(FfiError::invalid(f, "argument 'options' is not aligned"));
+    }
+    // Read the `size` field alone first: a caller's older struct may be shorter than ours.
+    // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
+    let size = unsafe { options.cast::<u32>().read() };
+    if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
+        return Err(FfiError::invalid(
+            f,
+            format!(
+                "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
+                 bytes (initialise it with sol_sensor_options_default)"
+            ),
+        ));
+    }
+    let mut o = SolSensorOptions::default();
+    let n = (size as usize).min(std::mem::size_of::<SolSensorOptions>());
+    // SAFETY: the caller's struct holds `size` >= n bytes; ours holds n; they do not overlap.
+    unsafe { std::ptr::copy_nonoverlapping(options.cast::<u8>(), (&mut o as *mut SolSensorOptions).cast::<u8>(), n) };
+    Ok(o)
+}
+
+/// The body of both compute functions: `outs` = lux, standard error, cache bias, its error.
+///
+/// # Safety
+/// As `sol_sensors_compute_with_bias`.
+unsafe fn compute(
+    f: &str,
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_sensors: usize,
+    options: *const SolSensorOptions,
+    outs: [*mut f64; 4],
+) -> Result<(), FfiError> {
+    // SAFETY: the caller passes NULL or a live handle.
+    let scene = unsafe { super::scene::scene_arg(f, scene) }?;
+    check_doubles(f, "rays", rays, n_sensors.saturating_mul(6))?;
+    check_doubles(f, "lux_out", outs[0], n_sensors)?;
+    for (k, name) in [(1, "std_error_out"), (2, "cache_bias_out"), (3, "cache_bias_std_error_out")] {
+        if !outs[k].is_null() {
+            check_doubles(f, name, outs[k], n_sensors)?;
+        }
+    }
+    // SAFETY: forwarded.
+    let raw = unsafe { options_arg(f, options) }?;
+    let options = raw.to_options(f)?;
+    let cache = if raw.cache.is_null() {
+        None
+    } else {
+        // SAFETY: a live cache handle by contract (checked against the registry).
+        Some(unsafe { cache_arg(f, "options->cache", raw.cache) }?)
+    };
+    if n_sensors == 0 {
+        return Ok(());
+    }
+    // SAFETY: forwarded.
+    let sensors = unsafe { sensors_arg(f, rays, n_sensors) }?;
+    let prepared = scene.prepared();
+    let want_bias = !outs[2].is_null() || !outs[3].is_null();
+    let results: Vec<(SensorResult, f64, f64)> = match cache {
+        None => compute_sensors(&prepared, &sensors, &options)
+            .map_err(|e| FfiError::from_error(f, e))?
+            .into_iter()
+            .map(|r| (r, 0.0, 0.0))
+            .collect(),
+        Some(c) => {
+            let fp = scene_fingerprint(&scene.read());
+            if want_bias {
+                let nv = if raw.cache_validation_sensors == 0 {
+                    DEFAULT_CACHE_VALIDATION_SENSORS
+                } else {
+                    raw.cache_validation_sensors
+                };
+                compute_sensors_cached(&prepared, fp, &c.cache, &sensors, &options, nv as usize)
+                    .map_err(|e| FfiError::from_error(f, e))?
+                    .0
+                    .into_iter()
+                    .map(|r| (r.result, r.cache_bias, r.cache_bias_std_error))
+                    .collect()
+            } else {
+                cached_sensor_values(&prepared, fp, &c.cache, &sensors, &options)
+                    .map_err(|e| FfiError::from_error(f, e))?
+                    .into_iter()
+                    .map(|r| (r, 0.0, 0.0))
+                    .collect()
             }
         }
-        Ok(())
-    })
+    };
+    if results.len() != n_sensors {
+        return Err(FfiError::new(
+            super::status::SOL_STATUS_PANIC,
+            format!("{f}: internal error: {} results for {n_sensors} sensors", results.len()),
+        ));
+    }
+    for (i, (r, bias, bias_se)) in results.iter().enumerate() {
+        let values = [r.lux, r.std_error_lux, *bias, *bias_se];
+        for (out, v) in outs.iter().zip(values) {
+            if !out.is_null() {
+                // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no
+                // reference that could alias `rays` (already copied).
+                unsafe { out.add(i).write(v) };
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -279,13 +405,15 @@ mod tests {
 
     #[test]
     fn options_layout_and_defaults() {
-        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 48);
+        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 64);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, cache), 48);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, target_error), 8);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, use_portals), 44);
         let mut o = std::mem::MaybeUninit::<SolSensorOptions>::uninit();
         unsafe { sol_sensor_options_default(o.as_mut_ptr()) };
         let o = unsafe { o.assume_init() };
-        assert_eq!(o.size, 48);
+        assert_eq!(o.size, 64);
+        assert!(o.cache.is_null());
         assert_eq!(o.max_diffuse_bounces, u32::MAX);
         assert_eq!(o.use_portals, 1);
         assert!(o.to_options("f").is_ok());
@@ -311,7 +439,8 @@ mod tests {
             assert!(e.message.contains(expect), "{} / {expect}", e.message);
         }
         // Larger sizes (a newer header) are accepted.
-        assert!(SolSensorOptions { size: 64, ..d }.to_options("f").is_ok());
+        assert!(SolSensorOptions { size: 80, ..d }.to_options("f").is_ok());
+        assert!(SolSensorOptions { size: 48, ..d }.to_options("f").is_ok());
         let o =
             SolSensorOptions { time_budget_s: 1.5, target_error: 0.01, max_diffuse_bounces: 2, use_portals: 0, ..d }
                 .to_options("f")

@@ -47,7 +47,7 @@ pub struct SolView {
     pub va: f64,
 }
 
-const VIEW_V1_SIZE: usize = 128;
+pub(crate) const VIEW_V1_SIZE: usize = 128;
 const _: () = assert!(std::mem::size_of::<SolView>() == VIEW_V1_SIZE);
 
 const VIEW_KINDS: [ViewType; 6] = [
@@ -76,7 +76,7 @@ impl SolView {
         }
     }
 
-    fn to_view(self, f: &str) -> Result<View, FfiError> {
+    pub(crate) fn to_view(self, f: &str) -> Result<View, FfiError> {
         let kind = *VIEW_KINDS.get(self.kind as usize).ok_or_else(|| {
             FfiError::invalid(f, format!("view->kind is {}: expected a SOL_VIEW_* value, 0 to 5", self.kind))
         })?;

@@ -125,6 +125,14 @@ impl SkyResponse for SceneSky<'_> {
     fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
 }
 
+/// Indirect irradiance read from an irradiance cache (`cache`): a path that reaches a diffuse
+/// surface after its first diffuse bounce takes that surface's direct light plus ρ/π × this
+/// value instead of continuing, or continues as usual where it returns None (a miss).
+pub trait IndirectLookup: Sync {
+    /// Indirect irradiance (W/m² RGB) at `p` with normal `n` (scene frame), None on a miss.
+    fn indirect(&self, p: Vec3, n: Vec3) -> Option<Vec3>;
+}
+
 /// No light from escaped rays: a cache's gather ray leaves sky seen straight from its origin to
 /// the explicit sky sampling of that origin's direct part (see [`Tracer::gather_first`]).
 struct DarkSky;
@@ -238,6 +246,8 @@ pub struct Tracer<'a> {
     patch_depth: u32,
     /// Pre-traced sun landings for the sunlit-patch strategy (a renderer's pass), if any.
     landings: Option<&'a SunLandings>,
+    /// An irradiance cache that ends paths at their second diffuse vertex, if any.
+    cache: Option<&'a dyn IndirectLookup>,
 }
 
 /// Where sunlight through the portals lands, traced once per pass for every pixel of it: the
@@ -347,7 +357,16 @@ impl<'a> Tracer<'a> {
         let portal_fraction = if portals { 0.6 } else { 0.0 };
         let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
         let patch_depth = settings.sunlit_patch_depth;
-        Tracer { scene, settings, sky, portal_fraction, indirect_portal_fraction, patch_depth, landings: None }
+        Tracer {
+            scene,
+            settings,
+            sky,
+            portal_fraction,
+            indirect_portal_fraction,
+            patch_depth,
+            landings: None,
+            cache: None,
+        }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -410,7 +429,7 @@ impl<'a> Tracer<'a> {
     pub fn gather_direct(&self, g: &GatherVertex, sampler: &mut Sampler) -> Vec3 {
         debug_assert!(self.settings.direct_only, "gather_direct needs a direct-only tracer");
         let sky = &mut SceneSky(&self.scene.env);
-        g.throughput * self.direct(&g.v, true, false, false, g.throughput, sampler, sky)
+        g.throughput * self.direct(&g.v, true, false, false, g.throughput, sampler, sky, false)
     }
 
     /// Everything a gather vertex sends back along its ray, by unbiased path tracing from it
@@ -463,8 +482,17 @@ impl<'a> Tracer<'a> {
         let mut at_sensor = sensor;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
+            if let Some(cache) = self.cache.filter(|_| diffuse >= 1 && ambient && v.lobes.has_diffuse()) {
+                if let Some(e) = cache.indirect(v.p, v.n) {
+                    // The surface's direct light (sky at full weight: no diffuse ray of its own
+                    // competes) plus its cached indirect light; the path ends here.
+                    l += throughput * self.direct(&v, true, false, at_sensor, throughput, sampler, sky, true);
+                    return l + throughput * v.lobes.diffuse_reflect / PI * e;
+                }
+            }
             let patch = self.patch_active(&v, diffuse);
-            l += throughput * self.direct(&v, ambient || s.direct_only, patch, at_sensor, throughput, sampler, sky);
+            l += throughput
+                * self.direct(&v, ambient || s.direct_only, patch, at_sensor, throughput, sampler, sky, false);
             // Choose one scattering event in proportion to its brightness.
             let w = event_weights(&v.lobes, ambient && !s.direct_only);
             let total: f32 = w.iter().sum();
@@ -756,6 +784,7 @@ impl<'a> Tracer<'a> {
         throughput: Vec3,
         sampler: &mut Sampler,
         sky_response: &mut R,
+        full_sky: bool,
     ) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
@@ -828,7 +857,7 @@ impl<'a> Tracer<'a> {
                         }
                         _ => sky.sample(u1, u2).0,
                     };
-                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response, full_sky) {
                         sum += c;
                     }
                 }
@@ -836,7 +865,7 @@ impl<'a> Tracer<'a> {
                     let portals = scene.portals.as_ref().expect("portal sky sampling implies portals");
                     let (u1, u2) = sampler.next_2d();
                     let dir = (portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero();
-                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response, full_sky) {
                         sum += c;
                     }
                 }
@@ -855,6 +884,7 @@ impl<'a> Tracer<'a> {
         at_sensor: bool,
         throughput: Vec3,
         sky_response: &mut R,
+        full_sky: bool,
     ) -> Option<Vec3> {
         let f = diffuse_cos(v, dir);
         if !(f.max_element() > 0.0) {
@@ -869,7 +899,7 @@ impl<'a> Tracer<'a> {
         let portal_pdf = self.portal_pdf(v.p, dir);
         let q = self.sky_pdf(dir, portal_pdf);
         // No diffuse continuation competes in a direct-only frame.
-        let p_b = if self.settings.direct_only { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
+        let p_b = if self.settings.direct_only || full_sky { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
         if !(q + p_b > 0.0) {
             return None;
         }
@@ -1003,6 +1033,13 @@ impl<'a> Tracer<'a> {
             })
             .collect();
         Some(SunLandings { per_sun, drawn: count })
+    }
+
+    /// End paths at their second diffuse vertex with `cache`'s indirect irradiance there (see
+    /// [`IndirectLookup`]); the sensor's own vertex keeps every strategy of the path tracer.
+    pub fn with_cache(mut self, cache: Option<&'a dyn IndirectLookup>) -> Tracer<'a> {
+        self.cache = cache;
+        self
     }
 
     /// Use `set` for the sunlit-patch strategy instead of tracing each landing.

@@ -179,7 +179,7 @@ static void test_analytic(const char *root, const char *tmp) {
 
     SolSensorOptions o;
     sol_sensor_options_default(&o);
-    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 48, "size %u", o.size);
+    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 64 && o.cache == NULL, "size %u", o.size);
     CHECK(o.max_diffuse_bounces == 0xFFFFFFFFu && o.use_portals == 1, "defaults");
     o.target_error = 0.005;
 

@@ -19,6 +19,8 @@ or solstice.dll), else a copy inside this package, else the source checkout's
 from . import host
 from ._core import (
     AnnualResult,
+    Cache,
+    CachedSensors,
     FrameInfo,
     Glare,
     RegionResult,
@@ -40,6 +42,7 @@ from ._ffi import (
     NullArgumentError,
     PanicError,
     ParseError,
+    SceneMismatchError,
     SolsticeError,
     SolsticeIOError,
     UnsupportedError,
@@ -49,6 +52,8 @@ from ._ffi import lib as _lib
 __all__ = [
     "ABI_MAJOR",
     "AnnualResult",
+    "Cache",
+    "CachedSensors",
     "BufferTooSmallError",
     "CancelledError",
     "ClosedError",
@@ -58,6 +63,7 @@ __all__ = [
     "LibraryError",
     "NullArgumentError",
     "PanicError",
+    "SceneMismatchError",
     "ParseError",
     "RegionResult",
     "Scene",

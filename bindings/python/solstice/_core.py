@@ -19,6 +19,8 @@ from typing import Any, NamedTuple, Optional, Sequence, Union
 from . import _ffi
 from ._ffi import (
     ClosedError,
+    SolCacheInfo,
+    SolCacheOptions,
     InvalidArgumentError,
     SolAnnualMetrics,
     SolAnnualOptions,
@@ -226,6 +228,17 @@ class Sensors(NamedTuple):
     std_error: Any
 
 
+class CachedSensors(NamedTuple):
+    """Illuminance (lux) per sensor through an irradiance cache, its standard error (lux, which
+    leaves the cache's own error out), and the cache's stated bias and the standard error of
+    that bias (lux), measured against path tracing on a random validation subset."""
+
+    lux: Any
+    std_error: Any
+    cache_bias: Any
+    cache_bias_std_error: Any
+
+
 class _Handle:
     """An owned library handle: freed by :meth:`close`, the context manager or garbage
     collection; a closed object raises :class:`ClosedError` instead of passing a freed handle on.
@@ -261,6 +274,43 @@ class _Handle:
         if self._handle is None:
             raise ClosedError(f"{type(self).__name__}.{method}: the {self._WHAT} is closed")
         return self._handle
+
+
+class Cache(_Handle):
+    """An irradiance cache of one scene (:meth:`Scene.build_cache`, :meth:`Cache.load`), passed
+    as ``cache=`` to :meth:`Scene.sensors`. A file loads only into the scene it was built for
+    (else :class:`SceneMismatchError`)."""
+
+    _FREE = "sol_cache_free"
+    _WHAT = "cache"
+
+    @classmethod
+    def _wrap(cls, handle: int) -> "Cache":
+        c = cls.__new__(cls)
+        c._handle = handle
+        return c
+
+    @classmethod
+    def load(cls, scene: "Scene", path: PathLike) -> "Cache":
+        out = c_void_p()
+        check(lib().sol_cache_load(scene._h("load cache"), _path(path, "path"), byref(out)))
+        return cls._wrap(out.value)
+
+    def save(self, path: PathLike) -> None:
+        check(lib().sol_cache_save(self._h("save"), _path(path, "path")))
+
+    def info(self) -> dict:
+        """``records``, ``bounces``, ``build_time_s``, ``memory_bytes``, ``scene_version``."""
+        i = SolCacheInfo()
+        i.size = ctypes.sizeof(SolCacheInfo)
+        check(lib().sol_cache_info(self._h("info"), byref(i)))
+        return {
+            "records": i.records,
+            "bounces": i.bounces,
+            "build_time_s": i.build_time_s,
+            "memory_bytes": i.memory_bytes,
+            "scene_version": i.scene_version,
+        }
 
 
 @dataclass(frozen=True)
@@ -596,10 +646,15 @@ class Scene(_Handle):
         min_samples: Optional[int] = None,
         max_samples: Optional[int] = None,
         use_portals: Optional[bool] = None,
-    ) -> Sensors:
+        cache: Optional["Cache"] = None,
+        validation_sensors: Optional[int] = None,
+    ):
         """Illuminance at sensors: ``points`` N×6 (``x y z dx dy dz``). Returns
         ``Sensors(lux, std_error)``, two length-N arrays. Unset options keep the library's
-        defaults (``sol_sensor_options_default``)."""
+        defaults (``sol_sensor_options_default``). With ``cache`` (:meth:`build_cache`,
+        :meth:`Cache.load`) the indirect light is read from it and the result is
+        ``CachedSensors(lux, std_error, cache_bias, cache_bias_std_error)``, the bias measured
+        on ``validation_sensors`` (default 24) sensors traced again without the cache."""
         h = self._h("sensors")
         rays = _Doubles(points, 6, "points")
         o = SolSensorOptions()
@@ -619,8 +674,80 @@ class Scene(_Handle):
         )
         lux_p, lux = _double_out(rays.rows)
         se_p, se = _double_out(rays.rows)
-        check(lib().sol_sensors_compute(h, rays.ptr, rays.rows, byref(o), lux_p, se_p))
-        return Sensors(lux, se)
+        if cache is None:
+            check(lib().sol_sensors_compute(h, rays.ptr, rays.rows, byref(o), lux_p, se_p))
+            return Sensors(lux, se)
+        o.cache = cache._h("sensors")
+        if validation_sensors is not None:
+            o.cache_validation_sensors = _u32(validation_sensors, "validation_sensors")
+        b_p, b = _double_out(rays.rows)
+        bse_p, bse = _double_out(rays.rows)
+        check(lib().sol_sensors_compute_with_bias(h, rays.ptr, rays.rows, byref(o), lux_p, se_p, b_p, bse_p))
+        return CachedSensors(lux, se, b, bse)
+
+    def build_cache(
+        self,
+        points: Any = None,
+        views: Sequence[Union["View", str]] = (),
+        *,
+        seed: Optional[int] = None,
+        bounces: Optional[int] = None,
+        accuracy: Optional[float] = None,
+        resolution: Optional[float] = None,
+        gather_samples: Optional[int] = None,
+        min_gather_samples: Optional[int] = None,
+        placement_rays: Optional[int] = None,
+        view_resolution: Optional[int] = None,
+        max_diffuse_bounces: Optional[int] = None,
+        use_portals: Optional[bool] = None,
+        progress=None,
+    ) -> "Cache":
+        """An irradiance cache for the sensors ``points`` (N×6) and ``views`` that will read it
+        (``sol_cache_build``). ``progress(fraction)`` is called between stages; returning True
+        cancels (:class:`CancelledError`)."""
+        h = self._h("build_cache")
+        rays = _Doubles(points if points is not None else [], 6, "points")
+        o = SolCacheOptions()
+        lib().sol_cache_options_default(byref(o))
+        _set_options(
+            o,
+            (
+                ("seed", seed, _u32),
+                ("bounces", bounces, _u32),
+                ("accuracy", accuracy, _f64),
+                ("resolution", resolution, _f64),
+                ("gather_samples", gather_samples, _u32),
+                ("min_gather_samples", min_gather_samples, _u32),
+                ("placement_rays", placement_rays, _u32),
+                ("view_resolution", view_resolution, _u32),
+                ("max_diffuse_bounces", max_diffuse_bounces, _u32),
+                ("use_portals", use_portals, _u8),
+            ),
+        )
+        vs = [_as_view(v)._to_c() for v in views]
+        varr = (SolView * len(vs))(*vs) if vs else None
+        cancel = c_uint8(0)
+        errors: list = []
+
+        def on_progress(fraction, _user):
+            try:
+                if progress is not None and progress(fraction):
+                    cancel.value = 1
+            except BaseException as e:  # noqa: BLE001 - re-raised after the call
+                errors.append(e)
+                cancel.value = 1
+
+        callback = SolProgressFn(on_progress)
+        out = c_void_p()
+        status = lib().sol_cache_build(
+            h, rays.ptr, rays.rows, varr, len(vs), byref(o), callback, None, byref(cancel), byref(out)
+        )
+        if errors:
+            if out.value:
+                lib().sol_cache_free(out.value)
+            raise errors[0]
+        check(status)
+        return Cache._wrap(out.value)
 
     def annual(
         self,

@@ -44,6 +44,7 @@ SOL_STATUS_UNSUPPORTED = 5
 SOL_STATUS_CANCELLED = 6
 SOL_STATUS_BUFFER_TOO_SMALL = 7
 SOL_STATUS_PANIC = 8
+SOL_STATUS_SCENE_MISMATCH = 9
 
 VIEW_KINDS = {
     "perspective": 0, "v": 0,
@@ -124,6 +125,12 @@ class PanicError(SolsticeError):
     status, status_name = SOL_STATUS_PANIC, "SOL_STATUS_PANIC"
 
 
+class SceneMismatchError(SolsticeError, ValueError):
+    """An irradiance cache (file) was built for another scene than the one given."""
+
+    status, status_name = SOL_STATUS_SCENE_MISMATCH, "SOL_STATUS_SCENE_MISMATCH"
+
+
 class ClosedError(InvalidArgumentError):
     """A method was called on a closed Scene or Session. The wrapper never passes a freed handle
     to the library (its address could belong to a newer object by then)."""
@@ -144,6 +151,7 @@ _BY_STATUS = {
         CancelledError,
         BufferTooSmallError,
         PanicError,
+        SceneMismatchError,
     )
 }
 
@@ -163,6 +171,37 @@ class SolSensorOptions(Structure):
         ("max_samples", c_uint32),
         ("use_portals", c_uint8),
         ("reserved", c_uint8 * 3),
+        ("cache", c_void_p),
+        ("cache_validation_sensors", c_uint32),
+        ("reserved2", c_uint32),
+    ]
+
+
+class SolCacheOptions(Structure):
+    _fields_ = [
+        ("size", c_uint32),
+        ("seed", c_uint32),
+        ("bounces", c_uint32),
+        ("gather_samples", c_uint32),
+        ("min_gather_samples", c_uint32),
+        ("placement_rays", c_uint32),
+        ("view_resolution", c_uint32),
+        ("max_diffuse_bounces", c_uint32),
+        ("accuracy", c_double),
+        ("resolution", c_double),
+        ("use_portals", c_uint8),
+        ("reserved", c_uint8 * 7),
+    ]
+
+
+class SolCacheInfo(Structure):
+    _fields_ = [
+        ("size", c_uint32),
+        ("bounces", c_uint32),
+        ("records", c_uint64),
+        ("build_time_s", c_double),
+        ("memory_bytes", c_uint64),
+        ("scene_version", c_uint64),
     ]
 
 
@@ -313,7 +352,9 @@ SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
 # The v1 sizes from the header; a mismatch means this file and solstice.h disagree.
 for _s, _n in (
-    (SolSensorOptions, 48),
+    (SolSensorOptions, 64),
+    (SolCacheOptions, 56),
+    (SolCacheInfo, 40),
     (SolView, 128),
     (SolSessionOptions, 64),
     (SolFrameInfo, 32),
@@ -355,6 +396,20 @@ _PROTOTYPES = {
         c_int32,
         [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD],
     ),
+    "sol_sensors_compute_with_bias": (
+        c_int32,
+        [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD, _PD, _PD],
+    ),
+    "sol_cache_options_default": (None, [POINTER(SolCacheOptions)]),
+    "sol_cache_build": (
+        c_int32,
+        [c_void_p, _PD, c_size_t, POINTER(SolView), c_size_t, POINTER(SolCacheOptions), SolProgressFn,
+         c_void_p, POINTER(c_uint8), POINTER(c_void_p)],
+    ),
+    "sol_cache_save": (c_int32, [c_void_p, c_char_p]),
+    "sol_cache_load": (c_int32, [c_void_p, c_char_p, POINTER(c_void_p)]),
+    "sol_cache_info": (c_int32, [c_void_p, POINTER(SolCacheInfo)]),
+    "sol_cache_free": (None, [c_void_p]),
     "sol_weather_load": (c_int32, [c_char_p, POINTER(c_void_p)]),
     "sol_weather_free": (None, [c_void_p]),
     "sol_annual_options_default": (None, [POINTER(SolAnnualOptions)]),

@@ -6,6 +6,7 @@
 
 mod annual;
 mod args;
+mod cache;
 mod demo;
 mod glare;
 mod progressive;
@@ -35,6 +36,16 @@ USAGE:
       -n N (threads), -I (always on). Options about RADIANCE's irradiance cache or its
       direct-source heuristics (-aa -ar -as -av -aw -dt -dc -dj -ds -dr -dp -ss -h) are
       accepted and ignored: Solstice computes without those approximations.
+      --cache FILE|auto   read indirect light from an irradiance cache (solstice cache build), or
+                          build one for these sensors ('auto'; -aa -ar -ad --bounces then set it);
+                          the cache's bias is measured on --validation N sensors (default 24)
+                          traced without it and printed on standard error
+      --errors            add columns: standard error, cache bias, cache bias standard error (lux)
+  solstice cache build [settings] SCENE_FILE... [--points GRID] [--view VIEWFILE]... -o FILE
+      an irradiance cache (records at what the sensors and views see and down their bounce tree,
+      irradiance in reverse bounce order): -aa X accuracy (0.15), -ar N radius resolution (256),
+      -ad N hemisphere samples of a first-level record (512), --bounces N cached levels (4),
+      --placement-rays N, --view-resolution N, --seed N, --threads N, path tracing settings as above
   solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
   solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
   solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER
@@ -81,6 +92,7 @@ fn run(args: &[String]) -> Result<()> {
             Ok(())
         }
         Some("sensors") => sensors::cmd_sensors(&args[1..]),
+        Some("cache") => cache::cmd_cache(&args[1..]),
         Some("sky") => cmd_sky(&args[1..]),
         Some("demo") => demo::cmd_demo(&args[1..]),
         Some("bench") => cmd_bench(&args[1..]),

@@ -1,6 +1,10 @@
 //! `solstice sensors`: rtrace -I style illuminance at points.
 
 use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
+use crate::cache::{build_and_report, cache_option};
+use solstice::cache::fingerprint::scene_fingerprint;
+use solstice::cache::sensors::compute_sensors_cached;
+use solstice::cache::{CacheOptions, file};
 use solstice::error::{Error, Result};
 use solstice::points::parse_points;
 use solstice::trace::PreparedScene;
@@ -16,6 +20,10 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let mut irradiance = false;
     let mut stats = false;
     let mut threads: Option<usize> = None;
+    let mut cache_arg: Option<String> = None;
+    let mut errors = false;
+    let mut validation = 24usize;
+    let mut cache_options = CacheOptions::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -23,12 +31,16 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
             "--points" => points_file = Some(PathBuf::from(o.value(a)?)),
             "--irradiance" => irradiance = true,
             "--stats" => stats = true,
+            "--cache" => cache_arg = Some(o.value(a)?.to_string()),
+            "--errors" => errors = true,
+            "--validation" => validation = o.number(a, "a sensor count")?,
             "--target-error" => options.target_error = o.positive(a)?,
             "--time" => options.time_budget = Some(Duration::from_secs_f64(o.positive(a)?)),
             "--seed" => options.seed = o.number(a, "an integer seed")?,
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "-ad" => options.min_samples = o.number::<u32>(a, "an integer")?.max(2),
             "-I" | "-I+" | "-h" | "-h-" | "-h+" => {}
+            _ if cache_option(&mut o, &mut cache_options)? => {}
             _ if trace_option(&mut o, &mut options.trace)? || ignored_radiance_option(&mut o)? => {}
             _ if a.starts_with('-') && a.len() > 1 => {
                 return Err(Error::invalid(format!("unknown option '{a}' for 'solstice sensors'")));
@@ -55,7 +67,31 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let t1 = Instant::now();
     let prepared = PreparedScene::new(&scene);
     let t2 = Instant::now();
-    let results = compute_sensors(&prepared, &sensors, &options)?;
+    // Per sensor: result, cache bias and its standard error (0 without a cache).
+    let rows: Vec<(solstice::trace::sensors::SensorResult, f64, f64)> = match cache_arg.as_deref() {
+        None => compute_sensors(&prepared, &sensors, &options)?.into_iter().map(|r| (r, 0.0, 0.0)).collect(),
+        Some(c) => {
+            let fp = scene_fingerprint(&scene);
+            let cache = if c == "auto" {
+                cache_options.trace = options.trace.clone();
+                build_and_report(&scene, &prepared, &sensors, &[], &cache_options)?
+            } else {
+                file::load(std::path::Path::new(c), Some(fp))?
+            };
+            let (res, v) = compute_sensors_cached(&prepared, fp, &cache, &sensors, &options, validation)?;
+            eprintln!(
+                "solstice: cache bias {:+.2} % (standard error {:.2} %, per-sensor scatter {:.2} %) from {} of {} \
+                 validation sensors traced without the cache",
+                100.0 * v.relative_bias,
+                100.0 * v.relative_bias_std_error,
+                100.0 * v.relative_scatter,
+                v.used,
+                v.drawn
+            );
+            res.into_iter().map(|r| (r.result, r.cache_bias, r.cache_bias_std_error)).collect()
+        }
+    };
+    let results: Vec<_> = rows.iter().map(|r| r.0.clone()).collect();
     if stats {
         let samples: u64 = results.iter().map(|r| r.samples as u64).sum();
         eprintln!(
@@ -69,12 +105,15 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         );
     }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for r in &results {
-        let line = if irradiance {
+    for (r, bias, bias_se) in &rows {
+        let mut line = if irradiance {
             format!("{:.6e}\t{:.6e}\t{:.6e}", r.irradiance[0], r.irradiance[1], r.irradiance[2])
         } else {
             format!("{:.6}", r.lux)
         };
+        if errors {
+            line = format!("{line}\t{:.6}\t{bias:.6}\t{bias_se:.6}", r.std_error_lux);
+        }
         if stats { writeln!(out, "{line}\t{:.6}\t{}", r.std_error_lux, r.samples) } else { writeln!(out, "{line}") }
             .map_err(|e| Error::io(format!("standard output: {e}")))?;
     }
