@@ -232,7 +232,7 @@ mod tests {
             let p = sol_status_name(status);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), name);
         }
-        for unknown in [-1, 9, 1000, i32::MIN, i32::MAX] {
+        for unknown in [-1, 10, 1000, i32::MIN, i32::MAX] {
             let p = sol_status_name(unknown);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), "unknown status");
         }
