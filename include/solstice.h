@@ -37,19 +37,9 @@
 #define SOL_MATRIX_DOUBLE 2
 
 /**
- * The CPU engine (multi-core path tracer).
+ * Validation sensors a cached computation uses by default.
  */
-#define SOL_ENGINE_CPU 0
-
-/**
- * The GPU engine (wgpu compute on Vulkan, Metal or DX12; lavapipe included).
- */
-#define SOL_ENGINE_GPU 1
-
-/**
- * A discrete or integrated GPU when there is one, else the CPU engine.
- */
-#define SOL_ENGINE_AUTO 2
+#define DEFAULT_CACHE_VALIDATION_SENSORS 24
 
 /**
  * `-vtv` perspective.
@@ -155,6 +145,11 @@
  * Perez all-weather sky from direct-normal and diffuse-horizontal irradiance (gendaylit `-W`).
  */
 #define SOL_SKY_PEREZ 6
+
+/**
+ * An irradiance cache built for one scene (opaque; `sol_cache_free`).
+ */
+typedef struct SolCache SolCache;
 
 /**
  * An opaque matrix: rows × columns × components (1 or 3) of single-precision values.
@@ -277,6 +272,118 @@ typedef struct SolAnnualMetrics {
 } SolAnnualMetrics;
 
 /**
+ * Options for `sol_cache_build`. Initialise with `sol_cache_options_default`, then change
+ * fields. The struct grows by appending fields; `size` tells the library which version the
+ * caller has.
+ */
+typedef struct SolCacheOptions {
+    /**
+     * `sizeof(SolCacheOptions)` as the caller compiled it (at least 56).
+     */
+    uint32_t size;
+    /**
+     * Seed; the same seed gives the same cache on any thread count.
+     */
+    uint32_t seed;
+    /**
+     * Levels of records (cached bounces), 1 to 32; light beyond them is path-traced.
+     */
+    uint32_t bounces;
+    /**
+     * Hemisphere samples of a level-1 record (RADIANCE -ad); level n takes 0.5^(n-1) of them.
+     */
+    uint32_t gather_samples;
+    /**
+     * Fewest hemisphere samples of any record (>= 4).
+     */
+    uint32_t min_gather_samples;
+    /**
+     * Rays per sensor, view pixel and record for placing records and sizing their radii (>= 4).
+     */
+    uint32_t placement_rays;
+    /**
+     * Pixels per axis of each view that place records (>= 1).
+     */
+    uint32_t view_resolution;
+    /**
+     * Maximum number of diffuse bounces of the path tracing inside the build (RADIANCE -ab);
+     * `0xFFFFFFFF` = unlimited (the default).
+     */
+    uint32_t max_diffuse_bounces;
+    /**
+     * Interpolation accuracy (RADIANCE -aa), in (0, 1]: a record is valid within accuracy × radius.
+     */
+    double accuracy;
+    /**
+     * Radius resolution (RADIANCE -ar), >= 1: r_min = scene size / resolution.
+     */
+    double resolution;
+    /**
+     * 1 = sample glazing as portals (the default), 0 = do not.
+     */
+    uint8_t use_portals;
+    /**
+     * Must be zero.
+     */
+    uint8_t reserved[7];
+} SolCacheOptions;
+
+/**
+ * A RADIANCE view (`-vt? -vp -vd -vu -vh -vv -vs -vl -vo -va`). Initialise with
+ * `sol_view_default` or `sol_view_parse`. Grows by appending fields.
+ */
+typedef struct SolView {
+    /**
+     * `sizeof(SolView)` as the caller compiled it.
+     */
+    uint32_t size;
+    /**
+     * One of the `SOL_VIEW_*` values.
+     */
+    uint32_t kind;
+    double vp[3];
+    double vd[3];
+    double vu[3];
+    double vh;
+    double vv;
+    double vs;
+    double vl;
+    double vo;
+    double va;
+} SolView;
+
+/**
+ * Figures about a cache (`sol_cache_info`).
+ */
+typedef struct SolCacheInfo {
+    /**
+     * `sizeof(SolCacheInfo)` as the caller compiled it: set it before the call (at least 40).
+     */
+    uint32_t size;
+    /**
+     * Levels of records.
+     */
+    uint32_t bounces;
+    /**
+     * Number of records.
+     */
+    uint64_t records;
+    /**
+     * Wall-clock seconds the build took.
+     */
+    double build_time_s;
+    /**
+     * Bytes the cache holds in memory.
+     */
+    uint64_t memory_bytes;
+    /**
+     * The scene version (content fingerprint) the cache was built for; a cache loads only into
+     * a scene with the same fingerprint.
+     */
+    uint64_t scene_version;
+} SolCacheInfo;
+
+/**
  * Options for `sol_sensors_compute`. Always initialise with `sol_sensor_options_default`, then
  * change fields: a zeroed struct means 0 diffuse bounces and no portals.
  * The struct grows by appending fields; `size` tells the library which version the caller has.
@@ -327,38 +434,21 @@ typedef struct SolSensorOptions {
      */
     uint8_t reserved[3];
     /**
-     * Which engine traces: `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU` (fails with
-     * `SOL_STATUS_GPU_ERROR` naming what is missing when there is no GPU adapter; a CPU
-     * adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if
-     * there is one, else the CPU engine). Same seeds and options on either engine. Added in
-     * ABI 1.3; callers with the 48-byte struct get the CPU engine.
+     * An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
+     * indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.3;
+     * callers compiled against an older header pass a 48-byte struct and get path tracing.
      */
-    uint32_t engine;
+    const struct SolCache *cache;
+    /**
+     * With a cache: how many sensors (drawn at random with `seed`) `sol_sensors_compute_with_bias`
+     * traces again without the cache to state the cache's bias; 0 = default (24).
+     */
+    uint32_t cache_validation_sensors;
+    /**
+     * Must be zero.
+     */
+    uint32_t reserved2;
 } SolSensorOptions;
-
-/**
- * A RADIANCE view (`-vt? -vp -vd -vu -vh -vv -vs -vl -vo -va`). Initialise with
- * `sol_view_default` or `sol_view_parse`. Grows by appending fields.
- */
-typedef struct SolView {
-    /**
-     * `sizeof(SolView)` as the caller compiled it.
-     */
-    uint32_t size;
-    /**
-     * One of the `SOL_VIEW_*` values.
-     */
-    uint32_t kind;
-    double vp[3];
-    double vd[3];
-    double vu[3];
-    double vh;
-    double vv;
-    double vs;
-    double vl;
-    double vo;
-    double va;
-} SolView;
 
 /**
  * Session options. Initialise with `sol_session_options_default`, then change fields.
@@ -495,21 +585,10 @@ typedef struct SolRegionResult {
     double tal;
     double tal_std_error;
     /**
-     * L_region / L_surround: the first name of this figure, kept for compatibility (= 1/`crd`).
+     * L_region / L_surround.
      */
     double contrast;
     double contrast_std_error;
-    /**
-     * Visual contrast CRv = L_high / L_low of the region and its surround (≥ 1). Since ABI 1.3:
-     * written only for callers whose `SolGlare` has `region_result_size` (see there).
-     */
-    double crv;
-    double crv_std_error;
-    /**
-     * Luminance ratio CRd = L_surround / L_task, the region being the task. Since ABI 1.3.
-     */
-    double crd;
-    double crd_std_error;
 } SolRegionResult;
 
 /**
@@ -560,14 +639,6 @@ typedef struct SolGlare {
      */
     uint32_t regions_capacity;
     uint32_t reserved;
-    /**
-     * Output (since ABI 1.3): the size of each `regions` element written, i.e. the
-     * `SolRegionResult` of the caller's version. A caller whose `SolGlare` is this size or larger
-     * gets `sizeof(SolRegionResult)` elements with CRv and CRd; an older, smaller `SolGlare`
-     * gets the 32-byte elements of ABI 1.0–1.2, so old binaries keep working.
-     */
-    uint32_t region_result_size;
-    uint32_t reserved2;
 } SolGlare;
 
 /**
@@ -665,11 +736,9 @@ typedef struct SolSky {
 #define SOL_STATUS_PANIC 8
 
 /**
- * The GPU engine failed: no usable GPU adapter (`SOL_ENGINE_GPU` with none), a device error
- * (shader validation, out of memory, a buffer over the adapter's limits) or a lost device. The
- * message names the adapter and what failed; the library and its handles stay usable.
+ * Saved state (an irradiance cache file) was built for another scene than the one given.
  */
-#define SOL_STATUS_GPU_ERROR 9
+#define SOL_STATUS_SCENE_MISMATCH 9
 
 #ifdef __cplusplus
 extern "C" {
@@ -698,19 +767,6 @@ const char *sol_version(void);
  * `buf` must be NULL or point to at least `len` writable bytes.
  */
 size_t sol_last_error(char *buf, size_t len);
-
-/**
- * Copies a description of the engines into `buf` (at most `len` bytes including the NUL;
- * longer text is truncated at a UTF-8 character boundary) and returns the text's full length in
- * bytes, excluding the NUL, as `sol_last_error` does: call with NULL and 0 to size the buffer.
- * The text has one line per GPU adapter found (name, type, backend, driver, limits), then
- * `gpu: ...` (the adapter `SOL_ENGINE_GPU` uses, or why there is none) and `auto: ...`
- * (`cpu`, or `gpu` and the adapter); `no GPU adapter` when there is none at all.
- *
- * # Safety
- * `buf` must be NULL or point to at least `len` writable bytes.
- */
-size_t sol_engine_info(char *buf, size_t len);
 
 /**
  * Reads an EPW or `.wea` weather file into `*out`. Errors name the file and line.
@@ -831,6 +887,73 @@ SolStatus sol_matrix_save(const struct SolMatrix *matrix, const char *path, uint
  * `matrix` NULL or a matrix handle.
  */
 void sol_matrix_free(struct SolMatrix *matrix);
+
+/**
+ * Fills `*out` with the default cache options, `size` included. NULL is ignored.
+ *
+ * # Safety
+ * `out` NULL or a writable `SolCacheOptions`.
+ */
+void sol_cache_options_default(struct SolCacheOptions *out);
+
+/**
+ * Builds an irradiance cache of `scene` for the sensors (`sensor_rays`: `n_sensors × 6` doubles,
+ * `x y z dx dy dz`) and views (`n_views` `SolView`s, array stride `sizeof(SolView)`) that will
+ * read it: records at what they see and down the bounce tree, irradiance in reverse bounce
+ * order. At least one sensor or view. `options` NULL for the defaults. `progress` (may be
+ * NULL) is called on this thread between stages; setting `*cancel` (may be NULL) to non-zero
+ * from another thread stops the build at the next stage with `SOL_STATUS_CANCELLED`. `*out`
+ * gets the cache (free with `sol_cache_free`).
+ *
+ * # Safety
+ * `scene` a scene handle; arrays valid for their lengths; `options` NULL or a valid struct;
+ * `cancel` NULL or a byte alive for the call; `out` writable.
+ */
+SolStatus sol_cache_build(struct SolScene *scene,
+                          const double *sensor_rays,
+                          size_t n_sensors,
+                          const struct SolView *views,
+                          size_t n_views,
+                          const struct SolCacheOptions *options,
+                          SolProgressFn progress,
+                          void *user,
+                          const uint8_t *cancel,
+                          struct SolCache **out);
+
+/**
+ * Saves a cache to `path` (UTF-8; the format is in BENCHMARKS.md §9 and `cache::file`).
+ *
+ * # Safety
+ * `cache` a cache handle; `path` a NUL-terminated string.
+ */
+SolStatus sol_cache_save(const struct SolCache *cache, const char *path);
+
+/**
+ * Loads a cache file for `scene` into `*out`. A file built for another scene (another
+ * fingerprint: other geometry, materials or sky) gives `SOL_STATUS_SCENE_MISMATCH`; a truncated,
+ * damaged or foreign file `SOL_STATUS_PARSE_ERROR`; an unreadable one `SOL_STATUS_IO_ERROR`; each
+ * with a message naming the file and the reason.
+ *
+ * # Safety
+ * `scene` a scene handle; `path` a NUL-terminated string; `out` writable.
+ */
+SolStatus sol_cache_load(struct SolScene *scene, const char *path, struct SolCache **out);
+
+/**
+ * Writes figures about a cache into `*out`; set `out->size = sizeof(SolCacheInfo)` first.
+ *
+ * # Safety
+ * `cache` a cache handle; `out` a writable `SolCacheInfo` of `out->size` bytes.
+ */
+SolStatus sol_cache_info(const struct SolCache *cache, struct SolCacheInfo *out);
+
+/**
+ * Frees a cache. NULL is a no-op; a handle that is not live is ignored.
+ *
+ * # Safety
+ * `cache` NULL or a handle from `sol_cache_build`/`sol_cache_load` not used by another call.
+ */
+void sol_cache_free(struct SolCache *cache);
 
 /**
  * Writes to `*out` the RADIANCE `glass` transmissivity that gives a pane the normal-incidence
@@ -1034,27 +1157,25 @@ SolStatus sol_sensors_compute(struct SolScene *scene,
                               double *std_error_out);
 
 /**
- * Computes the luminance (cd/m²) seen along `n_rays` rays, as `rtrace -ov` without `-I` does:
- * a point luminance meter at `x y z` looking along `dx dy dz` (surfaces, the sky through glass,
- * the sun disc when the ray meets it). For luminance contrasts (CRv) and monitor checks.
- *
- * - `rays`: `n_rays × 6` doubles, as for `sol_sensors_compute` (origin and view direction).
- * - `options`: NULL or initialised with `sol_sensor_options_default`; `target_error` is relative,
- *   `absolute_error_lux` is read as the absolute target in cd/m².
- * - `cd_out`: `n_rays` doubles receiving the luminance in cd/m².
- * - `std_error_out`: NULL, or `n_rays` doubles receiving each result's standard error in cd/m².
- *
- * Outputs are written only on success; statuses as for `sol_sensors_compute`.
+ * `sol_sensors_compute` with the cache's error stated: with `options->cache` set, also traces
+ * `options->cache_validation_sensors` randomly drawn sensors without the cache and writes each
+ * sensor's expected cache error (`cache_bias_out`, lux, positive = reads high) and its standard
+ * uncertainty (`cache_bias_std_error_out`, lux); how they are formed is in the docs of
+ * `cache::sensors` (BENCHMARKS.md §9). Without a cache both are 0 (path tracing has no cache
+ * bias). Either output may be NULL. Returns as `sol_sensors_compute`, and
+ * `SOL_STATUS_SCENE_MISMATCH` for a cache of another scene.
  *
  * # Safety
- * As `sol_sensors_compute`.
+ * As `sol_sensors_compute`; the two extra arrays NULL or valid for `n_sensors` doubles.
  */
-SolStatus sol_rays_luminance(struct SolScene *scene,
-                             const double *rays,
-                             size_t n_rays,
-                             const struct SolSensorOptions *options,
-                             double *cd_out,
-                             double *std_error_out);
+SolStatus sol_sensors_compute_with_bias(struct SolScene *scene,
+                                        const double *rays,
+                                        size_t n_sensors,
+                                        const struct SolSensorOptions *options,
+                                        double *lux_out,
+                                        double *std_error_out,
+                                        double *cache_bias_out,
+                                        double *cache_bias_std_error_out);
 
 /**
  * Fills `*out` with RADIANCE's default view (`-vtv -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 45

@@ -18,6 +18,8 @@ pub enum ErrorKind {
     /// The GPU engine failed: no usable adapter, a device error (validation, out of memory,
     /// a limit exceeded) or a lost device.
     Gpu,
+    /// Saved state (a cache file) belongs to another scene than the one it is used with.
+    SceneMismatch,
 }
 
 #[derive(Clone, Debug, PartialEq)]

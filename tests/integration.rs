@@ -12,6 +12,7 @@ mod annual_metrics;
 mod annual_pipeline;
 mod antimatter;
 mod c_abi;
+mod cache;
 mod fuzz_inputs;
 mod generators;
 mod glare;

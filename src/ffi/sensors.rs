@@ -1,11 +1,13 @@
-//! `sol_sensors_compute`: rtrace -I style illuminance at sensor points; `sol_rays_luminance`:
-//! luminance along rays (rtrace -ov).
+//! `sol_sensors_compute`: rtrace -I style illuminance at sensor points (path traced on either
+//! engine, or through an irradiance cache); `sol_rays_luminance`: luminance along rays (rtrace -ov).
 
+use super::cache::{SolCache, cache_arg};
 use super::guard;
 use super::scene::SolScene;
 use super::status::{FfiError, SolStatus};
-use crate::trace::integrator::PreparedScene;
-use crate::trace::sensors::{Sensor, SensorOptions, compute_luminance, compute_sensors};
+use crate::cache::fingerprint::scene_fingerprint;
+use crate::cache::sensors::{cached_sensor_values, compute_sensors_cached};
+use crate::trace::sensors::{Sensor, SensorOptions, SensorResult, compute_luminance, compute_sensors};
 use glam::DVec3;
 use std::time::Duration;
 
@@ -45,6 +47,14 @@ pub struct SolSensorOptions {
     /// there is one, else the CPU engine). Same seeds and options on either engine. Added in
     /// ABI 1.4; callers with the 48-byte struct get the CPU engine.
     pub engine: u32,
+    /// With a cache: how many sensors (drawn at random with `seed`) `sol_sensors_compute_with_bias`
+    /// traces again without the cache to state the cache's bias; 0 = default (24). ABI 1.5.
+    pub cache_validation_sensors: u32,
+    /// An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
+    /// indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.5;
+    /// callers compiled against an older header pass a smaller struct and get path tracing.
+    /// Cached sensors are traced on the CPU engine.
+    pub cache: *const SolCache,
 }
 
 /// The CPU engine (multi-core path tracer).
@@ -56,9 +66,11 @@ pub const SOL_ENGINE_AUTO: u32 = 2;
 
 /// The size of the first version of `SolSensorOptions`, the smallest accepted.
 const SENSOR_OPTIONS_V1_SIZE: usize = 48;
-/// The size with `engine` (ABI 1.4).
-const SENSOR_OPTIONS_V2_SIZE: usize = 56;
-const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == SENSOR_OPTIONS_V2_SIZE);
+const _: () = assert!(std::mem::size_of::<SolSensorOptions>() == 64);
+const _: () = assert!(std::mem::offset_of!(SolSensorOptions, engine) == SENSOR_OPTIONS_V1_SIZE);
+
+/// Validation sensors a cached computation uses by default.
+pub const DEFAULT_CACHE_VALIDATION_SENSORS: u32 = 24;
 
 impl Default for SolSensorOptions {
     fn default() -> Self {
@@ -75,6 +87,8 @@ impl Default for SolSensorOptions {
             use_portals: d.trace.use_portals as u8,
             reserved: [0; 3],
             engine: d.engine as u32,
+            cache_validation_sensors: DEFAULT_CACHE_VALIDATION_SENSORS,
+            cache: std::ptr::null(),
         }
     }
 }
@@ -139,11 +153,10 @@ impl SolSensorOptions {
         if self.reserved != [0; 3] {
             return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
         }
-        if self.size as usize >= SENSOR_OPTIONS_V2_SIZE {
-            o.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
-                bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
-            })?;
-        }
+        // An older caller's struct was read over our defaults (`options_arg`): its engine is the CPU.
+        o.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
+            bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
+        })?;
         Ok(o)
     }
 }
@@ -208,13 +221,11 @@ pub unsafe extern "C" fn sol_sensors_compute(
     lux_out: *mut f64,
     std_error_out: *mut f64,
 ) -> SolStatus {
-    // SAFETY: the caller's contract is compute_rays' contract.
-    unsafe {
-        let call = RayCall { function: "sol_sensors_compute", count: "n_sensors", output: "lux_out" };
-        compute_rays(call, scene, rays, n_sensors, options, lux_out, std_error_out, |p, s, o| {
-            Ok(compute_sensors(p, s, o)?.iter().map(|r| (r.lux, r.std_error_lux)).collect())
-        })
-    }
+    const F: &str = "sol_sensors_compute";
+    let null = std::ptr::null_mut();
+    // SAFETY: forwarded from the caller's contract.
+    let call = RayCall { function: F, quantity: Quantity::Illuminance };
+    guard(F, || unsafe { compute(call, scene, rays, n_sensors, options, [lux_out, std_error_out, null, null]) })
 }
 
 /// Computes the luminance (cd/m²) seen along `n_rays` rays, as `rtrace -ov` without `-I` does:
@@ -223,11 +234,12 @@ pub unsafe extern "C" fn sol_sensors_compute(
 ///
 /// - `rays`: `n_rays × 6` doubles, as for `sol_sensors_compute` (origin and view direction).
 /// - `options`: NULL or initialised with `sol_sensor_options_default`; `target_error` is relative,
-///   `absolute_error_lux` is read as the absolute target in cd/m².
+///   `absolute_error_lux` is read as the absolute target in cd/m². `engine` GPU and a `cache`
+///   are refused (the GPU engine and the cache serve irradiance only); AUTO runs on the CPU.
 /// - `cd_out`: `n_rays` doubles receiving the luminance in cd/m².
 /// - `std_error_out`: NULL, or `n_rays` doubles receiving each result's standard error in cd/m².
 ///
-/// Outputs are written only on success; statuses as for `sol_sensors_compute`.
+/// Outputs are written only on success; statuses as for `sol_sensors_compute`. Since ABI 1.3.
 ///
 /// # Safety
 /// As `sol_sensors_compute`.
@@ -240,126 +252,216 @@ pub unsafe extern "C" fn sol_rays_luminance(
     cd_out: *mut f64,
     std_error_out: *mut f64,
 ) -> SolStatus {
-    // SAFETY: the caller's contract is compute_rays' contract.
-    unsafe {
-        let call = RayCall { function: "sol_rays_luminance", count: "n_rays", output: "cd_out" };
-        compute_rays(call, scene, rays, n_rays, options, cd_out, std_error_out, |p, s, o| {
-            Ok(compute_luminance(p, s, o)?.iter().map(|r| (r.luminance, r.std_error)).collect())
-        })
-    }
+    const F: &str = "sol_rays_luminance";
+    let null = std::ptr::null_mut();
+    let call = RayCall { function: F, quantity: Quantity::Luminance };
+    // SAFETY: forwarded from the caller's contract.
+    guard(F, || unsafe { compute(call, scene, rays, n_rays, options, [cd_out, std_error_out, null, null]) })
 }
 
-/// The C names of one ray function's arguments, for its messages.
-struct RayCall {
-    function: &'static str,
-    count: &'static str,
-    output: &'static str,
-}
-
-/// The body both ray functions share: validate and copy the arguments, run `compute` on the
-/// prepared scene, write (value, standard error) per ray.
+/// `sol_sensors_compute` with the cache's error stated: with `options->cache` set, also traces
+/// `options->cache_validation_sensors` randomly drawn sensors without the cache and writes each
+/// sensor's expected cache error (`cache_bias_out`, lux, positive = reads high) and its standard
+/// uncertainty (`cache_bias_std_error_out`, lux); how they are formed is in the docs of
+/// `cache::sensors` (BENCHMARKS.md §9). Without a cache both are 0 (path tracing has no cache
+/// bias). Either output may be NULL. Returns as `sol_sensors_compute`, and
+/// `SOL_STATUS_SCENE_MISMATCH` for a cache of another scene.
 ///
 /// # Safety
-/// As [`sol_sensors_compute`].
-#[allow(clippy::too_many_arguments)]
-unsafe fn compute_rays(
-    call: RayCall,
+/// As `sol_sensors_compute`; the two extra arrays NULL or valid for `n_sensors` doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sensors_compute_with_bias(
     scene: *mut SolScene,
     rays: *const f64,
     n_sensors: usize,
     options: *const SolSensorOptions,
     lux_out: *mut f64,
     std_error_out: *mut f64,
-    compute: impl FnOnce(&PreparedScene, &[Sensor], &SensorOptions) -> crate::error::Result<Vec<(f64, f64)>>,
+    cache_bias_out: *mut f64,
+    cache_bias_std_error_out: *mut f64,
 ) -> SolStatus {
-    let RayCall { function: f, count, output } = call;
-    guard(f, || {
-        // SAFETY: the caller passes NULL or a live handle.
-        let scene = unsafe { super::scene::scene_arg(f, scene) }?;
-        let n_values = n_sensors
-            .checked_mul(6)
-            .ok_or_else(|| FfiError::invalid(f, format!("{count} ({n_sensors}) is too large")))?;
-        check_doubles(f, "rays", rays, n_values)?;
-        check_doubles(f, output, lux_out, n_sensors)?;
-        if !std_error_out.is_null() {
-            check_doubles(f, "std_error_out", std_error_out, n_sensors)?;
-        }
-        let options = if options.is_null() {
-            SensorOptions::default()
-        } else {
-            if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
-                return Err(FfiError::invalid(f, "argument 'options' is not aligned"));
-            }
-            // Read the `size` field alone first: a caller's older struct may be shorter than ours.
-            // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
-            let size = unsafe { options.cast::<u32>().read() };
-            if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
-                return Err(FfiError::invalid(
-                    f,
-                    format!(
-                        "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
-                         bytes (initialise it with sol_sensor_options_default)"
-                    ),
-                ));
-            }
-            // An older caller's struct is shorter: copy the bytes it has over our defaults.
-            let mut ours = SolSensorOptions::default();
-            let n = (size as usize).min(std::mem::size_of::<SolSensorOptions>());
-            // SAFETY: the caller's struct holds at least `size` >= n bytes; ours holds n.
-            unsafe {
-                std::ptr::copy_nonoverlapping(
-                    options.cast::<u8>(),
-                    (&mut ours as *mut SolSensorOptions).cast::<u8>(),
-                    n,
-                )
-            };
-            ours.size = size;
-            ours.to_options(f)?
-        };
-        if n_sensors == 0 {
-            return Ok(());
-        }
-        // Copy and validate the borrowed input before any computation.
-        // SAFETY: checked non-NULL, aligned and sized above; valid for reads by contract.
-        let values = unsafe { std::slice::from_raw_parts(rays, n_values) };
-        let mut sensors = Vec::with_capacity(n_sensors);
-        for (i, r) in values.chunks_exact(6).enumerate() {
-            const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
-            if let Some(k) = r.iter().position(|v| !v.is_finite()) {
-                return Err(FfiError::invalid(
-                    f,
-                    format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
-                ));
-            }
-            let direction = DVec3::new(r[3], r[4], r[5]);
-            if direction.length_squared() == 0.0 || !direction.length().is_finite() {
-                return Err(FfiError::invalid(
-                    f,
-                    format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
-                ));
-            }
-            sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
-        }
-        let prepared = scene.prepared();
-        let results = compute(&prepared, &sensors, &options).map_err(|e| FfiError::from_error(f, e))?;
-        if results.len() != n_sensors {
-            return Err(FfiError::new(
-                super::status::SOL_STATUS_PANIC,
-                format!("{f}: internal error: {} results for {n_sensors} sensors", results.len()),
+    const F: &str = "sol_sensors_compute_with_bias";
+    let outs = [lux_out, std_error_out, cache_bias_out, cache_bias_std_error_out];
+    let call = RayCall { function: F, quantity: Quantity::Illuminance };
+    // SAFETY: forwarded from the caller's contract.
+    guard(F, || unsafe { compute(call, scene, rays, n_sensors, options, outs) })
+}
+
+/// Sensor rays (`x y z dx dy dz` each) as sensors, every value checked.
+///
+/// # Safety
+/// `rays` NULL or valid for `n_sensors × 6` doubles.
+pub(crate) unsafe fn sensors_arg(f: &str, rays: *const f64, n_sensors: usize) -> Result<Vec<Sensor>, FfiError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "dx", "dy", "dz"];
+    let n_values = n_sensors
+        .checked_mul(6)
+        .ok_or_else(|| FfiError::invalid(f, format!("the count ({n_sensors}) is too large")))?;
+    check_doubles(f, "rays", rays, n_values)?;
+    if n_sensors == 0 {
+        return Ok(Vec::new());
+    }
+    // SAFETY: checked non-NULL, aligned and sized above; valid for reads by contract.
+    let values = unsafe { std::slice::from_raw_parts(rays, n_values) };
+    let mut sensors = Vec::with_capacity(n_sensors);
+    for (i, r) in values.chunks_exact(6).enumerate() {
+        if let Some(k) = r.iter().position(|v| !v.is_finite()) {
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}] ({} of sensor {i}) is {}: values must be finite", i * 6 + k, NAMES[k], r[k]),
             ));
         }
-        for (i, r) in results.iter().enumerate() {
-            // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no reference
-            // that could alias `rays` (already copied).
-            unsafe {
-                lux_out.add(i).write(r.0);
-                if !std_error_out.is_null() {
-                    std_error_out.add(i).write(r.1);
-                }
+        let direction = DVec3::new(r[3], r[4], r[5]);
+        if direction.length_squared() == 0.0 || !direction.length().is_finite() {
+            return Err(FfiError::invalid(
+                f,
+                format!("rays[{}..{}] (direction of sensor {i}) is zero or unusable", i * 6 + 3, i * 6 + 6),
+            ));
+        }
+        sensors.push(Sensor { position: DVec3::new(r[0], r[1], r[2]), direction });
+    }
+    Ok(sensors)
+}
+
+/// The caller's options, copied up to its `size` (an older, shorter struct keeps our defaults
+/// for the fields it lacks), or the defaults for NULL.
+///
+/// # Safety
+/// `options` NULL or valid for reads of its `size` bytes.
+unsafe fn options_arg(f: &str, options: *const SolSensorOptions) -> Result<SolSensorOptions, FfiError> {
+    if options.is_null() {
+        return Ok(SolSensorOptions::default());
+    }
+    if !(options as usize).is_multiple_of(std::mem::align_of::<SolSensorOptions>()) {
+        return Err(FfiError::invalid(f, "argument 'options' is not aligned"));
+    }
+    // Read the `size` field alone first: a caller's older struct may be shorter than ours.
+    // SAFETY: non-NULL, aligned, and every version starts with `uint32_t size`.
+    let size = unsafe { options.cast::<u32>().read() };
+    if (size as usize) < SENSOR_OPTIONS_V1_SIZE {
+        return Err(FfiError::invalid(
+            f,
+            format!(
+                "options->size is {size} but SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} \
+                 bytes (initialise it with sol_sensor_options_default)"
+            ),
+        ));
+    }
+    let mut o = SolSensorOptions::default();
+    let n = (size as usize).min(std::mem::size_of::<SolSensorOptions>());
+    // SAFETY: the caller's struct holds `size` >= n bytes; ours holds n; they do not overlap.
+    unsafe { std::ptr::copy_nonoverlapping(options.cast::<u8>(), (&mut o as *mut SolSensorOptions).cast::<u8>(), n) };
+    Ok(o)
+}
+
+/// What a ray function computes.
+#[derive(Clone, Copy, PartialEq)]
+enum Quantity {
+    Illuminance,
+    Luminance,
+}
+
+/// The C function being served, for messages and argument names.
+struct RayCall {
+    function: &'static str,
+    quantity: Quantity,
+}
+
+/// The body of the ray functions: `outs` = value (lux or cd/m²), standard error, cache bias, its
+/// error.
+///
+/// # Safety
+/// As `sol_sensors_compute_with_bias`.
+unsafe fn compute(
+    call: RayCall,
+    scene: *mut SolScene,
+    rays: *const f64,
+    n_sensors: usize,
+    options: *const SolSensorOptions,
+    outs: [*mut f64; 4],
+) -> Result<(), FfiError> {
+    let f = call.function;
+    let luminance = call.quantity == Quantity::Luminance;
+    // SAFETY: the caller passes NULL or a live handle.
+    let scene = unsafe { super::scene::scene_arg(f, scene) }?;
+    check_doubles(f, "rays", rays, n_sensors.saturating_mul(6))?;
+    check_doubles(f, if luminance { "cd_out" } else { "lux_out" }, outs[0], n_sensors)?;
+    for (k, name) in [(1, "std_error_out"), (2, "cache_bias_out"), (3, "cache_bias_std_error_out")] {
+        if !outs[k].is_null() {
+            check_doubles(f, name, outs[k], n_sensors)?;
+        }
+    }
+    // SAFETY: forwarded.
+    let raw = unsafe { options_arg(f, options) }?;
+    let options = raw.to_options(f)?;
+    let cache = if raw.cache.is_null() {
+        None
+    } else if luminance {
+        return Err(FfiError::invalid(f, "options->cache must be NULL: a cache holds irradiance, not luminance"));
+    } else {
+        // SAFETY: a live cache handle by contract (checked against the registry).
+        Some(unsafe { cache_arg(f, "options->cache", raw.cache) }?)
+    };
+    if n_sensors == 0 {
+        return Ok(());
+    }
+    // SAFETY: forwarded.
+    let sensors = unsafe { sensors_arg(f, rays, n_sensors) }?;
+    let prepared = scene.prepared();
+    let want_bias = !outs[2].is_null() || !outs[3].is_null();
+    let results: Vec<(SensorResult, f64, f64)> = match cache {
+        None if luminance => compute_luminance(&prepared, &sensors, &options)
+            .map_err(|e| FfiError::from_error(f, e))?
+            .into_iter()
+            .map(|r| {
+                let v = SensorResult { irradiance: r.radiance, lux: r.luminance, std_error_lux: r.std_error, samples: r.samples };
+                (v, 0.0, 0.0)
+            })
+            .collect(),
+        None => compute_sensors(&prepared, &sensors, &options)
+            .map_err(|e| FfiError::from_error(f, e))?
+            .into_iter()
+            .map(|r| (r, 0.0, 0.0))
+            .collect(),
+        Some(c) => {
+            let fp = scene_fingerprint(&scene.read());
+            if want_bias {
+                let nv = if raw.cache_validation_sensors == 0 {
+                    DEFAULT_CACHE_VALIDATION_SENSORS
+                } else {
+                    raw.cache_validation_sensors
+                };
+                compute_sensors_cached(&prepared, fp, &c.cache, &sensors, &options, nv as usize)
+                    .map_err(|e| FfiError::from_error(f, e))?
+                    .0
+                    .into_iter()
+                    .map(|r| (r.result, r.cache_bias, r.cache_bias_std_error))
+                    .collect()
+            } else {
+                cached_sensor_values(&prepared, fp, &c.cache, &sensors, &options)
+                    .map_err(|e| FfiError::from_error(f, e))?
+                    .into_iter()
+                    .map(|r| (r, 0.0, 0.0))
+                    .collect()
             }
         }
-        Ok(())
-    })
+    };
+    if results.len() != n_sensors {
+        return Err(FfiError::new(
+            super::status::SOL_STATUS_PANIC,
+            format!("{f}: internal error: {} results for {n_sensors} sensors", results.len()),
+        ));
+    }
+    for (i, (r, bias, bias_se)) in results.iter().enumerate() {
+        let values = [r.lux, r.std_error_lux, *bias, *bias_se];
+        for (out, v) in outs.iter().zip(values) {
+            if !out.is_null() {
+                // SAFETY: checked non-NULL, aligned and sized; element-wise writes make no
+                // reference that could alias `rays` (already copied).
+                unsafe { out.add(i).write(v) };
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -377,14 +479,17 @@ mod tests {
 
     #[test]
     fn options_layout_and_defaults() {
-        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 56);
+        assert_eq!(std::mem::size_of::<SolSensorOptions>(), 64);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, engine), 48);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, cache_validation_sensors), 52);
+        assert_eq!(std::mem::offset_of!(SolSensorOptions, cache), 56);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, target_error), 8);
         assert_eq!(std::mem::offset_of!(SolSensorOptions, use_portals), 44);
-        assert_eq!(std::mem::offset_of!(SolSensorOptions, engine), 48);
         let mut o = std::mem::MaybeUninit::<SolSensorOptions>::uninit();
         unsafe { sol_sensor_options_default(o.as_mut_ptr()) };
         let o = unsafe { o.assume_init() };
-        assert_eq!(o.size, 56);
+        assert_eq!(o.size, 64);
+        assert!(o.cache.is_null());
         assert_eq!(o.engine, SOL_ENGINE_CPU);
         assert_eq!(o.max_diffuse_bounces, u32::MAX);
         assert_eq!(o.use_portals, 1);
@@ -412,11 +517,10 @@ mod tests {
             assert!(e.message.contains(expect), "{} / {expect}", e.message);
         }
         // Larger sizes (a newer header) are accepted.
-        assert!(SolSensorOptions { size: 64, ..d }.to_options("f").is_ok());
-        // The engine is read from callers that have it; a v1 (48-byte) caller gets the CPU.
+        assert!(SolSensorOptions { size: 80, ..d }.to_options("f").is_ok());
+        assert!(SolSensorOptions { size: 48, ..d }.to_options("f").is_ok());
         let gpu = SolSensorOptions { engine: SOL_ENGINE_GPU, ..d };
         assert_eq!(gpu.to_options("f").unwrap().engine, crate::gpu::Engine::Gpu);
-        assert_eq!(SolSensorOptions { size: 48, ..gpu }.to_options("f").unwrap().engine, crate::gpu::Engine::Cpu);
         let o =
             SolSensorOptions { time_budget_s: 1.5, target_error: 0.01, max_diffuse_bounces: 2, use_portals: 0, ..d }
                 .to_options("f")

@@ -33,6 +33,8 @@ pub const SOL_STATUS_PANIC: SolStatus = 8;
 /// (shader validation, out of memory, a buffer over the adapter's limits) or a lost device. The
 /// message names the adapter and what failed; the library and its handles stay usable.
 pub const SOL_STATUS_GPU_ERROR: SolStatus = 9;
+/// Saved state (an irradiance cache file) was built for another scene than the one given.
+pub const SOL_STATUS_SCENE_MISMATCH: SolStatus = 10;
 
 /// Map the crate's error kinds to status codes.
 pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
@@ -43,6 +45,7 @@ pub(crate) fn status_of_kind(kind: ErrorKind) -> SolStatus {
         ErrorKind::Unsupported => SOL_STATUS_UNSUPPORTED,
         ErrorKind::Cancelled => SOL_STATUS_CANCELLED,
         ErrorKind::Gpu => SOL_STATUS_GPU_ERROR,
+        ErrorKind::SceneMismatch => SOL_STATUS_SCENE_MISMATCH,
     }
 }
 
@@ -59,6 +62,7 @@ pub(crate) fn status_name(status: SolStatus) -> &'static std::ffi::CStr {
         SOL_STATUS_BUFFER_TOO_SMALL => c"SOL_STATUS_BUFFER_TOO_SMALL",
         SOL_STATUS_PANIC => c"SOL_STATUS_PANIC",
         SOL_STATUS_GPU_ERROR => c"SOL_STATUS_GPU_ERROR",
+        SOL_STATUS_SCENE_MISMATCH => c"SOL_STATUS_SCENE_MISMATCH",
         _ => c"unknown status",
     }
 }

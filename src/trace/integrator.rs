@@ -135,6 +135,58 @@ impl SkyResponse for SceneSky<'_> {
     fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
 }
 
+/// Indirect irradiance read from an irradiance cache (`cache`): a path that reaches a diffuse
+/// surface after its first diffuse bounce takes that surface's direct light plus ρ/π × this
+/// value instead of continuing, or continues as usual where it returns None (a miss).
+pub trait IndirectLookup: Sync {
+    /// Indirect irradiance (W/m² RGB) at `p` with normal `n` (scene frame), None on a miss.
+    fn indirect(&self, p: Vec3, n: Vec3) -> Option<Vec3>;
+}
+
+/// No light from escaped rays: a cache's gather ray leaves sky seen straight from its origin to
+/// the explicit sky sampling of that origin's direct part (see [`Tracer::gather_first`]).
+struct DarkSky;
+
+impl SkyResponse for DarkSky {
+    const SCENE_SOURCES: bool = true;
+
+    #[inline]
+    fn radiance(&self, _dir: Vec3, _indirect: bool) -> Vec3 {
+        Vec3::ZERO
+    }
+
+    #[inline]
+    fn record(&mut self, _dir: Vec3, _contribution: Vec3, _direct: bool) {}
+}
+
+/// The first diffusely scattering surface met by an irradiance cache's gather ray (through glass
+/// and specular events), with the path's throughput to it.
+pub struct GatherVertex {
+    v: Vertex,
+    throughput: Vec3,
+    depth: u32,
+    /// Distance from the gather origin to the first surface met (glass included).
+    pub first_distance: f32,
+}
+
+impl GatherVertex {
+    /// Where the surface is (scene frame).
+    pub fn position(&self) -> Vec3 {
+        self.v.p
+    }
+
+    /// Its normal, turned toward the side the ray came from.
+    pub fn normal(&self) -> Vec3 {
+        self.v.n
+    }
+
+    /// Throughput × diffuse reflectance / π: what multiplies the surface's indirect irradiance to
+    /// give the radiance it sends back along the gather ray (its diffuse indirect part).
+    pub fn diffuse_factor(&self) -> Vec3 {
+        self.throughput * self.v.lobes.diffuse_reflect / PI
+    }
+}
+
 /// A surface point where a normal material scatters.
 struct Vertex {
     p: Vec3,
@@ -207,6 +259,8 @@ pub struct Tracer<'a> {
     patch_depth: u32,
     /// Pre-traced sun landings for the sunlit-patch strategy (a renderer's pass), if any.
     landings: Option<&'a SunLandings>,
+    /// An irradiance cache that ends paths at their second diffuse vertex, if any.
+    cache: Option<&'a dyn IndirectLookup>,
 }
 
 /// Where sunlight through the portals lands, traced once per pass for every pixel of it: the
@@ -316,7 +370,16 @@ impl<'a> Tracer<'a> {
         let portal_fraction = if portals { 0.6 } else { 0.0 };
         let indirect_portal_fraction = if portals { 0.1 } else { 0.0 };
         let patch_depth = settings.sunlit_patch_depth;
-        Tracer { scene, settings, sky, portal_fraction, indirect_portal_fraction, patch_depth, landings: None }
+        Tracer {
+            scene,
+            settings,
+            sky,
+            portal_fraction,
+            indirect_portal_fraction,
+            patch_depth,
+            landings: None,
+            cache: None,
+        }
     }
 
     /// Irradiance (W/m² RGB) at `p` (scene frame) on a surface facing `n`, one sample: RADIANCE's
@@ -346,6 +409,47 @@ impl<'a> Tracer<'a> {
     /// few pixels too rarely for a stable image.
     pub fn radiance_sample_without_visible_suns(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
         self.primary(origin, dir, sampler, false)
+    }
+
+    /// An irradiance cache's gather ray from `origin` along `dir`: emission met on the way (glow
+    /// surfaces; sky and `light` sources are left to the explicit sampling of direct light), and the
+    /// first diffusely scattering surface, if any.
+    pub fn gather_first(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> (Vec3, Option<GatherVertex>) {
+        let mut l = Vec3::ZERO;
+        let mut throughput = Vec3::ONE;
+        let mut depth = 1;
+        let first = self.scene.accel.intersect(origin, dir, f32::INFINITY).map_or(f32::INFINITY, |h| h.t);
+        match self.follow(
+            origin,
+            dir,
+            &mut throughput,
+            &mut l,
+            None,
+            true,
+            false,
+            false,
+            &mut depth,
+            sampler,
+            &mut DarkSky,
+        ) {
+            Next::Vertex(v) => (l, Some(GatherVertex { v, throughput, depth, first_distance: first })),
+            Next::Done => (l, None),
+        }
+    }
+
+    /// Radiance a gather vertex sends back along its ray from the sources (sun, sky, lights) by
+    /// explicit sampling at full weight, throughput applied. `self` must be a direct-only tracer.
+    pub fn gather_direct(&self, g: &GatherVertex, sampler: &mut Sampler) -> Vec3 {
+        debug_assert!(self.settings.direct_only, "gather_direct needs a direct-only tracer");
+        let sky = &mut SceneSky(&self.scene.env);
+        g.throughput * self.direct(&g.v, true, false, false, g.throughput, sampler, sky, false)
+    }
+
+    /// Everything a gather vertex sends back along its ray, by unbiased path tracing from it
+    /// (the cache's fallback where no record covers the vertex). `self`: a full tracer.
+    pub fn gather_path(&self, g: GatherVertex, sampler: &mut Sampler) -> Vec3 {
+        let sky = &mut SceneSky(&self.scene.env);
+        self.from_vertex_with(g.v, g.throughput, sampler, 1, true, g.depth, false, sky)
     }
 
     fn primary(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler, visible_suns: bool) -> Vec3 {
@@ -392,8 +496,17 @@ impl<'a> Tracer<'a> {
         let mut at_sensor = sensor;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
+            if let Some(cache) = self.cache.filter(|_| diffuse >= 1 && ambient && v.lobes.has_diffuse()) {
+                if let Some(e) = cache.indirect(v.p, v.n) {
+                    // The surface's direct light (sky at full weight: no diffuse ray of its own
+                    // competes) plus its cached indirect light; the path ends here.
+                    l += throughput * self.direct(&v, true, false, at_sensor, throughput, sampler, sky, true);
+                    return l + throughput * v.lobes.diffuse_reflect / PI * e;
+                }
+            }
             let patch = self.patch_active(&v, diffuse);
-            l += throughput * self.direct(&v, ambient || s.direct_only, patch, at_sensor, throughput, sampler, sky);
+            l += throughput
+                * self.direct(&v, ambient || s.direct_only, patch, at_sensor, throughput, sampler, sky, false);
             // Choose one scattering event in proportion to its brightness.
             let w = event_weights(&v.lobes, ambient && !s.direct_only);
             let total: f32 = w.iter().sum();
@@ -744,6 +857,7 @@ impl<'a> Tracer<'a> {
         throughput: Vec3,
         sampler: &mut Sampler,
         sky_response: &mut R,
+        full_sky: bool,
     ) -> Vec3 {
         let scene = self.scene;
         let mut sum = Vec3::ZERO;
@@ -834,7 +948,7 @@ impl<'a> Tracer<'a> {
                         }
                         _ => sky.sample(u1, u2).0,
                     };
-                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response, full_sky) {
                         sum += c;
                     }
                 }
@@ -842,7 +956,7 @@ impl<'a> Tracer<'a> {
                     let portals = scene.portals.as_ref().expect("portal sky sampling implies portals");
                     let (u1, u2) = sampler.next_2d();
                     let dir = (portals.sample_point_2d(u1, u2) - v.p).normalize_or_zero();
-                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response) {
+                    if let Some(c) = self.sky_sample(v, dir, at_sensor, throughput, sky_response, full_sky) {
                         sum += c;
                     }
                 }
@@ -861,6 +975,7 @@ impl<'a> Tracer<'a> {
         at_sensor: bool,
         throughput: Vec3,
         sky_response: &mut R,
+        full_sky: bool,
     ) -> Option<Vec3> {
         let f = diffuse_cos(v, dir);
         if !(f.max_element() > 0.0) {
@@ -875,7 +990,7 @@ impl<'a> Tracer<'a> {
         let portal_pdf = self.portal_pdf(v.p, dir);
         let q = self.sky_pdf(dir, portal_pdf);
         // No diffuse continuation competes in a direct-only frame.
-        let p_b = if self.settings.direct_only { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
+        let p_b = if self.settings.direct_only || full_sky { 0.0 } else { self.diffuse_pdf(v, dir, portal_pdf) };
         if !(q + p_b > 0.0) {
             return None;
         }
@@ -1010,6 +1125,13 @@ impl<'a> Tracer<'a> {
             })
             .collect();
         Some(SunLandings { per_sun, drawn: count })
+    }
+
+    /// End paths at their second diffuse vertex with `cache`'s indirect irradiance there (see
+    /// [`IndirectLookup`]); the sensor's own vertex keeps every strategy of the path tracer.
+    pub fn with_cache(mut self, cache: Option<&'a dyn IndirectLookup>) -> Tracer<'a> {
+        self.cache = cache;
+        self
     }
 
     /// Use `set` for the sunlit-patch strategy instead of tracing each landing.

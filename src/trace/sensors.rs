@@ -171,7 +171,9 @@ pub fn compute_luminance(scene: &PreparedScene, rays: &[Sensor], options: &Senso
     let sums = refine(
         rays.len(),
         options,
-        cpu_samples(&tracer, &sensor_frame(scene, rays), options.seed, |t, p, d, s| t.radiance_sample(p, d, s)),
+        cpu_samples(&sensor_frame(scene, rays), |i, k, p, d| {
+            tracer.radiance_sample(p, d, &mut Sampler::new(options.seed, i as u32, k))
+        }),
     )?;
     Ok(sums
         .iter()
@@ -189,28 +191,31 @@ fn sensor_frame(scene: &PreparedScene, sensors: &[Sensor]) -> Vec<(glam::Vec3, g
     sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect()
 }
 
-fn compute_sensors_cpu(
+fn compute_sensors_cpu(scene: &PreparedScene, sensors: &[Sensor], options: &SensorOptions) -> Result<Vec<SensorResult>> {
+    let tracer = Tracer::new(scene, &options.trace);
+    compute_sensors_by(scene, sensors, options, |i, k, p, n| {
+        tracer.irradiance_sample(p, n, &mut Sampler::new(options.seed, i as u32, k))
+    })
+}
+
+/// [`compute_sensors`] on the CPU with another estimator: `sample(sensor, index, p, n)` returns
+/// one irradiance sample (W/m² RGB) of sensor `sensor` at `p` facing `n` (scene frame), and must
+/// depend only on its arguments (and the seed it captures) for results independent of threads.
+pub fn compute_sensors_by(
     scene: &PreparedScene,
     sensors: &[Sensor],
     options: &SensorOptions,
+    sample: impl Fn(usize, u32, glam::Vec3, glam::Vec3) -> glam::Vec3 + Sync,
 ) -> Result<Vec<SensorResult>> {
-    let tracer = Tracer::new(scene, &options.trace);
-    let frame = sensor_frame(scene, sensors);
-    let sums = refine(
-        sensors.len(),
-        options,
-        cpu_samples(&tracer, &frame, options.seed, |t, p, n, s| t.irradiance_sample(p, n, s)),
-    )?;
-    Ok(sensor_results(&sums))
+    validate_sensors(sensors)?;
+    Ok(sensor_results(&refine(sensors.len(), options, cpu_samples(&sensor_frame(scene, sensors), sample))?))
 }
 
-/// The CPU engine's `evaluate` for [`refine`]: `sample` traced in parallel over the planned
-/// points, each sample seeded by (seed, point, sample index).
+/// The CPU engine's `evaluate` for [`refine`]: `sample(point, index, p, d)` in parallel over the
+/// planned points and sample indices.
 fn cpu_samples<'a>(
-    tracer: &'a Tracer<'a>,
     frame: &'a [(glam::Vec3, glam::Vec3)],
-    seed: u32,
-    sample: impl Fn(&Tracer, glam::Vec3, glam::Vec3, &mut Sampler) -> glam::Vec3 + Sync + 'a,
+    sample: impl Fn(usize, u32, glam::Vec3, glam::Vec3) -> glam::Vec3 + Sync + 'a,
 ) -> impl FnMut(&[(usize, u32, u32)]) -> Result<Vec<[f64; 5]>> + 'a {
     move |plans| {
         Ok(plans
@@ -219,8 +224,7 @@ fn cpu_samples<'a>(
                 let mut sums = [0.0f64; 5];
                 let (p, n) = frame[i];
                 for k in 0..more {
-                    let mut sampler = Sampler::new(seed, i as u32, start + k);
-                    let e = sample(tracer, p, n, &mut sampler);
+                    let e = sample(i, start + k, p, n);
                     let e = [e.x as f64, e.y as f64, e.z as f64];
                     let lux = WHITE_EFFICACY
                         * (LUMINANCE_WEIGHTS[0] * e[0] + LUMINANCE_WEIGHTS[1] * e[1] + LUMINANCE_WEIGHTS[2] * e[2]);

@@ -188,7 +188,8 @@ static void test_analytic(const char *root, const char *tmp) {
 
     SolSensorOptions o;
     sol_sensor_options_default(&o);
-    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 56, "size %u", o.size);
+    CHECK(o.size == sizeof(SolSensorOptions) && sizeof(SolSensorOptions) == 64 && o.cache == NULL, "size %u", o.size);
+    CHECK(o.engine == SOL_ENGINE_CPU && o.cache_validation_sensors == 24, "engine %u", o.engine);
     CHECK(o.max_diffuse_bounces == 0xFFFFFFFFu && o.use_portals == 1, "defaults");
     CHECK(o.engine == SOL_ENGINE_CPU, "default engine %u", o.engine);
     o.target_error = 0.005;

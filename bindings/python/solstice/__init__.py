@@ -19,6 +19,8 @@ or solstice.dll), else a copy inside this package, else the source checkout's
 from . import host
 from ._core import (
     AnnualResult,
+    Cache,
+    CachedSensors,
     FrameInfo,
     Glare,
     Luminance,
@@ -42,6 +44,7 @@ from ._ffi import (
     GpuError,
     PanicError,
     ParseError,
+    SceneMismatchError,
     SolsticeError,
     SolsticeIOError,
     UnsupportedError,
@@ -51,6 +54,8 @@ from ._ffi import lib as _lib
 __all__ = [
     "ABI_MAJOR",
     "AnnualResult",
+    "Cache",
+    "CachedSensors",
     "BufferTooSmallError",
     "CancelledError",
     "ClosedError",
@@ -62,6 +67,7 @@ __all__ = [
     "Luminance",
     "NullArgumentError",
     "PanicError",
+    "SceneMismatchError",
     "ParseError",
     "RegionResult",
     "Scene",

@@ -6,6 +6,7 @@
 
 mod annual;
 mod args;
+mod cache;
 mod demo;
 mod glare;
 mod progressive;
@@ -45,6 +46,16 @@ USAGE:
       direct-source heuristics (-aa -ar -as -av -aw -dt -dc -dj -ds -dr -dp -ss -h) are
       accepted and ignored: Solstice computes without those approximations (planar mirrors
       always give each sun a virtual image, as -dr 1 does).
+      --cache FILE|auto   read indirect light from an irradiance cache (solstice cache build), or
+                          build one for these sensors ('auto'; -aa -ar -ad --bounces then set it);
+                          the cache's bias is measured on --validation N sensors (default 24)
+                          traced without it and printed on standard error
+      --errors            add columns: standard error, cache bias, cache bias standard error (lux)
+  solstice cache build [settings] SCENE_FILE... [--points GRID] [--view VIEWFILE]... -o FILE
+      an irradiance cache (records at what the sensors and views see and down their bounce tree,
+      irradiance in reverse bounce order): -aa X accuracy (0.15), -ar N radius resolution (256),
+      -ad N hemisphere samples of a first-level record (512), --bounces N cached levels (4),
+      --placement-rays N, --view-resolution N, --seed N, --threads N, path tracing settings as above
   solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
   solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
   solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER
@@ -95,6 +106,7 @@ fn run(args: &[String]) -> Result<()> {
             print!("{}", solstice::gpu::engine_info());
             Ok(())
         }
+        Some("cache") => cache::cmd_cache(&args[1..]),
         Some("sky") => cmd_sky(&args[1..]),
         Some("demo") => demo::cmd_demo(&args[1..]),
         Some("bench") => cmd_bench(&args[1..]),

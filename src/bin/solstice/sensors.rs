@@ -2,6 +2,10 @@
 //! rays (rtrace -ov without -I).
 
 use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
+use crate::cache::{build_and_report, cache_option};
+use solstice::cache::fingerprint::scene_fingerprint;
+use solstice::cache::sensors::compute_sensors_cached;
+use solstice::cache::{CacheOptions, file};
 use solstice::error::{Error, Result};
 use solstice::points::parse_points;
 use solstice::trace::PreparedScene;
@@ -18,6 +22,10 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let mut luminance = false;
     let mut stats = false;
     let mut threads: Option<usize> = None;
+    let mut cache_arg: Option<String> = None;
+    let mut errors = false;
+    let mut validation = 24usize;
+    let mut cache_options = CacheOptions::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -26,6 +34,9 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
             "--irradiance" => irradiance = true,
             "--luminance" => luminance = true,
             "--stats" => stats = true,
+            "--cache" => cache_arg = Some(o.value(a)?.to_string()),
+            "--errors" => errors = true,
+            "--validation" => validation = o.number(a, "a sensor count")?,
             "--target-error" => options.target_error = o.positive(a)?,
             "--time" => options.time_budget = Some(Duration::from_secs_f64(o.positive(a)?)),
             "--seed" => options.seed = o.number(a, "an integer seed")?,
@@ -33,6 +44,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "-ad" => options.min_samples = o.number::<u32>(a, "an integer")?.max(2),
             "-I" | "-I+" | "-h" | "-h-" | "-h+" => {}
+            _ if cache_option(&mut o, &mut cache_options)? => {}
             _ if trace_option(&mut o, &mut options.trace)? || ignored_radiance_option(&mut o)? => {}
             _ if a.starts_with('-') && a.len() > 1 => {
                 return Err(Error::invalid(format!("unknown option '{a}' for 'solstice sensors'")));
@@ -59,20 +71,51 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let t1 = Instant::now();
     let prepared = PreparedScene::new(&scene);
     let t2 = Instant::now();
-    // Per point: (RGB mean, lux or cd/m², its standard error, samples).
-    let results: Vec<([f64; 3], f64, f64, u32)> = if luminance {
-        compute_luminance(&prepared, &sensors, &options)?
-            .into_iter()
-            .map(|r| (r.radiance, r.luminance, r.std_error, r.samples))
-            .collect()
-    } else {
-        compute_sensors(&prepared, &sensors, &options)?
-            .into_iter()
-            .map(|r| (r.irradiance, r.lux, r.std_error_lux, r.samples))
-            .collect()
+    // Per sensor: result, cache bias and its standard error (0 without a cache).
+    let rows: Vec<(solstice::trace::sensors::SensorResult, f64, f64)> = match cache_arg.as_deref() {
+        // Luminance along rays: the row's "irradiance" and "lux" hold radiance and cd/m².
+        _ if luminance => {
+            if cache_arg.is_some() {
+                return Err(Error::invalid("--luminance and --cache: a cache holds irradiance, not luminance"));
+            }
+            compute_luminance(&prepared, &sensors, &options)?
+                .into_iter()
+                .map(|r| {
+                    let v = solstice::trace::sensors::SensorResult {
+                        irradiance: r.radiance,
+                        lux: r.luminance,
+                        std_error_lux: r.std_error,
+                        samples: r.samples,
+                    };
+                    (v, 0.0, 0.0)
+                })
+                .collect()
+        }
+        None => compute_sensors(&prepared, &sensors, &options)?.into_iter().map(|r| (r, 0.0, 0.0)).collect(),
+        Some(c) => {
+            let fp = scene_fingerprint(&scene);
+            let cache = if c == "auto" {
+                cache_options.trace = options.trace.clone();
+                build_and_report(&scene, &prepared, &sensors, &[], &cache_options)?
+            } else {
+                file::load(std::path::Path::new(c), Some(fp))?
+            };
+            let (res, v) = compute_sensors_cached(&prepared, fp, &cache, &sensors, &options, validation)?;
+            eprintln!(
+                "solstice: cache bias {:+.2} % (standard error {:.2} %, per-sensor scatter {:.2} %) from {} of {} \
+                 validation sensors traced without the cache",
+                100.0 * v.relative_bias,
+                100.0 * v.relative_bias_std_error,
+                100.0 * v.relative_scatter,
+                v.used,
+                v.drawn
+            );
+            res.into_iter().map(|r| (r.result, r.cache_bias, r.cache_bias_std_error)).collect()
+        }
     };
+    let results: Vec<_> = rows.iter().map(|r| r.0.clone()).collect();
     if stats {
-        let samples: u64 = results.iter().map(|r| r.3 as u64).sum();
+        let samples: u64 = results.iter().map(|r| r.samples as u64).sum();
         eprintln!(
             "solstice: {} triangles, {} meshes; read {:.3} s, prepare {:.3} s, trace {:.3} s, {} samples, engine {:?}",
             scene.triangle_count(),
@@ -85,10 +128,16 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         );
     }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for (rgb, value, std_error, samples) in &results {
-        let line =
-            if irradiance { format!("{:.6e}\t{:.6e}\t{:.6e}", rgb[0], rgb[1], rgb[2]) } else { format!("{value:.6}") };
-        if stats { writeln!(out, "{line}\t{std_error:.6}\t{samples}") } else { writeln!(out, "{line}") }
+    for (r, bias, bias_se) in &rows {
+        let mut line = if irradiance {
+            format!("{:.6e}\t{:.6e}\t{:.6e}", r.irradiance[0], r.irradiance[1], r.irradiance[2])
+        } else {
+            format!("{:.6}", r.lux)
+        };
+        if errors {
+            line = format!("{line}\t{:.6}\t{bias:.6}\t{bias_se:.6}", r.std_error_lux);
+        }
+        if stats { writeln!(out, "{line}\t{:.6}\t{}", r.std_error_lux, r.samples) } else { writeln!(out, "{line}") }
             .map_err(|e| Error::io(format!("standard output: {e}")))?;
     }
     Ok(())
