@@ -19,6 +19,8 @@ namespace Solstice
         Panic = 8,
         /// <summary>The GPU engine failed or has no adapter (since ABI 1.4); the message says why.</summary>
         GpuError = 9,
+        /// <summary>A saved irradiance cache belongs to another scene (since ABI 1.5).</summary>
+        SceneMismatch = 10,
     }
 
     /// <summary>A Solstice call failed. <see cref="Status"/> is the library's status,

@@ -25,7 +25,8 @@ namespace Solstice
         public byte use_portals;
         public byte reserved0, reserved1, reserved2;
         public uint engine; // since ABI 1.4: SOL_ENGINE_*
-        private uint padding; // the C struct's alignment (56 bytes)
+        public uint cache_validation_sensors; // since ABI 1.5
+        public IntPtr cache; // const SolCache*, NULL: path tracing (not wrapped here yet)
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -173,16 +174,16 @@ namespace Solstice
         internal const string Lib = "solstice";
         private const CallingConvention C = CallingConvention.Cdecl;
 
-        /// <summary>The struct sizes of solstice.h (ABI 1.4: SolRegionResult and SolGlare grew in
-        /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4 from 48); a mismatch means this file
-        /// is wrong.</summary>
+        /// <summary>The struct sizes of solstice.h (ABI 1.5: SolRegionResult and SolGlare grew in
+        /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64); a mismatch means
+        /// this file is wrong.</summary>
         internal static readonly Type[] V1Structs =
         {
             typeof(SolSensorOptions), typeof(SolView), typeof(SolSessionOptions), typeof(SolFrameInfo),
             typeof(SolRegion), typeof(SolRegionResult), typeof(SolGlare), typeof(SolSky),
             typeof(SolAnnualOptions), typeof(SolAnnualMetrics),
         };
-        internal static readonly int[] V1Sizes = { 56, 128, 64, 32, 72, 64, 104, 80, 80, 64 };
+        internal static readonly int[] V1Sizes = { 64, 128, 64, 32, 72, 64, 104, 80, 80, 64 };
 
         // Mono resolves a P/Invoke when it JIT-compiles (or inlines) a method that calls it, and
         // remembers a failure. So the imports are called only through these non-inlined

@@ -364,8 +364,9 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The struct sizes of the header (ABI 1.4: SolRegionResult and SolGlare grew in 1.3 from 32 and
-# 96 bytes, SolSensorOptions in 1.4 from 48); a mismatch means this file and solstice.h disagree.
+# The struct sizes of the header (ABI 1.5: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64); a mismatch means this file and solstice.h
+# disagree.
 for _s, _n in (
     (SolSensorOptions, 64),
     (SolCacheOptions, 56),
