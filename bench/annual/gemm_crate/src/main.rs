@@ -42,20 +42,13 @@ fn main() {
     let sky = Matrix::from_vec(patches, hours, 3, s).unwrap();
     let threads = rayon::current_num_threads();
 
-    let mut t_solstice = Vec::new();
-    let mut reference = Vec::new();
-    for _ in 0..repeats {
-        let t = Instant::now();
-        let e = product::illuminance(&dc, &sky).unwrap();
-        t_solstice.push(t.elapsed().as_secs_f64());
-        reference = e.into_data();
-    }
-
     // What the crates get: the weighted lit columns, k = 3P rows (p, c) × lit hours, row-major.
     let crate_product = |gemm_call: &dyn Fn(&[f32], &[f32], &mut [f32], usize, usize, usize)| -> (f64, Vec<f32>) {
         let t = Instant::now();
         let sd = sky.data();
-        let lit: Vec<usize> = (0..hours).filter(|&h| (0..patches).any(|p| sd[(p * hours + h) * 3..][..3].iter().any(|&v| v != 0.0))).collect();
+        let lit: Vec<usize> = (0..hours)
+            .filter(|&h| (0..patches).any(|p| sd[(p * hours + h) * 3..][..3].iter().any(|&v| v != 0.0)))
+            .collect();
         let k = patches * 3;
         let mut b = vec![0f32; k * lit.len()];
         for p in 0..patches {
@@ -86,19 +79,31 @@ fn main() {
             0.0, 1.0, false, false, false, gemm::Parallelism::Rayon(threads),
         );
     };
-    let mut results = Vec::new();
-    for (name, f) in [("matrixmultiply", &mm as &dyn Fn(&[f32], &[f32], &mut [f32], usize, usize, usize)), ("gemm", &gm)] {
-        let mut times = Vec::new();
-        let mut worst = 0f64;
-        for _ in 0..repeats {
-            let (t, out) = crate_product(f);
-            times.push(t);
+    type Gemm<'a> = &'a dyn Fn(&[f32], &[f32], &mut [f32], usize, usize, usize);
+    let crates: [(&str, Gemm); 2] = [("matrixmultiply", &mm), ("gemm", &gm)];
+    // Interleaved rounds (Solstice, then each crate) so that a shared machine's load falls on all.
+    let mut t_solstice = Vec::new();
+    let mut t_crates = vec![Vec::new(); crates.len()];
+    let mut worst = vec![0f64; crates.len()];
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let reference = product::illuminance(&dc, &sky).unwrap().into_data();
+        t_solstice.push(t.elapsed().as_secs_f64());
+        for (i, (_, f)) in crates.iter().enumerate() {
+            let (t, out) = crate_product(*f);
+            t_crates[i].push(t);
             for (x, y) in out.iter().zip(&reference) {
-                worst = worst.max(((x - y).abs() / y.abs().max(1e-3)) as f64);
+                worst[i] = worst[i].max(((x - y).abs() / y.abs().max(1e-3)) as f64);
             }
         }
-        results.push(format!("\"{name}_s\": {:.4}, \"{name}_max_rel_diff\": {worst:.2e}", median(times)));
     }
+    let results: Vec<String> = crates
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| {
+            format!("\"{name}_s\": {:.4}, \"{name}_max_rel_diff\": {:.2e}", median(t_crates[i].clone()), worst[i])
+        })
+        .collect();
     println!(
         "{{\"sensors\": {sensors}, \"patches\": {patches}, \"hours\": {hours}, \"threads\": {threads}, \"repeats\": {repeats}, \"solstice_s\": {:.4}, {}}}",
         median(t_solstice),
