@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 3
+#define SOL_ABI_VERSION_MINOR 5
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -35,6 +35,21 @@
 #define SOL_MATRIX_FLOAT 1
 
 #define SOL_MATRIX_DOUBLE 2
+
+/**
+ * The CPU engine (multi-core path tracer).
+ */
+#define SOL_ENGINE_CPU 0
+
+/**
+ * The GPU engine (wgpu compute on Vulkan, Metal or DX12; lavapipe included).
+ */
+#define SOL_ENGINE_GPU 1
+
+/**
+ * A discrete or integrated GPU when there is one, else the CPU engine.
+ */
+#define SOL_ENGINE_AUTO 2
 
 /**
  * Validation sensors a cached computation uses by default.
@@ -434,20 +449,25 @@ typedef struct SolSensorOptions {
      */
     uint8_t reserved[3];
     /**
-     * An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
-     * indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.3;
-     * callers compiled against an older header pass a 48-byte struct and get path tracing.
+     * Which engine traces: `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU` (fails with
+     * `SOL_STATUS_GPU_ERROR` naming what is missing when there is no GPU adapter; a CPU
+     * adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if
+     * there is one, else the CPU engine). Same seeds and options on either engine. Added in
+     * ABI 1.4; callers with the 48-byte struct get the CPU engine.
      */
-    const struct SolCache *cache;
+    uint32_t engine;
     /**
      * With a cache: how many sensors (drawn at random with `seed`) `sol_sensors_compute_with_bias`
-     * traces again without the cache to state the cache's bias; 0 = default (24).
+     * traces again without the cache to state the cache's bias; 0 = default (24). ABI 1.5.
      */
     uint32_t cache_validation_sensors;
     /**
-     * Must be zero.
+     * An irradiance cache (`sol_cache_build`/`sol_cache_load`) for this scene to read the
+     * indirect light from, or NULL for unbiased path tracing (the default). Added in ABI 1.5;
+     * callers compiled against an older header pass a smaller struct and get path tracing.
+     * Cached sensors are traced on the CPU engine.
      */
-    uint32_t reserved2;
+    const struct SolCache *cache;
 } SolSensorOptions;
 
 /**
@@ -585,10 +605,21 @@ typedef struct SolRegionResult {
     double tal;
     double tal_std_error;
     /**
-     * L_region / L_surround.
+     * L_region / L_surround: the first name of this figure, kept for compatibility (= 1/`crd`).
      */
     double contrast;
     double contrast_std_error;
+    /**
+     * Visual contrast CRv = L_high / L_low of the region and its surround (≥ 1). Since ABI 1.3:
+     * written only for callers whose `SolGlare` has `region_result_size` (see there).
+     */
+    double crv;
+    double crv_std_error;
+    /**
+     * Luminance ratio CRd = L_surround / L_task, the region being the task. Since ABI 1.3.
+     */
+    double crd;
+    double crd_std_error;
 } SolRegionResult;
 
 /**
@@ -639,6 +670,14 @@ typedef struct SolGlare {
      */
     uint32_t regions_capacity;
     uint32_t reserved;
+    /**
+     * Output (since ABI 1.3): the size of each `regions` element written, i.e. the
+     * `SolRegionResult` of the caller's version. A caller whose `SolGlare` is this size or larger
+     * gets `sizeof(SolRegionResult)` elements with CRv and CRd; an older, smaller `SolGlare`
+     * gets the 32-byte elements of ABI 1.0–1.2, so old binaries keep working.
+     */
+    uint32_t region_result_size;
+    uint32_t reserved2;
 } SolGlare;
 
 /**
@@ -736,9 +775,16 @@ typedef struct SolSky {
 #define SOL_STATUS_PANIC 8
 
 /**
+ * The GPU engine failed: no usable GPU adapter (`SOL_ENGINE_GPU` with none), a device error
+ * (shader validation, out of memory, a buffer over the adapter's limits) or a lost device. The
+ * message names the adapter and what failed; the library and its handles stay usable.
+ */
+#define SOL_STATUS_GPU_ERROR 9
+
+/**
  * Saved state (an irradiance cache file) was built for another scene than the one given.
  */
-#define SOL_STATUS_SCENE_MISMATCH 9
+#define SOL_STATUS_SCENE_MISMATCH 10
 
 #ifdef __cplusplus
 extern "C" {
@@ -767,6 +813,19 @@ const char *sol_version(void);
  * `buf` must be NULL or point to at least `len` writable bytes.
  */
 size_t sol_last_error(char *buf, size_t len);
+
+/**
+ * Copies a description of the engines into `buf` (at most `len` bytes including the NUL;
+ * longer text is truncated at a UTF-8 character boundary) and returns the text's full length in
+ * bytes, excluding the NUL, as `sol_last_error` does: call with NULL and 0 to size the buffer.
+ * The text has one line per GPU adapter found (name, type, backend, driver, limits), then
+ * `gpu: ...` (the adapter `SOL_ENGINE_GPU` uses, or why there is none) and `auto: ...`
+ * (`cpu`, or `gpu` and the adapter); `no GPU adapter` when there is none at all.
+ *
+ * # Safety
+ * `buf` must be NULL or point to at least `len` writable bytes.
+ */
+size_t sol_engine_info(char *buf, size_t len);
 
 /**
  * Reads an EPW or `.wea` weather file into `*out`. Errors name the file and line.
@@ -1155,6 +1214,30 @@ SolStatus sol_sensors_compute(struct SolScene *scene,
                               const struct SolSensorOptions *options,
                               double *lux_out,
                               double *std_error_out);
+
+/**
+ * Computes the luminance (cd/m²) seen along `n_rays` rays, as `rtrace -ov` without `-I` does:
+ * a point luminance meter at `x y z` looking along `dx dy dz` (surfaces, the sky through glass,
+ * the sun disc when the ray meets it). For luminance contrasts (CRv) and monitor checks.
+ *
+ * - `rays`: `n_rays × 6` doubles, as for `sol_sensors_compute` (origin and view direction).
+ * - `options`: NULL or initialised with `sol_sensor_options_default`; `target_error` is relative,
+ *   `absolute_error_lux` is read as the absolute target in cd/m². `engine` GPU and a `cache`
+ *   are refused (the GPU engine and the cache serve irradiance only); AUTO runs on the CPU.
+ * - `cd_out`: `n_rays` doubles receiving the luminance in cd/m².
+ * - `std_error_out`: NULL, or `n_rays` doubles receiving each result's standard error in cd/m².
+ *
+ * Outputs are written only on success; statuses as for `sol_sensors_compute`. Since ABI 1.3.
+ *
+ * # Safety
+ * As `sol_sensors_compute`.
+ */
+SolStatus sol_rays_luminance(struct SolScene *scene,
+                             const double *rays,
+                             size_t n_rays,
+                             const struct SolSensorOptions *options,
+                             double *cd_out,
+                             double *std_error_out);
 
 /**
  * `sol_sensors_compute` with the cache's error stated: with `options->cache` set, also traces

@@ -413,7 +413,12 @@ unsafe fn compute(
             .map_err(|e| FfiError::from_error(f, e))?
             .into_iter()
             .map(|r| {
-                let v = SensorResult { irradiance: r.radiance, lux: r.luminance, std_error_lux: r.std_error, samples: r.samples };
+                let v = SensorResult {
+                    irradiance: r.radiance,
+                    lux: r.luminance,
+                    std_error_lux: r.std_error,
+                    samples: r.samples,
+                };
                 (v, 0.0, 0.0)
             })
             .collect(),

@@ -110,6 +110,13 @@ fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
 }
 
 fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
+    // The CPU engine gives planar mirrors a virtual image of each sun (rtrace -dr 1) and sees the
+    // sun black after a mirror; without those images the GPU would lose the mirrored sunlight.
+    if !scene.mirrors.is_empty() && scene.env.suns().next().is_some() {
+        return Err(Error::gpu(
+            "planar mirrors with a sun: their virtual sources (rtrace -dr 1) are not on the GPU engine yet (use the CPU engine)",
+        ));
+    }
     let mut out = Vec::with_capacity(scene.materials.len());
     for m in &scene.materials {
         let who = format!("material '{}' ({})", m.name, m.origin);
@@ -140,6 +147,10 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
             Material::Glow(g) => {
                 r.head[0] = 6;
                 r.color = v4(g.radiance, 0.0);
+            }
+            // A GPU error, so that `auto` falls back to the CPU engine (which has them).
+            Material::Antimatter(_) => {
+                return Err(Error::gpu(format!("{who}: antimatter is not on the GPU engine yet (use the CPU engine)")));
             }
         }
         if m.patterns.len() > 2 {

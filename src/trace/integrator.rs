@@ -429,6 +429,7 @@ impl<'a> Tracer<'a> {
             false,
             false,
             &mut depth,
+            ClipState::default(), // a record is never inside antimatter (as sensors)
             sampler,
             &mut DarkSky,
         ) {

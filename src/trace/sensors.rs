@@ -191,7 +191,11 @@ fn sensor_frame(scene: &PreparedScene, sensors: &[Sensor]) -> Vec<(glam::Vec3, g
     sensors.iter().map(|s| (scene.accel.to_frame(s.position), s.direction.normalize().as_vec3())).collect()
 }
 
-fn compute_sensors_cpu(scene: &PreparedScene, sensors: &[Sensor], options: &SensorOptions) -> Result<Vec<SensorResult>> {
+fn compute_sensors_cpu(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    options: &SensorOptions,
+) -> Result<Vec<SensorResult>> {
     let tracer = Tracer::new(scene, &options.trace);
     compute_sensors_by(scene, sensors, options, |i, k, p, n| {
         tracer.irradiance_sample(p, n, &mut Sampler::new(options.seed, i as u32, k))
