@@ -187,8 +187,7 @@ fn sampler_matches_cpu() {
 fn broken_shader_is_an_error() {
     let Some(gpu) = gpu_or_skip("gpu broken shader") else { return };
     let source = Stage::SamplerCheck.source().replace("fn sampler_check(", "fn sampler_check(broken ");
-    let e =
-        solstice::gpu::sensors::pipeline(&gpu, Stage::SamplerCheck, &source).err().expect("a broken shader compiled");
+    let e = solstice::gpu::sensors::pipeline(&gpu, Stage::SamplerCheck, &source).expect_err("a broken shader compiled");
     println!("broken shader: {}", e.message);
     assert_eq!(e.kind, solstice::ErrorKind::Gpu);
     assert!(e.message.contains("shader error"), "{}", e.message);
@@ -199,7 +198,7 @@ fn broken_shader_is_an_error() {
 #[test]
 fn buffer_over_the_limit_is_an_error() {
     let Some(gpu) = gpu_or_skip("gpu buffer limit") else { return };
-    let too_big = gpu.limits.max_buffer_size.max(gpu.limits.max_storage_buffer_binding_size as u64) + 16;
+    let too_big = gpu.limits.max_buffer_size.max(gpu.limits.max_storage_buffer_binding_size) + 16;
     let e = gpu.check_buffer("a test buffer", too_big).unwrap_err();
     println!("buffer limit: {}", e.message);
     assert!(e.message.contains("over the adapter's limit"), "{}", e.message);

@@ -60,8 +60,7 @@ fn sensor_on_surface_and_1mm_above() {
     for (i, r) in res.iter().enumerate() {
         println!("surface sensor [{i}]: {:.1} ± {:.1} lux", r.lux, r.std_error_lux);
     }
-    for i in 0..4 {
-        let r = &res[i];
+    for (i, r) in res.iter().enumerate().take(4) {
         assert!(r.lux > 0.0);
         // Analytic: exact up to 0.1 % for the sun's disc average of cosθ and float accumulation.
         assert!((r.lux - e_up).abs() <= 0.001 * e_up + K * r.std_error_lux, "sensor {i}: {} vs {e_up}", r.lux);
@@ -149,8 +148,7 @@ fn coplanar_overlapping_polygons() {
         sensor_values.push(run(&prep, &sensors, &options(42, 0.003)));
     }
     for v in 1..3 {
-        for i in 0..3 {
-            let (a, b) = (&sensor_values[0][i], &sensor_values[v][i]);
+        for (i, (a, b)) in sensor_values[0].iter().zip(&sensor_values[v]).enumerate().take(3) {
             let se = (a.std_error_lux.powi(2) + b.std_error_lux.powi(2)).sqrt();
             println!("floor variant {v} sensor {i}: {:.1} vs single polygon {:.1} (± {se:.1})", b.lux, a.lux);
             assert!((a.lux - b.lux).abs() <= K * se, "variant {v} sensor {i}: {} vs {}", b.lux, a.lux);
@@ -455,8 +453,7 @@ fn translated_10km_same_illuminance() {
         let sensors: Vec<_> = pts.iter().map(|p| sensor((DVec3::from(*p) + off).into(), [0.0, 0.0, 1.0])).collect();
         out.push(run(&prep, &sensors, &options(47, 0.01)));
     }
-    for i in 0..pts.len() {
-        let (x, y) = (&out[0][i], &out[1][i]);
+    for (i, (x, y)) in out[0].iter().zip(&out[1]).enumerate().take(pts.len()) {
         let se = (x.std_error_lux.powi(2) + y.std_error_lux.powi(2)).sqrt();
         println!("room sensor [{i}]: {:.2} (10 km) vs {:.2} (origin) ± {se:.2}", y.lux, x.lux);
         assert!(x.lux > 10.0);

@@ -121,10 +121,10 @@ impl Coverage {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(list) = self.grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if list.iter().any(|&i| self.records[i as usize].weight(p, n, self.accuracy).is_some()) {
-                            return true;
-                        }
+                    if let Some(list) = self.grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz])
+                        && list.iter().any(|&i| self.records[i as usize].weight(p, n, self.accuracy).is_some())
+                    {
+                        return true;
                     }
                 }
             }

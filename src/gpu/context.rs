@@ -105,10 +105,10 @@ impl Gpu {
     pub fn open(choice: AdapterChoice) -> Result<Arc<Gpu>> {
         let slot = choice as usize;
         let mut open = OPEN.lock();
-        if let Some(g) = &open[slot] {
-            if g.lost.lock().is_none() {
-                return Ok(g.clone());
-            }
+        if let Some(g) = &open[slot]
+            && g.lost.lock().is_none()
+        {
+            return Ok(g.clone());
         }
         let g = Arc::new(Gpu::open_new(choice)?);
         open[slot] = Some(g.clone());
@@ -183,7 +183,7 @@ impl Gpu {
 
     /// Refuse a buffer of `bytes` that the adapter cannot hold or bind (before asking wgpu).
     pub fn check_buffer(&self, what: &str, bytes: u64) -> Result<()> {
-        let max_binding = self.limits.max_storage_buffer_binding_size as u64;
+        let max_binding = self.limits.max_storage_buffer_binding_size;
         let max = self.limits.max_buffer_size.min(max_binding);
         if bytes > max {
             return Err(Error::gpu(format!(

@@ -202,7 +202,7 @@ fn geometry(accel: &Accel, rec: &mut SceneRecords) -> Result<()> {
     }
     for inst in &accel.instances {
         let b = inst.blas as usize;
-        let n = glam::Mat3A::from(inst.normal_matrix);
+        let n = inst.normal_matrix;
         rec.instances.push(InstanceRecord {
             to_local: rows(inst.to_local.matrix3, inst.to_local.translation),
             normal_rows: rows(n, glam::Vec3A::ZERO),

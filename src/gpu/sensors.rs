@@ -178,7 +178,7 @@ impl<'g> SensorKernel<'g> {
     fn run_group(&self, group: &[(usize, [u32; 4])]) -> Result<Vec<Sums>> {
         let gpu = self.gpu;
         let bytes = (group.len() * 32) as u64;
-        let overflow = gpu.scoped("the sensor kernel", || {
+        gpu.scoped("the sensor kernel", || {
             for (d, batch) in group.chunks(CHUNKS_PER_DISPATCH).enumerate() {
                 let mut table: Vec<[u32; 4]> = Vec::with_capacity(batch.len() + 1);
                 table.push([(d * CHUNKS_PER_DISPATCH) as u32, 0, 0, 0]);
@@ -197,7 +197,6 @@ impl<'g> SensorKernel<'g> {
             enc.copy_buffer_to_buffer(&self.sums, 0, &self.readback, 0, bytes);
             gpu.queue.submit([enc.finish()]);
         })?;
-        let _ = overflow;
         let v4 = read_back(gpu, &self.readback, bytes, "the sensor kernel")?;
         let values: Vec<[f32; 8]> =
             v4.chunks(2).map(|c| [c[0][0], c[0][1], c[0][2], c[0][3], c[1][0], c[1][1], c[1][2], c[1][3]]).collect();

@@ -49,7 +49,7 @@ impl<'a> Lexer<'a> {
 
     fn rest_of_line(&mut self, continuation: bool) -> String {
         let mut s = String::new();
-        while let Some(c) = self.chars.next() {
+        for c in self.chars.by_ref() {
             if c == '\n' {
                 self.line += 1;
                 if continuation && s.ends_with('\\') {
@@ -277,7 +277,7 @@ impl<'s> RadReader<'s> {
                 }
             }
             "polygon" => {
-                if p.reals.len() < 9 || p.reals.len() % 3 != 0 {
+                if p.reals.len() < 9 || !p.reals.len().is_multiple_of(3) {
                     return Err(Error::parse(format!(
                         "{what} needs 3n real arguments with n >= 3, got {}",
                         p.reals.len()
@@ -388,6 +388,7 @@ impl<'s> RadReader<'s> {
         self.scene.resolve_material(modifier).map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn push_axis_shape(
         &mut self,
         p: &Primitive,

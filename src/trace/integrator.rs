@@ -336,7 +336,9 @@ struct SunLanding {
     sun: Option<Transmission>,
 }
 
-/// Result of following a ray until it scatters diffusely or ends.
+/// Result of following a ray until it scatters diffusely or ends. Made once per scattering
+/// event and matched at once: boxing the vertex would cost an allocation per bounce.
+#[allow(clippy::large_enum_variant)]
 enum Next {
     Vertex(Vertex),
     Done,
@@ -479,7 +481,8 @@ impl<'a> Tracer<'a> {
 
     /// Continue a path from vertex `v`. `sensor`: `v` is a sensor's virtual surface, so that sky
     /// seen from it through glass only is reported to `sky` as direct.
-    #[allow(clippy::too_many_arguments)]
+    // `from_vertex`: continuing from a vertex (not a conversion).
+    #[allow(clippy::too_many_arguments, clippy::wrong_self_convention)]
     fn from_vertex_with<R: SkyResponse>(
         &self,
         mut v: Vertex,
@@ -497,13 +500,13 @@ impl<'a> Tracer<'a> {
         let mut at_sensor = sensor;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            if let Some(cache) = self.cache.filter(|_| diffuse >= 1 && ambient && v.lobes.has_diffuse()) {
-                if let Some(e) = cache.indirect(v.p, v.n) {
-                    // The surface's direct light (sky at full weight: no diffuse ray of its own
-                    // competes) plus its cached indirect light; the path ends here.
-                    l += throughput * self.direct(&v, true, false, at_sensor, throughput, sampler, sky, true);
-                    return l + throughput * v.lobes.diffuse_reflect / PI * e;
-                }
+            if let Some(cache) = self.cache.filter(|_| diffuse >= 1 && ambient && v.lobes.has_diffuse())
+                && let Some(e) = cache.indirect(v.p, v.n)
+            {
+                // The surface's direct light (sky at full weight: no diffuse ray of its own
+                // competes) plus its cached indirect light; the path ends here.
+                l += throughput * self.direct(&v, true, false, at_sensor, throughput, sampler, sky, true);
+                return l + throughput * v.lobes.diffuse_reflect / PI * e;
             }
             let patch = self.patch_active(&v, diffuse);
             l += throughput
@@ -877,19 +880,19 @@ impl<'a> Tracer<'a> {
                 _ => None,
             };
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
-            if coef.max_element() > 0.0 {
-                if let Some(tr) = self.transmit(v, l, f32::INFINITY) {
-                    // Balance against the sunlit-patch strategy of the previous diffuse vertex.
-                    let w = match (v.prev, &scene.portals) {
-                        (Some(prev), Some(portals)) if tr.portal_inv_cos > 0.0 => {
-                            let p_area = v.n.dot(l).abs() * tr.portal_inv_cos / portals.total_area;
-                            let p_patch = p_area * prev.dist * prev.dist / v.n.dot(v.d).abs().max(1e-6);
-                            prev.bsdf_pdf / (prev.bsdf_pdf + p_patch)
-                        }
-                        _ => 1.0,
-                    };
-                    sum += radiance * coef * tr.t * w;
-                }
+            if coef.max_element() > 0.0
+                && let Some(tr) = self.transmit(v, l, f32::INFINITY)
+            {
+                // Balance against the sunlit-patch strategy of the previous diffuse vertex.
+                let w = match (v.prev, &scene.portals) {
+                    (Some(prev), Some(portals)) if tr.portal_inv_cos > 0.0 => {
+                        let p_area = v.n.dot(l).abs() * tr.portal_inv_cos / portals.total_area;
+                        let p_patch = p_area * prev.dist * prev.dist / v.n.dot(v.d).abs().max(1e-6);
+                        prev.bsdf_pdf / (prev.bsdf_pdf + p_patch)
+                    }
+                    _ => 1.0,
+                };
+                sum += radiance * coef * tr.t * w;
             }
             // The sun's images in the mirror planes (virtual sources, RADIANCE's -dr 1): the disc
             // sample reflected. Indirect paths that reach the sun by way of a mirror see it black
@@ -928,10 +931,10 @@ impl<'a> Tracer<'a> {
             if cos_l > 0.0 && dist > 0.0 {
                 let omega = cos_l / (dist2 * s.pdf_area);
                 let coef = v.hit.direct(v.n, v.d, l, omega);
-                if coef.max_element() > 0.0 {
-                    if let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4)) {
-                        sum += s.radiance * coef * tr.t;
-                    }
+                if coef.max_element() > 0.0
+                    && let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4))
+                {
+                    sum += s.radiance * coef * tr.t;
                 }
             }
         }

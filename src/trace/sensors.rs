@@ -215,12 +215,15 @@ pub fn compute_sensors_by(
     Ok(sensor_results(&refine(sensors.len(), options, cpu_samples(&sensor_frame(scene, sensors), sample))?))
 }
 
+/// One round's work for one point: (point index, first sample index, sample count).
+type Plan = (usize, u32, u32);
+
 /// The CPU engine's `evaluate` for [`refine`]: `sample(point, index, p, d)` in parallel over the
 /// planned points and sample indices.
 fn cpu_samples<'a>(
     frame: &'a [(glam::Vec3, glam::Vec3)],
     sample: impl Fn(usize, u32, glam::Vec3, glam::Vec3) -> glam::Vec3 + Sync + 'a,
-) -> impl FnMut(&[(usize, u32, u32)]) -> Result<Vec<[f64; 5]>> + 'a {
+) -> impl FnMut(&[Plan]) -> Result<Vec<[f64; 5]>> + 'a {
     move |plans| {
         Ok(plans
             .par_iter()
