@@ -246,13 +246,14 @@ mod tests {
             (SOL_STATUS_BUFFER_TOO_SMALL, 7, "SOL_STATUS_BUFFER_TOO_SMALL"),
             (SOL_STATUS_PANIC, 8, "SOL_STATUS_PANIC"),
             (SOL_STATUS_GPU_ERROR, 9, "SOL_STATUS_GPU_ERROR"),
+            (super::status::SOL_STATUS_SCENE_MISMATCH, 10, "SOL_STATUS_SCENE_MISMATCH"),
         ];
         for (status, value, name) in fixed {
             assert_eq!(status, value);
             let p = sol_status_name(status);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), name);
         }
-        for unknown in [-1, 10, 1000, i32::MIN, i32::MAX] {
+        for unknown in [-1, 11, 1000, i32::MIN, i32::MAX] {
             let p = sol_status_name(unknown);
             assert_eq!(unsafe { CStr::from_ptr(p) }.to_str().unwrap(), "unknown status");
         }

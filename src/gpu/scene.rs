@@ -325,7 +325,9 @@ mod tests {
         crate::scene::rad::load_rad_text(&mut scene, text, "room.rad").unwrap();
         let prepared = PreparedScene::new(&scene);
         let rec = build(&prepared, &TraceSettings::default(), 7).unwrap();
-        assert_eq!(rec.nodes.len() % 20, rec.params.tlas_prims as usize % 20);
+        // Whole 80-byte nodes (20 words) first, then the TLAS's primitive list.
+        assert_eq!(rec.params.tlas_prims as usize % 20, 0);
+        assert_eq!(rec.nodes.len() - rec.params.tlas_prims as usize, prepared.accel.tlas.primitive_indices.len());
         assert_eq!(rec.tris.len(), 3 * 4, "two quads, two triangles each");
         assert_eq!(rec.params.n_portals, 2);
         assert_eq!(rec.params.n_distant, 1);
