@@ -75,6 +75,24 @@ def _set_options(struct: Any, entries) -> None:
             setattr(struct, name, convert(value, name))
 
 
+def _progress_hook(progress):
+    """(cancel flag, errors, C callback) for a long library call: ``progress(fraction)`` returning
+    True sets the flag; an exception it raises is kept in ``errors`` (re-raise it after the call)
+    and cancels. Keep the callback alive until the call returns."""
+    cancel = c_uint8(0)
+    errors: list = []
+
+    def on_progress(fraction, _user):
+        try:
+            if progress is not None and progress(fraction):
+                cancel.value = 1
+        except BaseException as e:  # noqa: BLE001 - re-raised after the call
+            errors.append(e)
+            cancel.value = 1
+
+    return cancel, errors, SolProgressFn(on_progress)
+
+
 def _enum(value: Any, table: dict, what: str) -> int:
     """A C enum value from its name (case-insensitive) or an integer (passed on unchecked, so
     that the library reports unknown values)."""
@@ -776,18 +794,7 @@ class Scene(_Handle):
         )
         vs = [_as_view(v)._to_c() for v in views]
         varr = (SolView * len(vs))(*vs) if vs else None
-        cancel = c_uint8(0)
-        errors: list = []
-
-        def on_progress(fraction, _user):
-            try:
-                if progress is not None and progress(fraction):
-                    cancel.value = 1
-            except BaseException as e:  # noqa: BLE001 - re-raised after the call
-                errors.append(e)
-                cancel.value = 1
-
-        callback = SolProgressFn(on_progress)
+        cancel, errors, callback = _progress_hook(progress)
         out = c_void_p()
         status = lib().sol_cache_build(
             h, rays.ptr, rays.rows, varr, len(vs), byref(o), callback, None, byref(cancel), byref(out)
@@ -845,18 +852,7 @@ class Scene(_Handle):
         )
         if udi is not None:
             o.udi_low, o.udi_high = (float(v) for v in udi)
-        cancel = c_uint8(0)
-        errors: list = []
-
-        def on_progress(fraction, _user):
-            try:
-                if progress is not None and progress(fraction):
-                    cancel.value = 1
-            except BaseException as e:  # noqa: BLE001 - re-raised after the call
-                errors.append(e)
-                cancel.value = 1
-
-        callback = SolProgressFn(on_progress)
+        cancel, errors, callback = _progress_hook(progress)
         m = SolAnnualMetrics()
         m.size = ctypes.sizeof(SolAnnualMetrics)
         da_p, da = _double_out(rays.rows)
