@@ -110,6 +110,18 @@ impl CacheOptions {
     }
 }
 
+/// The cache as the path tracer reads it: every record level, shadow-tested.
+pub struct CacheLookup<'a> {
+    pub cache: &'a IrradianceCache,
+    pub accel: &'a crate::accel::Accel,
+}
+
+impl crate::trace::integrator::IndirectLookup for CacheLookup<'_> {
+    fn indirect(&self, p: glam::Vec3, n: glam::Vec3) -> Option<glam::Vec3> {
+        self.cache.lookup(self.accel, p, n, 0)
+    }
+}
+
 /// Figures about a cache (`sol_cache_info`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CacheInfo {

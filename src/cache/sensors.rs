@@ -17,9 +17,8 @@
 //! to have, and how far its own may stray from that. Its total error estimate is the bias with
 //! √(cache_bias_std_error² + std_error²).
 
-use super::IrradianceCache;
+use super::{CacheLookup, IrradianceCache};
 use crate::error::{Error, Result};
-use crate::trace::integrator::IndirectLookup;
 use crate::trace::rng::{Pcg32, Sampler, hash_combine};
 use crate::trace::sensors::{Sensor, SensorOptions, SensorResult, compute_sensors, compute_sensors_by};
 use crate::trace::{PreparedScene, Tracer};
@@ -52,17 +51,6 @@ pub struct CacheValidation {
 
 const CACHED_KEY: u32 = 0x0ca0_6a7e;
 
-/// The cache as the path tracer reads it: every record level, shadow-tested.
-struct CacheLookup<'a> {
-    cache: &'a IrradianceCache,
-    accel: &'a crate::accel::Accel,
-}
-
-impl IndirectLookup for CacheLookup<'_> {
-    fn indirect(&self, p: glam::Vec3, n: glam::Vec3) -> Option<glam::Vec3> {
-        self.cache.lookup(self.accel, p, n, 0)
-    }
-}
 const VALIDATION_KEY: u64 = 0x0ca0_7a1d;
 
 /// The validation subset: `count` distinct sensor indices drawn with the seed (partial

@@ -17,7 +17,8 @@ use std::sync::atomic::AtomicBool;
 
 /// An irradiance cache built for one scene (opaque; `sol_cache_free`).
 pub struct SolCache {
-    pub(crate) cache: IrradianceCache,
+    /// Shared: a session made with this cache keeps it after `sol_cache_free`.
+    pub(crate) cache: std::sync::Arc<IrradianceCache>,
 }
 
 /// Options for `sol_cache_build`. Initialise with `sol_cache_options_default`, then change
@@ -137,7 +138,7 @@ pub(crate) unsafe fn cache_arg<'a>(f: &str, arg: &str, p: *const SolCache) -> Re
 }
 
 unsafe fn new_cache(f: &str, out: *mut *mut SolCache, cache: IrradianceCache) -> Result<(), FfiError> {
-    let h = Box::into_raw(Box::new(SolCache { cache }));
+    let h = Box::into_raw(Box::new(SolCache { cache: std::sync::Arc::new(cache) }));
     handles::register(Kind::Cache, h as *const ());
     // SAFETY: the caller checked `out`.
     unsafe { write_out(f, "out", out, h) }

@@ -202,6 +202,15 @@ pub unsafe extern "C" fn sol_view_parse(options: *const c_char, out: *mut SolVie
     })
 }
 
+/// `SolFrameInfo.cache_state`: no cache, path tracing.
+pub const SOL_CACHE_STATE_NONE: u32 = 0;
+/// Cached frames are shown.
+pub const SOL_CACHE_STATE_CACHED: u32 = 1;
+/// The session left the cache: unbiased frames are shown.
+pub const SOL_CACHE_STATE_REFINED: u32 = 2;
+/// The scene is not the one the cache was built for: path tracing.
+pub const SOL_CACHE_STATE_STALE: u32 = 3;
+
 /// No stop rule: refine until stopped.
 pub const SOL_METRIC_NONE: u32 = 0;
 /// Stop when DGP's standard error is at most `stop_target`.
@@ -247,16 +256,24 @@ pub struct SolSessionOptions {
     pub falsecolor_max: f64,
     /// RADIANCE -lw: path weight below which Russian roulette applies (default 0.1).
     pub min_weight: f64,
+    /// Cache mode (ABI 1.6): an irradiance cache (`sol_cache_build`/`sol_cache_load`) that the
+    /// session's frames read at their primary surfaces while the scene is the one the cache was
+    /// built for; NULL (the default) = unbiased path tracing. The session keeps its own
+    /// reference: the cache may be freed after `sol_session_new`. Cached frames' glare figures
+    /// state the cache's error in Ev and DGP (`SolGlare.cached` and the `*_cache_bias` fields);
+    /// once more cached frames would not make the image more accurate, the session refines with
+    /// unbiased frames and shows them when their error is the smaller (`SolFrameInfo.cache_state`).
+    pub cache: *const super::cache::SolCache,
 }
 
 const SESSION_OPTIONS_V1_SIZE: usize = 64;
-const _: () = assert!(std::mem::size_of::<SolSessionOptions>() == SESSION_OPTIONS_V1_SIZE);
+const _: () = assert!(std::mem::offset_of!(SolSessionOptions, cache) == SESSION_OPTIONS_V1_SIZE);
 
 impl Default for SolSessionOptions {
     fn default() -> Self {
         let d = SessionOptions::default();
         SolSessionOptions {
-            size: SESSION_OPTIONS_V1_SIZE as u32,
+            size: std::mem::size_of::<SolSessionOptions>() as u32,
             width: d.width as u32,
             height: d.height as u32,
             seed: d.seed,
@@ -271,6 +288,7 @@ impl Default for SolSessionOptions {
             falsecolor_min: d.falsecolor.min,
             falsecolor_max: d.falsecolor.max,
             min_weight: d.trace.min_weight as f64,
+            cache: std::ptr::null(),
         }
     }
 }
@@ -358,7 +376,12 @@ pub struct SolFrameInfo {
     pub frames_total: u32,
     /// 1 when refinement has stopped (stop rule met or `max_frames` reached), else 0.
     pub converged: u8,
-    pub reserved: [u8; 3],
+    /// `SOL_CACHE_STATE_*` (ABI 1.6; 0 before): what the current image is made of: NONE 0
+    /// (no cache: path tracing), CACHED 1 (cached frames are shown), REFINED 2 (the session left
+    /// the cache: unbiased frames are shown), STALE 3 (the scene is not the one the cache was
+    /// built for, e.g. after an edit: path tracing until the scene is that one again).
+    pub cache_state: u8,
+    pub reserved: [u8; 2],
     /// Wall-clock time of the call, milliseconds.
     pub elapsed_ms: f64,
     /// The scene version the current image was rendered from (`sol_scene_version`).
@@ -406,8 +429,17 @@ pub unsafe extern "C" fn sol_session_new(
         let options = if options.is_null() {
             SessionOptions::default()
         } else {
-            unsafe { read_sized(F, "options", options, SESSION_OPTIONS_V1_SIZE, "sol_session_options_default") }?
-                .to_options(F)?
+            // A caller of ABI ≤ 1.5 has no `cache` field: read as NULL.
+            let (raw, _) = unsafe {
+                read_versioned(F, "options", options, SESSION_OPTIONS_V1_SIZE, "sol_session_options_default")
+            }?;
+            let mut o = raw.to_options(F)?;
+            if !raw.cache.is_null() {
+                // SAFETY: a cache handle by the caller's contract (checked against the registry).
+                let c = unsafe { super::cache::cache_arg(F, "options->cache", raw.cache) }?;
+                o.cache = Some(c.cache.clone());
+            }
+            o
         };
         if out.is_null() {
             return Err(FfiError::null(F, "out"));
@@ -493,7 +525,8 @@ unsafe fn write_info(f: &str, out: *mut SolFrameInfo, info: crate::session::Fram
         frames_rendered: info.frames_rendered,
         frames_total: info.frames_total,
         converged: info.converged as u8,
-        reserved: [0; 3],
+        cache_state: info.cache_state as u8,
+        reserved: [0; 2],
         elapsed_ms: info.elapsed_ms,
         scene_version: info.scene_version,
     };
@@ -846,10 +879,23 @@ pub struct SolGlare {
     /// gets the 32-byte elements of ABI 1.0–1.2, so old binaries keep working.
     pub region_result_size: u32,
     pub reserved2: u32,
+    /// Output (since ABI 1.6): 1 when these are figures of cached frames (cache mode). Their
+    /// standard errors do not include the cache's error, which is stated in the fields below
+    /// (measured on the view against unbiased path tracing; see `SolSessionOptions.cache`):
+    /// the expected error (positive = reads high) and its standard uncertainty, 0 otherwise.
+    pub cached: u32,
+    pub reserved3: u32,
+    pub ev_cache_bias: f64,
+    pub ev_cache_bias_std_error: f64,
+    pub dgp_cache_bias: f64,
+    pub dgp_cache_bias_std_error: f64,
 }
 
 const GLARE_V1_SIZE: usize = 96;
 const _: () = assert!(std::mem::offset_of!(SolGlare, region_result_size) == GLARE_V1_SIZE);
+/// ABI 1.3–1.5's `SolGlare` (up to `reserved2`).
+const GLARE_V2_SIZE: usize = 104;
+const _: () = assert!(std::mem::offset_of!(SolGlare, cached) == GLARE_V2_SIZE);
 
 /// Computes the glare figures of the current image into `*out` (once per frame; later calls
 /// for the same frame are free).
@@ -871,11 +917,8 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
         let s = unsafe { session_arg(F, session) }?;
         let (g, size) = unsafe { read_versioned(F, "out", out, GLARE_V1_SIZE, "sizeof(SolGlare)") }?;
         // The caller's SolGlare version decides its regions' element layout (see the field).
-        let element = if size >= std::mem::size_of::<SolGlare>() {
-            std::mem::size_of::<SolRegionResult>()
-        } else {
-            REGION_RESULT_V1_SIZE
-        };
+        let element =
+            if size >= GLARE_V2_SIZE { std::mem::size_of::<SolRegionResult>() } else { REGION_RESULT_V1_SIZE };
         if g.regions_capacity > 0 && g.regions.is_null() {
             return Err(FfiError::null(F, "out->regions"));
         }
@@ -920,6 +963,12 @@ pub unsafe extern "C" fn sol_session_glare(session: *const SolSession, out: *mut
             reserved: 0,
             region_result_size: element as u32,
             reserved2: 0,
+            cached: e.cached as u32,
+            reserved3: 0,
+            ev_cache_bias: e.ev_cache_bias,
+            ev_cache_bias_std_error: e.ev_cache_bias_std_error,
+            dgp_cache_bias: e.dgp_cache_bias,
+            dgp_cache_bias_std_error: e.dgp_cache_bias_std_error,
         };
         // SAFETY: the caller's `size` (≥ the v1 size) bytes are writable; no more are written.
         unsafe { write_versioned(out, &v, size) };

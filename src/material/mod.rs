@@ -147,4 +147,16 @@ impl Lobes {
     pub fn has_diffuse(&self) -> bool {
         self.diffuse_reflect.max_element() > FTINY || self.diffuse_transmit.max_element() > FTINY
     }
+
+    /// Reflects diffusely and (within 1 % of that) nothing else: a surface whose outgoing light an
+    /// irradiance cache's front-side value describes completely.
+    pub fn is_diffuse_reflector(&self) -> bool {
+        let d = self.diffuse_reflect.max_element();
+        let other = self.diffuse_transmit.max_element()
+            + self.specular_reflect.max_element()
+            + self.straight_transmit.max_element()
+            + self.glossy_reflect.max_element()
+            + self.glossy_transmit.max_element();
+        d > FTINY && other <= 0.01 * d
+    }
 }

@@ -10,7 +10,7 @@
 use super::accumulation::Accumulation;
 use crate::error::{Error, Result};
 use crate::image::{View, ViewFrame};
-use crate::trace::integrator::{PreparedScene, TraceSettings, Tracer};
+use crate::trace::integrator::{IndirectLookup, PreparedScene, TraceSettings, Tracer};
 use crate::trace::rng::Sampler;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -83,16 +83,25 @@ pub struct Renderer<'a> {
     suns: Arc<Vec<SunPixel>>,
     /// Trace a set of sun landings per pass for the sunlit-patch strategy (on by default).
     landings: bool,
+    /// An irradiance cache read at the primary surfaces (cached frames), if any.
+    cache: Option<&'a dyn IndirectLookup>,
 }
 
 impl<'a> Renderer<'a> {
     pub fn new(scene: &'a PreparedScene, camera: Camera, trace: &TraceSettings, seed: u32) -> Renderer<'a> {
         let suns = Arc::new(sun_pixels(scene, &camera));
-        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true }
+        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true, cache: None }
     }
 
     /// Whether passes trace one shared set of sun landings for the sunlit-patch strategy (the
     /// default) or let each pixel trace its own (for comparisons).
+    /// Cached frames: every pixel's primary surface takes its direct light plus `cache`'s
+    /// indirect irradiance (see [`Tracer::with_cache_at_primary`]); a miss path-traces as usual.
+    pub fn with_cache(mut self, cache: Option<&'a dyn IndirectLookup>) -> Renderer<'a> {
+        self.cache = cache;
+        self
+    }
+
     pub fn with_sun_landings(mut self, on: bool) -> Renderer<'a> {
         self.landings = on;
         self
@@ -107,7 +116,7 @@ impl<'a> Renderer<'a> {
         seed: u32,
         suns: Arc<Vec<SunPixel>>,
     ) -> Renderer<'a> {
-        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true }
+        Renderer { scene, camera, trace: trace.clone(), seed, suns, landings: true, cache: None }
     }
 
     pub fn sun_pixels(&self) -> Arc<Vec<SunPixel>> {
@@ -133,6 +142,7 @@ impl<'a> Renderer<'a> {
         let landings =
             self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
         let tracer = tracer.with_sun_landings(landings.as_ref());
+        let tracer = if self.cache.is_some() { tracer.with_cache_at_primary(self.cache) } else { tracer };
         let camera = &self.camera;
         let (w, h) = (camera.width, camera.height);
         let eye = |x: f64, y: f64| {

@@ -59,8 +59,11 @@ pub struct RegionEstimate {
 /// The glare figures of one frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct GlareEstimate {
-    /// Frames accumulated in the image these figures describe.
+    /// Frames accumulated in the image these figures describe (frame 0 included).
     pub frames: u32,
+    /// Frames in the accumulation measured (frame 0 and, in cache mode, the frames of the
+    /// other estimate excluded).
+    pub passes: u32,
     pub ev: f64,
     pub ev_se: f64,
     pub dgp: f64,
@@ -72,6 +75,15 @@ pub struct GlareEstimate {
     /// Glare sources found.
     pub sources: usize,
     pub regions: Vec<RegionEstimate>,
+    /// ∂DGP/∂Ev with the glare sources held fixed (1/lux; 0 where DGP is capped at 1).
+    pub dgp_d_ev: f64,
+    /// The figures are of cached frames: the cache's error in Ev and DGP (measured on the view,
+    /// see `session::cached`), which the standard errors do not include.
+    pub cached: bool,
+    pub ev_cache_bias: f64,
+    pub ev_cache_bias_std_error: f64,
+    pub dgp_cache_bias: f64,
+    pub dgp_cache_bias_std_error: f64,
 }
 
 /// Box-filter radius of the detection image after `frames` frames.
@@ -160,7 +172,7 @@ pub fn estimate(
     };
     let ev_se = ev_std_error(geom, variance);
     let src_se = source_std_errors(geom, variance, &result);
-    let (dgp_se, ugr_se) = propagate(&result, ev_se, &src_se, opts);
+    let (dgp_se, ugr_se, dgp_d_ev) = propagate(&result, ev_se, &src_se, opts);
     let mut out = GlareEstimate {
         frames,
         ev: result.ev,
@@ -173,6 +185,8 @@ pub fn estimate(
         ugr_se,
         sources: result.sources.len(),
         regions: Vec::new(),
+        dgp_d_ev,
+        ..Default::default()
     };
     for reg in regions {
         out.regions.push(region_estimate(&mean_img, geom, variance, reg)?);
@@ -180,8 +194,9 @@ pub fn estimate(
     Ok(out)
 }
 
-/// First-order standard errors of DGP and UGR from those of Ev and of each source's luminance.
-fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -> (f64, f64) {
+/// First-order standard errors of DGP and UGR from those of Ev and of each source's luminance,
+/// and ∂DGP/∂Ev.
+fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -> (f64, f64, f64) {
     let c = &opts.dgp_coefficients;
     let e = r.ev.max(1e-9);
     let terms: Vec<f64> =
@@ -189,10 +204,14 @@ fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -
     let sum: f64 = terms.iter().sum();
     let q = 1.0 + sum * e.powf(-c.a3);
     // DGP = c1·E^a5 + c2·log10(q) + c3 (capped at 1, where its error is 0).
+    let d_e = if r.dgp >= 1.0 {
+        0.0
+    } else {
+        c.c1 * c.a5 * e.powf(c.a5 - 1.0) - c.c2 / LN_10 * c.a3 * sum * e.powf(-c.a3 - 1.0) / q
+    };
     let dgp_se = if r.dgp >= 1.0 {
         0.0
     } else {
-        let d_e = c.c1 * c.a5 * e.powf(c.a5 - 1.0) - c.c2 / LN_10 * c.a3 * sum * e.powf(-c.a3 - 1.0) / q;
         let mut var = (d_e * ev_se).powi(2);
         for ((s, t), se) in r.sources.iter().zip(&terms).zip(src_se) {
             let d_l = c.c2 / LN_10 * c.a1 * t / s.luminance.max(1e-30) * e.powf(-c.a3) / q;
@@ -215,7 +234,7 @@ fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -
     } else {
         0.0
     };
-    (dgp_se, ugr_se)
+    (dgp_se, ugr_se, d_e)
 }
 
 fn region_estimate(

@@ -13,12 +13,14 @@
 //!   the background (`start`/`stop`) while the host edits the scene.
 //! - A stop rule ends refinement when a chosen metric's standard error is below a target.
 
+pub mod cached;
 pub mod glare;
 pub mod live;
 
 pub use glare::{GlareEstimate, RegionEstimate, SessionRegion};
 pub use live::{LiveScene, Snapshot};
 
+use crate::cache::{CacheLookup, IrradianceCache};
 use crate::error::{Error, Result};
 use crate::image::display::{FalseColorScale, falsecolor_rgba8, tonemap_rgba8};
 use crate::image::{Picture, View};
@@ -26,6 +28,7 @@ use crate::metrics::{GlareOptions, PixelGeometry};
 use crate::render::accumulation::Accumulation;
 use crate::render::renderer::{Camera, Renderer, SunPixel};
 use crate::trace::integrator::TraceSettings;
+use cached::{CacheError, CachedImage};
 use parking_lot::Mutex;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -62,6 +65,11 @@ pub struct SessionOptions {
     pub stop: Option<StopRule>,
     /// Stop after this many frames (frame 0 included); 0 = no limit.
     pub max_frames: u32,
+    /// Cache mode: frames read this irradiance cache at their primary surfaces while the
+    /// scene is the one it was built for (see [`cached`]); None = unbiased path tracing.
+    pub cache: Option<Arc<IrradianceCache>>,
+    /// Pixels the cache's error in the view is measured on.
+    pub cache_validation_pixels: u32,
 }
 
 impl Default for SessionOptions {
@@ -75,6 +83,8 @@ impl Default for SessionOptions {
             falsecolor: FalseColorScale::default(),
             stop: None,
             max_frames: 0,
+            cache: None,
+            cache_validation_pixels: cached::DEFAULT_VALIDATION_PIXELS,
         }
     }
 }
@@ -99,6 +109,23 @@ pub struct FrameInfo {
     pub scene_version: u64,
     /// Refinement has stopped (stop rule met or frame limit reached).
     pub converged: bool,
+    pub cache_state: CacheState,
+    /// Cached frames in the current image (cache mode; 0 otherwise).
+    pub cached_frames: u32,
+}
+
+/// What a session's current image is made of, with respect to its cache.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CacheState {
+    /// No cache: unbiased path tracing.
+    #[default]
+    None = 0,
+    /// Cached frames are shown (and unbiased ones may be accumulating behind them).
+    Cached = 1,
+    /// The session left the cache: unbiased frames are shown.
+    Refined = 2,
+    /// The scene is not the one the cache was built for (after an edit): unbiased path tracing.
+    Stale = 3,
 }
 
 /// The image of one scene version and one view.
@@ -115,6 +142,29 @@ struct Image {
     frames: u32,
     glare: Option<GlareEstimate>,
     converged: bool,
+    /// Cache mode: the frames in `acc` are cached ones (see [`cached`]).
+    cached: Option<CachedImage>,
+    /// The session has a cache that does not fit this scene version.
+    cache_stale: bool,
+}
+
+impl Image {
+    /// The accumulation the session shows and measures.
+    fn shown(&self) -> &Accumulation {
+        match &self.cached {
+            Some(CachedImage { refine: Some(r), showing_refine: true, .. }) => r,
+            _ => &self.acc,
+        }
+    }
+
+    fn cache_state(&self) -> CacheState {
+        match &self.cached {
+            Some(c) if c.showing_refine => CacheState::Refined,
+            Some(_) => CacheState::Cached,
+            None if self.cache_stale => CacheState::Stale,
+            None => CacheState::None,
+        }
+    }
 }
 
 /// Sun pixels of a view: the view generation, the suns (direction, radiance) they were found
@@ -132,6 +182,8 @@ struct State {
     last_frame: Duration,
     /// Sun pixels of the view (generation) and the suns (direction, radiance) they were found for.
     suns: Option<ViewSuns>,
+    /// Scene version and its fingerprint (cache mode only: is the cache this scene's?).
+    fingerprint: Option<(u64, u64)>,
 }
 
 struct Inner {
@@ -176,6 +228,7 @@ impl Session {
             image: None,
             last_frame: Duration::ZERO,
             suns: None,
+            fingerprint: None,
         };
         Ok(Session { inner: Arc::new(Inner { live, options, state: Mutex::new(state) }), worker: Mutex::new(None) })
     }
@@ -335,11 +388,21 @@ impl Drop for Session {
 }
 
 fn image_radiance(img: &Image) -> Vec<[f32; 3]> {
-    if img.acc.passes == 0 {
-        img.preview.clone()
-    } else {
-        (0..img.acc.width * img.acc.height).map(|i| img.acc.mean(i)).collect()
-    }
+    let acc = img.shown();
+    if acc.passes == 0 { img.preview.clone() } else { (0..acc.width * acc.height).map(|i| acc.mean(i)).collect() }
+}
+
+/// Sampler pass index of the unbiased frames a cache-mode image refines with (apart from the
+/// cached frames' 0, 1, 2, …).
+const REFINE_PASS: u32 = 0x4000_0000;
+
+/// What one frame renders.
+#[derive(Clone, Copy, PartialEq)]
+enum FrameKind {
+    Preview,
+    /// A path-traced frame; in cache mode, an unbiased refinement frame.
+    Full(u32),
+    Cached(u32),
 }
 
 impl Inner {
@@ -353,15 +416,37 @@ impl Inner {
 
     fn info(&self, rendered: u32, elapsed: Duration) -> FrameInfo {
         let st = self.state.lock();
-        let (frames_total, scene_version, converged) =
-            st.image.as_ref().map_or((0, 0, false), |i| (i.frames, i.version, i.converged));
+        let (frames_total, scene_version, converged, cache_state, cached_frames) =
+            st.image.as_ref().map_or((0, 0, false, CacheState::None, 0), |i| {
+                (i.frames, i.version, i.converged, i.cache_state(), if i.cached.is_some() { i.acc.passes } else { 0 })
+            });
         FrameInfo {
             frames_rendered: rendered,
             frames_total,
             elapsed_ms: elapsed.as_secs_f64() * 1e3,
             scene_version,
             converged,
+            cache_state,
+            cached_frames,
         }
+    }
+
+    /// Whether the session's cache was built for the scene of `version` (cache mode only).
+    fn cache_fits(&self, version: u64, st: &mut State) -> bool {
+        let Some(cache) = &self.options.cache else { return false };
+        let fp = match st.fingerprint {
+            Some((v, fp)) if v == version => fp,
+            _ => {
+                let scene = self.live.read();
+                if scene.version != version {
+                    return false; // edited meanwhile: the next frame starts a new image anyway
+                }
+                let fp = crate::cache::fingerprint::scene_fingerprint(&scene);
+                st.fingerprint = Some((version, fp));
+                fp
+            }
+        };
+        fp == cache.scene_fingerprint
     }
 
     /// Render one frame of the current scene version and view. Returns false when the frame
@@ -374,7 +459,7 @@ impl Inner {
         // the frame needs.
         // A new image (after an edit or a view change) is installed only once its frame 0
         // exists, so the previous one stays on show (and readable) until then.
-        let (generation, frame_no, camera, suns, fresh) = {
+        let (generation, frame_no, kind, camera, suns, fresh, use_cache) = {
             let mut st = self.state.lock();
             let stale = st.image.as_ref().is_none_or(|i| i.version != snap.version || i.generation != st.generation);
             if stale {
@@ -391,18 +476,58 @@ impl Inner {
                         p
                     }
                 };
-                (st.generation, 0, camera, suns, true)
+                let use_cache = self.cache_fits(snap.version, &mut st);
+                (st.generation, 0, FrameKind::Preview, camera, suns, true, use_cache)
             } else {
                 let img = st.image.as_ref().expect("not stale");
-                (img.generation, img.frames, img.camera, img.suns.clone(), false)
+                let kind = match &img.cached {
+                    None => FrameKind::Full(img.frames - 1),
+                    Some(c) => {
+                        let se = (img.acc.passes >= 2).then(|| {
+                            crate::metrics::uncertainty::ev_std_error(
+                                &st.geometry.as_ref().expect("a view").1,
+                                &img.acc.variance_image(),
+                            )
+                        });
+                        if c.wants_cached_frame(img.acc.passes, se) {
+                            FrameKind::Cached(img.acc.passes)
+                        } else {
+                            FrameKind::Full(REFINE_PASS + c.refine.as_ref().map_or(0, |r| r.passes))
+                        }
+                    }
+                };
+                (img.generation, img.frames, kind, img.camera, img.suns.clone(), false, img.cached.is_some())
             }
         };
-        let pixels = if frame_no == 0 {
-            let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
-            Renderer::with_sun_pixels(&snap.prepared, camera, &trace, o.seed, suns.clone())
-                .pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
-        } else {
-            Renderer::with_sun_pixels(&snap.prepared, camera, &o.trace, o.seed, suns.clone()).pass(frame_no - 1)
+        let lookup =
+            o.cache.as_deref().filter(|_| use_cache).map(|c| CacheLookup { cache: c, accel: &snap.prepared.accel });
+        let renderer =
+            |trace: &TraceSettings| Renderer::with_sun_pixels(&snap.prepared, camera, trace, o.seed, suns.clone());
+        let pixels = match kind {
+            FrameKind::Preview => {
+                let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
+                renderer(&trace).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
+            }
+            FrameKind::Full(pass) => renderer(&o.trace).pass(pass),
+            FrameKind::Cached(pass) => renderer(&o.trace)
+                .with_cache(lookup.as_ref().map(|l| l as &dyn crate::trace::integrator::IndirectLookup))
+                .pass(pass),
+        };
+        // The cache's error in this view, measured once per image with its first cached frame.
+        let cache_error = match (kind, &o.cache) {
+            (FrameKind::Cached(0), Some(cache)) => {
+                let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
+                Some(cached::view_cache_error(
+                    &snap.prepared,
+                    cache,
+                    &camera,
+                    &geom,
+                    &o.trace,
+                    o.seed,
+                    o.cache_validation_pixels,
+                ))
+            }
+            _ => None,
         };
         let mut st = self.state.lock();
         if st.generation != generation {
@@ -422,17 +547,47 @@ impl Inner {
                 frames: 0,
                 glare: None,
                 converged: false,
+                cached: use_cache.then(|| CachedImage {
+                    error: CacheError::default(),
+                    refine: None,
+                    showing_refine: false,
+                }),
+                cache_stale: o.cache.is_some() && !use_cache,
             });
         }
+        let geometry = st.geometry.as_ref().map(|(_, g)| g.clone());
         let Some(img) = st.image.as_mut() else { return Ok(false) };
         if img.generation != generation || img.version != snap.version || img.frames != frame_no {
             return Ok(false);
         }
-        if frame_no == 0 {
-            img.preview = pixels;
-        } else {
-            img.acc.add_pass(&pixels);
-            img.preview = Vec::new();
+        match kind {
+            FrameKind::Preview => img.preview = pixels,
+            FrameKind::Cached(_) => {
+                img.acc.add_pass(&pixels);
+                img.preview = Vec::new();
+                if let (Some(c), Some(e)) = (img.cached.as_mut(), cache_error) {
+                    c.error = e;
+                }
+            }
+            FrameKind::Full(_) => match img.cached.as_mut() {
+                None => {
+                    img.acc.add_pass(&pixels);
+                    img.preview = Vec::new();
+                }
+                Some(c) => {
+                    let refine = c.refine.get_or_insert_with(|| Accumulation::new(camera.width, camera.height));
+                    refine.add_pass(&pixels);
+                    // Show the unbiased image once its Ev is as certain as the cached one's total error.
+                    if !c.showing_refine
+                        && refine.passes >= 2
+                        && let Some(geom) = &geometry
+                    {
+                        let se_refine = crate::metrics::uncertainty::ev_std_error(geom, &refine.variance_image());
+                        let se_cached = crate::metrics::uncertainty::ev_std_error(geom, &img.acc.variance_image());
+                        c.showing_refine = se_refine <= se_cached.hypot(c.error.ev_error());
+                    }
+                }
+            },
         }
         img.frames += 1;
         img.glare = None;
@@ -445,13 +600,15 @@ impl Inner {
         drop(st);
         if let Some(rule) = o.stop {
             let g = self.glare()?;
-            let se = match rule.metric {
-                StopMetric::Dgp => g.dgp_se,
-                StopMetric::Ev => g.ev_se,
-                StopMetric::Ugr => g.ugr_se,
+            // The stated error: the standard error, and in cached frames the cache's error too.
+            let (se, bias, bias_se) = match rule.metric {
+                StopMetric::Dgp => (g.dgp_se, g.dgp_cache_bias, g.dgp_cache_bias_std_error),
+                StopMetric::Ev => (g.ev_se, g.ev_cache_bias, g.ev_cache_bias_std_error),
+                StopMetric::Ugr => (g.ugr_se, 0.0, 0.0),
             };
+            let error = se.hypot(bias).hypot(bias_se);
             // Frame 0 is biased and has no variance: never stop on it.
-            if g.frames >= rule.min_frames.max(3) && se <= rule.target {
+            if g.frames >= rule.min_frames.max(3) && g.passes >= 2 && error <= rule.target {
                 let mut st = self.state.lock();
                 if let Some(img) = st.image.as_mut()
                     && img.generation == generation
@@ -464,7 +621,7 @@ impl Inner {
     }
 
     fn glare(&self) -> Result<GlareEstimate> {
-        let (lum, var, frames, geom, regions) = {
+        let (lum, var, frames, passes, cache_error, geom, regions) = {
             let st = self.state.lock();
             let Some(img) = st.image.as_ref() else {
                 return Err(Error::invalid("no frame has been rendered yet"));
@@ -473,18 +630,28 @@ impl Inner {
                 return Ok(g.clone());
             }
             let Some((_, geom)) = st.geometry.clone() else { return Err(Error::invalid("no view")) };
-            let (lum, var) = if img.acc.passes == 0 {
+            let shown = img.shown();
+            let (lum, var) = if shown.passes == 0 {
                 (
                     img.preview.iter().map(|&c| crate::image::display::luminance(c)).collect(),
                     vec![0.0; img.preview.len()],
                 )
             } else {
-                (img.acc.luminance_image(), img.acc.variance_image())
+                (shown.luminance_image(), shown.variance_image())
             };
-            (lum, var, img.frames, geom, st.regions.clone())
+            // The cache's error counts while cached frames are shown.
+            let cache_error = img.cached.as_ref().filter(|c| !c.showing_refine && shown.passes > 0).map(|c| c.error);
+            (lum, var, img.frames, shown.passes, cache_error, geom, st.regions.clone())
         };
-        let est = glare::estimate(&lum, &var, frames.saturating_sub(1).max(1), &geom, &self.options.glare, &regions)?;
-        let est = GlareEstimate { frames, ..est };
+        let est = glare::estimate(&lum, &var, passes.max(1), &geom, &self.options.glare, &regions)?;
+        let mut est = GlareEstimate { frames, passes, ..est };
+        if let Some(e) = cache_error {
+            est.cached = true;
+            est.ev_cache_bias = e.ev_bias;
+            est.ev_cache_bias_std_error = e.ev_bias_std_error;
+            est.dgp_cache_bias = est.dgp_d_ev * e.ev_bias;
+            est.dgp_cache_bias_std_error = est.dgp_d_ev.abs() * e.ev_bias_std_error;
+        }
         let mut st = self.state.lock();
         if let Some(img) = st.image.as_mut()
             && img.frames == frames

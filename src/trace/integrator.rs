@@ -180,6 +180,11 @@ impl GatherVertex {
         self.v.n
     }
 
+    /// A cached image frame reads the cache here (see [`Tracer::with_cache_at_primary`]).
+    pub fn reads_cache_at_primary(&self) -> bool {
+        self.v.lobes.is_diffuse_reflector()
+    }
+
     /// Throughput × diffuse reflectance / π: what multiplies the surface's indirect irradiance to
     /// give the radiance it sends back along the gather ray (its diffuse indirect part).
     pub fn diffuse_factor(&self) -> Vec3 {
@@ -259,8 +264,11 @@ pub struct Tracer<'a> {
     patch_depth: u32,
     /// Pre-traced sun landings for the sunlit-patch strategy (a renderer's pass), if any.
     landings: Option<&'a SunLandings>,
-    /// An irradiance cache that ends paths at their second diffuse vertex, if any.
+    /// An irradiance cache that ends paths at a diffuse vertex, if any.
     cache: Option<&'a dyn IndirectLookup>,
+    /// Diffuse bounces before the first vertex that reads `cache`: 1 for sensors (their own
+    /// vertex keeps every strategy), 0 for cached image frames (the primary surface reads it).
+    cache_from: u32,
 }
 
 /// Where sunlight through the portals lands, traced once per pass for every pixel of it: the
@@ -381,6 +389,7 @@ impl<'a> Tracer<'a> {
             patch_depth,
             landings: None,
             cache: None,
+            cache_from: 1,
         }
     }
 
@@ -500,7 +509,8 @@ impl<'a> Tracer<'a> {
         let mut at_sensor = sensor;
         loop {
             let ambient = diffuse < s.max_diffuse_bounces;
-            if let Some(cache) = self.cache.filter(|_| diffuse >= 1 && ambient && v.lobes.has_diffuse())
+            if let Some(cache) = self.cache.filter(|_| diffuse >= self.cache_from && ambient && v.lobes.has_diffuse())
+                && (diffuse >= 1 || v.lobes.is_diffuse_reflector())
                 && let Some(e) = cache.indirect(v.p, v.n)
             {
                 // The surface's direct light (sky at full weight: no diffuse ray of its own
@@ -1135,6 +1145,18 @@ impl<'a> Tracer<'a> {
     /// [`IndirectLookup`]); the sensor's own vertex keeps every strategy of the path tracer.
     pub fn with_cache(mut self, cache: Option<&'a dyn IndirectLookup>) -> Tracer<'a> {
         self.cache = cache;
+        self.cache_from = 1;
+        self
+    }
+
+    /// End paths at their first diffuse vertex with `cache`'s indirect irradiance there: a cached
+    /// image frame (the primary surface's direct light plus ρ/π × E_ind, RADIANCE's ambient value
+    /// at the first bounce). A primary surface that also reflects specularly, glossily or
+    /// transmits keeps the full path (the cache holds only front-side diffuse light), and the
+    /// next diffuse vertex reads the cache instead.
+    pub fn with_cache_at_primary(mut self, cache: Option<&'a dyn IndirectLookup>) -> Tracer<'a> {
+        self.cache = cache;
+        self.cache_from = 0;
         self
     }
 

@@ -2,9 +2,11 @@
 //! time budget, glare metrics with standard errors after every frame.
 
 use crate::args::{Opts, trace_option};
+use crate::cache::{cache_option, view_cache};
+use solstice::cache::CacheOptions;
 use solstice::error::{Error, Result};
 use solstice::image::View;
-use solstice::session::{LiveScene, Session, SessionOptions};
+use solstice::session::{CacheState, LiveScene, Session, SessionOptions};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -19,7 +21,10 @@ pub struct Report {
 pub fn run(session: &Session, seconds: f64, report: &Report) -> Result<()> {
     let start = Instant::now();
     let mut next_print = 1.0;
-    println!("{:>6} {:>9} {:>9} {:>16} {:>16} {:>8}", "frame", "ms", "t (s)", "Ev (lux)", "DGP", "sources");
+    println!(
+        "{:>6} {:>9} {:>9} {:>16} {:>16} {:>8} {:>8} {:>16}",
+        "frame", "ms", "t (s)", "Ev (lux)", "DGP", "sources", "image", "cache bias (Ev)"
+    );
     loop {
         let t = Instant::now();
         let info = session.step(Duration::ZERO)?;
@@ -27,8 +32,16 @@ pub fn run(session: &Session, seconds: f64, report: &Report) -> Result<()> {
         let g = session.glare()?;
         let elapsed = start.elapsed().as_secs_f64();
         if report.every_frame || elapsed >= next_print || info.converged {
+            // The image: path-traced, cached frames (with the cache's stated Ev error), the
+            // unbiased frames after the cache, or path-traced because the cache is not this scene's.
+            let (image, bias) = match info.cache_state {
+                CacheState::None => ("traced", String::new()),
+                CacheState::Cached => ("cached", format!("{:+.0} ± {:.0}", g.ev_cache_bias, g.ev_cache_bias_std_error)),
+                CacheState::Refined => ("refined", String::new()),
+                CacheState::Stale => ("stale", String::new()),
+            };
             println!(
-                "{:>6} {:>9.1} {:>9.2} {:>8.0} ± {:<5.0} {:>7.4} ± {:<6.4} {:>8}",
+                "{:>6} {:>9.1} {:>9.2} {:>8.0} ± {:<5.0} {:>7.4} ± {:<6.4} {:>8} {:>8} {:>16}",
                 info.frames_total - 1,
                 ms,
                 elapsed,
@@ -36,7 +49,9 @@ pub fn run(session: &Session, seconds: f64, report: &Report) -> Result<()> {
                 g.ev_se,
                 g.dgp,
                 g.dgp_se,
-                g.sources
+                g.sources,
+                image,
+                bias
             );
             while next_print <= elapsed {
                 next_print += 1.0;
@@ -55,10 +70,12 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     let mut opts = SessionOptions::default();
     let mut seconds = 5.0;
     let mut out: Option<String> = None;
+    let mut cache_arg: Option<String> = None;
+    let mut cache_options = CacheOptions::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
-        if trace_option(&mut o, &mut opts.trace)? {
+        if trace_option(&mut o, &mut opts.trace)? || cache_option(&mut o, &mut cache_options)? {
         } else if a.starts_with("-v") && a.len() > 2 {
             let n = view.apply_args(&args[o.i..])?;
             if n == 0 {
@@ -78,6 +95,7 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
                 "--seed" => opts.seed = o.number(a, "an integer")?,
                 "--frames" => opts.max_frames = o.number::<u32>(a, "a frame count")?.saturating_add(1),
                 "-o" => out = Some(o.value(a)?.to_string()),
+                "--cache" => cache_arg = Some(o.value(a)?.to_string()),
                 _ if a.starts_with('-') => {
                     return Err(Error::invalid(format!("unknown option '{a}' for 'solstice session'")));
                 }
@@ -96,6 +114,9 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     for f in &files {
         live.load(f, 0)?;
     }
+    if let Some(spec) = &cache_arg {
+        opts.cache = Some(Arc::new(view_cache(spec, &live.read(), std::slice::from_ref(&view), &cache_options)?));
+    }
     let session = Session::new(live, view, opts)?;
     run(&session, seconds, &Report { every_frame: true })?;
     if let Some(path) = out {
@@ -111,11 +132,15 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
 pub fn cmd_bench_session(args: &[String]) -> Result<()> {
     let mut dir = PathBuf::from("samples/office");
     let mut frames = 8u32;
+    let mut cache_arg: Option<String> = None;
+    let mut sky = "sky_clear.rad".to_string();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         match args[o.i].as_str() {
             "--samples" => dir = PathBuf::from(o.value("--samples")?),
             "--frames" => frames = o.number("--frames", "a frame count")?,
+            "--cache" => cache_arg = Some(o.value("--cache")?.to_string()),
+            "--sky" => sky = o.value("--sky")?.to_string(),
             other => return Err(Error::invalid(format!("unknown option '{other}' for 'solstice bench session'"))),
         }
         o.i += 1;
@@ -126,7 +151,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
     };
     for vf in ["fisheye.vf", "sunlit.vf"] {
         let live = Arc::new(LiveScene::new());
-        for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+        for f in ["materials.rad", "office.rad", sky.as_str()] {
             live.load(&dir.join(f), 0)?;
         }
         live.load(&dir.join("blinds.rad"), 1)?;
@@ -154,21 +179,34 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let t = Instant::now();
         live.snapshot();
         let prepare = t.elapsed().as_secs_f64() * 1e3;
-        let session = Session::new(live.clone(), view, SessionOptions::default())?;
+        let mut options = SessionOptions::default();
+        let t = Instant::now();
+        if let Some(spec) = &cache_arg {
+            let cache = view_cache(spec, &live.read(), std::slice::from_ref(&view), &CacheOptions::default())?;
+            options.cache = Some(Arc::new(cache));
+        }
+        let cache_ms = t.elapsed().as_secs_f64() * 1e3;
+        let session = Session::new(live.clone(), view, options)?;
         let t = Instant::now();
         session.step(Duration::ZERO)?;
         let first = t.elapsed().as_secs_f64() * 1e3;
         let mut frame_ms = Vec::new();
         let mut elapsed = 0.0;
         let mut dgp_2s = None;
+        let mut first_cached: Option<solstice::session::GlareEstimate> = None;
+        let mut cached_ms = Vec::new();
         for _ in 0..frames {
             #[cfg(feature = "count-rays")]
             let rays0 = solstice::accel::ray_counts();
             let t = Instant::now();
-            session.step(Duration::ZERO)?;
+            let before = session.info().cached_frames;
+            let info = session.step(Duration::ZERO)?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
             elapsed += ms;
             frame_ms.push(ms);
+            if info.cached_frames > before {
+                cached_ms.push(ms);
+            }
             #[cfg(feature = "count-rays")]
             {
                 let (closest, shadow) = solstice::accel::ray_counts();
@@ -182,6 +220,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             let g = session.glare()?;
             if elapsed <= 2000.0 {
                 dgp_2s = Some(g.dgp);
+            }
+            if g.cached {
+                first_cached.get_or_insert(g);
             }
         }
         let g = session.glare()?;
@@ -226,6 +267,28 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             "toggle_to_frame0_ms_median": round(median(toggle), 1),
             "transform_to_frame0_ms_median": round(median(moved), 1),
         });
+        let mut line = line;
+        if cache_arg.is_some() {
+            // The first cached frame's figures with the cache's stated error, and how many of
+            // the timed frames were cached ones (the rest refine without the cache).
+            let c = first_cached.unwrap_or_default();
+            let m = line.as_object_mut().expect("an object");
+            m.insert("sky".into(), sky.clone().into());
+            m.insert("cache_ms".into(), round(cache_ms, 0).into());
+            m.insert("cached_frames".into(), cached_ms.len().into());
+            if !cached_ms.is_empty() {
+                let med = median(cached_ms.clone());
+                m.insert("cached_frame_ms_median".into(), round(med, 1).into());
+                m.insert("cached_frames_per_s".into(), round(1e3 / med, 2).into());
+            }
+            m.insert("first_cached_ev".into(), round(c.ev, 1).into());
+            m.insert("first_cached_ev_se".into(), round(c.ev_se, 1).into());
+            m.insert("first_cached_dgp".into(), round(c.dgp, 4).into());
+            m.insert("ev_cache_bias".into(), round(c.ev_cache_bias, 1).into());
+            m.insert("ev_cache_bias_se".into(), round(c.ev_cache_bias_std_error, 1).into());
+            m.insert("dgp_cache_bias".into(), round(c.dgp_cache_bias, 4).into());
+            m.insert("dgp_cache_bias_se".into(), round(c.dgp_cache_bias_std_error, 4).into());
+        }
         println!("{line}");
     }
     Ok(())
