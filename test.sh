@@ -32,6 +32,15 @@ if [ ! -x .venv/lib/python3.11/site-packages/pyradiance/bin/getinfo ]; then
   { python3 -m venv .venv && .venv/bin/pip install --quiet pyradiance==1.3.1; } \
     || echo "test.sh: warning: could not install pyradiance; RADIANCE interop tests will skip"
 fi
+# honeybee-radiance for the check that tests/data/honeybee/model is what Honeybee writes
+# (tests/honeybee.rs; the other Honeybee folder tests read the committed folder).
+if [ -x .venv/bin/python ] && ! .venv/bin/python -c 'import honeybee_radiance' 2>/dev/null; then
+  .venv/bin/pip install --quiet honeybee-radiance==1.66.299 \
+    || echo "test.sh: warning: could not install honeybee-radiance; the Honeybee translation check will skip"
+fi
+if [ -x .venv/bin/python ] && .venv/bin/python -c 'import honeybee_radiance' 2>/dev/null; then
+  export SOLSTICE_HONEYBEE_PYTHON="$PWD/.venv/bin/python" SOLSTICE_REQUIRE_HONEYBEE=1
+fi
 RAD=$(ls -d .venv/lib/python3*/site-packages/pyradiance 2>/dev/null | head -1 || true)
 if [ -n "$RAD" ] && [ -x "$RAD/bin/getinfo" ]; then
   export SOLSTICE_RADIANCE="$PWD/$RAD" SOLSTICE_REQUIRE_RADIANCE=1

@@ -18,6 +18,7 @@ mod generators;
 mod glare;
 mod gpu;
 mod header;
+mod honeybee;
 mod image_views;
 mod input_errors;
 mod json_output;

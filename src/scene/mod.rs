@@ -7,6 +7,7 @@
 
 pub mod edit;
 pub mod generators;
+pub mod honeybee;
 pub mod obj;
 pub mod rad;
 pub mod tessellate;

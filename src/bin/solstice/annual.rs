@@ -1,6 +1,6 @@
 //! `solstice annual`: climate-based daylight metrics of a sensor grid for a year of weather.
 
-use crate::args::{Opts, load_scene, set_threads, trace_option};
+use crate::args::{HoneybeeArgs, Opts, load_scene, read_points, scene_files, set_threads, trace_option};
 use solstice::annual::matrix::MatrixFormat;
 use solstice::annual::metrics::AnnualGlareOptions;
 use solstice::annual::pipeline::{AnnualOptions, GlareViews, Stage, annual};
@@ -24,10 +24,11 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
     let mut glare_views: Option<PathBuf> = None;
     let mut glare_positions: Option<PathBuf> = None;
     let mut glare_opts = AnnualGlareOptions::default();
+    let mut honeybee = HoneybeeArgs::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
-        if trace_option(&mut o, &mut opts.dc.trace)? {
+        if trace_option(&mut o, &mut opts.dc.trace)? || honeybee.option(&mut o, false)? {
         } else {
             match a {
                 "--points" => points = Some(PathBuf::from(o.value(a)?)),
@@ -68,11 +69,14 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
         }
         o.i += 1;
     }
-    let points =
-        points.ok_or_else(|| Error::invalid("missing --points GRID (one 'x y z dx dy dz' sensor per line)"))?;
+    let folder = honeybee.open()?;
+    let sensors = match &folder {
+        Some(f) => honeybee.sensors(f, points.as_ref())?,
+        None => read_points(&points.ok_or_else(|| {
+            Error::invalid("missing --points GRID (one 'x y z dx dy dz' sensor per line) or --honeybee DIR --grid NAME")
+        })?)?,
+    };
     let weather = weather.ok_or_else(|| Error::invalid("missing --weather FILE (.epw or .wea)"))?;
-    let text = std::fs::read_to_string(&points).map_err(|e| Error::io(format!("{}: {e}", points.display())))?;
-    let sensors = parse_points(&text, &points.display().to_string())?;
     opts.glare = match (glare_views, glare_positions) {
         (Some(_), Some(_)) => return Err(Error::invalid("give --glare-views or --glare-positions, not both")),
         (Some(p), None) => {
@@ -88,7 +92,7 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
         (None, None) => None,
     };
     let weather = WeatherData::read(&weather)?;
-    let scene = load_scene(&files)?;
+    let scene = load_scene(&scene_files(folder.as_ref(), &files))?;
     let prepared = PreparedScene::new(&scene);
     let show = !quiet && std::io::stderr().is_terminal();
     let start = Instant::now();

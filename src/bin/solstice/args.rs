@@ -3,7 +3,9 @@
 
 use solstice::error::{Error, Result};
 use solstice::scene::Scene;
+use solstice::scene::honeybee::HoneybeeFolder;
 use solstice::trace::integrator::TraceSettings;
+use solstice::trace::sensors::Sensor;
 use std::path::PathBuf;
 
 /// Option values with the option's name in every message.
@@ -42,6 +44,79 @@ pub fn load_scene(files: &[PathBuf]) -> Result<Scene> {
         eprintln!("solstice: warning: {w}");
     }
     Ok(scene)
+}
+
+/// `--honeybee DIR` (a Honeybee model folder, src/scene/honeybee.rs) with `--grid NAME` and, for
+/// `render`, `--view NAME`: the folder's scene files load before the SCENE_FILEs given.
+#[derive(Default)]
+pub struct HoneybeeArgs {
+    pub dir: Option<PathBuf>,
+    pub grid: Option<String>,
+    pub view: Option<String>,
+}
+
+impl HoneybeeArgs {
+    /// Take `--honeybee` or `--grid` (and `--view` when `views` is true) at the current argument;
+    /// false if it is neither.
+    pub fn option(&mut self, o: &mut Opts, views: bool) -> Result<bool> {
+        let a = o.args[o.i].as_str();
+        match a {
+            "--honeybee" => self.dir = Some(PathBuf::from(o.value(a)?)),
+            "--grid" => self.grid = Some(o.value(a)?.to_string()),
+            "--view" if views => self.view = Some(o.value(a)?.to_string()),
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// Read the folder (None without `--honeybee`); `--grid`/`--view` without it is an error.
+    /// Its notes (blacked-out aperture groups and the like) go to standard error.
+    pub fn open(&self) -> Result<Option<HoneybeeFolder>> {
+        let Some(dir) = &self.dir else {
+            for (opt, given) in [("--grid", self.grid.is_some()), ("--view", self.view.is_some())] {
+                if given {
+                    return Err(Error::invalid(format!(
+                        "option {opt} names a sensor grid or view of --honeybee DIR, which is missing"
+                    )));
+                }
+            }
+            return Ok(None);
+        };
+        let folder = HoneybeeFolder::open(dir)?;
+        for n in &folder.notes {
+            eprintln!("solstice: honeybee: {n}");
+        }
+        Ok(Some(folder))
+    }
+
+    /// The sensors: `--points FILE` if given, else the folder's `--grid NAME`.
+    pub fn sensors(&self, folder: &HoneybeeFolder, points: Option<&PathBuf>) -> Result<Vec<Sensor>> {
+        match (&self.grid, points) {
+            (Some(_), Some(_)) => Err(Error::invalid("give --grid NAME or --points FILE, not both")),
+            (Some(g), None) => folder.grid_sensors(g),
+            (None, Some(p)) => read_points(p),
+            (None, None) => Err(Error::invalid(format!(
+                "--honeybee needs --grid NAME (the folder's grids: {}) or --points FILE",
+                if folder.grids.is_empty() {
+                    "none".to_string()
+                } else {
+                    folder.grids.iter().map(|g| g.full_id.as_str()).collect::<Vec<_>>().join(", ")
+                }
+            ))),
+        }
+    }
+}
+
+/// Sensors from an rtrace-style points file.
+pub fn read_points(path: &PathBuf) -> Result<Vec<Sensor>> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::io(format!("{}: cannot read points: {e}", path.display())))?;
+    solstice::points::parse_points(&text, &path.display().to_string())
+}
+
+/// The scene files to load: the Honeybee folder's (if any), then the ones given.
+pub fn scene_files(folder: Option<&HoneybeeFolder>, files: &[PathBuf]) -> Vec<PathBuf> {
+    folder.map(|f| f.scene_files.clone()).unwrap_or_default().into_iter().chain(files.iter().cloned()).collect()
 }
 
 /// Apply one of RADIANCE's path options (-ab -lw -lr -st) at the current argument; false if

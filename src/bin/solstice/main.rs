@@ -27,6 +27,9 @@ USAGE:
   solstice sensors [options] SCENE_FILE... [< points]
       Illuminance (lux) at rtrace-style points 'x y z dx dy dz', one per line, in input order.
       --points FILE       read points from FILE instead of standard input
+      --honeybee DIR      a Honeybee model folder (honeybee-radiance translate model-to-rad-folder):
+                          its scene as Honeybee's recipes trace it, before the SCENE_FILEs (the sky);
+      --grid NAME         with --honeybee: the sensors of its grid NAME (grid/_info.json identifier)
       --irradiance        print R G B irradiance (W/m²) instead of lux
       --luminance         luminance (cd/m²) along each ray instead, as rtrace -ov without -I:
                           'x y z dx dy dz' is a point luminance meter's origin and view
@@ -67,6 +70,7 @@ USAGE:
       a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
       per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors
   solstice annual [settings] SCENE_FILE... --points GRID --weather FILE [--out DIR] [--hourly]
+      (or --honeybee DIR --grid NAME instead of --points GRID, as for sensors)
       climate-based daylight metrics for a year: writes DIR/metrics.json (sda, ase, da_mean, udi,
       cda_mean...), DIR/sensors.csv (per sensor: da, cda, ase_hours, udi bins) and with --hourly
       DIR/illuminance.mtx (sensors x hours, lux, RADIANCE matrix); daylight coefficients by path

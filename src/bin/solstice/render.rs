@@ -1,6 +1,6 @@
 //! `solstice render`: a picture of a view by progressive path tracing.
 
-use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
+use crate::args::{HoneybeeArgs, Opts, ignored_radiance_option, load_scene, scene_files, set_threads, trace_option};
 use solstice::error::{Error, Result};
 use solstice::image::display::{FalseColorScale, falsecolor_with_legend, tonemap_rgba8, write_png};
 use solstice::image::{PictureFile, View, write_picture};
@@ -31,6 +31,9 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let mut evalglare_opts: Vec<String> = Vec::new();
     let mut quiet = false;
     let mut checkpoints: Vec<u32> = Vec::new();
+    let mut honeybee = HoneybeeArgs::default();
+    // The view options as given, re-applied on top of a Honeybee folder's --view.
+    let mut view_args: Vec<String> = Vec::new();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -38,6 +41,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
             let n = view.apply_args(&args[o.i..])?;
             if n > 0 {
                 view_given = true;
+                view_args.extend_from_slice(&args[o.i..o.i + n]);
                 o.i += n;
                 continue;
             }
@@ -74,6 +78,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
                     checkpoints.push(n);
                 }
             }
+            _ if honeybee.option(&mut o, true)? => {}
             _ if trace_option(&mut o, &mut trace)? || ignored_radiance_option(&mut o)? => {}
             _ if crate::glare::metrics_option(args, &mut o.i, &mut request, &mut evalglare_opts)? => {}
             _ if a.starts_with('-') && a.len() > 1 => {
@@ -83,8 +88,25 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
         }
         o.i += 1;
     }
+    let folder = honeybee.open()?;
+    if let (Some(f), Some(name)) = (&folder, &honeybee.view) {
+        // The folder's view first; view options given on the command line adjust it.
+        view = View::default();
+        view.apply_view_file(&f.view_file(name)?.display().to_string())?;
+        view.apply_args(&view_args)?;
+        view_given = true;
+    }
     if !view_given {
-        return Err(Error::invalid("no view given: use view options (-vt? -vp -vd -vu -vh -vv …) or -vf FILE"));
+        let views = match &folder {
+            Some(f) if !f.views.is_empty() => format!(
+                ", or --view NAME (the Honeybee folder's views: {})",
+                f.views.iter().map(|v| v.identifier.as_str()).collect::<Vec<_>>().join(", ")
+            ),
+            _ => String::new(),
+        };
+        return Err(Error::invalid(format!(
+            "no view given: use view options (-vt? -vp -vd -vu -vh -vv …) or -vf FILE{views}"
+        )));
     }
     view.validate()?;
     let out = out.ok_or_else(|| Error::invalid("no output picture given: use -o OUT.hdr or -o OUT.exr"))?;
@@ -96,7 +118,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     set_threads(threads)?;
     let camera = Camera::new(&view, width, height)?;
     let t0 = Instant::now();
-    let scene = load_scene(&files)?;
+    let scene = load_scene(&scene_files(folder.as_ref(), &files))?;
     let prepared = PreparedScene::new(&scene);
     let t_prepared = t0.elapsed();
     let mut last_report = Instant::now();

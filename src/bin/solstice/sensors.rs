@@ -1,7 +1,7 @@
 //! `solstice sensors`: rtrace -I style illuminance at points; with `--luminance`, luminance along
 //! rays (rtrace -ov without -I).
 
-use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
+use crate::args::{HoneybeeArgs, Opts, ignored_radiance_option, load_scene, scene_files, set_threads, trace_option};
 use crate::cache::{build_and_report, cache_option};
 use solstice::cache::fingerprint::scene_fingerprint;
 use solstice::cache::sensors::compute_sensors_cached;
@@ -26,6 +26,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
     let mut errors = false;
     let mut validation = 24usize;
     let mut cache_options = CacheOptions::default();
+    let mut honeybee = HoneybeeArgs::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -45,6 +46,7 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
             "-ad" => options.min_samples = o.number::<u32>(a, "an integer")?.max(2),
             "-I" | "-I+" | "-h" | "-h-" | "-h+" => {}
             _ if cache_option(&mut o, &mut cache_options)? => {}
+            _ if honeybee.option(&mut o, false)? => {}
             _ if trace_option(&mut o, &mut options.trace)? || ignored_radiance_option(&mut o)? => {}
             _ if a.starts_with('-') && a.len() > 1 => {
                 return Err(Error::invalid(format!("unknown option '{a}' for 'solstice sensors'")));
@@ -54,18 +56,26 @@ pub fn cmd_sensors(args: &[String]) -> Result<()> {
         o.i += 1;
     }
     set_threads(threads)?;
-    let (text, source) = match &points_file {
-        Some(p) => (
-            std::fs::read_to_string(p).map_err(|e| Error::io(format!("{}: cannot read points: {e}", p.display())))?,
-            p.display().to_string(),
-        ),
+    let folder = honeybee.open()?;
+    let sensors = match &folder {
+        Some(f) => honeybee.sensors(f, points_file.as_ref())?,
         None => {
-            let mut s = String::new();
-            std::io::stdin().read_to_string(&mut s).map_err(|e| Error::io(format!("standard input: {e}")))?;
-            (s, "standard input".to_string())
+            let (text, source) = match &points_file {
+                Some(p) => (
+                    std::fs::read_to_string(p)
+                        .map_err(|e| Error::io(format!("{}: cannot read points: {e}", p.display())))?,
+                    p.display().to_string(),
+                ),
+                None => {
+                    let mut s = String::new();
+                    std::io::stdin().read_to_string(&mut s).map_err(|e| Error::io(format!("standard input: {e}")))?;
+                    (s, "standard input".to_string())
+                }
+            };
+            parse_points(&text, &source)?
         }
     };
-    let sensors = parse_points(&text, &source)?;
+    let files = scene_files(folder.as_ref(), &files);
     let t0 = Instant::now();
     let scene = load_scene(&files)?;
     let t1 = Instant::now();
