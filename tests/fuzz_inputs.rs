@@ -69,6 +69,8 @@ const DICTIONARY: &[&[u8]] = &[
     b"!xform -t 1 0 0 ",
     b"!xform -a 1000000 -t 1 0 0 ",
     b"!genbox m b 1 1 1\n",
+    b"!genbox m b 1 1 1 | xform -rz 90 ",
+    b" | xform -t 1 0 0 ",
     b"!genbox m b 1 1 1 -r .1\n",
     b"!genprism m p 3 0 0 1 0 0 1 -l 0 0 1\n",
     b"-rx 90 ",
@@ -434,6 +436,9 @@ fn rad_seeds() -> Vec<Vec<u8>> {
             .to_vec(),
         b"void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w box 1 2 3\n!genbox w box2 1 1 1 -r .2\n\
           !xform -n a -t 1 0 0 -rz 30 -s 2 -a 3 -t 0 2 0 -e -c void plastic q 0 0 5 .1 .1 .1 0 0\n"
+            .to_vec(),
+        b"void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -r .1 | xform -n p -rz 30 | xform -a 2 -t 2 0 0\n\
+          !genprism w p 3 0 0 1 0 0 1 -l 0 0 2 | xform -mx\n"
             .to_vec(),
     ]
 }

@@ -1,8 +1,8 @@
 //! `!xform`, `!genbox` and `!genprism` evaluated natively, against RADIANCE 6.0a's own tools.
 //!
 //! Stored references (tests/data/generators/*.ref.rad, made by make_reference.sh from cases.txt)
-//! always run: genbox and genprism must give byte-identical text, xform the same primitives with the
-//! same printed numbers (comments aside). With RADIANCE (SOLSTICE_RADIANCE, as radiance_interop.rs)
+//! always run: genbox and genprism must give byte-identical text, xform (and pipelines into xform)
+//! the same primitives with the same printed numbers (comments aside). With RADIANCE (SOLSTICE_RADIANCE, as radiance_interop.rs)
 //! the tools are also run live on the same cases; without it that part is skipped with a message.
 
 use crate::common;
@@ -59,7 +59,7 @@ fn words(text: &str) -> Vec<String> {
 
 /// Compare a native output with RADIANCE's: byte-identical for the generators, same words for xform.
 fn compare(name: &str, command: &str, ours: &str, theirs: &str) -> Option<String> {
-    if command.starts_with("xform") {
+    if command.starts_with("xform") || command.contains("| xform") {
         let (a, b) = (words(ours), words(theirs));
         if a == b {
             return None;
@@ -271,7 +271,11 @@ fn deep_nesting_huge_arrays_and_cycles_are_refused() {
         ("!genbox m b 1 0 1\n", &["bad.rad:2", "genbox", "positive"]),
         ("!genbox m b 1 1 1 -r .1 -i\n", &["bad.rad:2", "-r with -i"]),
         ("!genprism m p 2 0 0 1 0\n", &["bad.rad:2", "not enough vertices"]),
-        ("!genbox m b 1 1 1 | xform -t 1 0 0\n", &["bad.rad:2", "shell syntax"]),
+        ("!genbox m b 1 1 1 > box.rad\n", &["bad.rad:2", "shell syntax '>'"]),
+        ("!genbox m b 1 1 1 | rtrace -h\n", &["bad.rad:2", "pipeline stage 2 'rtrace -h'", "only xform"]),
+        ("!genbox m b 1 1 1 | xform -t 1 0 0 box.rad\n", &["bad.rad:2", "stage 2", "'box.rad'", "piped input"]),
+        ("!genbox m b 1 1 1 | xform -t 1 0 | xform -s 2\n", &["bad.rad:2", "stage 2", "command line error"]),
+        ("!genbox m b 1 1 1 |\n", &["bad.rad:2", "empty pipeline stage"]),
         ("!genrev m r 'sin(t)' 'cos(t)' 8\n", &["bad.rad:2", "!genrev", "not supported"]),
     ] {
         std::fs::write(d.join("bad.rad"), format!("{mat}{text}")).unwrap();

@@ -2,6 +2,8 @@
 //! xf.c: `-t`, `-rx/-ry/-rz`, `-s`, `-mx/-my/-mz`, `-i N`, `-a N` arrays, `-n` prefixes, `-m`, `-I`,
 //! `-e`/`-c`), `genbox`, `genprism`, `gensky` and `gendaylit`. Each gives the RADIANCE text the real
 //! program prints (xform: the same primitives and `%18.12g` numbers; comments are not copied).
+//! A pipeline whose later stages are `xform`s without files (`!genbox m b 1 1 1 | xform -rz 90`)
+//! gives what the shell's pipe gives; any other stage after a `|` is refused.
 //!
 //! Files named by `xform` are found relative to the file that names them (xform changes to a file's
 //! directory before it runs that file's commands). Commands are always expanded (`-c` only changes how
@@ -517,8 +519,10 @@ fn default_numbers(r: &[f64], out: &mut String) {
     out.push('\n');
 }
 
-/// Splits a command line into words as the shell would for simple commands ('…' and "…" quoting).
-fn split_words(command: &str) -> Result<Vec<String>> {
+/// Splits a command line into pipeline stages (at unquoted `|`) of words, as the shell would for
+/// simple commands ('…' and "…" quoting).
+fn split_pipeline(command: &str) -> Result<Vec<Vec<String>>> {
+    let mut stages = Vec::new();
     let mut words = Vec::new();
     let mut cur = String::new();
     let mut in_word = false;
@@ -531,15 +535,21 @@ fn split_words(command: &str) -> Result<Vec<String>> {
                 quote = Some(c);
                 in_word = true;
             }
-            None if c.is_whitespace() => {
+            None if c.is_whitespace() || c == '|' => {
                 if in_word {
                     words.push(std::mem::take(&mut cur));
                     in_word = false;
                 }
+                if c == '|' {
+                    if words.is_empty() {
+                        return Err(Error::parse(format!("empty pipeline stage in '!{}'", command.trim())));
+                    }
+                    stages.push(std::mem::take(&mut words));
+                }
             }
-            None if matches!(c, '|' | '<' | '>' | ';' | '&' | '`' | '$') => {
+            None if matches!(c, '<' | '>' | ';' | '&' | '`' | '$') => {
                 return Err(Error::unsupported(format!(
-                    "shell syntax '{c}' in '!{}' is not supported (only single generator commands are evaluated)",
+                    "shell syntax '{c}' in '!{}' is not supported (only generator commands, piped into xform, are evaluated)",
                     command.trim()
                 )));
             }
@@ -555,7 +565,17 @@ fn split_words(command: &str) -> Result<Vec<String>> {
     if in_word {
         words.push(cur);
     }
-    Ok(words)
+    if words.is_empty() && !stages.is_empty() {
+        return Err(Error::parse(format!("empty pipeline stage in '!{}'", command.trim())));
+    }
+    stages.push(words);
+    Ok(stages)
+}
+
+/// A command's program name without its folder and `.exe`.
+fn program_name(word: &str) -> String {
+    let base = word.rsplit(['/', '\\']).next().unwrap_or(word);
+    base.strip_suffix(".exe").unwrap_or(base).to_string()
 }
 
 /// Evaluates `!` commands for one scene read, keeping the guards' counts.
@@ -581,13 +601,33 @@ impl Expander {
     /// Evaluate the command line `command` (without its `!`) run in directory `dir`: RADIANCE text
     /// with no further commands in it. Messages of nested files name their own file:line; the caller
     /// prefixes its own location.
+    ///
+    /// A pipeline `first | xform … | xform …` runs its first stage as a command of its own and
+    /// each later stage, which must be an `xform` without files, on the previous stage's output
+    /// (xform's standard input).
     pub fn command(&mut self, command: &str, dir: &Path) -> Result<String> {
-        let words = split_words(command)?;
+        let stages = split_pipeline(command)?;
+        let mut text = self.stage(&stages[0], dir, None)?;
+        for (k, words) in stages.iter().enumerate().skip(1) {
+            let what = format!("pipeline stage {} '{}'", k + 1, words.join(" "));
+            if program_name(&words[0]) != "xform" {
+                return Err(Error::unsupported(format!(
+                    "{what}: only xform can read a previous stage's output (one command, or one piped into xform, is evaluated)"
+                )));
+            }
+            text = self
+                .stage(words, dir, Some(&text))
+                .map_err(|e| Error::new(e.kind, format!("{what}: {}", e.message)))?;
+        }
+        Ok(text)
+    }
+
+    /// One command (a pipeline's stage): `input` is its standard input, for xform only.
+    fn stage(&mut self, words: &[String], dir: &Path, input: Option<&str>) -> Result<String> {
         let Some(program) = words.first() else {
             return Err(Error::parse("empty '!' command"));
         };
-        let base = program.rsplit(['/', '\\']).next().unwrap_or(program);
-        let base = base.strip_suffix(".exe").unwrap_or(base).to_string();
+        let base = program_name(program);
         if self.depth == 0 {
             self.located = false;
         }
@@ -597,12 +637,12 @@ impl Expander {
             )));
         }
         self.depth += 1;
-        let result = self.run(&base, &words, dir);
+        let result = self.run(&base, words, dir, input);
         self.depth -= 1;
         result
     }
 
-    fn run(&mut self, program: &str, words: &[String], dir: &Path) -> Result<String> {
+    fn run(&mut self, program: &str, words: &[String], dir: &Path, input: Option<&str>) -> Result<String> {
         let args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
         let text = match program {
             "gensky" | "gendaylit" => crate::sky::run_sky_command(program, &words[1..]).map_err(Error::parse)?.to_rad(),
@@ -612,7 +652,7 @@ impl Expander {
                 let mut argv = words.to_vec();
                 argv[0] = "xform".into();
                 let mut out = String::new();
-                self.xform_main(&argv, dir, &mut out, 1)?;
+                self.xform_main(&argv, dir, &mut out, 1, input)?;
                 out
             }
             other => {
@@ -638,7 +678,16 @@ impl Expander {
     }
 
     /// xform.c's main (and doarray for `-a`), writing the transformed text to `out`.
-    fn xform_main(&mut self, av: &[String], dir: &Path, out: &mut String, copies: u64) -> Result<()> {
+    /// `input`: xform's standard input (the previous stage of a pipeline), read instead of files;
+    /// every array copy reads it again, as xform does (it keeps a copy of its standard input).
+    fn xform_main(
+        &mut self,
+        av: &[String],
+        dir: &Path,
+        out: &mut String,
+        copies: u64,
+        input: Option<&str>,
+    ) -> Result<()> {
         if av.iter().any(|a| a == "-f") {
             return Err(Error::unsupported("xform -f (argument files) is not supported"));
         }
@@ -679,7 +728,7 @@ impl Expander {
                     avp[s] = id.clone();
                 }
                 avp[count_slot] = i.to_string();
-                self.xform_main(&avp, dir, out, total)?;
+                self.xform_main(&avp, dir, out, total, input)?;
             }
             return Ok(());
         }
@@ -718,8 +767,19 @@ impl Expander {
         if a < av.len() && av[a].starts_with('-') {
             return Err(Error::parse(format!("xform: command line error at '{}'", av[a])));
         }
-        if a == av.len() {
-            return Err(Error::unsupported("xform without a file (standard input) is not supported"));
+        match input {
+            None if a == av.len() => {
+                return Err(Error::unsupported(
+                    "xform without a file (standard input) is supported only after a pipe ('!genbox … | xform …')",
+                ));
+            }
+            Some(_) if a < av.len() => {
+                return Err(Error::unsupported(format!(
+                    "xform reads the file '{}' and so would drop the piped input; refused",
+                    av[a]
+                )));
+            }
+            _ => {}
         }
         let st = XfState { tot, reverse, invert, newmod, prefix, xf_words: av[xfa..a].to_vec() };
         out.push('#');
@@ -728,6 +788,9 @@ impl Expander {
             out.push_str(w);
         }
         out.push('\n');
+        if let Some(text) = input {
+            return self.transform_text(text, "standard input", dir, &st, out);
+        }
         for file in &av[a..] {
             let path = dir.join(file);
             let key = path.canonicalize().unwrap_or_else(|_| path.clone());
@@ -807,7 +870,13 @@ mod tests {
 
     #[test]
     fn shell_syntax_is_refused() {
-        assert!(split_words("genbox m b 1 1 1 | xform -t 1 0 0").is_err());
-        assert_eq!(split_words("genbox 'a b' c").unwrap(), vec!["genbox", "a b", "c"]);
+        assert!(split_pipeline("genbox m b 1 1 1 > x.rad").is_err());
+        assert!(split_pipeline("genbox m b 1 1 1 | | xform").is_err());
+        assert!(split_pipeline("genbox m b 1 1 1 |").is_err());
+        assert_eq!(split_pipeline("genbox 'a b' c").unwrap(), vec![vec!["genbox", "a b", "c"]]);
+        assert_eq!(
+            split_pipeline("genbox m 'b|c' 1 1 1|xform -t 1 0 0").unwrap(),
+            vec![vec!["genbox", "m", "b|c", "1", "1", "1"], vec!["xform", "-t", "1", "0", "0"]]
+        );
     }
 }
