@@ -3,9 +3,11 @@
 # on a machine with a GPU: builds, runs the GPU parity tests, then times `solstice sensors` on the
 # sample office with 10,000 sensors (a 100 × 100 grid over the floor at 0.8 m, clear sky) on
 # each engine, and writes bench/gpu_results.json and a BENCHMARKS.md-ready section naming the
-# card and driver (bench/gpu_section.md; paste it under "10. GPU engine").
+# card and driver (bench/gpu_section.md; paste it under "10. GPU engine"). Then a 512² render of
+# the office's fisheye (clear sky, 33 passes) on each engine: set-up to the first pass, and the
+# time per pass over passes 2–33 (from `render --save-passes 1,33`'s checkpoint times).
 # Usage: bench/gpu.sh [RUNS]   (RUNS timed runs per engine, default 3; the median is reported)
-# Not yet timed here: 512² session frames and daylight coefficients (later slices).
+# Not yet timed here: session frames and daylight coefficients (later slices).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-3}
@@ -48,8 +50,8 @@ declare -A wall samples
 for engine in gpu cpu; do
   : > /tmp/gpu_bench_$engine
   for r in $(seq "$runs"); do
-    if [ $(( $(date +%s) - start )) -gt 420 ]; then
-      echo "bench/gpu.sh: 7 minutes spent, stopping $engine after $((r - 1)) runs" >&2
+    if [ $(( $(date +%s) - start )) -gt 360 ]; then
+      echo "bench/gpu.sh: 6 minutes spent, stopping $engine after $((r - 1)) runs" >&2
       break
     fi
     res=$(time_run "$engine")
@@ -60,6 +62,23 @@ for engine in gpu cpu; do
   samples[$engine]=$(awk '{ print $2 }' /tmp/gpu_bench_$engine | median)
 done
 rate() { echo "${samples[$1]} / ${wall[$1]}" | bc -l; }
+
+# 512² renders: one run per engine (about a minute left of the 8 for both: a 512² CPU pass takes
+# about 0.2 s on 16 cores, so 33 passes are ~7 s; the GPU's should be far less).
+rdir=$(mktemp -d)
+trap 'rm -f "$pts"; rm -rf "$rdir"' EXIT
+declare -A first per_pass
+for engine in gpu cpu; do
+  lines=$(cd samples/office && timeout 120 "../../$bin" render --engine "$engine" --seed 7 --passes 33 \
+    --save-passes 1,33 --quiet materials.rad office.rad sky_clear.rad -vf views/fisheye.vf -x 512 -y 512 \
+    -o "$rdir/$engine.hdr" 2>/dev/null) || { echo "bench/gpu.sh: the $engine render failed" >&2; exit 1; }
+  t1=$(echo "$lines" | awk '$1 == "checkpoint" && $2 == 1 { print $3 }')
+  t33=$(echo "$lines" | awk '$1 == "checkpoint" && $2 == 33 { print $3 }')
+  first[$engine]=$t1
+  per_pass[$engine]=$(echo "($t33 - $t1) / 32 * 1000" | bc -l)
+  echo "render 512² $engine: first pass at $t1 s, $(printf %.2f "${per_pass[$engine]}") ms per pass after it"
+done
+render_speedup=$(echo "${per_pass[cpu]} / ${per_pass[gpu]}" | bc -l)
 speedup=$(echo "$(rate gpu) / $(rate cpu)" | bc -l)
 cores=$(nproc)
 cat > "$out" <<JSON
@@ -70,7 +89,13 @@ cat > "$out" <<JSON
   "scene": "samples/office, clear sky, target error 3 %, seed 7",
   "gpu": { "median_wall_s": ${wall[gpu]}, "samples": ${samples[gpu]}, "samples_per_s": $(rate gpu) },
   "cpu": { "median_wall_s": ${wall[cpu]}, "samples": ${samples[cpu]}, "samples_per_s": $(rate cpu) },
-  "speedup_samples_per_s": $speedup
+  "speedup_samples_per_s": $speedup,
+  "render_512": {
+    "scene": "samples/office, views/fisheye.vf, clear sky, 512x512, 33 passes, seed 7",
+    "gpu": { "first_pass_s": ${first[gpu]}, "ms_per_pass": ${per_pass[gpu]} },
+    "cpu": { "first_pass_s": ${first[cpu]}, "ms_per_pass": ${per_pass[cpu]} },
+    "speedup_per_pass": $render_speedup
+  }
 }
 JSON
 cat "$out"
@@ -86,6 +111,16 @@ sky, 10,000 sensors; median of $runs runs; CPU engine on the same machine's $cor
 | CPU | ${wall[cpu]} | ${samples[cpu]} | $(printf %.0f "$(rate cpu)") |
 
 Speed-up (samples per second): $(printf %.1f "$speedup")×. Wall time includes loading and preparing the scene.
+
+\`solstice render --engine gpu|cpu --passes 33 --save-passes 1,33\`, views/fisheye.vf, clear sky, 512²,
+one run each; per pass: (time to pass 33 − time to pass 1) / 32.
+
+| engine | set-up + first pass (s) | per pass (ms) |
+|---|---|---|
+| GPU | ${first[gpu]} | $(printf %.2f "${per_pass[gpu]}") |
+| CPU | ${first[cpu]} | $(printf %.2f "${per_pass[cpu]}") |
+
+Render speed-up per pass: $(printf %.1f "$render_speedup")×.
 MD
 cat "$section"
 echo "bench/gpu.sh: done in $(( $(date +%s) - start )) s"

@@ -5,6 +5,9 @@
 // scattering event chosen by brightness, glass and mirrors followed specularly, RADIANCE's
 // -lw roulette and -lr depth cap. Not carried over yet: the sunlit-patch strategy (its MIS
 // partner weight is then 1, which keeps the estimate unbiased) and pre-traced sun landings.
+//
+// Entry points for the stages: `irradiance_sample` (sensors), `radiance_sample` (a primary
+// ray: renders) and `glass_transmittance` (a renderer's sun pixels).
 
 struct Vertex {
     p: vec3<f32>,
@@ -16,6 +19,8 @@ struct Vertex {
 
 struct ShadowState {
     t: vec3<f32>,
+    // Only glass passes (Tracer::glass_transmittance): trans surfaces block too.
+    glass_only: bool,
 }
 
 struct Mis {
@@ -43,7 +48,7 @@ fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowSta
         (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
         return false;
     }
-    if (kind == M_TRANS) {
+    if (kind == M_TRANS && !(*st).glass_only) {
         let ng = tri_normal(inst, tri);
         let cos = dot(ng, dir);
         let n = select(-ng, ng, cos < 0.0);
@@ -61,7 +66,7 @@ fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowSta
 // something opaque is in the way.
 fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32) -> vec4<f32> {
     let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    var st = ShadowState(vec3<f32>(1.0));
+    var st = ShadowState(vec3<f32>(1.0), false);
     if (!unoccluded(origin, dir, tmax, &st) || max3(st.t) <= 0.0) {
         return vec4<f32>(0.0);
     }
@@ -230,16 +235,19 @@ struct Path {
 }
 
 // Tracer::follow: through specular events to the next normal-material vertex (true) or the end
-// of the path (false); emission met on the way goes into `path.l`.
+// of the path (false); emission met on the way goes into `path.l`. `hide_straight_suns`: a sun
+// reached through glass transmission only is left out (a renderer adds it exactly).
 fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: Mis, indirect: bool,
-          s: ptr<function, Sampler>, out: ptr<function, Vertex>) -> bool {
+          hide_straight_suns: bool, s: ptr<function, Sampler>, out: ptr<function, Vertex>) -> bool {
     var origin = origin0;
     var dir = dir0;
     var mis = mis0;
+    // Suns stay hidden only until something other than glass transmission turns the path.
+    var straight = hide_straight_suns;
     loop {
         let hit = closest(origin, dir, INF);
         if (hit.inst == 0xffffffffu) {
-            let le = escaped(dir, indirect);
+            let le = escaped(dir, indirect || straight);
             var weight = 1.0;
             if (mis.on) {
                 let q = sky_pdf(dir, mis.portal_pdf);
@@ -276,6 +284,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             (*path).throughput *= materials[m].color.xyz * pattern;
             dir = reflect_dir(dir, n);
             mis.on = false;
+            straight = false;
             origin = offset_point(p, n);
         } else if (kind == M_GLASS) {
             let g = glass_coefficients(m, abs(cos_in));
@@ -292,6 +301,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
                 (*path).throughput *= g.r * ((bt + br) / br);
                 dir = reflect_dir(dir, n);
                 mis.on = false;
+                straight = false;
                 origin = offset_point(p, n);
             }
         } else {
@@ -310,10 +320,11 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
     return false;
 }
 
-// Tracer::from_vertex_with: continue a path from vertex `v0`.
-fn from_vertex(v0: Vertex, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+// Tracer::from_vertex_with: continue a path from vertex `v0`, reached with `throughput0` after
+// `depth0` events and no diffuse one.
+fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f32> {
     var v = v0;
-    var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
+    var path = Path(throughput0, vec3<f32>(0.0), depth0);
     var diffuse = 0u;
     var indirect = indirect0;
     let direct_only = (params.flags & FLAG_DIRECT_ONLY) != 0u;
@@ -402,7 +413,7 @@ fn from_vertex(v0: Vertex, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f
         path.throughput = tp;
         let origin = offset_point(v.p, select(-v.n, v.n, dot(dir, v.n) >= 0.0));
         var next: Vertex;
-        if (!follow(origin, dir, &path, mis, indirect, s, &next)) {
+        if (!follow(origin, dir, &path, mis, indirect, false, s, &next)) {
             return path.l;
         }
         v = next;
@@ -414,5 +425,26 @@ fn from_vertex(v0: Vertex, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f
 fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
     let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold));
-    return from_vertex(v, true, s);
+    return from_vertex(v, vec3<f32>(1.0), 0u, true, s);
+}
+
+// Tracer::radiance_sample (`visible_suns`) and Tracer::radiance_sample_without_visible_suns:
+// radiance along a primary ray from `origin` (scene frame) along unit `dir`, one sample.
+fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+    var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
+    var v: Vertex;
+    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, s, &v)) {
+        return path.l;
+    }
+    return path.l + from_vertex(v, path.throughput, path.depth, false, s);
+}
+
+// Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when
+// anything else is in the way).
+fn glass_transmittance(origin: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+    var st = ShadowState(vec3<f32>(1.0), true);
+    if (!unoccluded(origin, dir, INF, &st)) {
+        return vec3<f32>(0.0);
+    }
+    return st.t;
 }

@@ -15,9 +15,14 @@ use crate::common;
 use common::*;
 use solstice::gpu::shaders::Stage;
 use solstice::gpu::{AdapterChoice, Engine, Gpu};
+use solstice::image::View;
+use solstice::metrics::{GlareOptions, PixelGeometry, Region};
 use solstice::points::parse_points;
+use solstice::render::{Accumulation, Budget, Camera, render_on};
 use solstice::scene::Scene;
+use solstice::session::glare::{GlareEstimate, SessionRegion, estimate};
 use solstice::trace::PreparedScene;
+use solstice::trace::integrator::TraceSettings;
 use solstice::trace::rng::Sampler;
 use solstice::trace::sensors::{SensorOptions, compute_sensors};
 use std::path::PathBuf;
@@ -235,4 +240,182 @@ fn auto_without_a_hardware_gpu_is_the_cpu_engine() {
     let auto = compute_sensors(&prep, &sensors, &SensorOptions { engine: Engine::Auto, ..options(5, 0.02) }).unwrap();
     assert_eq!(cpu[0].lux, auto[0].lux);
     assert_eq!(cpu[0].samples, auto[0].samples);
+}
+
+/// The sample office's view `vf` (views/VF.vf) under `sky`, with its camera at `side`².
+fn office_view(sky: &str, vf: &str, side: usize) -> (PreparedScene, Camera) {
+    let (prep, _) = office(sky);
+    let mut view = View::default();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("samples/office/views/{vf}.vf"));
+    view.apply_view_file(&path.display().to_string()).unwrap();
+    (prep, Camera::new(&view, side, side).unwrap())
+}
+
+/// `passes` passes of `camera` on `engine` (seed 23), with the engine's time.
+fn render_with(engine: Engine, prep: &PreparedScene, camera: &Camera, passes: u32) -> (Accumulation, f64) {
+    let t = Instant::now();
+    let budget = Budget { passes: Some(passes), time: None };
+    let r = render_on(engine, prep, camera, &TraceSettings::default(), 23, budget, |_, _| Ok(()))
+        .unwrap_or_else(|e| panic!("{engine:?} render: {}", e.message));
+    assert_eq!(r.engine, engine);
+    (r.acc, t.elapsed().as_secs_f64())
+}
+
+/// The session's glare estimate of an accumulated image (Ev, DGP and the image quadrants' mean
+/// luminance, with standard errors from the per-pixel variances).
+fn glare_of(acc: &Accumulation, camera: &Camera) -> GlareEstimate {
+    let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height).unwrap();
+    let (w, h) = (camera.width, camera.height);
+    let regions: Vec<SessionRegion> = (0..4)
+        .map(|q| {
+            let (x0, row0) = ((q % 2) * w / 2, (q / 2) * h / 2);
+            SessionRegion {
+                name: format!("quadrant {q}"),
+                region: Region::PixelRect { x0, row0, x1: x0 + w / 2, row1: row0 + h / 2 },
+                surround: None,
+            }
+        })
+        .collect();
+    let (lum, var) = (acc.luminance_image(), acc.variance_image());
+    estimate(&lum, &var, acc.passes, &geom, &GlareOptions::default(), &regions).unwrap()
+}
+
+/// |a − b| in combined standard errors.
+fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
+    (a - b) / (sa * sa + sb * sb).sqrt().max(1e-12)
+}
+
+/// A 256² render of the office's sunlit view (angular fisheye, clear sky: sun, sky, the sunlit
+/// patch on the floor) on both engines: Ev, DGP and each quadrant's mean luminance within 3
+/// combined standard errors (the session's glare estimate on both images, its standard errors
+/// from the per-pixel variance of 4 passes). The engines' estimators differ (the CPU engine's
+/// sunlit-patch strategy is not on the GPU), so they agree only statistically.
+#[test]
+fn render_matches_cpu() {
+    if gpu_or_skip("gpu render").is_none() {
+        return;
+    }
+    let (prep, camera) = office_view("clear", "sunlit", 256);
+    let passes = 4;
+    let (cpu, t_cpu) = render_with(Engine::Cpu, &prep, &camera, passes);
+    let (gpu, t_gpu) = render_with(Engine::Gpu, &prep, &camera, passes);
+    assert_eq!(gpu.passes, passes);
+    let (c, g) = (glare_of(&cpu, &camera), glare_of(&gpu, &camera));
+    println!(
+        "gpu render {}×{} × {passes} passes: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux; DGP CPU {:.4} ± {:.4}, \
+         GPU {:.4} ± {:.4}; CPU {t_cpu:.2} s, GPU {t_gpu:.2} s",
+        camera.width, camera.height, c.ev, c.ev_se, g.ev, g.ev_se, c.dgp, c.dgp_se, g.dgp, g.dgp_se
+    );
+    assert!(c.ev > 100.0 && c.dgp > 0.1, "a view with light in it (Ev {}, DGP {})", c.ev, c.dgp);
+    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
+    let z_dgp = z(g.dgp, g.dgp_se, c.dgp, c.dgp_se);
+    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
+    assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
+    for (rc, rg) in c.regions.iter().zip(&g.regions) {
+        let zr = z(rg.tal, rg.tal_se, rc.tal, rc.tal_se);
+        println!(
+            "gpu render {}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} cd/m² (z {zr:+.2})",
+            rc.name, rc.tal, rc.tal_se, rg.tal, rg.tal_se
+        );
+        assert!(rc.tal > 0.0 && rc.tal_se > 0.0, "{}: no light or no spread", rc.name);
+        assert!(zr.abs() <= 3.0, "{}: {zr:+.2} combined SE apart", rc.name);
+    }
+}
+
+/// The office's fisheye sees the sun through the window: the sun pixels' exact term (coverage ×
+/// glass transmittance, traced on the device) gives the CPU engine's Ev, which the sun
+/// dominates (about 48,000 lux of it).
+#[test]
+fn render_sun_pixels_match_cpu() {
+    if gpu_or_skip("gpu render sun").is_none() {
+        return;
+    }
+    let (prep, camera) = office_view("clear", "fisheye", 64);
+    let (cpu, _) = render_with(Engine::Cpu, &prep, &camera, 4);
+    let (gpu, _) = render_with(Engine::Gpu, &prep, &camera, 4);
+    let (c, g) = (glare_of(&cpu, &camera), glare_of(&gpu, &camera));
+    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
+    // The brightest pixel is a sun pixel on both: its luminance to f32 rounding of the same
+    // four transmittance rays per pass, plus its small remaining (sky-hidden) part.
+    let peak = |a: &Accumulation| a.luminance_image().iter().cloned().fold(0.0f32, f32::max) as f64;
+    let (pc, pg) = (peak(&cpu), peak(&gpu));
+    println!(
+        "gpu render sun: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z_ev:+.2}); peak pixel CPU {pc:.4e}, \
+         GPU {pg:.4e} cd/m²",
+        c.ev, c.ev_se, g.ev, g.ev_se
+    );
+    assert!(pc > 1e6, "no sun pixel in the CPU image (peak {pc} cd/m²)");
+    assert!((pg - pc).abs() <= 0.01 * pc, "peak pixel {pg} against {pc} cd/m²");
+    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
+}
+
+/// Every view type the CPU supports makes the same camera rays on the GPU: under the overcast
+/// sky (no CPU-only strategy) both engines trace the same paths for each (seed, pixel, pass),
+/// so the images agree pixel by pixel to rounding; a wrong ray (a flipped axis, a wrong fisheye
+/// mapping or circle) would move whole regions.
+#[test]
+fn render_view_types_match_cpu() {
+    if gpu_or_skip("gpu render views").is_none() {
+        return;
+    }
+    let (prep, _) = office("overcast");
+    let views = [
+        "-vtv -vp 1.2 0.9 1.2 -vd 0.3 -1 0.1 -vu 0 0 1 -vh 70 -vv 50 -vs 0.1 -vl -0.05",
+        "-vtl -vp 2.5 5 1.4 -vd 0 -1 0 -vu 0 0 1 -vh 4 -vv 2.5",
+        "-vth -vp 1.2 0.9 1.2 -vd 0 -1 0 -vu 0 0 1 -vh 180 -vv 180",
+        "-vta -vp 0.8 6.0 1.5 -vd 0 -1 -0.5 -vu 0 0 1 -vh 180 -vv 150",
+        "-vts -vp 1.2 0.9 1.2 -vd 0 -1 0.2 -vu 0 0 1 -vh 200 -vv 200",
+        "-vtc -vp 2.5 3 1.4 -vd 0 -1 0 -vu 0 0 1 -vh 300 -vv 60",
+    ];
+    for v in views {
+        let args: Vec<String> = v.split_whitespace().map(String::from).collect();
+        let (view, _) = View::parse_args(&args).unwrap();
+        let camera = Camera::new(&view, 48, 48).unwrap();
+        let (cpu, _) = render_with(Engine::Cpu, &prep, &camera, 2);
+        let (gpu, _) = render_with(Engine::Gpu, &prep, &camera, 2);
+        let (lc, lg) = (cpu.luminance_image(), gpu.luminance_image());
+        let close = lc.iter().zip(&lg).filter(|&(&a, &b)| (a - b).abs() <= 1e-3 * a.abs().max(1e-3)).count();
+        let (sc, sg) = (lc.iter().map(|&x| x as f64).sum::<f64>(), lg.iter().map(|&x| x as f64).sum::<f64>());
+        let lit = lc.iter().filter(|&&x| x > 0.0).count();
+        println!(
+            "gpu render {v}: {}×{}, {close} of {} pixels within 0.1 %, mean luminance CPU {:.3}, GPU {:.3}",
+            camera.width,
+            camera.height,
+            lc.len(),
+            sc / lc.len() as f64,
+            sg / lc.len() as f64
+        );
+        assert!(lit > lc.len() / 3, "{v}: only {lit} lit pixels");
+        assert!(close as f64 >= 0.95 * lc.len() as f64, "{v}: only {close} of {} pixels agree", lc.len());
+        assert!((sg - sc).abs() <= 0.01 * sc, "{v}: mean luminance {sg} against {sc}");
+    }
+}
+
+/// `solstice render --engine gpu` where the Vulkan loader finds no driver (VK_ICD_FILENAMES
+/// names none): an error naming what is missing, no panic; `--engine auto` renders on the CPU.
+#[test]
+fn render_without_an_adapter_is_an_error() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let out = std::env::temp_dir().join(format!("solstice_gpu_noadapter_{}.hdr", std::process::id()));
+    let run = |engine: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_solstice"))
+            .current_dir(&dir)
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .args(["render", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"])
+            .args(["-vf", "views/desk.vf", "-x", "16", "-y", "16", "--passes", "1", "--quiet", "-o"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let gpu = run("gpu");
+    let err = String::from_utf8_lossy(&gpu.stderr);
+    println!("render --engine gpu without adapter: {err}");
+    assert!(!gpu.status.success(), "rendered without an adapter");
+    assert!(err.contains("no GPU adapter"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let auto = run("auto");
+    assert!(auto.status.success(), "auto: {}", String::from_utf8_lossy(&auto.stderr));
+    assert!(out.exists());
+    let _ = std::fs::remove_file(&out);
 }

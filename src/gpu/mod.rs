@@ -7,15 +7,18 @@
 //! - [`shaders`]: how each stage's source is put together from the shared files.
 //! - [`scene`]: the prepared scene flattened into the buffers the kernels read.
 //! - [`sensors`]: the sensor irradiance kernel's driver.
+//! - [`render`]: the render kernel's driver (passes traced and accumulated on the device).
 //!
 //! Design: a megakernel (one invocation follows one path to its end), chosen for this first
 //! slice because sensors need no per-pixel state, the CPU engine's integrator maps onto it
 //! statement for statement (which is what parity is checked against), and it needs no queues
-//! between stages. A wavefront split (pbrt-v4's GPU path) is the candidate for renders and
-//! sessions once it can be measured on a real GPU; the scene buffers and the sampler are shared
-//! by both designs.
+//! between stages. Renders use the same megakernel per pixel (`render.wgsl`, calling the
+//! integrator's `radiance_sample`), for the same reason: parity with the CPU renderer first. A
+//! wavefront split (pbrt-v4's GPU path) is the candidate for renders and sessions once it can be
+//! measured on a real GPU; the scene buffers and the sampler are shared by both designs.
 
 pub mod context;
+pub mod render;
 pub mod scene;
 pub mod sensors;
 pub mod shaders;

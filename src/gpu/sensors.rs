@@ -35,6 +35,12 @@ pub struct SensorKernel<'g> {
 /// Build a compute pipeline for `stage` from `source` (the stage's own, or a test's), turning
 /// shader errors into messages that name the file and line (`traverse.wgsl:12:5: ...`).
 pub fn pipeline(gpu: &Gpu, stage: Stage, source: &str) -> Result<wgpu::ComputePipeline> {
+    let module = shader_module(gpu, stage, source)?;
+    entry_pipeline(gpu, &module, stage.entry_point(), None)
+}
+
+/// Compile `source` for `stage` (see [`pipeline`] for the errors).
+pub fn shader_module(gpu: &Gpu, stage: Stage, source: &str) -> Result<wgpu::ShaderModule> {
     let what = format!("GPU stage {}", stage.entry_point());
     gpu.check(&what)?;
     let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -63,19 +69,30 @@ pub fn pipeline(gpu: &Gpu, stage: Stage, source: &str) -> Result<wgpu::ComputePi
         let detail = if messages.is_empty() { e.to_string() } else { messages.join("; ") };
         return Err(Error::gpu(format!("{what}: shader error on {}: {detail}", gpu.describe())));
     }
-    gpu.scoped(&what, || {
+    Ok(module)
+}
+
+/// The pipeline of entry point `entry` of a compiled module, with `layout` (None: derived from
+/// the bindings that entry point uses).
+pub fn entry_pipeline(
+    gpu: &Gpu,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+) -> Result<wgpu::ComputePipeline> {
+    gpu.scoped(&format!("GPU stage {entry}"), || {
         gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(stage.entry_point()),
-            layout: None,
-            module: &module,
-            entry_point: Some(stage.entry_point()),
+            label: Some(entry),
+            layout,
+            module,
+            entry_point: Some(entry),
             compilation_options: Default::default(),
             cache: None,
         })
     })
 }
 
-fn uniform(gpu: &Gpu, what: &str, size: u64) -> Result<wgpu::Buffer> {
+pub(crate) fn uniform(gpu: &Gpu, what: &str, size: u64) -> Result<wgpu::Buffer> {
     gpu.scoped(what, || {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(what),
@@ -86,7 +103,7 @@ fn uniform(gpu: &Gpu, what: &str, size: u64) -> Result<wgpu::Buffer> {
     })
 }
 
-fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+pub(crate) fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
 }
 
@@ -251,7 +268,7 @@ pub fn sampler_check(gpu: &Gpu, keys: &[[u32; 4]]) -> Result<Vec<[f32; 4]>> {
 }
 
 /// Map `buffer`'s first `bytes` and copy them out as vec4s.
-fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<[f32; 4]>> {
+pub(crate) fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<[f32; 4]>> {
     let slice = buffer.slice(0..bytes);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {

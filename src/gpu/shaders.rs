@@ -11,7 +11,7 @@
 //! 5. `materials.wgsl`: material models and sky patterns
 //! 6. `sources.wgsl`: suns, sky, portals, light surfaces
 //! 7. `integrator.wgsl`: the path tracer
-//! 8. the stage: `sensors.wgsl` (bindings 7–9)
+//! 8. the stage: `sensors.wgsl` (bindings 7–9) or `render.wgsl` (bindings 7–12)
 //!
 //! `sampler_check.wgsl` (tests) needs only `rng.wgsl`. WGSL declarations are order-independent
 //! within a module, so the order only keeps line numbers in error messages predictable: a
@@ -25,19 +25,29 @@ const MATERIALS: &str = include_str!("../../shaders/materials.wgsl");
 const SOURCES: &str = include_str!("../../shaders/sources.wgsl");
 const INTEGRATOR: &str = include_str!("../../shaders/integrator.wgsl");
 const SENSORS: &str = include_str!("../../shaders/sensors.wgsl");
+const RENDER: &str = include_str!("../../shaders/render.wgsl");
 const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
 
 /// A compute stage: its entry point and the files it is made of, in order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
     SensorIrradiance,
+    /// `render.wgsl`: its entry points [`RENDER_SAMPLE`], [`RENDER_SUNS`] and
+    /// [`RENDER_ACCUMULATE`] share one module.
+    Render,
     SamplerCheck,
 }
+
+/// The render stage's entry points (see `render.wgsl`).
+pub const RENDER_SAMPLE: &str = "render_sample";
+pub const RENDER_SUNS: &str = "render_suns";
+pub const RENDER_ACCUMULATE: &str = "render_accumulate";
 
 impl Stage {
     pub fn entry_point(self) -> &'static str {
         match self {
             Stage::SensorIrradiance => "sensor_irradiance",
+            Stage::Render => RENDER_SAMPLE,
             Stage::SamplerCheck => "sampler_check",
         }
     }
@@ -54,6 +64,16 @@ impl Stage {
                 ("sources.wgsl", SOURCES),
                 ("integrator.wgsl", INTEGRATOR),
                 ("sensors.wgsl", SENSORS),
+            ],
+            Stage::Render => vec![
+                ("common.wgsl", COMMON),
+                ("rng.wgsl", RNG),
+                ("sampling.wgsl", SAMPLING),
+                ("traverse.wgsl", TRAVERSE),
+                ("materials.wgsl", MATERIALS),
+                ("sources.wgsl", SOURCES),
+                ("integrator.wgsl", INTEGRATOR),
+                ("render.wgsl", RENDER),
             ],
             Stage::SamplerCheck => vec![("rng.wgsl", RNG), ("sampler_check.wgsl", SAMPLER_CHECK)],
         }

@@ -33,6 +33,19 @@ impl Accumulation {
         }
     }
 
+    /// The accumulation of `passes` passes from their per-pixel sums: Σ radiance (RGB) and
+    /// Σ luminance² (cd/m²)², rows from the top (what the GPU engine reads back).
+    pub fn from_sums(
+        width: usize,
+        height: usize,
+        passes: u32,
+        sum: Vec<[f64; 3]>,
+        sum_lum_sq: Vec<f64>,
+    ) -> Accumulation {
+        assert!(sum.len() == width * height && sum_lum_sq.len() == width * height, "sums must cover the picture");
+        Accumulation { width, height, passes, sum, sum_lum_sq }
+    }
+
     /// Forget all passes (after a view or scene change).
     pub fn clear(&mut self) {
         self.passes = 0;

@@ -1,8 +1,11 @@
-//! Rendering pictures with the CPU path tracer: cameras from RADIANCE views, passes of one
-//! sample per pixel, and their exact accumulation with per-pixel uncertainty.
+//! Rendering pictures by path tracing: cameras from RADIANCE views, passes of one sample per
+//! pixel, and their exact accumulation with per-pixel uncertainty; on the CPU engine
+//! ([`renderer`]) or the GPU engine ([`crate::gpu::render`]), chosen in [`engine`].
 
 pub mod accumulation;
+pub mod engine;
 pub mod renderer;
 
 pub use accumulation::Accumulation;
+pub use engine::{EngineRender, Passes, render_on};
 pub use renderer::{Budget, Camera, Renderer, render};

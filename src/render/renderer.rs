@@ -60,16 +60,16 @@ const SUN_LANDINGS_PER_PASS: usize = 16384;
 /// Sub-pixel grid side for measuring how much of a pixel a sun covers.
 const COVERAGE_GRID: usize = 128;
 /// Directions traced per pass and sun pixel for its transmittance (glazing bars, mullions).
-const SUN_RAYS_PER_PASS: usize = 4;
+pub(crate) const SUN_RAYS_PER_PASS: usize = 4;
 
 /// A pixel that sees part of a sun's disc: the sun's radiance there, the covered fraction of
 /// the pixel, and the covered sub-pixel directions (for the transmittance).
 #[derive(Clone, Debug)]
 pub struct SunPixel {
-    pixel: usize,
-    radiance: Vec3,
-    coverage: f32,
-    dirs: Vec<Vec3>,
+    pub(crate) pixel: usize,
+    pub(crate) radiance: Vec3,
+    pub(crate) coverage: f32,
+    pub(crate) dirs: Vec<Vec3>,
 }
 
 /// Renders passes of one camera in one prepared scene.

@@ -2,9 +2,10 @@
 
 use crate::args::{Opts, ignored_radiance_option, load_scene, set_threads, trace_option};
 use solstice::error::{Error, Result};
+use solstice::gpu::Engine;
 use solstice::image::display::{FalseColorScale, falsecolor_with_legend, tonemap_rgba8, write_png};
 use solstice::image::{PictureFile, View, write_picture};
-use solstice::render::{Budget, Camera, render};
+use solstice::render::{Budget, Camera, render_on};
 use solstice::trace::PreparedScene;
 use solstice::trace::integrator::TraceSettings;
 use std::path::PathBuf;
@@ -31,6 +32,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let mut evalglare_opts: Vec<String> = Vec::new();
     let mut quiet = false;
     let mut checkpoints: Vec<u32> = Vec::new();
+    let mut engine = Engine::Cpu;
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -62,6 +64,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
             }
             "--time" => budget.time = Some(Duration::from_secs_f64(o.positive(a)?)),
             "--seed" => seed = o.number(a, "an integer seed")?,
+            "--engine" => engine = Engine::parse(o.value(a)?).map_err(|e| e.at(a))?,
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "--metrics" => metrics = true,
             "--quiet" => quiet = true,
@@ -100,36 +103,37 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let prepared = PreparedScene::new(&scene);
     let t_prepared = t0.elapsed();
     let mut last_report = Instant::now();
-    let mut checkpoint_error = None;
-    let acc = render(&prepared, &camera, &trace, seed, budget, |acc, elapsed| {
-        if checkpoints.contains(&acc.passes) {
+    let done = render_on(engine, &prepared, &camera, &trace, seed, budget, |passes, elapsed| {
+        let n = passes.passes();
+        if checkpoints.contains(&n) {
             // OUT with the pass count before the extension, and the time to that pass.
-            let path = checkpoint_path(&out, acc.passes);
-            let mut pic = acc.picture();
+            let path = checkpoint_path(&out, n);
+            let mut pic = passes.accumulation()?.picture();
             pic.view = Some(view.to_options_string());
-            pic.header = vec![format!("PASSES={}", acc.passes), format!("RENDER_SECONDS={:.4}", elapsed.as_secs_f64())];
-            if let Err(e) = write_picture(&path, &pic) {
-                checkpoint_error.get_or_insert(e);
-            }
-            println!("checkpoint {} {:.4} {path}", acc.passes, elapsed.as_secs_f64());
+            pic.header = vec![format!("PASSES={n}"), format!("RENDER_SECONDS={:.4}", elapsed.as_secs_f64())];
+            write_picture(&path, &pic)?;
+            println!("checkpoint {n} {:.4} {path}", elapsed.as_secs_f64());
         }
         if !quiet && last_report.elapsed() >= Duration::from_secs(1) {
-            eprint!("\rsolstice render: pass {} ({:.1} s)", acc.passes, elapsed.as_secs_f64());
+            eprint!("\rsolstice render: pass {n} ({:.1} s)", elapsed.as_secs_f64());
             last_report = Instant::now();
         }
-    });
-    if let Some(e) = checkpoint_error {
-        return Err(e);
-    }
+        Ok(())
+    })?;
+    let acc = done.acc;
     let t_render = t0.elapsed() - t_prepared;
+    if let Some(why) = &done.fallback {
+        eprintln!("solstice render: engine auto: the CPU engine rendered this ({why})");
+    }
     if !quiet {
         eprintln!(
-            "\rsolstice render: {}×{}, {} passes in {:.2} s (scene {:.2} s)",
+            "\rsolstice render: {}×{}, {} passes in {:.2} s (scene {:.2} s), engine {}",
             camera.width,
             camera.height,
             acc.passes,
             t_render.as_secs_f64(),
-            t_prepared.as_secs_f64()
+            t_prepared.as_secs_f64(),
+            done.device
         );
     }
     let mut pic = acc.picture();
@@ -138,6 +142,7 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
         format!("solstice render {}", args.join(" ")),
         format!("PASSES={}", acc.passes),
         format!("RENDER_SECONDS={:.4}", t_render.as_secs_f64()),
+        format!("ENGINE={}", done.device),
     ];
     write_picture(&out, &pic)?;
     if let Some(path) = &tonemap {

@@ -1,0 +1,153 @@
+//! Renders on either engine: the one place where `--engine cpu|gpu|auto` is decided for renders
+//! (as [`crate::trace::sensors::compute_sensors`] decides it for sensors).
+//!
+//! - `Cpu`: the CPU renderer ([`Renderer`]), accumulated on the host.
+//! - `Gpu`: the GPU render kernel ([`crate::gpu::render::RenderKernel`]) on the adapter
+//!   `--engine gpu` picks (lavapipe included); no adapter, or a scene the GPU engine refuses, is
+//!   an error naming what is missing.
+//! - `Auto`: a discrete or integrated GPU when there is one, and the CPU engine otherwise, or
+//!   when the GPU engine fails or refuses the scene (before or during the passes: the render then
+//!   starts again on the CPU, whose passes depend only on the seed). [`EngineRender::fallback`]
+//!   says why.
+//!
+//! The seed and trace settings mean the same on both engines: pass `k` of pixel `p` draws the
+//! sample sequence keyed (seed, p, k) on either.
+
+use super::accumulation::Accumulation;
+use super::renderer::{Budget, Camera, Renderer};
+use crate::error::{ErrorKind, Result};
+use crate::gpu::render::RenderKernel;
+use crate::gpu::{AdapterChoice, Engine, Gpu};
+use crate::trace::PreparedScene;
+use crate::trace::integrator::TraceSettings;
+use std::borrow::Cow;
+use std::time::{Duration, Instant};
+
+/// A render in progress on one engine.
+pub enum Passes<'a> {
+    Cpu { renderer: Box<Renderer<'a>>, acc: Accumulation },
+    Gpu(Box<RenderKernel>),
+}
+
+impl<'a> Passes<'a> {
+    /// A render of `camera` on the CPU engine.
+    pub fn cpu(scene: &'a PreparedScene, camera: &Camera, trace: &TraceSettings, seed: u32) -> Passes<'a> {
+        Passes::Cpu {
+            renderer: Box::new(Renderer::new(scene, *camera, trace, seed)),
+            acc: Accumulation::new(camera.width, camera.height),
+        }
+    }
+
+    /// A render of `camera` on the engine `engine` names (see the module docs); for `Auto`,
+    /// the reason the CPU engine was taken, if it was.
+    pub fn new(
+        engine: Engine,
+        scene: &'a PreparedScene,
+        camera: &Camera,
+        trace: &TraceSettings,
+        seed: u32,
+    ) -> Result<(Passes<'a>, Option<String>)> {
+        let on_gpu = |choice| -> Result<Passes<'a>> {
+            let gpu = Gpu::open(choice)?;
+            Ok(Passes::Gpu(Box::new(RenderKernel::new(gpu, scene, camera, trace, seed)?)))
+        };
+        match engine {
+            Engine::Cpu => Ok((Passes::cpu(scene, camera, trace, seed), None)),
+            Engine::Gpu => Ok((on_gpu(AdapterChoice::Any)?, None)),
+            Engine::Auto => match on_gpu(AdapterChoice::Hardware) {
+                Ok(p) => Ok((p, None)),
+                Err(e) if falls_back(e.kind) => Ok((Passes::cpu(scene, camera, trace, seed), Some(e.message))),
+                Err(e) => Err(e),
+            },
+        }
+    }
+
+    /// The engine the passes run on (`Cpu` or `Gpu`), and the device in words.
+    pub fn engine(&self) -> (Engine, String) {
+        match self {
+            Passes::Cpu { .. } => (Engine::Cpu, "cpu".to_string()),
+            Passes::Gpu(k) => (Engine::Gpu, format!("gpu, {}", k.gpu().describe())),
+        }
+    }
+
+    /// Passes done so far.
+    pub fn passes(&self) -> u32 {
+        match self {
+            Passes::Cpu { acc, .. } => acc.passes,
+            Passes::Gpu(k) => k.passes(),
+        }
+    }
+
+    /// Trace and accumulate the next pass.
+    pub fn step(&mut self) -> Result<()> {
+        match self {
+            Passes::Cpu { renderer, acc } => {
+                let pass = renderer.pass(acc.passes);
+                acc.add_pass(&pass);
+                Ok(())
+            }
+            Passes::Gpu(k) => k.pass(),
+        }
+    }
+
+    /// The accumulated image (a read-back on the GPU engine).
+    pub fn accumulation(&self) -> Result<Cow<'_, Accumulation>> {
+        match self {
+            Passes::Cpu { acc, .. } => Ok(Cow::Borrowed(acc)),
+            Passes::Gpu(k) => Ok(Cow::Owned(k.accumulation()?)),
+        }
+    }
+}
+
+/// Errors on which `auto` takes the CPU engine: the GPU failed, or the GPU engine lacks what the
+/// scene needs.
+fn falls_back(kind: ErrorKind) -> bool {
+    matches!(kind, ErrorKind::Gpu | ErrorKind::Unsupported)
+}
+
+/// A finished render and where it ran.
+pub struct EngineRender {
+    pub acc: Accumulation,
+    /// `Cpu` or `Gpu`: the engine that rendered it.
+    pub engine: Engine,
+    /// The engine (and GPU adapter) in words.
+    pub device: String,
+    /// Under `auto`: why the CPU engine rendered it, if it did.
+    pub fallback: Option<String>,
+}
+
+/// Render `camera` on `engine` until the budget is spent (as [`super::render`] does on the
+/// CPU), calling `after_pass(passes, elapsed)` after every pass; it may return an error to
+/// stop. Time counts from the call, the GPU's set-up included.
+pub fn render_on(
+    engine: Engine,
+    scene: &PreparedScene,
+    camera: &Camera,
+    trace: &TraceSettings,
+    seed: u32,
+    budget: Budget,
+    mut after_pass: impl FnMut(&Passes, Duration) -> Result<()>,
+) -> Result<EngineRender> {
+    let start = Instant::now();
+    let (mut passes, mut fallback) = Passes::new(engine, scene, camera, trace, seed)?;
+    loop {
+        if let Err(e) = passes.step() {
+            // Only `auto` recovers: the CPU engine starts again from pass 0.
+            if engine == Engine::Auto && falls_back(e.kind) && matches!(passes, Passes::Gpu(_)) {
+                fallback = Some(e.message);
+                passes = Passes::cpu(scene, camera, trace, seed);
+                continue;
+            }
+            return Err(e);
+        }
+        let elapsed = start.elapsed();
+        after_pass(&passes, elapsed)?;
+        let passes_done = budget.passes.is_some_and(|n| passes.passes() >= n);
+        let time_done = budget.time.is_some_and(|t| elapsed >= t);
+        if passes_done || time_done || (budget.passes.is_none() && budget.time.is_none()) {
+            let (engine, device) = passes.engine();
+            let acc = passes.accumulation()?.into_owned();
+            return Ok(EngineRender { acc, engine, device, fallback });
+        }
+    }
+}
