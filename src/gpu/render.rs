@@ -34,8 +34,8 @@ use std::sync::Arc;
 /// paths per dispatch (1024 workgroups × 64). Chosen from the budget rather than measured on a
 /// GPU (none was available): the acceptance target of a 512² frame in ≤ 10 ms on an H100 is
 /// 4 such dispatches of ≤ 2.5 ms, so a GPU 20× slower than that target still stays inside the
-/// ~50 ms that Windows' driver watchdog allows. On lavapipe (2 CPU cores) a 256² tile of the
-/// sample office takes about a second (BENCHMARKS.md §10); lavapipe has no watchdog.
+/// ~50 ms that Windows' driver watchdog allows. On lavapipe (2 shared CPU cores) a 256² tile
+/// of the sample office takes 10–25 s (BENCHMARKS.md §10); lavapipe has no watchdog.
 pub const TILE: usize = 256;
 
 /// The camera as `render.wgsl` reads it (its `Camera`).
