@@ -419,3 +419,27 @@ fn render_without_an_adapter_is_an_error() {
     assert!(out.exists());
     let _ = std::fs::remove_file(&out);
 }
+
+/// `auto` never renders on a CPU adapter: where only lavapipe (or nothing) exists it renders on
+/// the CPU engine, says why, and gives the CPU engine's image exactly.
+#[test]
+fn render_auto_without_a_hardware_gpu_is_the_cpu_engine() {
+    if Gpu::open(AdapterChoice::Hardware).is_ok() {
+        println!("render auto: a hardware GPU exists; nothing to check here");
+        return;
+    }
+    let (prep, camera) = office_view("clear", "desk", 24);
+    let budget = Budget { passes: Some(2), time: None };
+    let trace = TraceSettings::default();
+    let auto = render_on(Engine::Auto, &prep, &camera, &trace, 5, budget, |_, _| Ok(())).unwrap();
+    let cpu = render_on(Engine::Cpu, &prep, &camera, &trace, 5, budget, |_, _| Ok(())).unwrap();
+    println!("render auto: {} ({:?})", auto.device, auto.fallback);
+    assert_eq!(auto.engine, Engine::Cpu);
+    assert!(
+        auto.fallback.as_deref().is_some_and(|why| why.contains("no discrete or integrated GPU")),
+        "{:?}",
+        auto.fallback
+    );
+    assert_eq!(auto.acc.luminance_image(), cpu.acc.luminance_image());
+    assert_eq!(auto.acc.variance_image(), cpu.acc.variance_image());
+}
