@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 5
+#define SOL_ABI_VERSION_MINOR 6
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -85,6 +85,26 @@
  * `-vtc` cylindrical panorama.
  */
 #define SOL_VIEW_CYLINDRICAL 5
+
+/**
+ * `SolFrameInfo.cache_state`: no cache, path tracing.
+ */
+#define SOL_CACHE_STATE_NONE 0
+
+/**
+ * Cached frames are shown.
+ */
+#define SOL_CACHE_STATE_CACHED 1
+
+/**
+ * The session left the cache: unbiased frames are shown.
+ */
+#define SOL_CACHE_STATE_REFINED 2
+
+/**
+ * The scene is not the one the cache was built for: path tracing.
+ */
+#define SOL_CACHE_STATE_STALE 3
 
 /**
  * No stop rule: refine until stopped.
@@ -530,6 +550,16 @@ typedef struct SolSessionOptions {
      * RADIANCE -lw: path weight below which Russian roulette applies (default 0.1).
      */
     double min_weight;
+    /**
+     * Cache mode (ABI 1.6): an irradiance cache (`sol_cache_build`/`sol_cache_load`) that the
+     * session's frames read at their primary surfaces while the scene is the one the cache was
+     * built for; NULL (the default) = unbiased path tracing. The session keeps its own
+     * reference: the cache may be freed after `sol_session_new`. Cached frames' glare figures
+     * state the cache's error in Ev and DGP (`SolGlare.cached` and the `*_cache_bias` fields);
+     * once more cached frames would not make the image more accurate, the session refines with
+     * unbiased frames and shows them when their error is the smaller (`SolFrameInfo.cache_state`).
+     */
+    const struct SolCache *cache;
 } SolSessionOptions;
 
 /**
@@ -552,7 +582,14 @@ typedef struct SolFrameInfo {
      * 1 when refinement has stopped (stop rule met or `max_frames` reached), else 0.
      */
     uint8_t converged;
-    uint8_t reserved[3];
+    /**
+     * `SOL_CACHE_STATE_*` (ABI 1.6; 0 before): what the current image is made of: NONE 0
+     * (no cache: path tracing), CACHED 1 (cached frames are shown), REFINED 2 (the session left
+     * the cache: unbiased frames are shown), STALE 3 (the scene is not the one the cache was
+     * built for, e.g. after an edit: path tracing until the scene is that one again).
+     */
+    uint8_t cache_state;
+    uint8_t reserved[2];
     /**
      * Wall-clock time of the call, milliseconds.
      */
@@ -678,6 +715,18 @@ typedef struct SolGlare {
      */
     uint32_t region_result_size;
     uint32_t reserved2;
+    /**
+     * Output (since ABI 1.6): 1 when these are figures of cached frames (cache mode). Their
+     * standard errors do not include the cache's error, which is stated in the fields below
+     * (measured on the view against unbiased path tracing; see `SolSessionOptions.cache`):
+     * the expected error (positive = reads high) and its standard uncertainty, 0 otherwise.
+     */
+    uint32_t cached;
+    uint32_t reserved3;
+    double ev_cache_bias;
+    double ev_cache_bias_std_error;
+    double dgp_cache_bias;
+    double dgp_cache_bias_std_error;
 } SolGlare;
 
 /**

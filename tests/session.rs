@@ -396,10 +396,10 @@ fn cache_mode_frames_match_converged_and_state_their_bias() {
         if case == "clear_sunlit" {
             assert!((diff - cached.ev_cache_bias).abs() <= band, "{case}: difference {diff} outside the stated bias");
         } else {
-            // Known deviation (BENCHMARKS.md §9): on the overcast fisheye the cached frames' Ev
-            // scatters from seed to seed by 2–3 × its per-pixel standard error (5375–5420 lx over
-            // three seeds), so the stated bias (+32 ± 19 lx here) does not cover this seed's
-            // −35 lx. Tracked with a bound on the cache's error itself: within 1.5 %.
+            // Known deviation (BENCHMARKS.md §9): on the overcast fisheye this seed's cached
+            // image (−35 ± 14 lx from the unbiased one) lies 2.8 combined standard errors from
+            // the stated bias (+32 ± 19 lx); over three seeds the cache's error there is about
+            // 0 ± 8 lx. Tracked with a bound on the cache's error itself: within 1.5 %.
             assert!(diff.abs() <= 0.015 * unbiased.ev, "{case}: the cached image is {diff} lx off");
         }
     }

@@ -19,7 +19,7 @@ use crate::error::{ErrorKind, Result};
 use crate::gpu::render::RenderKernel;
 use crate::gpu::{AdapterChoice, Engine, Gpu};
 use crate::trace::PreparedScene;
-use crate::trace::integrator::TraceSettings;
+use crate::trace::integrator::{IndirectLookup, TraceSettings};
 use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
@@ -32,8 +32,20 @@ pub enum Passes<'a> {
 impl<'a> Passes<'a> {
     /// A render of `camera` on the CPU engine.
     pub fn cpu(scene: &'a PreparedScene, camera: &Camera, trace: &TraceSettings, seed: u32) -> Passes<'a> {
+        Self::cpu_with_cache(scene, camera, trace, seed, None)
+    }
+
+    /// A render of `camera` on the CPU engine whose passes read `cache` at their primary
+    /// surfaces (cached frames, see `session::cached`), if given.
+    pub fn cpu_with_cache(
+        scene: &'a PreparedScene,
+        camera: &Camera,
+        trace: &TraceSettings,
+        seed: u32,
+        cache: Option<&'a dyn IndirectLookup>,
+    ) -> Passes<'a> {
         Passes::Cpu {
-            renderer: Box::new(Renderer::new(scene, *camera, trace, seed)),
+            renderer: Box::new(Renderer::new(scene, *camera, trace, seed).with_cache(cache)),
             acc: Accumulation::new(camera.width, camera.height),
         }
     }
@@ -126,16 +138,44 @@ pub fn render_on(
     trace: &TraceSettings,
     seed: u32,
     budget: Budget,
+    after_pass: impl FnMut(&Passes, Duration) -> Result<()>,
+) -> Result<EngineRender> {
+    render_on_with_cache(engine, scene, camera, trace, seed, None, budget, after_pass)
+}
+
+/// [`render_on`] with passes that read an irradiance cache (`cache`), which only the CPU engine
+/// does: `Gpu` is refused, `Auto` renders on the CPU and says why.
+#[allow(clippy::too_many_arguments)]
+pub fn render_on_with_cache<'a>(
+    engine: Engine,
+    scene: &'a PreparedScene,
+    camera: &Camera,
+    trace: &TraceSettings,
+    seed: u32,
+    cache: Option<&'a dyn IndirectLookup>,
+    budget: Budget,
     mut after_pass: impl FnMut(&Passes, Duration) -> Result<()>,
 ) -> Result<EngineRender> {
     let start = Instant::now();
-    let (mut passes, mut fallback) = Passes::new(engine, scene, camera, trace, seed)?;
+    let (mut passes, mut fallback) = match (cache, engine) {
+        (None, _) => Passes::new(engine, scene, camera, trace, seed)?,
+        (Some(_), Engine::Gpu) => {
+            return Err(crate::Error::new(
+                ErrorKind::Unsupported,
+                "the GPU engine does not read irradiance caches: use --engine cpu (or auto) with --cache",
+            ));
+        }
+        (Some(c), _) => (
+            Passes::cpu_with_cache(scene, camera, trace, seed, Some(c)),
+            (engine == Engine::Auto).then(|| "the GPU engine does not read irradiance caches".to_string()),
+        ),
+    };
     loop {
         if let Err(e) = passes.step() {
             // Only `auto` recovers: the CPU engine starts again from pass 0.
             if engine == Engine::Auto && falls_back(e.kind) && matches!(passes, Passes::Gpu(_)) {
                 fallback = Some(e.message);
-                passes = Passes::cpu(scene, camera, trace, seed);
+                passes = Passes::cpu_with_cache(scene, camera, trace, seed, cache);
                 continue;
             }
             return Err(e);

@@ -7,5 +7,5 @@ pub mod engine;
 pub mod renderer;
 
 pub use accumulation::Accumulation;
-pub use engine::{EngineRender, Passes, render_on};
+pub use engine::{EngineRender, Passes, render_on, render_on_with_cache};
 pub use renderer::{Budget, Camera, Renderer, render};

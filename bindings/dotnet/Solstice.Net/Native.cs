@@ -58,6 +58,7 @@ namespace Solstice
         public double falsecolor_min;
         public double falsecolor_max;
         public double min_weight;
+        public IntPtr cache; // since ABI 1.6: const SolCache*, NULL = path tracing
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -67,7 +68,8 @@ namespace Solstice
         public uint frames_rendered;
         public uint frames_total;
         public byte converged;
-        public byte reserved0, reserved1, reserved2;
+        public byte cache_state; // since ABI 1.6: SOL_CACHE_STATE_*
+        public byte reserved1, reserved2;
         public double elapsed_ms;
         public ulong scene_version;
     }
@@ -111,6 +113,10 @@ namespace Solstice
         public uint reserved;
         public uint region_result_size; // since ABI 1.3: output, the element size written
         public uint reserved2;
+        public uint cached; // since ABI 1.6: the cache's stated error in cached frames
+        public uint reserved3;
+        public double ev_cache_bias, ev_cache_bias_std_error;
+        public double dgp_cache_bias, dgp_cache_bias_std_error;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -174,16 +180,16 @@ namespace Solstice
         internal const string Lib = "solstice";
         private const CallingConvention C = CallingConvention.Cdecl;
 
-        /// <summary>The struct sizes of solstice.h (ABI 1.5: SolRegionResult and SolGlare grew in
-        /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64); a mismatch means
-        /// this file is wrong.</summary>
+        /// <summary>The struct sizes of solstice.h (ABI 1.6: SolRegionResult and SolGlare grew in
+        /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions
+        /// in 1.6 from 64 to 72 and SolGlare to 144); a mismatch means this file is wrong.</summary>
         internal static readonly Type[] V1Structs =
         {
             typeof(SolSensorOptions), typeof(SolView), typeof(SolSessionOptions), typeof(SolFrameInfo),
             typeof(SolRegion), typeof(SolRegionResult), typeof(SolGlare), typeof(SolSky),
             typeof(SolAnnualOptions), typeof(SolAnnualMetrics),
         };
-        internal static readonly int[] V1Sizes = { 64, 128, 64, 32, 72, 64, 104, 80, 80, 64 };
+        internal static readonly int[] V1Sizes = { 64, 128, 72, 32, 72, 64, 144, 80, 80, 64 };
 
         // Mono resolves a P/Invoke when it JIT-compiles (or inlines) a method that calls it, and
         // remembers a failure. So the imports are called only through these non-inlined

@@ -81,9 +81,13 @@ namespace Solstice
         public double ElapsedMs { get; private set; }
         /// <summary>The scene version the current image was rendered from (Scene.Version).</summary>
         public ulong SceneVersion { get; private set; }
+        /// <summary>SOL_CACHE_STATE_*: 0 no cache, 1 cached frames shown, 2 unbiased frames shown
+        /// after the cache, 3 the scene is not the cache's (path tracing). ABI 1.6.</summary>
+        public byte CacheState { get; private set; }
 
         internal FrameInfo(SolFrameInfo c)
         {
+            CacheState = c.cache_state;
             FramesRendered = c.frames_rendered;
             FramesTotal = c.frames_total;
             Converged = c.converged != 0;
@@ -145,9 +149,21 @@ namespace Solstice
         public double UgrStdError { get; private set; }
         /// <summary>The registered regions' figures, in the order of registration.</summary>
         public RegionResult[] Regions { get; private set; }
+        /// <summary>Figures of cached frames (ABI 1.6): the cache's stated error in Ev (lux) and
+        /// DGP, which the standard errors leave out; 0 otherwise.</summary>
+        public bool Cached { get; private set; }
+        public double EvCacheBias { get; private set; }
+        public double EvCacheBiasStdError { get; private set; }
+        public double DgpCacheBias { get; private set; }
+        public double DgpCacheBiasStdError { get; private set; }
 
         internal GlareResult(SolGlare c, RegionResult[] regions)
         {
+            Cached = c.cached != 0;
+            EvCacheBias = c.ev_cache_bias;
+            EvCacheBiasStdError = c.ev_cache_bias_std_error;
+            DgpCacheBias = c.dgp_cache_bias;
+            DgpCacheBiasStdError = c.dgp_cache_bias_std_error;
             Frames = c.frames;
             Sources = c.n_sources;
             Ev = c.ev;

@@ -205,10 +205,16 @@ class FrameInfo:
     converged: bool
     elapsed_ms: float
     scene_version: int
+    #: With a cache: ``"cached"`` (cached frames shown), ``"refined"`` (the session left the
+    #: cache for unbiased frames), ``"stale"`` (the scene is not the cache's); else ``"none"``.
+    cache_state: str = "none"
 
     @classmethod
     def _from_c(cls, c: SolFrameInfo) -> "FrameInfo":
-        return cls(c.frames_rendered, c.frames_total, bool(c.converged), c.elapsed_ms, c.scene_version)
+        return cls(
+            c.frames_rendered, c.frames_total, bool(c.converged), c.elapsed_ms, c.scene_version,
+            _ffi.CACHE_STATES.get(c.cache_state, "none"),
+        )
 
 
 @dataclass(frozen=True)
@@ -243,6 +249,13 @@ class Glare:
     ugr: float
     ugr_std_error: float
     regions: list = field(default_factory=list)
+    #: Figures of cached frames: the cache's stated error in Ev (lux) and DGP (expected error,
+    #: positive = reads high, and its standard uncertainty), which the standard errors leave out.
+    cached: bool = False
+    ev_cache_bias: float = 0.0
+    ev_cache_bias_std_error: float = 0.0
+    dgp_cache_bias: float = 0.0
+    dgp_cache_bias_std_error: float = 0.0
 
 
 class Sensors(NamedTuple):
@@ -921,6 +934,7 @@ class Session(_Handle):
         use_portals: Optional[bool] = None,
         min_weight: Optional[float] = None,
         render_paths: Optional[bool] = None,
+        cache: Optional["Cache"] = None,
     ):
         self._handle: Optional[int] = None
         self.scene = scene
@@ -946,6 +960,8 @@ class Session(_Handle):
                 ("render_paths", render_paths, _u8),
             ),
         )
+        if cache is not None:
+            o.cache = cache._h("Session")
         h = c_void_p()
         check(lib().sol_session_new(scene._h("Session"), byref(v), byref(o), byref(h)))
         self._handle = h.value
@@ -1094,7 +1110,8 @@ class Session(_Handle):
             ))
         return Glare(
             c.frames, c.n_sources, c.ev, c.ev_std_error, c.dgp, c.dgp_std_error, c.dgps,
-            c.dgps_std_error, c.ugr, c.ugr_std_error, regions,
+            c.dgps_std_error, c.ugr, c.ugr_std_error, regions, bool(c.cached), c.ev_cache_bias,
+            c.ev_cache_bias_std_error, c.dgp_cache_bias, c.dgp_cache_bias_std_error,
         )
 
     def save_hdr(self, path: PathLike) -> None:

@@ -56,6 +56,8 @@ VIEW_KINDS = {
     "cylindrical": 5, "c": 5,
 }
 METRICS = {"none": 0, "dgp": 1, "ev": 2, "ugr": 3}
+#: ``SolFrameInfo.cache_state`` (SOL_CACHE_STATE_*), ABI 1.6.
+CACHE_STATES = {0: "none", 1: "cached", 2: "refined", 3: "stale"}
 DISPLAY_MODES = {"tonemap": 0, "falsecolor": 1}
 REGION_KINDS = {"rect": 0, "cone": 1}
 SKY_KINDS = {
@@ -246,6 +248,7 @@ class SolSessionOptions(Structure):
         ("falsecolor_min", c_double),
         ("falsecolor_max", c_double),
         ("min_weight", c_double),
+        ("cache", c_void_p),  # ABI 1.6
     ]
 
 
@@ -255,7 +258,8 @@ class SolFrameInfo(Structure):
         ("frames_rendered", c_uint32),
         ("frames_total", c_uint32),
         ("converged", c_uint8),
-        ("reserved", c_uint8 * 3),
+        ("cache_state", c_uint8),  # ABI 1.6
+        ("reserved", c_uint8 * 2),
         ("elapsed_ms", c_double),
         ("scene_version", c_uint64),
     ]
@@ -308,6 +312,13 @@ class SolGlare(Structure):
         ("reserved", c_uint32),
         ("region_result_size", c_uint32),
         ("reserved2", c_uint32),
+        # ABI 1.6: the cache's stated error in cached frames.
+        ("cached", c_uint32),
+        ("reserved3", c_uint32),
+        ("ev_cache_bias", c_double),
+        ("ev_cache_bias_std_error", c_double),
+        ("dgp_cache_bias", c_double),
+        ("dgp_cache_bias_std_error", c_double),
     ]
 
 
@@ -364,19 +375,19 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The struct sizes of the header (ABI 1.5: SolRegionResult and SolGlare grew in 1.3 from 32 and
-# 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64); a mismatch means this file and solstice.h
-# disagree.
+# The struct sizes of the header (ABI 1.6: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions in 1.6 from 64 to 72 and
+# SolGlare to 144); a mismatch means this file and solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 64),
     (SolCacheOptions, 56),
     (SolCacheInfo, 40),
     (SolView, 128),
-    (SolSessionOptions, 64),
+    (SolSessionOptions, 72),
     (SolFrameInfo, 32),
     (SolRegion, 72),
     (SolRegionResult, 64),
-    (SolGlare, 104),
+    (SolGlare, 144),
     (SolSky, 80),
     (SolAnnualOptions, 80),
     (SolAnnualMetrics, 64),

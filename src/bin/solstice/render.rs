@@ -5,7 +5,7 @@ use solstice::error::{Error, Result};
 use solstice::gpu::Engine;
 use solstice::image::display::{FalseColorScale, falsecolor_with_legend, tonemap_rgba8, write_png};
 use solstice::image::{PictureFile, View, write_picture};
-use solstice::render::{Budget, Camera, render_on};
+use solstice::render::{Budget, Camera, render_on_with_cache};
 use solstice::trace::PreparedScene;
 use solstice::trace::integrator::TraceSettings;
 use std::path::PathBuf;
@@ -36,6 +36,8 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     // The view options as given, re-applied on top of a Honeybee folder's --view.
     let mut view_args: Vec<String> = Vec::new();
     let mut engine = Engine::Cpu;
+    let mut cache_arg: Option<String> = None;
+    let mut cache_options = solstice::cache::CacheOptions::default();
     let mut o = Opts { args, i: 0 };
     while o.i < args.len() {
         let a = args[o.i].as_str();
@@ -69,6 +71,8 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
             "--time" => budget.time = Some(Duration::from_secs_f64(o.positive(a)?)),
             "--seed" => seed = o.number(a, "an integer seed")?,
             "--engine" => engine = Engine::parse(o.value(a)?).map_err(|e| e.at(a))?,
+            "--cache" => cache_arg = Some(o.value(a)?.to_string()),
+            _ if crate::cache::cache_option(&mut o, &mut cache_options)? => {}
             "--threads" | "-n" => threads = Some(o.number(a, "a thread count")?),
             "--metrics" => metrics = true,
             "--quiet" => quiet = true,
@@ -125,23 +129,53 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
     let prepared = PreparedScene::new(&scene);
     let t_prepared = t0.elapsed();
     let mut last_report = Instant::now();
-    let done = render_on(engine, &prepared, &camera, &trace, seed, budget, |passes, elapsed| {
-        let n = passes.passes();
-        if checkpoints.contains(&n) {
-            // OUT with the pass count before the extension, and the time to that pass.
-            let path = checkpoint_path(&out, n);
-            let mut pic = passes.accumulation()?.picture();
-            pic.view = Some(view.to_options_string());
-            pic.header = vec![format!("PASSES={n}"), format!("RENDER_SECONDS={:.4}", elapsed.as_secs_f64())];
-            write_picture(&path, &pic)?;
-            println!("checkpoint {n} {:.4} {path}", elapsed.as_secs_f64());
-        }
-        if !quiet && last_report.elapsed() >= Duration::from_secs(1) {
-            eprint!("\rsolstice render: pass {n} ({:.1} s)", elapsed.as_secs_f64());
-            last_report = Instant::now();
-        }
-        Ok(())
-    })?;
+    // Cached frames (`--cache FILE|auto`): passes read the cache at their primary surfaces; its
+    // error in this view's Ev is measured and reported (as sessions do).
+    if cache_arg.is_some() && engine == Engine::Gpu {
+        return Err(Error::invalid(
+            "--cache: the GPU engine does not read irradiance caches (use --engine cpu or auto)",
+        ));
+    }
+    let cache = match &cache_arg {
+        Some(spec) => Some(crate::cache::view_cache(spec, &scene, std::slice::from_ref(&view), &cache_options)?),
+        None => None,
+    };
+    let lookup = cache.as_ref().map(|c| solstice::cache::CacheLookup { cache: c, accel: &prepared.accel });
+    if let Some(c) = &cache {
+        let geom = solstice::metrics::PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
+        let e = solstice::session::cached::view_cache_error(
+            &prepared,
+            c,
+            &camera,
+            &geom,
+            &trace,
+            seed,
+            solstice::session::cached::DEFAULT_VALIDATION_PIXELS,
+        );
+        eprintln!(
+            "solstice render: the cache's error in this view's Ev: {:+.1} ± {:.1} lux ({} of {} validation pixels read it)",
+            e.ev_bias, e.ev_bias_std_error, e.pixels_cached, e.pixels
+        );
+    }
+    let lookup_dyn = lookup.as_ref().map(|l| l as &dyn solstice::trace::integrator::IndirectLookup);
+    let done =
+        render_on_with_cache(engine, &prepared, &camera, &trace, seed, lookup_dyn, budget, |passes, elapsed| {
+            let n = passes.passes();
+            if checkpoints.contains(&n) {
+                // OUT with the pass count before the extension, and the time to that pass.
+                let path = checkpoint_path(&out, n);
+                let mut pic = passes.accumulation()?.picture();
+                pic.view = Some(view.to_options_string());
+                pic.header = vec![format!("PASSES={n}"), format!("RENDER_SECONDS={:.4}", elapsed.as_secs_f64())];
+                write_picture(&path, &pic)?;
+                println!("checkpoint {n} {:.4} {path}", elapsed.as_secs_f64());
+            }
+            if !quiet && last_report.elapsed() >= Duration::from_secs(1) {
+                eprint!("\rsolstice render: pass {n} ({:.1} s)", elapsed.as_secs_f64());
+                last_report = Instant::now();
+            }
+            Ok(())
+        })?;
     let acc = done.acc;
     let t_render = t0.elapsed() - t_prepared;
     if let Some(why) = &done.fallback {
