@@ -276,8 +276,13 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             m.insert("sky".into(), sky.clone().into());
             m.insert("cache_ms".into(), round(cache_ms, 0).into());
             m.insert("cached_frames".into(), cached_ms.len().into());
-            if !cached_ms.is_empty() {
-                let med = median(cached_ms.clone());
+            // The first cached frame also measures the cache's error in the view (once per
+            // image): timed apart from the others.
+            if let Some(&first) = cached_ms.first() {
+                m.insert("first_cached_frame_ms".into(), round(first, 1).into());
+            }
+            if cached_ms.len() > 1 {
+                let med = median(cached_ms[1..].to_vec());
                 m.insert("cached_frame_ms_median".into(), round(med, 1).into());
                 m.insert("cached_frames_per_s".into(), round(1e3 / med, 2).into());
             }
