@@ -26,14 +26,18 @@ fn weighted_sum_se(geom: &PixelGeometry, variance: &[f32], weight: impl Fn(usize
     s.sqrt()
 }
 
+/// A pixel's weight in Ev = Σ L·cosθ·ω: cosθ·ω in front of the eye, 0 behind it (callers
+/// skip pixels outside the view).
+pub fn ev_weight(geom: &PixelGeometry, x: usize, row: usize) -> f64 {
+    let vd = geom.view().vdir;
+    let d = geom.direction(x, row).unwrap_or([0.0; 3]);
+    let cos = d[0] * vd.x + d[1] * vd.y + d[2] * vd.z;
+    if cos > 0.0 { cos * geom.omega(x, row) } else { 0.0 }
+}
+
 /// Standard error of Ev = Σ L·cosθ·ω (lux).
 pub fn ev_std_error(geom: &PixelGeometry, variance: &[f32]) -> f64 {
-    let vd = geom.view().vdir;
-    weighted_sum_se(geom, variance, |x, row| {
-        let d = geom.direction(x, row).unwrap_or([0.0; 3]);
-        let cos = d[0] * vd.x + d[1] * vd.y + d[2] * vd.z;
-        if cos > 0.0 { cos * geom.omega(x, row) } else { 0.0 }
-    })
+    weighted_sum_se(geom, variance, |x, row| ev_weight(geom, x, row))
 }
 
 /// Standard error of a region's ω-weighted mean luminance (cd/m²):

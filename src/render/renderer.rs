@@ -142,7 +142,7 @@ impl<'a> Renderer<'a> {
         let landings =
             self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
         let tracer = tracer.with_sun_landings(landings.as_ref());
-        let tracer = if self.cache.is_some() { tracer.with_cache_at_primary(self.cache) } else { tracer };
+        let tracer = tracer.with_cache_at_primary(self.cache);
         let camera = &self.camera;
         let (w, h) = (camera.width, camera.height);
         let eye = |x: f64, y: f64| {

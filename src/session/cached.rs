@@ -28,6 +28,7 @@
 use crate::cache::{CacheLookup, IrradianceCache};
 use crate::image::display::luminance;
 use crate::metrics::PixelGeometry;
+use crate::metrics::uncertainty::ev_weight;
 use crate::render::accumulation::Accumulation;
 use crate::render::renderer::Camera;
 use crate::trace::integrator::{PreparedScene, TraceSettings, Tracer};
@@ -60,14 +61,11 @@ impl CacheError {
 
 /// Ev weight of each pixel: cos θ · ω for valid pixels in front of the eye, 0 otherwise.
 fn ev_weights(geom: &PixelGeometry) -> Vec<f64> {
-    let (w, h) = (geom.width(), geom.height());
-    let vd = geom.view().vdir;
-    (0..w * h)
+    let w = geom.width();
+    (0..w * geom.height())
         .map(|k| {
             let (x, row) = (k % w, k / w);
-            let d = geom.direction(x, row).unwrap_or([0.0; 3]);
-            let cos = d[0] * vd.x + d[1] * vd.y + d[2] * vd.z;
-            if geom.is_valid(x, row) && cos > 0.0 { cos * geom.omega(x, row) } else { 0.0 }
+            if geom.is_valid(x, row) { ev_weight(geom, x, row) } else { 0.0 }
         })
         .collect()
 }
@@ -162,16 +160,9 @@ pub struct CachedImage {
 
 impl CachedImage {
     /// Whether the next frame should still be a cached one: while the cached image's own
-    /// standard error in Ev is above half the cache's stated error.
-    pub fn wants_cached_frame(&self, cached_passes: u32, cached_ev_se: Option<f64>) -> bool {
-        if self.refine.is_some() {
-            return false;
-        }
-        match cached_ev_se {
-            // Two cached frames at least: one frame has no variance of its own.
-            _ if cached_passes < 2 => true,
-            Some(se) => se > 0.5 * self.error.ev_error(),
-            None => true,
-        }
+    /// standard error in Ev (None before two cached frames: one has no variance of its own) is
+    /// above half the cache's stated error.
+    pub fn wants_cached_frame(&self, cached_ev_se: Option<f64>) -> bool {
+        self.refine.is_none() && cached_ev_se.is_none_or(|se| se > 0.5 * self.error.ev_error())
     }
 }

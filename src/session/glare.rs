@@ -204,20 +204,16 @@ fn propagate(r: &GlareResult, ev_se: f64, src_se: &[f64], opts: &GlareOptions) -
     let sum: f64 = terms.iter().sum();
     let q = 1.0 + sum * e.powf(-c.a3);
     // DGP = c1·E^a5 + c2·log10(q) + c3 (capped at 1, where its error is 0).
-    let d_e = if r.dgp >= 1.0 {
-        0.0
+    let (dgp_se, d_e) = if r.dgp >= 1.0 {
+        (0.0, 0.0)
     } else {
-        c.c1 * c.a5 * e.powf(c.a5 - 1.0) - c.c2 / LN_10 * c.a3 * sum * e.powf(-c.a3 - 1.0) / q
-    };
-    let dgp_se = if r.dgp >= 1.0 {
-        0.0
-    } else {
+        let d_e = c.c1 * c.a5 * e.powf(c.a5 - 1.0) - c.c2 / LN_10 * c.a3 * sum * e.powf(-c.a3 - 1.0) / q;
         let mut var = (d_e * ev_se).powi(2);
         for ((s, t), se) in r.sources.iter().zip(&terms).zip(src_se) {
             let d_l = c.c2 / LN_10 * c.a1 * t / s.luminance.max(1e-30) * e.powf(-c.a3) / q;
             var += (d_l * se).powi(2);
         }
-        var.sqrt()
+        (var.sqrt(), d_e)
     };
     // UGR = 8·log10(0.25·Σ L²ω/P² / L_b).
     let ugr_sum: f64 = r.sources.iter().map(|s| (s.luminance / s.position_index).powi(2) * s.omega).sum();

@@ -142,10 +142,9 @@ struct Image {
     frames: u32,
     glare: Option<GlareEstimate>,
     converged: bool,
-    /// Cache mode: the frames in `acc` are cached ones (see [`cached`]).
+    /// Cache mode: the frames in `acc` are cached ones (see [`cached`]). None with a session
+    /// cache means the cache does not fit this scene version.
     cached: Option<CachedImage>,
-    /// The session has a cache that does not fit this scene version.
-    cache_stale: bool,
 }
 
 impl Image {
@@ -157,11 +156,12 @@ impl Image {
         }
     }
 
-    fn cache_state(&self) -> CacheState {
+    /// `session_has_cache`: the session was given a cache.
+    fn cache_state(&self, session_has_cache: bool) -> CacheState {
         match &self.cached {
             Some(c) if c.showing_refine => CacheState::Refined,
             Some(_) => CacheState::Cached,
-            None if self.cache_stale => CacheState::Stale,
+            None if session_has_cache => CacheState::Stale,
             None => CacheState::None,
         }
     }
@@ -418,7 +418,13 @@ impl Inner {
         let st = self.state.lock();
         let (frames_total, scene_version, converged, cache_state, cached_frames) =
             st.image.as_ref().map_or((0, 0, false, CacheState::None, 0), |i| {
-                (i.frames, i.version, i.converged, i.cache_state(), if i.cached.is_some() { i.acc.passes } else { 0 })
+                (
+                    i.frames,
+                    i.version,
+                    i.converged,
+                    i.cache_state(self.options.cache.is_some()),
+                    if i.cached.is_some() { i.acc.passes } else { 0 },
+                )
             });
         FrameInfo {
             frames_rendered: rendered,
@@ -489,7 +495,7 @@ impl Inner {
                                 &img.acc.variance_image(),
                             )
                         });
-                        if c.wants_cached_frame(img.acc.passes, se) {
+                        if c.wants_cached_frame(se) {
                             FrameKind::Cached(img.acc.passes)
                         } else {
                             FrameKind::Full(REFINE_PASS + c.refine.as_ref().map_or(0, |r| r.passes))
@@ -552,7 +558,6 @@ impl Inner {
                     refine: None,
                     showing_refine: false,
                 }),
-                cache_stale: o.cache.is_some() && !use_cache,
             });
         }
         let geometry = st.geometry.as_ref().map(|(_, g)| g.clone());

@@ -50,16 +50,22 @@ pub fn build_and_report(
     Ok(cache)
 }
 
-/// The cache `--cache FILE|auto` names for renders of `views` of `scene`: a file (refused if it
-/// was built for another scene), or `auto`: one built for the views now.
-pub fn view_cache(spec: &str, scene: &Scene, views: &[View], options: &CacheOptions) -> Result<IrradianceCache> {
-    let prepared = PreparedScene::new(scene);
+/// The cache `--cache FILE|auto` names for renders of `views` of `scene` (prepared as
+/// `prepared`): a file (refused if it was built for another scene), or `auto`: one built for the
+/// views now.
+pub fn view_cache(
+    spec: &str,
+    scene: &Scene,
+    prepared: &PreparedScene,
+    views: &[View],
+    options: &CacheOptions,
+) -> Result<IrradianceCache> {
     if spec == "auto" {
         let mut rays = Vec::new();
         for v in views {
             rays.extend(view_rays(v, options.view_resolution)?);
         }
-        build_and_report(scene, &prepared, &[], &rays, options)
+        build_and_report(scene, prepared, &[], &rays, options)
     } else {
         file::load(std::path::Path::new(spec), Some(scene_fingerprint(scene)))
     }

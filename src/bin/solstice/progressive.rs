@@ -115,7 +115,9 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
         live.load(f, 0)?;
     }
     if let Some(spec) = &cache_arg {
-        opts.cache = Some(Arc::new(view_cache(spec, &live.read(), std::slice::from_ref(&view), &cache_options)?));
+        let prepared = live.snapshot().prepared;
+        let cache = view_cache(spec, &live.read(), &prepared, std::slice::from_ref(&view), &cache_options)?;
+        opts.cache = Some(Arc::new(cache));
     }
     let session = Session::new(live, view, opts)?;
     run(&session, seconds, &Report { every_frame: true })?;
@@ -182,7 +184,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let mut options = SessionOptions::default();
         let t = Instant::now();
         if let Some(spec) = &cache_arg {
-            let cache = view_cache(spec, &live.read(), std::slice::from_ref(&view), &CacheOptions::default())?;
+            let prepared = live.snapshot().prepared;
+            let views = std::slice::from_ref(&view);
+            let cache = view_cache(spec, &live.read(), &prepared, views, &CacheOptions::default())?;
             options.cache = Some(Arc::new(cache));
         }
         let cache_ms = t.elapsed().as_secs_f64() * 1e3;

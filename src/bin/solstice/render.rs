@@ -137,7 +137,9 @@ pub fn cmd_render(args: &[String]) -> Result<()> {
         ));
     }
     let cache = match &cache_arg {
-        Some(spec) => Some(crate::cache::view_cache(spec, &scene, std::slice::from_ref(&view), &cache_options)?),
+        Some(spec) => {
+            Some(crate::cache::view_cache(spec, &scene, &prepared, std::slice::from_ref(&view), &cache_options)?)
+        }
         None => None,
     };
     let lookup = cache.as_ref().map(|c| solstice::cache::CacheLookup { cache: c, accel: &prepared.accel });
