@@ -405,10 +405,12 @@ fn cache_mode_frames_match_converged_and_state_their_bias() {
     }
 }
 
-/// A cache fits only the scene it was built for: after an edit the session path-traces (and
-/// says so), and when the edit is undone the same cache is read again.
+/// After an edit the session derives a cache for the edited scene from the one it was given
+/// (records the edit can change dropped or re-sampled, `cache::update`) and stays in cache mode;
+/// undoing the edit reads the given cache again without deriving anything; a cache built for
+/// another scene is never read (the session path-traces and says so).
 #[test]
-fn cache_mode_goes_stale_after_an_edit_and_returns() {
+fn cache_mode_follows_an_edit_and_returns() {
     use solstice::session::CacheState;
     let live = office("sky_clear.rad");
     live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
@@ -425,15 +427,16 @@ fn cache_mode_goes_stale_after_an_edit_and_returns() {
         bounces: 2,
         ..Default::default()
     };
-    let cache = view_cache(&live, &view("sunlit.vf"), &small);
-    let opts = SessionOptions { width: 96, height: 96, seed: 2, cache: Some(Arc::new(cache)), ..Default::default() };
-    let s = Session::new(live.clone(), view("sunlit.vf"), opts).unwrap();
+    let cache = Arc::new(view_cache(&live, &view("sunlit.vf"), &small));
+    let opts = SessionOptions { width: 96, height: 96, seed: 2, cache: Some(cache.clone()), ..Default::default() };
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts.clone()).unwrap();
     let states = |s: &Session| {
         s.step(Duration::ZERO).unwrap();
         let info = s.step(Duration::ZERO).unwrap();
         (info.cache_state, s.glare().unwrap().cached)
     };
     assert_eq!(states(&s), (CacheState::Cached, true));
+    assert!(s.cache_update().is_none());
     let toggle = |on: bool| {
         live.edit(|sc| {
             sc.set_layer_visible(1, on);
@@ -442,7 +445,77 @@ fn cache_mode_goes_stale_after_an_edit_and_returns() {
         .unwrap()
     };
     toggle(true);
-    assert_eq!(states(&s), (CacheState::Stale, false));
+    assert_eq!(states(&s), (CacheState::Cached, true));
+    let u = s.cache_update().expect("a cache derived for the edited scene");
+    println!("blinds shown: {u:?}");
+    assert_eq!(u.before, cache.records.len());
+    assert_eq!(u.kept + u.resampled + u.dropped, u.before);
+    // Exterior blinds change the light of most of the room, not all of it.
+    assert!(u.resampled > u.before / 3 && u.kept > 0, "{u:?}");
     toggle(false);
     assert_eq!(states(&s), (CacheState::Cached, true));
+    assert_eq!(s.cache_update(), Some(u), "the given cache fits again: nothing derived");
+
+    // The same cache given to a session of another scene (overcast sky).
+    let other = office("sky_overcast.rad");
+    let s = Session::new(other, view("sunlit.vf"), opts).unwrap();
+    assert_eq!(states(&s), (CacheState::Stale, false));
+}
+
+/// A cache derived after an edit states its error honestly: the sunlit view with the exterior
+/// blinds shown, from a cache built without them. The first cached frame's Ev lies within its
+/// stated cache bias ± 2 combined standard errors of the converged unbiased Ev of the edited
+/// scene, and within 3 % of it (two cached frames).
+#[test]
+fn cache_derived_after_an_edit_states_its_bias() {
+    let live = office("sky_clear.rad");
+    live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
+    live.edit(|s| {
+        s.set_layer_visible(1, false);
+        Ok(())
+    })
+    .unwrap();
+    let cache = view_cache(&live, &view("sunlit.vf"), &solstice::cache::CacheOptions { seed: 7, ..Default::default() });
+    let size = 256;
+    let opts =
+        SessionOptions { width: size, height: size, seed: 5, cache: Some(Arc::new(cache)), ..Default::default() };
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts).unwrap();
+    s.step(Duration::ZERO).unwrap();
+    s.step(Duration::ZERO).unwrap();
+    live.edit(|sc| {
+        sc.set_layer_visible(1, true);
+        Ok(())
+    })
+    .unwrap();
+    // Frame 0, then two cached frames (their standard error needs two).
+    s.step(Duration::ZERO).unwrap();
+    s.step(Duration::ZERO).unwrap();
+    let info = s.step(Duration::ZERO).unwrap();
+    assert_eq!(info.cache_state, solstice::session::CacheState::Cached);
+    let g = s.glare().unwrap();
+    assert!(g.cached && g.passes == 2, "{g:?}");
+    let u = s.cache_update().unwrap();
+    // The converged unbiased Ev of the edited scene, from a session without the cache.
+    let plain = Session::new(
+        live.clone(),
+        view("sunlit.vf"),
+        SessionOptions { width: size, height: size, seed: 9, max_frames: 49, ..Default::default() },
+    )
+    .unwrap();
+    while !plain.step(Duration::from_secs(60)).unwrap().converged {}
+    let r = plain.glare().unwrap();
+    let band = 2.0 * (g.ev_cache_bias_std_error.powi(2) + g.ev_se.powi(2) + r.ev_se.powi(2)).sqrt();
+    println!(
+        "blinds shown, derived cache ({u:?}): cached Ev {:.1} ± {:.1}, stated bias {:+.1} ± {:.1}; unbiased {:.1} ± {:.1}; \
+         difference {:+.1}, band ± {band:.1}",
+        g.ev,
+        g.ev_se,
+        g.ev_cache_bias,
+        g.ev_cache_bias_std_error,
+        r.ev,
+        r.ev_se,
+        g.ev - r.ev
+    );
+    assert!(((g.ev - r.ev) - g.ev_cache_bias).abs() <= band, "the stated bias misses the true error");
+    assert!((g.ev - r.ev).abs() <= 0.03 * r.ev);
 }

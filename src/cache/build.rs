@@ -124,28 +124,8 @@ pub fn build_cache(
     // Irradiance in reverse bounce order (the remaining 80 %, by level).
     for level in (1..=options.bounces as u8).rev() {
         cancelled()?;
-        let samples =
-            ((options.gather_samples as f64 * 0.5f64.powi(level as i32 - 1)) as u32).max(options.min_gather_samples);
         let todo: Vec<usize> = (0..records.len()).filter(|&i| records[i].level == level).collect();
-        let values: Vec<Vec3> = todo
-            .par_iter()
-            .map(|&i| {
-                let r = &records[i];
-                let origin = r.position + r.normal * 1.1e-4;
-                let key = hash_combine(hash_combine(IRRADIANCE_KEY, level as u32), i as u32);
-                let mut sum = Vec3::ZERO;
-                for k in 0..samples {
-                    let mut s = Sampler::new(seed, key, k);
-                    let (u1, u2) = s.next_2d();
-                    let dir = cosine_hemisphere(r.normal, u1, u2);
-                    let (e, _) = gather_sample(&t, &records, &tree, a, origin, dir, level, &mut s);
-                    if e.is_finite() {
-                        sum += e;
-                    }
-                }
-                sum / samples as f32
-            })
-            .collect();
+        let values = sample_irradiance(&t, &records, &tree, a, &todo, level, options, seed);
         for (&i, e) in todo.iter().zip(values) {
             records[i].irradiance = e;
         }
@@ -153,4 +133,44 @@ pub fn build_cache(
         progress(0.2 + 0.8 * done / options.bounces as f64);
     }
     Ok(IrradianceCache::new(records, a, options.bounces, scene_fingerprint, start.elapsed()))
+}
+
+/// Hemisphere samples of a record of `level`: RADIANCE's ray weight halves them per bounce.
+pub(crate) fn gather_samples_at(options: &CacheOptions, level: u8) -> u32 {
+    ((options.gather_samples as f64 * 0.5f64.powi(level as i32 - 1)) as u32).max(options.min_gather_samples)
+}
+
+/// The indirect irradiance of records `todo` (all of `level`), in parallel: cosine-distributed
+/// gather samples whose hits read the records of deeper levels. Sample k of record i draws from
+/// (seed, level, i, k) only.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sample_irradiance(
+    t: &Tracers,
+    records: &[Record],
+    tree: &RecordTree,
+    accuracy: f32,
+    todo: &[usize],
+    level: u8,
+    options: &CacheOptions,
+    seed: u32,
+) -> Vec<Vec3> {
+    let samples = gather_samples_at(options, level);
+    todo.par_iter()
+        .map(|&i| {
+            let r = &records[i];
+            let origin = r.position + r.normal * 1.1e-4;
+            let key = hash_combine(hash_combine(IRRADIANCE_KEY, level as u32), i as u32);
+            let mut sum = Vec3::ZERO;
+            for k in 0..samples {
+                let mut s = Sampler::new(seed, key, k);
+                let (u1, u2) = s.next_2d();
+                let dir = cosine_hemisphere(r.normal, u1, u2);
+                let (e, _) = gather_sample(t, records, tree, accuracy, origin, dir, level, &mut s);
+                if e.is_finite() {
+                    sum += e;
+                }
+            }
+            sum / samples as f32
+        })
+        .collect()
 }

@@ -17,6 +17,8 @@
 //! - [`record`], [`lookup`]: one record and its validity; the BVH over records.
 //! - [`file`]: save and load, with a header carrying a magic, the format version and the scene
 //!   fingerprint the cache was built for.
+//! - [`update`]: the cache of an edited scene: records the edit can change dropped or
+//!   re-sampled, the rest kept.
 //! - [`sensors`]: illuminance at sensors through the cache, with the cache bias measured
 //!   against unbiased path tracing on a validation subset.
 
@@ -27,6 +29,7 @@ pub mod lookup;
 pub mod placement;
 pub mod record;
 pub mod sensors;
+pub mod update;
 
 pub use build::build_cache;
 pub use record::Record;

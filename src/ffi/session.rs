@@ -204,11 +204,13 @@ pub unsafe extern "C" fn sol_view_parse(options: *const c_char, out: *mut SolVie
 
 /// `SolFrameInfo.cache_state`: no cache, path tracing.
 pub const SOL_CACHE_STATE_NONE: u32 = 0;
-/// Cached frames are shown.
+/// Cached frames are shown. After an edit they read a cache the session derived for the edited
+/// scene from the one it was given (records the edit can change re-sampled or dropped).
 pub const SOL_CACHE_STATE_CACHED: u32 = 1;
 /// The session left the cache: unbiased frames are shown.
 pub const SOL_CACHE_STATE_REFINED: u32 = 2;
-/// The scene is not the one the cache was built for: path tracing.
+/// No cache fits the scene (the given one was built for another scene and no scene it fits was
+/// seen): path tracing.
 pub const SOL_CACHE_STATE_STALE: u32 = 3;
 
 /// No stop rule: refine until stopped.
@@ -378,8 +380,9 @@ pub struct SolFrameInfo {
     pub converged: u8,
     /// `SOL_CACHE_STATE_*` (ABI 1.6; 0 before): what the current image is made of: NONE 0
     /// (no cache: path tracing), CACHED 1 (cached frames are shown), REFINED 2 (the session left
-    /// the cache: unbiased frames are shown), STALE 3 (the scene is not the one the cache was
-    /// built for, e.g. after an edit: path tracing until the scene is that one again).
+    /// the cache: unbiased frames are shown), STALE 3 (no cache fits the scene: the given one was
+    /// built for another scene; path tracing). After an edit of a scene the cache fits, the
+    /// session derives a cache for the edited scene at its first cached frame and stays CACHED.
     pub cache_state: u8,
     pub reserved: [u8; 2],
     /// Wall-clock time of the call, milliseconds.

@@ -20,7 +20,9 @@ pub mod live;
 pub use glare::{GlareEstimate, RegionEstimate, SessionRegion};
 pub use live::{LiveScene, Snapshot};
 
-use crate::cache::{CacheLookup, IrradianceCache};
+use crate::cache::fingerprint::{SceneKeys, WorldBox};
+use crate::cache::update::{UpdateStats, update_cache};
+use crate::cache::{CacheLookup, CacheOptions, IrradianceCache};
 use crate::error::{Error, Result};
 use crate::image::display::{FalseColorScale, falsecolor_rgba8, tonemap_rgba8};
 use crate::image::{Picture, View};
@@ -182,14 +184,46 @@ struct State {
     last_frame: Duration,
     /// Sun pixels of the view (generation) and the suns (direction, radiance) they were found for.
     suns: Option<ViewSuns>,
-    /// Scene version and its fingerprint (cache mode only: is the cache this scene's?).
-    fingerprint: Option<(u64, u64)>,
+}
+
+/// The caches of a cache-mode session: the one it was given and those derived from it for edited
+/// scenes ([`crate::cache::update`]), and the one that fits the scene version frames now read.
+#[derive(Default)]
+struct CacheSlot {
+    /// The given cache first (once a scene it fits was seen), then derived ones, oldest first.
+    entries: Vec<CacheEntry>,
+    /// A scene version and the cache that fits it (None: none does).
+    resolved: Option<(u64, Option<Arc<IrradianceCache>>)>,
+    last_update: Option<UpdateStats>,
+}
+
+/// A cache with the scene parts it was made for and the scene-frame origin of its records.
+struct CacheEntry {
+    cache: Arc<IrradianceCache>,
+    keys: SceneKeys,
+    center: glam::DVec3,
+}
+
+/// Caches a session keeps (toggling a shade back and forth re-samples once per state).
+const MAX_CACHES: usize = 4;
+
+/// The entry closest to a scene with parts `keys` — fewest changed meshes, a sky change last,
+/// the most recent of equals — and what changed from it.
+fn nearest_entry<'a>(entries: &'a [CacheEntry], keys: &SceneKeys) -> Option<(&'a CacheEntry, Option<Vec<WorldBox>>)> {
+    entries
+        .iter()
+        .map(|e| (e, e.keys.changed_boxes(keys)))
+        .enumerate()
+        .min_by_key(|(i, (_, c))| (c.as_ref().map_or(usize::MAX, |b| b.len()), usize::MAX - i))
+        .map(|(_, x)| x)
 }
 
 struct Inner {
     live: Arc<LiveScene>,
     options: SessionOptions,
     state: Mutex<State>,
+    /// Locked apart from `state`: deriving a cache after an edit takes a while.
+    cache_slot: Mutex<CacheSlot>,
 }
 
 struct Worker {
@@ -228,9 +262,9 @@ impl Session {
             image: None,
             last_frame: Duration::ZERO,
             suns: None,
-            fingerprint: None,
         };
-        Ok(Session { inner: Arc::new(Inner { live, options, state: Mutex::new(state) }), worker: Mutex::new(None) })
+        let inner = Inner { live, options, state: Mutex::new(state), cache_slot: Mutex::default() };
+        Ok(Session { inner: Arc::new(inner), worker: Mutex::new(None) })
     }
 
     pub fn options(&self) -> &SessionOptions {
@@ -362,6 +396,11 @@ impl Session {
         Some((w, h, bytes))
     }
 
+    /// What the last derivation of the cache for an edited scene did (cache mode).
+    pub fn cache_update(&self) -> Option<UpdateStats> {
+        self.inner.cache_slot.lock().last_update
+    }
+
     /// Glare figures of the current image (computed once per frame, on demand).
     pub fn glare(&self) -> Result<GlareEstimate> {
         self.inner.glare()
@@ -437,22 +476,48 @@ impl Inner {
         }
     }
 
-    /// Whether the session's cache was built for the scene of `version` (cache mode only).
-    fn cache_fits(&self, version: u64, st: &mut State) -> bool {
-        let Some(cache) = &self.options.cache else { return false };
-        let fp = match st.fingerprint {
-            Some((v, fp)) if v == version => fp,
-            _ => {
-                let scene = self.live.read();
-                if scene.version != version {
-                    return false; // edited meanwhile: the next frame starts a new image anyway
-                }
-                let fp = crate::cache::fingerprint::scene_fingerprint(&scene);
-                st.fingerprint = Some((version, fp));
-                fp
+    /// The cache that fits the scene of `snap` (cache mode): the given one, one derived for an
+    /// earlier edit, or one derived now from the latest ([`update_cache`]: records the edit can
+    /// change dropped or re-sampled). None without a cache, or when the given cache fits no
+    /// scene this session has seen (it was built for another scene).
+    fn cache_for(&self, snap: &Snapshot) -> Option<Arc<IrradianceCache>> {
+        let given = self.options.cache.as_ref()?;
+        let mut slot = self.cache_slot.lock();
+        if let Some((v, c)) = &slot.resolved
+            && *v == snap.version
+        {
+            return c.clone();
+        }
+        let (fp, keys) = {
+            let scene = self.live.read();
+            if scene.version != snap.version {
+                return None; // edited meanwhile: this frame is dropped
             }
+            (crate::cache::fingerprint::scene_fingerprint(&scene), SceneKeys::of(&scene))
         };
-        fp == cache.scene_fingerprint
+        let center = snap.prepared.accel.center;
+        let found = if let Some(e) = slot.entries.iter().find(|e| e.cache.scene_fingerprint == fp) {
+            Some(e.cache.clone())
+        } else if let Some((base, changed)) = nearest_entry(&slot.entries, &keys) {
+            let options =
+                CacheOptions { seed: self.options.seed, trace: self.options.trace.clone(), ..CacheOptions::default() };
+            let (cache, stats) =
+                update_cache(&base.cache, base.center, changed.as_deref(), &snap.prepared, fp, &options);
+            let cache = Arc::new(cache);
+            slot.last_update = Some(stats);
+            if slot.entries.len() >= MAX_CACHES {
+                slot.entries.remove(1); // the given cache stays
+            }
+            slot.entries.push(CacheEntry { cache: cache.clone(), keys, center });
+            Some(cache)
+        } else if given.scene_fingerprint == fp {
+            slot.entries.push(CacheEntry { cache: given.clone(), keys, center });
+            Some(given.clone())
+        } else {
+            None
+        };
+        slot.resolved = Some((snap.version, found.clone()));
+        found
     }
 
     /// Render one frame of the current scene version and view. Returns false when the frame
@@ -465,7 +530,7 @@ impl Inner {
         // the frame needs.
         // A new image (after an edit or a view change) is installed only once its frame 0
         // exists, so the previous one stays on show (and readable) until then.
-        let (generation, frame_no, kind, camera, suns, fresh, use_cache) = {
+        let (generation, frame_no, mut kind, camera, suns, fresh, use_cache) = {
             let mut st = self.state.lock();
             let stale = st.image.as_ref().is_none_or(|i| i.version != snap.version || i.generation != st.generation);
             if stale {
@@ -482,7 +547,9 @@ impl Inner {
                         p
                     }
                 };
-                let use_cache = self.cache_fits(snap.version, &mut st);
+                // Whether a cache fits this version is settled at its first cached frame
+                // (deriving one after an edit takes a while; frame 0 does not wait for it).
+                let use_cache = o.cache.is_some();
                 (st.generation, 0, FrameKind::Preview, camera, suns, true, use_cache)
             } else {
                 let img = st.image.as_ref().expect("not stale");
@@ -505,8 +572,28 @@ impl Inner {
                 (img.generation, img.frames, kind, img.camera, img.suns.clone(), false, img.cached.is_some())
             }
         };
-        let lookup =
-            o.cache.as_deref().filter(|_| use_cache).map(|c| CacheLookup { cache: c, accel: &snap.prepared.accel });
+        let cache = if let FrameKind::Cached(pass) = kind {
+            let cache = self.cache_for(&snap);
+            if cache.is_none() {
+                if pass > 0 {
+                    return Ok(false); // the scene changed under this image: a new one starts
+                }
+                // No cache fits this scene: the image path-traces (STALE).
+                let mut st = self.state.lock();
+                if let Some(img) = st.image.as_mut()
+                    && img.generation == generation
+                    && img.version == snap.version
+                    && img.frames == frame_no
+                {
+                    img.cached = None;
+                }
+                kind = FrameKind::Full(frame_no - 1);
+            }
+            cache
+        } else {
+            None
+        };
+        let lookup = cache.as_deref().map(|c| CacheLookup { cache: c, accel: &snap.prepared.accel });
         let renderer =
             |trace: &TraceSettings| Renderer::with_sun_pixels(&snap.prepared, camera, trace, o.seed, suns.clone());
         let pixels = match kind {
@@ -520,7 +607,7 @@ impl Inner {
                 .pass(pass),
         };
         // The cache's error in this view, measured once per image with its first cached frame.
-        let cache_error = match (kind, &o.cache) {
+        let cache_error = match (kind, &cache) {
             (FrameKind::Cached(0), Some(cache)) => {
                 let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
                 Some(cached::view_cache_error(

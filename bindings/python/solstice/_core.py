@@ -206,7 +206,8 @@ class FrameInfo:
     elapsed_ms: float
     scene_version: int
     #: With a cache: ``"cached"`` (cached frames shown), ``"refined"`` (the session left the
-    #: cache for unbiased frames), ``"stale"`` (the scene is not the cache's); else ``"none"``.
+    #: cache for unbiased frames), ``"stale"`` (no cache fits the scene: the given one is another scene's; after an edit
+    #: the session derives one for the edited scene and stays ``"cached"``); else ``"none"``.
     cache_state: str = "none"
 
     @classmethod

@@ -82,14 +82,17 @@ def test_cache_round_trip_and_refusals(tmp_path):
         back.close()
 
 
-def test_session_cache_mode_states_its_error_and_goes_stale(tmp_path):
+def test_session_cache_mode_states_its_error_and_follows_edits(tmp_path):
     # An open-topped box under a glowing sky, seen from inside looking down: frames read a cache
-    # built for the view, state its error, and path-trace once the scene is another one.
+    # built for the view and state its error; after an edit the session derives a cache for the
+    # edited scene; a session of another scene never reads the cache.
     scene = box_scene(tmp_path, 0.5, "box.rad")
+    other = box_scene(tmp_path, 0.7, "other.rad")
     view = solstice.View(vp=(1.0, 1.0, 1.5), vd=(0.0, 0.0, -1.0), vu=(0.0, 1.0, 0.0), vh=100.0, vv=100.0)
     cache = scene.build_cache(views=[view], gather_samples=64, bounces=2, seed=3)
     session = solstice.Session(scene, view, width=48, height=48, seed=2, cache=cache)
-    cache.close()  # the session keeps its own reference
+    elsewhere = solstice.Session(other, view, width=48, height=48, seed=2, cache=cache)
+    cache.close()  # the sessions keep their own references
     session.step(0)  # frame 0: the direct-only preview
     info = session.step(0)
     assert info.cache_state == "cached"
@@ -101,5 +104,9 @@ def test_session_cache_mode_states_its_error_and_goes_stale(tmp_path):
     red = scene.define_material("void plastic red 0 0 5 .5 .1 .1 0 0")
     scene.add_mesh([[0.5, 0.5, 0.1], [1, 0.5, 0.1], [1, 1, 0.1]], [[0, 1, 2]], red)
     session.step(0)
-    assert session.step(0).cache_state == "stale"
-    assert not session.glare().cached
+    assert session.step(0).cache_state == "cached"
+    g = session.glare()
+    assert g.cached and 0 < g.ev_cache_bias_std_error < 0.1 * g.ev
+    elsewhere.step(0)
+    assert elsewhere.step(0).cache_state == "stale"
+    assert not elsewhere.glare().cached

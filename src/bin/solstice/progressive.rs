@@ -230,6 +230,58 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             }
         }
         let g = session.glare()?;
+        // Cache mode: an edit, then frame 0 and the first cached frame of the new state (which
+        // derives the edited scene's cache and measures its error in the view) and the next one.
+        let round = |x: f64, digits: i32| {
+            let k = 10f64.powi(digits);
+            (x * k).round() / k
+        };
+        let mut edits = serde_json::Map::new();
+        if cache_arg.is_some() {
+            let steps: [(&str, Option<bool>, f64); 3] =
+                [("toggle", Some(true), 0.0), ("toggle_back", Some(false), 0.0), ("transform", None, 0.3)];
+            for (label, blinds, dx) in steps {
+                let t = Instant::now();
+                match blinds {
+                    Some(on) => live.edit(|s| {
+                        s.set_layer_visible(1, on);
+                        Ok(())
+                    })?,
+                    None => live.edit(|s| {
+                        s.set_mesh_transform(cube, glam::DMat4::from_translation(glam::DVec3::new(dx, 0.0, 0.0)))
+                    })?,
+                }
+                let before = session.cache_update();
+                session.step(Duration::ZERO)?;
+                let frame0 = t.elapsed().as_secs_f64() * 1e3;
+                let info = session.step(Duration::ZERO)?;
+                let cached = t.elapsed().as_secs_f64() * 1e3;
+                let t = Instant::now();
+                session.step(Duration::ZERO)?;
+                let next = t.elapsed().as_secs_f64() * 1e3;
+                let gl = session.glare()?;
+                let mut e = serde_json::json!({
+                    "to_frame0_ms": round(frame0, 1),
+                    "to_first_cached_frame_ms": round(cached, 1),
+                    "next_cached_frame_ms": round(next, 1),
+                    "cache_state": format!("{:?}", info.cache_state),
+                    "ev": round(gl.ev, 1),
+                    "ev_cache_bias": round(gl.ev_cache_bias, 1),
+                    "ev_cache_bias_se": round(gl.ev_cache_bias_std_error, 1),
+                });
+                if let Some(u) = session.cache_update().filter(|u| Some(*u) != before) {
+                    let m = e.as_object_mut().expect("an object");
+                    m.insert("cache_update_ms".into(), round(u.elapsed.as_secs_f64() * 1e3, 1).into());
+                    m.insert("records_before".into(), u.before.into());
+                    m.insert("records_kept".into(), u.kept.into());
+                    m.insert("records_resampled".into(), u.resampled.into());
+                    m.insert("records_dropped".into(), u.dropped.into());
+                    m.insert("records_kept_fraction".into(), round(u.kept_fraction(), 3).into());
+                }
+                edits.insert(label.into(), e);
+            }
+            live.edit(|s| s.set_mesh_transform(cube, glam::DMat4::IDENTITY))?;
+        }
         // Edits: each followed by the first frame of the new state.
         let mut toggle = Vec::new();
         let mut moved = Vec::new();
@@ -250,10 +302,6 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         }
         // serde_json writes the line: the view path quoted and escaped, the size as [w, h], non-finite
         // values as null.
-        let round = |x: f64, digits: i32| {
-            let k = 10f64.powi(digits);
-            (x * k).round() / k
-        };
         let (w, h) = session.size();
         let line = serde_json::json!({
             "view": vf.to_string(),
@@ -297,6 +345,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             m.insert("ev_cache_bias_se".into(), round(c.ev_cache_bias_std_error, 1).into());
             m.insert("dgp_cache_bias".into(), round(c.dgp_cache_bias, 4).into());
             m.insert("dgp_cache_bias_se".into(), round(c.dgp_cache_bias_std_error, 4).into());
+            m.insert("cache_edits".into(), edits.into());
         }
         println!("{line}");
     }
