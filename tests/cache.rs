@@ -26,9 +26,14 @@ fn read_values(p: &Path) -> Vec<f64> {
 }
 
 fn office(sky: &str) -> (Scene, PreparedScene, Vec<Sensor>) {
+    office_with(&["materials.rad", "office.rad", &format!("sky_{sky}.rad")])
+}
+
+/// The sample office's files `files` (in samples/office) and its 160 sensors.
+fn office_with(files: &[&str]) -> (Scene, PreparedScene, Vec<Sensor>) {
     let dir = root().join("samples/office");
     let mut scene = Scene::new();
-    for f in ["materials.rad", "office.rad", &format!("sky_{sky}.rad")] {
+    for &f in files {
         scene.load(&dir.join(f)).unwrap_or_else(|e| panic!("{f}: {}", e.message));
     }
     let pts = dir.join("grid.pts");
@@ -38,10 +43,11 @@ fn office(sky: &str) -> (Scene, PreparedScene, Vec<Sensor>) {
 }
 
 /// The office reference as in tests/office.rs: mean of the two `-as 0` runs, |a − b|/2 as SE.
-fn office_reference(sky: &str) -> Vec<(f64, f64)> {
+/// `case`: the sky, or `blinds_clear` (make_reference_blinds.sh).
+fn office_reference(case: &str) -> Vec<(f64, f64)> {
     let dir = root().join("tests/data/office");
-    let a = read_values(&dir.join(format!("ref_as0_{sky}.txt")));
-    let b = read_values(&dir.join(format!("ref_as0_{sky}_rev.txt")));
+    let a = read_values(&dir.join(format!("ref_as0_{case}.txt")));
+    let b = read_values(&dir.join(format!("ref_as0_{case}_rev.txt")));
     a.iter().zip(&b).map(|(x, y)| ((x + y) / 2.0, (x - y).abs() / 2.0)).collect()
 }
 
@@ -58,19 +64,32 @@ fn build(
 
 fn check_office(sky: &str) {
     let (scene, prep, sensors) = office(sky);
-    let refs = office_reference(sky);
+    check_cached(sky, &scene, &prep, &sensors, &office_reference(sky), None);
+}
+
+/// The issue's sensor figures for a cache built for `sensors`: mean bias within 1.5 %, RMS within
+/// 3 %, the stated bias agreeing with the measured one and covering ≥ 90 % of the sensors, and
+/// with `per_sensor` every sensor within that relative error (plus 2 combined standard errors).
+fn check_cached(
+    sky: &str,
+    scene: &Scene,
+    prep: &PreparedScene,
+    sensors: &[Sensor],
+    refs: &[(f64, f64)],
+    per_sensor: Option<f64>,
+) {
     let t0 = Instant::now();
-    let cache = build(&scene, &prep, &sensors, &[], &CacheOptions { seed: 7, ..CacheOptions::default() });
+    let cache = build(scene, prep, sensors, &[], &CacheOptions { seed: 7, ..CacheOptions::default() });
     let t_build = t0.elapsed();
     let info = cache.info();
     // 2 % sampling error, so that the 3 % RMS criterion measures the cache more than the noise.
     let so = SensorOptions { seed: 2024, target_error: 0.02, ..SensorOptions::default() };
     let t1 = Instant::now();
-    let (res, val) = compute_sensors_cached(&prep, scene_fingerprint(&scene), &cache, &sensors, &so, 24).unwrap();
+    let (res, val) = compute_sensors_cached(prep, scene_fingerprint(scene), &cache, sensors, &so, 24).unwrap();
     let t_sensors = t1.elapsed();
     let (mut rel, mut noise2, mut covered) = (Vec::new(), Vec::new(), 0usize);
-    let mut used = 0usize;
-    for (r, (m, se)) in res.iter().zip(&refs) {
+    let (mut used, mut worst) = (0usize, 0.0f64);
+    for (r, (m, se)) in res.iter().zip(refs) {
         if *m <= 50.0 {
             continue;
         }
@@ -83,6 +102,8 @@ fn check_office(sky: &str) {
         if ((x.lux - m) - r.cache_bias).abs() <= 2.0 * total_se {
             covered += 1;
         }
+        let noise = (se * se + x.std_error_lux.powi(2)).sqrt();
+        worst = worst.max(((x.lux - m).abs() - 2.0 * noise).max(0.0) / m);
     }
     let n = rel.len() as f64;
     let bias = rel.iter().sum::<f64>() / n;
@@ -122,6 +143,10 @@ fn check_office(sky: &str) {
         100.0 * bias
     );
     assert!(covered as f64 >= 0.9 * used as f64, "office {sky}: stated bias covers only {covered} of {used} sensors");
+    println!("cache office {sky}: worst sensor {:.2} % beyond 2 combined SE", 100.0 * worst);
+    if let Some(limit) = per_sensor {
+        assert!(worst <= limit, "office {sky}: a sensor is {:.2} % off (beyond 2 SE)", 100.0 * worst);
+    }
 }
 
 #[test]
@@ -132,6 +157,14 @@ fn office_clear_within_issue_tolerances() {
 #[test]
 fn office_overcast_within_issue_tolerances() {
     check_office("overcast");
+}
+
+/// The office with its exterior blinds (thin slats 8 cm apart in front of the window) under the
+/// clear sky: the issue's "within 5 % per sensor", against make_reference_blinds.sh's reference.
+#[test]
+fn office_with_blinds_within_issue_tolerances() {
+    let (scene, prep, sensors) = office_with(&["materials.rad", "office.rad", "blinds.rad", "sky_clear.rad"]);
+    check_cached("blinds_clear", &scene, &prep, &sensors, &office_reference("blinds_clear"), Some(0.05));
 }
 
 /// A lit box open to a uniform sky at the top, and a closed box beside it behind a 1 cm gap
