@@ -7,7 +7,9 @@
 # the office's fisheye (clear sky, 33 passes) on each engine: set-up to the first pass, and the
 # time per pass over passes 2–33 (from `render --save-passes 1,33`'s checkpoint times).
 # Usage: bench/gpu.sh [RUNS]   (RUNS timed runs per engine, default 3; the median is reported)
-# Not yet timed here: session frames and daylight coefficients (later slices).
+# Then 512² session frames of the office's fisheye on each engine (`solstice bench session --size
+# 512`: frame times, and edit → next-frame times for a layer toggle and a transform).
+# Not yet timed here: daylight coefficients (a later slice).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-3}
@@ -50,8 +52,8 @@ declare -A wall samples
 for engine in gpu cpu; do
   : > /tmp/gpu_bench_$engine
   for r in $(seq "$runs"); do
-    if [ $(( $(date +%s) - start )) -gt 360 ]; then
-      echo "bench/gpu.sh: 6 minutes spent, stopping $engine after $((r - 1)) runs" >&2
+    if [ $(( $(date +%s) - start )) -gt 300 ]; then
+      echo "bench/gpu.sh: 5 minutes spent, stopping $engine after $((r - 1)) runs" >&2
       break
     fi
     res=$(time_run "$engine")
@@ -78,6 +80,23 @@ for engine in gpu cpu; do
   per_pass[$engine]=$(echo "($t33 - $t1) / 32 * 1000" | bc -l)
   echo "render 512² $engine: first pass at $t1 s, $(printf %.2f "${per_pass[$engine]}") ms per pass after it"
 done
+# 512² session frames: one run per engine, 16 frames after frame 0, then 5 layer toggles and 5
+# transforms, each followed by the next frame (a CPU frame is ~0.2 s on 16 cores: ~10 s in all).
+declare -A sframe stoggle smove sfirst
+for engine in gpu cpu; do
+  line=$(timeout 90 $bin bench session --engine "$engine" --size 512 --views fisheye --frames 16 2>/dev/null | tail -1) \
+    || { echo "bench/gpu.sh: the $engine session failed" >&2; exit 1; }
+  echo "session 512² $engine: $line"
+  field() { echo "$line" | sed -n "s/.*\"$1\":\([0-9.]*\).*/\1/p"; }
+  sfirst[$engine]=$(field first_frame0_ms)
+  sframe[$engine]=$(field frame_ms_median)
+  stoggle[$engine]=$(field toggle_to_frame0_ms_median)
+  smove[$engine]=$(field transform_to_frame0_ms_median)
+  if [ "$engine" = gpu ] && ! echo "$line" | grep -q '"engine":"gpu"'; then
+    echo "bench/gpu.sh: the GPU session did not render on the GPU: $line" >&2; exit 1
+  fi
+done
+session_speedup=$(echo "${sframe[cpu]} / ${sframe[gpu]}" | bc -l)
 render_speedup=$(echo "${per_pass[cpu]} / ${per_pass[gpu]}" | bc -l)
 speedup=$(echo "$(rate gpu) / $(rate cpu)" | bc -l)
 cores=$(nproc)
@@ -95,6 +114,12 @@ cat > "$out" <<JSON
     "gpu": { "first_pass_s": ${first[gpu]}, "ms_per_pass": ${per_pass[gpu]} },
     "cpu": { "first_pass_s": ${first[cpu]}, "ms_per_pass": ${per_pass[cpu]} },
     "speedup_per_pass": $render_speedup
+  },
+  "session_512": {
+    "scene": "samples/office, views/fisheye.vf, clear sky, 512x512, seed 1, 16 frames (bench session)",
+    "gpu": { "frame0_ms": ${sfirst[gpu]}, "frame_ms_median": ${sframe[gpu]}, "toggle_to_frame_ms": ${stoggle[gpu]}, "transform_to_frame_ms": ${smove[gpu]} },
+    "cpu": { "frame0_ms": ${sfirst[cpu]}, "frame_ms_median": ${sframe[cpu]}, "toggle_to_frame_ms": ${stoggle[cpu]}, "transform_to_frame_ms": ${smove[cpu]} },
+    "speedup_per_frame": $session_speedup
   }
 }
 JSON
@@ -121,6 +146,16 @@ one run each; per pass: (time to pass 33 − time to pass 1) / 32.
 | CPU | ${first[cpu]} | $(printf %.2f "${per_pass[cpu]}") |
 
 Render speed-up per pass: $(printf %.1f "$render_speedup")×.
+
+\`solstice bench session --engine gpu|cpu --size 512 --views fisheye --frames 16\`, clear sky, one run each
+(frame 0 includes the GPU's shader compile and scene upload; edits: median of 5, to the next frame).
+
+| engine | frame 0 (ms) | frame, median (ms) | layer toggle → frame (ms) | transform → frame (ms) |
+|---|---|---|---|---|
+| GPU | ${sfirst[gpu]} | ${sframe[gpu]} | ${stoggle[gpu]} | ${smove[gpu]} |
+| CPU | ${sfirst[cpu]} | ${sframe[cpu]} | ${stoggle[cpu]} | ${smove[cpu]} |
+
+Session speed-up per frame: $(printf %.1f "$session_speedup")×.
 MD
 cat "$section"
 echo "bench/gpu.sh: done in $(( $(date +%s) - start )) s"

@@ -1,6 +1,6 @@
 // render.wgsl (stage): progressive rendering of a view (src/render/renderer.rs), one sample per
 // pixel per pass, accumulated on the device. Three entry points, dispatched in this order each
-// pass (src/gpu/render.rs):
+// pass (src/gpu/render.rs), and a fourth for a session's frame-0 preview:
 //
 // 1. `render_sample`, per tile: pixel (i, j)'s sample of pass `tile.pass_no.x`, drawn with the CPU
 //    renderer's sampler for (seed, pixel index, pass): a uniformly jittered point of the pixel
@@ -11,6 +11,9 @@
 // 3. `render_accumulate`, per tile: the pass into the per-pixel sums of radiance and of
 //    luminance² (Kahan-compensated f32, so that thousands of passes keep f32 precision, as the
 //    CPU's f64 sums do).
+// 4. `render_preview`, per tile, in place of `render_sample` (then `render_suns`): one sample per
+//    block of `tile.pass_no.y`² pixels (Renderer::pass_in_blocks), bound with direct-only
+//    parameters by the host.
 
 struct Camera {
     // xyz: the view point in the scene frame; w: -vo.
@@ -32,7 +35,7 @@ struct Camera {
 struct Tile {
     // First column and row, end column and row (exclusive).
     area: vec4<u32>,
-    // x: the pass number.
+    // x: the pass number; y: the preview's block side (render_preview only).
     pass_no: vec4<u32>,
 }
 
@@ -141,6 +144,43 @@ fn render_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
     pass_rgb[pixel] = vec4<f32>(l, select(0.0, 1.0, overflowed));
 }
 
+// Renderer::pass_in_blocks: invocation (bx, by) of the tile traces the block whose first pixel
+// is (i0, j0), keyed by that pixel, through a jittered point of the whole block (its clipped
+// size at the picture's right and bottom edges, Camera::image_point with u·cols, v·rows), and
+// copies the sample to the block's pixels. Blocks divide the tile side, so none straddles two
+// tiles.
+@compute @workgroup_size(8, 8)
+fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let block = tile.pass_no.y;
+    let i0 = tile.area.x + gid.x * block;
+    let j0 = tile.area.y + gid.y * block;
+    if (i0 >= tile.area.z || j0 >= tile.area.w) {
+        return;
+    }
+    let w = camera.size.x;
+    let h = camera.size.y;
+    let cols = min(block, w - i0);
+    let rows = min(block, h - j0);
+    var s = sampler_new(params.seed, j0 * w + i0, tile.pass_no.x);
+    let uv = next_2d(&s);
+    let x = (f32(i0) + uv.x * f32(cols)) / f32(w);
+    let y = (f32(h - 1u - j0) + (1.0 - uv.y * f32(rows))) / f32(h);
+    let ray = camera_ray(x, y);
+    var l = vec3<f32>(0.0);
+    if (ray.ok) {
+        l = radiance_sample(ray.o, ray.d, camera.size.w != 0u, &s);
+        if (!all(abs(l) < vec3<f32>(INF))) {
+            l = vec3<f32>(0.0);
+        }
+    }
+    let flag = select(0.0, 1.0, overflowed);
+    for (var r = 0u; r < rows; r++) {
+        for (var c = 0u; c < cols; c++) {
+            pass_rgb[(j0 + r) * w + i0 + c] = vec4<f32>(l, flag);
+        }
+    }
+}
+
 // The suns' straight-through part of each sun pixel: coverage × mean glass transmittance over
 // SUN_RAYS_PER_PASS of its covered sub-pixel directions, chosen as the CPU renderer does.
 const SUN_RAYS_PER_PASS: u32 = 4u;
@@ -161,8 +201,9 @@ fn render_suns(@builtin(global_invocation_id) gid: vec3<u32>) {
         let radiance = bitcast<vec3<f32>>(suns[rec + 1u].xyz);
         var t = vec3<f32>(0.0);
         for (var k = 0u; k < SUN_RAYS_PER_PASS; k++) {
-            // ((pass·4 + k)·7919 + pixel) mod n, in u32 without overflow (n ≤ 128²).
-            let a = (tile.pass_no.x * SUN_RAYS_PER_PASS + k) % n;
+            // ((pass·4 + k)·7919 + pixel) mod n, in u32 without overflow (n ≤ 128²) for every
+            // pass number (a session's preview and refinement passes are ≥ 2³⁰).
+            let a = ((tile.pass_no.x % n) * SUN_RAYS_PER_PASS + k) % n;
             let idx = (a * (7919u % n) + pixel % n) % n;
             let dir = bitcast<vec3<f32>>(suns[camera.suns.z + first + idx].xyz);
             t += glass_transmittance(origin, dir);

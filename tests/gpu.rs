@@ -443,3 +443,295 @@ fn render_auto_without_a_hardware_gpu_is_the_cpu_engine() {
     assert_eq!(auto.acc.luminance_image(), cpu.acc.luminance_image());
     assert_eq!(auto.acc.variance_image(), cpu.acc.variance_image());
 }
+
+// ------------------------------------------------------------------------------------------------
+// Sessions on the GPU engine
+
+use solstice::session::{FrameInfo, LiveScene, Session, SessionOptions};
+use std::time::Duration;
+
+/// The sample office under `sky` as a live scene, the exterior blinds on layer 1 (`blinds`
+/// visible or not).
+fn live_office(sky: &str, blinds: bool) -> Arc<LiveScene> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let live = Arc::new(LiveScene::new());
+    for f in ["materials.rad", "office.rad", &format!("sky_{sky}.rad")] {
+        live.load(&dir.join(f), 0).unwrap();
+    }
+    live.load(&dir.join("blinds.rad"), 1).unwrap();
+    live.edit(|s| {
+        s.set_layer_visible(1, blinds);
+        Ok(())
+    })
+    .unwrap();
+    live
+}
+
+fn office_view_file(vf: &str) -> View {
+    let mut view = View::default();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("samples/office/views/{vf}.vf"));
+    view.apply_view_file(&path.display().to_string()).unwrap();
+    view
+}
+
+fn session_on(engine: Engine, live: &Arc<LiveScene>, vf: &str, side: usize) -> Session {
+    let options = SessionOptions { width: side, height: side, seed: 29, engine, ..SessionOptions::default() };
+    Session::new(live.clone(), office_view_file(vf), options).unwrap_or_else(|e| panic!("{engine:?}: {}", e.message))
+}
+
+/// One frame (`step` with a zero budget renders exactly one).
+fn one_frame(s: &Session) -> FrameInfo {
+    let info = s.step(Duration::ZERO).unwrap();
+    assert_eq!(info.frames_rendered, 1);
+    info
+}
+
+/// Pixels (of the current images) within 0.1 % of each other, and the mean luminances.
+fn pixels_agree(a: &Session, b: &Session) -> (usize, usize, f64, f64) {
+    let lum = |s: &Session| -> Vec<f32> {
+        s.radiance().unwrap().2.iter().map(|&c| solstice::image::display::luminance(c)).collect()
+    };
+    let (la, lb) = (lum(a), lum(b));
+    let close = la.iter().zip(&lb).filter(|&(&x, &y)| (x - y).abs() <= 1e-3 * x.abs().max(1e-3)).count();
+    let mean = |l: &[f32]| l.iter().map(|&x| x as f64).sum::<f64>() / l.len() as f64;
+    (close, la.len(), mean(&la), mean(&lb))
+}
+
+/// 128² sessions of the office on the GPU engine against the same sessions on the CPU engine
+/// (seed 29), clear sky. The fisheye sees the sun through the window: frame 0 exists on the GPU
+/// and is the CPU's direct-only 2×2-block preview, whose Ev the sun pixels' exact term dominates
+/// (the same to rounding on both). The sunlit view (the sun patch on the floor, which only the
+/// CPU engine samples with its sunlit-patch strategy): after three path-traced frames Ev and DGP
+/// are within 3 combined standard errors.
+#[test]
+fn session_on_gpu_matches_cpu() {
+    if gpu_or_skip("gpu session").is_none() {
+        return;
+    }
+    let live = live_office("clear", false);
+    let t = Instant::now();
+    let gpu = session_on(Engine::Gpu, &live, "fisheye", 128);
+    let cpu = session_on(Engine::Cpu, &live, "fisheye", 128);
+    let g0 = one_frame(&gpu);
+    let t0 = t.elapsed().as_secs_f64();
+    let c0 = one_frame(&cpu);
+    assert_eq!((g0.engine, g0.fallback.as_deref()), (Engine::Gpu, None), "frame 0 on the GPU engine");
+    assert_eq!(c0.engine, Engine::Cpu);
+    assert_eq!((g0.frames_total, c0.frames_total), (1, 1));
+    let (eg, ec) = (gpu.glare().unwrap(), cpu.glare().unwrap());
+    println!("gpu session fisheye frame 0 (with any compile): {t0:.2} s; Ev GPU {:.1}, CPU {:.1} lux", eg.ev, ec.ev);
+    assert!(ec.ev > 10_000.0, "the fisheye sees the sun (Ev {} lux)", ec.ev);
+    assert!((eg.ev - ec.ev).abs() <= 0.01 * ec.ev, "frame 0 Ev {} against {} lux", eg.ev, ec.ev);
+
+    let gpu = session_on(Engine::Gpu, &live, "sunlit", 128);
+    let cpu = session_on(Engine::Cpu, &live, "sunlit", 128);
+    let t = Instant::now();
+    for _ in 0..4 {
+        let g = one_frame(&gpu);
+        assert_eq!(g.engine, Engine::Gpu, "{:?}", g.fallback);
+    }
+    let t_frames = t.elapsed().as_secs_f64() / 4.0;
+    for _ in 0..4 {
+        one_frame(&cpu);
+    }
+    let (g, c) = (gpu.glare().unwrap(), cpu.glare().unwrap());
+    assert_eq!((g.frames, g.passes), (4, 3));
+    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
+    let z_dgp = z(g.dgp, g.dgp_se, c.dgp, c.dgp_se);
+    println!(
+        "gpu session sunlit 128² after 3 frames: Ev GPU {:.1} ± {:.1}, CPU {:.1} ± {:.1} lux (z {z_ev:+.2}); DGP GPU \
+         {:.4} ± {:.4}, CPU {:.4} ± {:.4} (z {z_dgp:+.2}); GPU {t_frames:.2} s per frame (frame 0 included)",
+        g.ev, g.ev_se, c.ev, c.ev_se, g.dgp, g.dgp_se, c.dgp, c.dgp_se
+    );
+    assert!(c.ev > 100.0 && c.dgp > 0.1 && c.dgp < 0.9, "a view with light in it (Ev {}, DGP {})", c.ev, c.dgp);
+    assert!(g.ev_se > 0.0 && c.ev_se > 0.0 && g.dgp_se > 0.0 && c.dgp_se > 0.0, "standard errors from 3 frames");
+    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
+    assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
+}
+
+/// An edit on a GPU session (the exterior blinds hidden, overcast sky: no CPU-only strategy, so
+/// both engines trace the same paths): the scene version changes, the image restarts at frame
+/// 0, which is the new scene's (the CPU session's frame 0 after the same edit, pixel for pixel
+/// to rounding) and brighter than with the blinds; the next frame is frame 1 of the new image.
+#[test]
+fn session_edit_restarts_on_gpu() {
+    if gpu_or_skip("gpu session edit").is_none() {
+        return;
+    }
+    let live = live_office("overcast", true);
+    let gpu = session_on(Engine::Gpu, &live, "desk", 128);
+    let cpu = session_on(Engine::Cpu, &live, "desk", 128);
+    for s in [&gpu, &cpu] {
+        one_frame(s);
+        one_frame(s);
+    }
+    let before = gpu.info();
+    assert_eq!((before.frames_total, before.engine), (2, Engine::Gpu), "{:?}", before.fallback);
+    let (close, n, mg, mc) = pixels_agree(&gpu, &cpu);
+    println!(
+        "gpu session edit, frame 1 with blinds: {close} of {n} pixels within 0.1 %, mean {mg:.4} GPU, {mc:.4} CPU"
+    );
+    assert!(close as f64 >= 0.95 * n as f64, "frame 1: only {close} of {n} pixels agree");
+    let ev_blinds = gpu.glare().unwrap().ev;
+    live.edit(|s| {
+        s.set_layer_visible(1, false);
+        Ok(())
+    })
+    .unwrap();
+    let t = Instant::now();
+    let after = one_frame(&gpu);
+    let t_edit = t.elapsed().as_secs_f64() * 1e3;
+    one_frame(&cpu);
+    assert!(after.scene_version > before.scene_version, "{} then {}", before.scene_version, after.scene_version);
+    assert_eq!((after.frames_total, after.engine), (1, Engine::Gpu), "{:?}", after.fallback);
+    let (close, n, mg, mc) = pixels_agree(&gpu, &cpu);
+    let ev_open = gpu.glare().unwrap().ev;
+    println!(
+        "gpu session edit: blinds hidden → frame 0 in {t_edit:.0} ms; {close} of {n} pixels within 0.1 % of the CPU's, \
+         mean {mg:.4} GPU, {mc:.4} CPU; Ev {ev_blinds:.1} lux with blinds (frame 1), {ev_open:.1} without (frame 0)"
+    );
+    assert!(close as f64 >= 0.95 * n as f64, "frame 0 after the edit: only {close} of {n} pixels agree");
+    assert!((mg - mc).abs() <= 0.01 * mc, "mean luminance {mg} against {mc}");
+    assert!(ev_open > 1.2 * ev_blinds, "hiding the blinds: Ev {ev_blinds} → {ev_open} lux");
+    let next = one_frame(&gpu);
+    assert_eq!((next.frames_total, next.scene_version), (2, after.scene_version));
+}
+
+/// A scene the GPU engine refuses (a planar mirror with a sun: its virtual sun images are not on
+/// the GPU engine) in a GPU session: frame 0 renders on the CPU engine, and the session says so.
+#[test]
+fn session_gpu_error_falls_back_to_cpu() {
+    if gpu_or_skip("gpu session fallback").is_none() {
+        return;
+    }
+    let text = format!(
+        "void plastic grey 0 0 5 .5 .5 .5 0 0\nvoid mirror silver 0 0 3 .9 .9 .9\n{}{}{}",
+        polygon("grey", "floor", &[[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [5.0, 5.0, 0.0], [-5.0, 5.0, 0.0]]),
+        polygon("silver", "wall", &[[-2.0, 3.0, 0.0], [2.0, 3.0, 0.0], [2.0, 3.0, 2.0], [-2.0, 3.0, 2.0]]),
+        sun(1e5, [0.3, -0.5, 0.8])
+    );
+    let path = std::env::temp_dir().join(format!("solstice_gpu_mirror_{}.rad", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let live = Arc::new(LiveScene::new());
+    live.load(&path, 0).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let args: Vec<String> =
+        "-vtv -vp 0 -2 1.5 -vd 0 1 -0.2 -vu 0 0 1 -vh 60 -vv 60".split_whitespace().map(String::from).collect();
+    let (view, _) = View::parse_args(&args).unwrap();
+    let options = SessionOptions { width: 16, height: 16, engine: Engine::Gpu, ..SessionOptions::default() };
+    let s = Session::new(live, view, options).unwrap();
+    let info = one_frame(&s);
+    println!("gpu session fallback: {:?}", info.fallback);
+    assert_eq!(info.engine, Engine::Cpu);
+    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("planar mirrors")), "{:?}", info.fallback);
+    assert!(s.glare().unwrap().ev > 0.0);
+    assert_eq!(one_frame(&s).engine, Engine::Cpu, "stays on the CPU engine");
+}
+
+/// `auto` never renders a session on a CPU adapter: where only lavapipe (or nothing) exists the
+/// session renders on the CPU engine, says why, and gives the CPU session's image exactly.
+#[test]
+fn session_auto_without_a_hardware_gpu_is_the_cpu_engine() {
+    if Gpu::open(AdapterChoice::Hardware).is_ok() {
+        println!("session auto: a hardware GPU exists; nothing to check here");
+        return;
+    }
+    let live = live_office("overcast", false);
+    let auto = session_on(Engine::Auto, &live, "desk", 24);
+    let cpu = session_on(Engine::Cpu, &live, "desk", 24);
+    for _ in 0..2 {
+        let (a, _) = (one_frame(&auto), one_frame(&cpu));
+        assert_eq!(a.engine, Engine::Cpu);
+        assert!(a.fallback.as_deref().is_some_and(|w| w.contains("no discrete or integrated GPU")), "{:?}", a.fallback);
+    }
+    assert_eq!(auto.radiance().unwrap().2, cpu.radiance().unwrap().2);
+}
+
+/// `solstice session --engine gpu` where the Vulkan loader finds no driver: an error at
+/// `Session::new` (before any frame) naming what is missing, no panic; `--engine auto` renders
+/// on the CPU engine and says so.
+#[test]
+fn session_without_an_adapter_is_an_error() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let run = |engine: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_solstice"))
+            .current_dir(&dir)
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .args(["session", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"])
+            .args(["-vf", "views/desk.vf", "-x", "16", "-y", "16", "--frames", "1", "--seconds", "1"])
+            .output()
+            .unwrap()
+    };
+    let gpu = run("gpu");
+    let err = String::from_utf8_lossy(&gpu.stderr);
+    println!("session --engine gpu without adapter: {err}");
+    assert!(!gpu.status.success(), "a session without an adapter");
+    assert!(err.contains("no GPU adapter"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(String::from_utf8_lossy(&gpu.stdout).is_empty(), "no frame before the error");
+    let auto = run("auto");
+    let err = String::from_utf8_lossy(&auto.stderr);
+    assert!(auto.status.success(), "auto: {err}");
+    assert!(err.contains("engine cpu (engine auto: the CPU engine renders"), "{err}");
+}
+
+/// The C ABI (1.7): `SolSessionOptions.engine` (80-byte struct) picks the engine; a caller of the
+/// 72-byte struct of ABI ≤ 1.6 (whatever lies past its size) gets the CPU engine; an unknown
+/// value is refused naming the field; `SolFrameInfo.engine` says which engine rendered.
+#[test]
+fn session_engine_through_the_c_abi() {
+    use solstice::ffi::sensors::{SOL_ENGINE_AUTO, SOL_ENGINE_CPU, SOL_ENGINE_GPU};
+    use solstice::ffi::*;
+    use std::ffi::CString;
+    let office = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let last_error = || {
+        let mut buf = [0 as std::ffi::c_char; 512];
+        // SAFETY: a writable buffer of that length.
+        unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
+        // SAFETY: sol_last_error NUL-terminates within the buffer.
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+    };
+    // SAFETY: handles from the library, structs initialised by its *_default functions.
+    unsafe {
+        let mut scene = std::ptr::null_mut();
+        assert_eq!(sol_scene_new(&mut scene), SOL_OK);
+        for f in ["materials.rad", "office.rad", "sky_overcast.rad"] {
+            let path = CString::new(office.join(f).display().to_string()).unwrap();
+            assert_eq!(sol_scene_load(scene, path.as_ptr()), SOL_OK, "{f}");
+        }
+        let mut view: SolView = std::mem::zeroed();
+        sol_view_default(&mut view);
+        let mut o: SolSessionOptions = std::mem::zeroed();
+        sol_session_options_default(&mut o);
+        assert_eq!((o.size, o.engine, o.reserved_tail), (80, SOL_ENGINE_CPU, 0));
+        (o.width, o.height) = (8, 8);
+        let frame_engine = |o: &SolSessionOptions| -> Result<(u8, u8), String> {
+            let mut session = std::ptr::null_mut();
+            if sol_session_new(scene, &view, o, &mut session) != SOL_OK {
+                return Err(last_error());
+            }
+            let mut info = SolFrameInfo { size: std::mem::size_of::<SolFrameInfo>() as u32, ..Default::default() };
+            assert_eq!(sol_session_info(session, &mut info), SOL_OK);
+            let before = info.engine;
+            assert_eq!(sol_session_step(session, 0.0, &mut info), SOL_OK, "{}", last_error());
+            assert_eq!(info.frames_total, 1);
+            sol_session_free(session);
+            Ok((before, info.engine))
+        };
+        let old = SolSessionOptions { size: 72, engine: 0x7f7f_7f7f, reserved_tail: 0x7f7f_7f7f, ..o };
+        assert_eq!(frame_engine(&old), Ok((0, 0)), "a 72-byte caller gets the CPU engine");
+        assert_eq!(frame_engine(&o), Ok((0, 0)));
+        let err = frame_engine(&SolSessionOptions { engine: 3, ..o }).unwrap_err();
+        assert!(err.contains("options->engine is 3"), "{err}");
+        let err = frame_engine(&SolSessionOptions { reserved_tail: 1, ..o }).unwrap_err();
+        assert!(err.contains("options->reserved_tail"), "{err}");
+        if gpu_or_skip("gpu session C ABI").is_some() {
+            assert_eq!(frame_engine(&SolSessionOptions { engine: SOL_ENGINE_GPU, ..o }), Ok((1, 1)));
+        }
+        if Gpu::open(AdapterChoice::Hardware).is_err() {
+            assert_eq!(frame_engine(&SolSessionOptions { engine: SOL_ENGINE_AUTO, ..o }), Ok((0, 0)));
+        }
+        sol_scene_free(scene);
+    }
+}

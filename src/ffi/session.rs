@@ -264,10 +264,22 @@ pub struct SolSessionOptions {
     /// once more cached frames would not make the image more accurate, the session refines with
     /// unbiased frames and shows them when their error is the smaller (`SolFrameInfo.cache_state`).
     pub cache: *const super::cache::SolCache,
+    /// Which engine renders frames (ABI 1.7): `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU`
+    /// (`sol_session_new` fails with `SOL_STATUS_GPU_ERROR` naming what is missing when there
+    /// is no GPU adapter; a CPU adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a
+    /// discrete or integrated GPU if there is one, else the CPU engine). On either GPU choice a
+    /// GPU error at a frame moves the session to the CPU engine (`SolFrameInfo.engine` then
+    /// reads CPU); cached frames (cache mode) render on the CPU. Callers with the 72-byte
+    /// struct (ABI ≤ 1.6) get the CPU engine.
+    pub engine: u32,
+    /// Must be zero (keeps the struct a multiple of 8 bytes).
+    pub reserved_tail: u32,
 }
 
 const SESSION_OPTIONS_V1_SIZE: usize = 64;
 const _: () = assert!(std::mem::offset_of!(SolSessionOptions, cache) == SESSION_OPTIONS_V1_SIZE);
+const _: () = assert!(std::mem::offset_of!(SolSessionOptions, engine) == 72);
+const _: () = assert!(std::mem::size_of::<SolSessionOptions>() == 80);
 
 impl Default for SolSessionOptions {
     fn default() -> Self {
@@ -289,6 +301,8 @@ impl Default for SolSessionOptions {
             falsecolor_max: d.falsecolor.max,
             min_weight: d.trace.min_weight as f64,
             cache: std::ptr::null(),
+            engine: super::sensors::SOL_ENGINE_CPU,
+            reserved_tail: 0,
         }
     }
 }
@@ -346,6 +360,13 @@ impl SolSessionOptions {
         if self.reserved != [0; 1] {
             return Err(bad("reserved", "must be zero", &format!("{:?}", self.reserved)));
         }
+        if self.reserved_tail != 0 {
+            return Err(bad("reserved_tail", "must be zero", &self.reserved_tail));
+        }
+        // A caller of ABI ≤ 1.6 has no `engine` field: read as 0, the CPU engine.
+        o.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
+            bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
+        })?;
         Ok(o)
     }
 }
@@ -381,7 +402,10 @@ pub struct SolFrameInfo {
     /// the cache: unbiased frames are shown), STALE 3 (the scene is not the one the cache was
     /// built for, e.g. after an edit: path tracing until the scene is that one again).
     pub cache_state: u8,
-    pub reserved: [u8; 2],
+    /// `SOL_ENGINE_CPU` 0 or `SOL_ENGINE_GPU` 1 (ABI 1.7; 0 before): the engine that rendered
+    /// the current image's latest frame (before any frame, the one the session renders on).
+    pub engine: u8,
+    pub reserved: [u8; 1],
     /// Wall-clock time of the call, milliseconds.
     pub elapsed_ms: f64,
     /// The scene version the current image was rendered from (`sol_scene_version`).
@@ -526,7 +550,8 @@ unsafe fn write_info(f: &str, out: *mut SolFrameInfo, info: crate::session::Fram
         frames_total: info.frames_total,
         converged: info.converged as u8,
         cache_state: info.cache_state as u8,
-        reserved: [0; 2],
+        engine: info.engine as u8,
+        reserved: [0; 1],
         elapsed_ms: info.elapsed_ms,
         scene_version: info.scene_version,
     };

@@ -9,6 +9,8 @@
 
 use crate::error::{Error, Result};
 use parking_lot::Mutex;
+use std::any::Any;
+use std::collections::HashMap;
 use std::sync::{Arc, OnceLock};
 
 /// Which adapters a caller accepts.
@@ -95,6 +97,10 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     lost: Arc<Mutex<Option<String>>>,
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// What each stage compiled once for this device (shader module, layouts, pipelines), by
+    /// stage name: compiling takes seconds (tens on lavapipe), so a new scene snapshot or camera
+    /// must not repeat it. Type-erased so that this module needs no stage's types.
+    compiled: Mutex<HashMap<&'static str, Arc<dyn Any + Send + Sync>>>,
 }
 
 /// Devices already open, per choice.
@@ -137,12 +143,32 @@ impl Gpu {
                 uncaptured.lock().push(e.to_string());
             }));
         }
-        Ok(Gpu { adapter, device, queue, info, limits, lost, uncaptured })
+        Ok(Gpu { adapter, device, queue, info, limits, lost, uncaptured, compiled: Mutex::new(HashMap::new()) })
     }
 
     /// The adapter in words: name, type, backend, driver.
     pub fn describe(&self) -> String {
         describe_adapter(&self.info)
+    }
+
+    /// What `compile` builds for stage `key` on this device, built on the first call and shared
+    /// after it (a failed build is not kept: the next call tries again). The lock is held while
+    /// compiling, so that two threads never compile the same stage twice.
+    pub fn compiled<T: Send + Sync + 'static>(
+        &self,
+        key: &'static str,
+        compile: impl FnOnce(&Gpu) -> Result<T>,
+    ) -> Result<Arc<T>> {
+        let mut map = self.compiled.lock();
+        if let Some(v) = map.get(key) {
+            return v
+                .clone()
+                .downcast::<T>()
+                .map_err(|_| Error::gpu(format!("GPU stage {key}: compiled twice as two types")));
+        }
+        let v = Arc::new(compile(self)?);
+        map.insert(key, v.clone());
+        Ok(v)
     }
 
     /// Whether the device was lost (and why).

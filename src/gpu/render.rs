@@ -8,12 +8,18 @@
 //! sun pixels' exact sun term (found by the CPU renderer's scan, once per camera, then traced on
 //! the device every pass with the CPU's choice of sub-pixel directions). Per-pixel sums of
 //! radiance and of luminance² stay on the device, so the image's per-pixel variance (for the
-//! glare standard errors) costs no read-back per pass.
+//! glare standard errors) costs no read-back per pass. [`RenderKernel::preview_image`] is
+//! [`Renderer::pass_in_blocks`] with direct light only (a session's frame 0).
+//!
+//! Three lifetimes, so that a session's edit costs an upload and never a shader compile:
+//! - [`RenderPipelines`]: the shader module's pipelines and layouts, compiled once per device
+//!   (kept in the [`Gpu`]; seconds on a GPU driver, tens of seconds on lavapipe);
+//! - [`GpuScene`]: one scene snapshot's records on the device (one per edit);
+//! - [`RenderKernel`]: one camera of a scene: camera, sun pixels, pass image, sums, bind groups.
 //!
 //! What the CPU renderer does that this kernel does not (yet):
 //! - the sunlit-patch strategy and its per-pass sun landings (as in the sensor kernel: its MIS
 //!   partner weight is 1, which keeps the estimate unbiased; sunlit floors are noisier per pass);
-//! - the block preview of [`Renderer::pass_in_blocks`] (a session's frame 0): not offered here;
 //! - scenes the GPU engine refuses as a whole (antimatter, planar mirrors with a sun, patterns it
 //!   lacks: see src/gpu/scene.rs): [`RenderKernel::new`] fails with a GPU or unsupported error,
 //!   on which `--engine auto` renders on the CPU engine instead.
@@ -21,7 +27,7 @@
 use super::context::Gpu;
 use super::scene::{self, SceneRecords};
 use super::sensors::{entry, entry_pipeline, read_back, shader_module, uniform};
-use super::shaders::{RENDER_ACCUMULATE, RENDER_SUNS, Stage};
+use super::shaders::{RENDER_ACCUMULATE, RENDER_PREVIEW, RENDER_SAMPLE, RENDER_SUNS, Stage};
 use crate::error::{Error, Result};
 use crate::image::ViewType;
 use crate::render::renderer::SunPixel;
@@ -121,20 +127,137 @@ enum Binding {
     ReadWrite,
 }
 
-/// A pipeline with its own bind group.
-struct Bound {
-    pipeline: wgpu::ComputePipeline,
-    bind_group: wgpu::BindGroup,
+/// The render stage compiled for one device, once per [`Gpu`] ([`Gpu::compiled`]): the shader
+/// module's pipelines and their bind-group layouts. Explicit layouts, one per binding set, each
+/// within WebGPU's default of 8 storage buffers per stage (all of render.wgsl's bindings
+/// together are 10); `render_sample` and `render_preview` share one.
+pub struct RenderPipelines {
+    /// Bindings 0–9: the scene, the camera, the tile, the pass image.
+    sample_layout: wgpu::BindGroupLayout,
+    /// Bindings 0–9 and 11 (the sun pixels).
+    suns_layout: wgpu::BindGroupLayout,
+    /// Bindings 7–10 and 12: camera, tile, pass image, sums, overflow count.
+    accumulate_layout: wgpu::BindGroupLayout,
+    sample: wgpu::ComputePipeline,
+    preview: wgpu::ComputePipeline,
+    suns: wgpu::ComputePipeline,
+    accumulate: wgpu::ComputePipeline,
+}
+
+use Binding::*;
+const SCENE_BINDINGS: [(u32, Binding); 7] =
+    [(0, Uniform), (1, Read), (2, Read), (3, Read), (4, Read), (5, Read), (6, Read)];
+const FRAME_BINDINGS: [(u32, Binding); 3] = [(7, Uniform), (8, Uniform), (9, ReadWrite)];
+const SUN_BINDING: (u32, Binding) = (11, Read);
+const ACCUMULATE_BINDINGS: [(u32, Binding); 5] =
+    [(7, Uniform), (8, Uniform), (9, ReadWrite), (10, ReadWrite), (12, ReadWrite)];
+
+impl RenderPipelines {
+    /// The render stage of `gpu`, compiled on the first call on this device and shared after it.
+    pub fn of(gpu: &Gpu) -> Result<Arc<RenderPipelines>> {
+        gpu.compiled("render", RenderPipelines::compile)
+    }
+
+    /// Compile the render stage for `g` (what [`RenderPipelines::of`] does once per device).
+    pub fn compile(g: &Gpu) -> Result<RenderPipelines> {
+        let module = shader_module(g, Stage::Render, &Stage::Render.source())?;
+        let layout = |name: &str, list: &[(u32, Binding)]| {
+            g.scoped(&format!("GPU stage {name}'s bindings"), || {
+                let entries: Vec<_> = list.iter().map(|&(b, k)| layout_entry(b, k)).collect();
+                let bgl = g.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(name),
+                    entries: &entries,
+                });
+                let pl = g.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(name),
+                    bind_group_layouts: &[Some(&bgl)],
+                    immediate_size: 0,
+                });
+                (bgl, pl)
+            })
+        };
+        let sample_list: Vec<_> = SCENE_BINDINGS.iter().chain(&FRAME_BINDINGS).copied().collect();
+        let mut suns_list = sample_list.clone();
+        suns_list.push(SUN_BINDING);
+        let (sample_layout, sample_pl) = layout(RENDER_SAMPLE, &sample_list)?;
+        let (suns_layout, suns_pl) = layout(RENDER_SUNS, &suns_list)?;
+        let (accumulate_layout, accumulate_pl) = layout(RENDER_ACCUMULATE, &ACCUMULATE_BINDINGS)?;
+        Ok(RenderPipelines {
+            sample: entry_pipeline(g, &module, RENDER_SAMPLE, Some(&sample_pl))?,
+            preview: entry_pipeline(g, &module, RENDER_PREVIEW, Some(&sample_pl))?,
+            suns: entry_pipeline(g, &module, RENDER_SUNS, Some(&suns_pl))?,
+            accumulate: entry_pipeline(g, &module, RENDER_ACCUMULATE, Some(&accumulate_pl))?,
+            sample_layout,
+            suns_layout,
+            accumulate_layout,
+        })
+    }
+}
+
+/// One scene snapshot on the device: its records uploaded once, shared by every camera and
+/// frame of that snapshot (an edit makes a new one: an upload, no shader compile). Two
+/// parameter blocks: the trace settings as given, and the same with direct light only (a
+/// session's frame-0 preview).
+pub struct GpuScene {
+    gpu: Arc<Gpu>,
+    params: wgpu::Buffer,
+    params_direct: wgpu::Buffer,
+    /// BVH nodes, triangles, instances, meshes, materials, source tables (bindings 1–6).
+    buffers: [wgpu::Buffer; 6],
+    /// World position of the scene frame's origin (`Accel::to_frame`): cameras are placed in
+    /// the scene frame.
+    center: glam::DVec3,
+}
+
+impl GpuScene {
+    /// Flatten `scene` with `trace`'s settings and the sampler seed `seed` and upload it to `gpu`.
+    /// Errors: a scene the GPU engine refuses (Unsupported or Gpu), buffers over the adapter's
+    /// limits, GPU validation or out-of-memory errors.
+    pub fn upload(gpu: Arc<Gpu>, scene: &PreparedScene, trace: &TraceSettings, seed: u32) -> Result<Arc<GpuScene>> {
+        let rec: SceneRecords = scene::build(scene, trace, seed)?;
+        let g = &*gpu;
+        let params_size = std::mem::size_of::<scene::Params>() as u64;
+        let params = uniform(g, "GPU parameters", params_size)?;
+        g.queue.write_buffer(&params, 0, bytemuck::bytes_of(&rec.params));
+        let direct = scene::Params { flags: rec.params.flags | scene::FLAG_DIRECT_ONLY, ..rec.params };
+        let params_direct = uniform(g, "GPU parameters (direct only)", params_size)?;
+        g.queue.write_buffer(&params_direct, 0, bytemuck::bytes_of(&direct));
+        let buffers = [
+            g.storage("the BVH nodes", bytemuck::cast_slice(&rec.nodes))?,
+            g.storage("the triangles", bytemuck::cast_slice(&rec.tris))?,
+            g.storage("the instances", bytemuck::cast_slice(&rec.instances))?,
+            g.storage("the meshes", bytemuck::cast_slice(&rec.meshes))?,
+            g.storage("the materials", bytemuck::cast_slice(&rec.materials))?,
+            g.storage("the source tables", bytemuck::cast_slice(&rec.tables))?,
+        ];
+        Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center }))
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    /// Bindings 0–6 with the full (`direct_only` false) or the direct-only parameters.
+    fn bindings(&self, direct_only: bool) -> Vec<(u32, &wgpu::Buffer)> {
+        let params = if direct_only { &self.params_direct } else { &self.params };
+        let mut v = vec![(0, params)];
+        v.extend(self.buffers.iter().enumerate().map(|(k, b)| (k as u32 + 1, b)));
+        v
+    }
 }
 
 /// A camera's render on the device: the scene, the sun pixels and the per-pixel sums.
 pub struct RenderKernel {
-    gpu: Arc<Gpu>,
+    scene: Arc<GpuScene>,
+    pipelines: Arc<RenderPipelines>,
     camera: Camera,
-    sample: Bound,
-    suns: Option<Bound>,
+    /// Bindings for `render_sample` and `render_suns` with the full parameters, and for
+    /// `render_preview` with the direct-only ones.
+    sample: wgpu::BindGroup,
+    preview: wgpu::BindGroup,
+    suns: Option<wgpu::BindGroup>,
     n_sun_pixels: u32,
-    accumulate: Bound,
+    accumulate: wgpu::BindGroup,
     tile: wgpu::Buffer,
     pass_rgb: wgpu::Buffer,
     sums: wgpu::Buffer,
@@ -144,7 +267,7 @@ pub struct RenderKernel {
 
 impl RenderKernel {
     /// Upload `scene` and `camera`'s sun pixels (scanned here, as [`Renderer::new`] does) and
-    /// compile the stage. The sample sequences are the CPU renderer's for `seed`.
+    /// compile the stage (once per device). The sample sequences are the CPU renderer's for `seed`.
     pub fn new(
         gpu: Arc<Gpu>,
         scene: &PreparedScene,
@@ -156,8 +279,8 @@ impl RenderKernel {
         Self::with_sun_pixels(gpu, scene, camera, trace, seed, &suns)
     }
 
-    /// [`RenderKernel::new`] with sun pixels already found for this scene and camera (a
-    /// session keeps them across frames: [`Renderer::sun_pixels`]).
+    /// [`RenderKernel::new`] with sun pixels already found for this scene and camera
+    /// ([`Renderer::sun_pixels`]).
     pub fn with_sun_pixels(
         gpu: Arc<Gpu>,
         scene: &PreparedScene,
@@ -166,27 +289,23 @@ impl RenderKernel {
         seed: u32,
         suns: &[SunPixel],
     ) -> Result<RenderKernel> {
+        Self::for_scene(GpuScene::upload(gpu, scene, trace, seed)?, camera, suns)
+    }
+
+    /// A render of `camera` of a scene already on the device (a session keeps one [`GpuScene`]
+    /// per snapshot and makes a kernel per view): buffers for the camera, the sun pixels and
+    /// the per-pixel sums, and their bind groups. Compiles nothing after the device's first.
+    pub fn for_scene(scene: Arc<GpuScene>, camera: &Camera, suns: &[SunPixel]) -> Result<RenderKernel> {
         let (w, h) = (camera.width, camera.height);
         if (w * h) as u64 >= u32::MAX as u64 {
             return Err(Error::invalid(format!("picture {w}×{h}: too many pixels for the GPU engine")));
         }
-        let rec: SceneRecords = scene::build(scene, trace, seed)?;
-        let g = &*gpu;
-        let module = shader_module(g, Stage::Render, &Stage::Render.source())?;
-
-        let params = uniform(g, "GPU parameters", std::mem::size_of::<scene::Params>() as u64)?;
-        g.queue.write_buffer(&params, 0, bytemuck::bytes_of(&rec.params));
-        let nodes = g.storage("the BVH nodes", bytemuck::cast_slice(&rec.nodes))?;
-        let tris = g.storage("the triangles", bytemuck::cast_slice(&rec.tris))?;
-        let instances = g.storage("the instances", bytemuck::cast_slice(&rec.instances))?;
-        let meshes = g.storage("the meshes", bytemuck::cast_slice(&rec.meshes))?;
-        let materials = g.storage("the materials", bytemuck::cast_slice(&rec.materials))?;
-        let tables = g.storage("the source tables", bytemuck::cast_slice(&rec.tables))?;
-
+        let g = &*scene.gpu.clone();
+        let pipelines = RenderPipelines::of(g)?;
         let (sun_words, n_sun_pixels, record_off, dir_off) = sun_table(suns);
         let sun_buf = g.storage("the sun pixels", bytemuck::cast_slice(&sun_words))?;
         let f = &camera.frame;
-        let vp = scene.accel.to_frame(f.view.vp);
+        let vp = (f.view.vp - scene.center).as_vec3();
         let cam = CameraRecord {
             vp: [vp.x, vp.y, vp.z, f.view.vo as f32],
             vdir: [f.vdir.x as f32, f.vdir.y as f32, f.vdir.z as f32, f.view.vh as f32],
@@ -217,65 +336,42 @@ impl RenderKernel {
         let sums = device_buffer("the per-pixel sums", pixels * 32, rw)?;
         let overflows = device_buffer("the overflow count", 16, rw)?;
 
-        // Explicit layouts, one per entry point, each within WebGPU's default of 8 storage
-        // buffers per stage (all of render.wgsl's bindings together are 10).
-        use Binding::*;
-        let scene_bindings = [
-            (0, Uniform, &params),
-            (1, Read, &nodes),
-            (2, Read, &tris),
-            (3, Read, &instances),
-            (4, Read, &meshes),
-            (5, Read, &materials),
-            (6, Read, &tables),
-        ];
-        let bound = |entry_point: &str, list: &[(u32, Binding, &wgpu::Buffer)]| -> Result<Bound> {
-            g.scoped(&format!("GPU stage {entry_point}'s bindings"), || {
-                let entries: Vec<_> = list.iter().map(|&(b, k, _)| layout_entry(b, k)).collect();
-                let layout = g.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some(entry_point),
-                    entries: &entries,
-                });
-                let pl = g.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some(entry_point),
-                    bind_group_layouts: &[Some(&layout)],
-                    immediate_size: 0,
-                });
-                let bind_group = g.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(entry_point),
-                    layout: &layout,
-                    entries: &list.iter().map(|&(b, _, buf)| entry(b, buf)).collect::<Vec<_>>(),
-                });
-                (pl, bind_group)
-            })
-            .and_then(|(pl, bind_group)| {
-                Ok(Bound { pipeline: entry_pipeline(g, &module, entry_point, Some(&pl))?, bind_group })
+        let group = |name: &str, layout: &wgpu::BindGroupLayout, list: &[(u32, &wgpu::Buffer)]| {
+            g.scoped(&format!("GPU stage {name}'s bindings"), || {
+                g.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(name),
+                    layout,
+                    entries: &list.iter().map(|&(b, buf)| entry(b, buf)).collect::<Vec<_>>(),
+                })
             })
         };
-        let mut list = scene_bindings.to_vec();
-        list.extend([(7, Uniform, &camera_buf), (8, Uniform, &tile), (9, ReadWrite, &pass_rgb)]);
-        let sample = bound(Stage::Render.entry_point(), &list)?;
-        let suns_bound = if n_sun_pixels > 0 {
-            list.push((11, Read, &sun_buf));
-            Some(bound(RENDER_SUNS, &list)?)
+        let frame = [(7, &camera_buf), (8, &tile), (9, &pass_rgb)];
+        let with_frame = |direct_only: bool| {
+            let mut list = scene.bindings(direct_only);
+            list.extend(frame);
+            list
+        };
+        let sample = group(RENDER_SAMPLE, &pipelines.sample_layout, &with_frame(false))?;
+        let preview = group(RENDER_PREVIEW, &pipelines.sample_layout, &with_frame(true))?;
+        let suns_group = if n_sun_pixels > 0 {
+            let mut list = with_frame(false);
+            list.push((11, &sun_buf));
+            Some(group(RENDER_SUNS, &pipelines.suns_layout, &list)?)
         } else {
             None
         };
-        let accumulate = bound(
+        let accumulate = group(
             RENDER_ACCUMULATE,
-            &[
-                (7, Uniform, &camera_buf),
-                (8, Uniform, &tile),
-                (9, ReadWrite, &pass_rgb),
-                (10, ReadWrite, &sums),
-                (12, ReadWrite, &overflows),
-            ],
+            &pipelines.accumulate_layout,
+            &[(7, &camera_buf), (8, &tile), (9, &pass_rgb), (10, &sums), (12, &overflows)],
         )?;
         let kernel = RenderKernel {
-            gpu: gpu.clone(),
+            scene,
+            pipelines,
             camera: *camera,
             sample,
-            suns: suns_bound,
+            preview,
+            suns: suns_group,
             n_sun_pixels,
             accumulate,
             tile,
@@ -290,7 +386,12 @@ impl RenderKernel {
 
     /// The device this kernel runs on.
     pub fn gpu(&self) -> &Arc<Gpu> {
-        &self.gpu
+        &self.scene.gpu
+    }
+
+    /// The scene snapshot this kernel renders.
+    pub fn scene(&self) -> &Arc<GpuScene> {
+        &self.scene
     }
 
     pub fn camera(&self) -> &Camera {
@@ -309,7 +410,7 @@ impl RenderKernel {
     }
 
     fn clear(&self) -> Result<()> {
-        let g = &*self.gpu;
+        let g = &*self.scene.gpu;
         g.scoped("clearing the render's sums", || {
             let mut enc = g.device.create_command_encoder(&Default::default());
             enc.clear_buffer(&self.sums, 0, None);
@@ -330,25 +431,39 @@ impl RenderKernel {
         out
     }
 
-    /// One dispatch of `bound` per tile (or one of `groups` workgroups when `groups` is given),
-    /// each in its own submission so that no dispatch runs longer than one tile's paths.
-    fn dispatch(&self, bound: &Bound, pass: u32, groups: Option<u32>) {
-        let g = &*self.gpu;
+    /// One dispatch of `pipeline` with `group` per tile (or one of `groups` workgroups when
+    /// `groups` is given), each in its own submission so that no dispatch runs longer than one
+    /// tile's paths. `per_invocation`: pixels per invocation along each axis (the preview's
+    /// block side; 1 otherwise).
+    fn dispatch(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        group: &wgpu::BindGroup,
+        pass: u32,
+        groups: Option<u32>,
+        per_invocation: u32,
+    ) {
+        let g = &*self.scene.gpu;
         let areas = match groups {
             Some(_) => vec![[0, 0, 0, 0]],
             None => self.tiles(),
         };
+        let side = 8 * per_invocation;
         for area in areas {
-            let rec = TileRecord { area, pass_no: [pass, 0, 0, 0] };
+            let rec = TileRecord { area, pass_no: [pass, per_invocation, 0, 0] };
             g.queue.write_buffer(&self.tile, 0, bytemuck::bytes_of(&rec));
             let mut enc = g.device.create_command_encoder(&Default::default());
             {
                 let mut cp = enc.begin_compute_pass(&Default::default());
-                cp.set_pipeline(&bound.pipeline);
-                cp.set_bind_group(0, &bound.bind_group, &[]);
+                cp.set_pipeline(pipeline);
+                cp.set_bind_group(0, group, &[]);
                 match groups {
                     Some(n) => cp.dispatch_workgroups(n, 1, 1),
-                    None => cp.dispatch_workgroups((area[2] - area[0]).div_ceil(8), (area[3] - area[1]).div_ceil(8), 1),
+                    None => cp.dispatch_workgroups(
+                        (area[2] - area[0]).div_ceil(side),
+                        (area[3] - area[1]).div_ceil(side),
+                        1,
+                    ),
                 }
             }
             g.queue.submit([enc.finish()]);
@@ -357,15 +472,19 @@ impl RenderKernel {
 
     /// Trace pass number `pass` into the device's pass image (samples and sun pixels).
     fn trace(&self, pass: u32) {
-        self.dispatch(&self.sample, pass, None);
+        self.dispatch(&self.pipelines.sample, &self.sample, pass, None, 1);
+        self.trace_suns(pass);
+    }
+
+    fn trace_suns(&self, pass: u32) {
         if let Some(suns) = &self.suns {
-            self.dispatch(suns, pass, Some(self.n_sun_pixels.div_ceil(64)));
+            self.dispatch(&self.pipelines.suns, suns, pass, Some(self.n_sun_pixels.div_ceil(64)), 1);
         }
     }
 
     /// Wait for the device to finish what was submitted.
     fn wait(&self, what: &str) -> Result<()> {
-        let g = &*self.gpu;
+        let g = &*self.scene.gpu;
         g.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| Error::gpu(format!("{what}: waiting for the GPU failed on {}: {e}", g.describe())))?;
@@ -376,9 +495,9 @@ impl RenderKernel {
     /// device; returns when the device has finished it (so that time budgets hold).
     pub fn pass(&mut self) -> Result<()> {
         let pass = self.passes;
-        self.gpu.scoped("the render kernel", || {
+        self.gpu().scoped("the render kernel", || {
             self.trace(pass);
-            self.dispatch(&self.accumulate, pass, None);
+            self.dispatch(&self.pipelines.accumulate, &self.accumulate, pass, None, 1);
         })?;
         self.wait("the render kernel")?;
         self.passes += 1;
@@ -386,11 +505,31 @@ impl RenderKernel {
     }
 
     /// Trace pass number `pass` alone and read it back: one radiance sample (W/sr/m² RGB) per
-    /// pixel, rows from the top, as [`Renderer::pass`] returns it. Nothing is accumulated (for
-    /// a caller that accumulates on the host, as a session does today).
+    /// pixel, rows from the top, as [`Renderer::pass`] returns it (the same sampler keys).
+    /// Nothing is accumulated (for a caller that accumulates on the host, as a session does).
     pub fn pass_image(&self, pass: u32) -> Result<Vec<[f32; 3]>> {
-        self.gpu.scoped("the render kernel", || self.trace(pass))?;
-        let px = self.read("the render kernel's pass image", &self.pass_rgb, (self.pixels() * 16) as u64)?;
+        self.gpu().scoped("the render kernel", || self.trace(pass))?;
+        self.read_pass("the render kernel's pass image")
+    }
+
+    /// [`Renderer::pass_in_blocks`] traced with direct light only (the trace settings'
+    /// `direct_only`, whatever the kernel's scene was uploaded with): one sample per `block ×
+    /// block` pixels through a jittered point of the block (keyed by its first pixel), copied to
+    /// its pixels, sun pixels exact per pixel. A session's frame-0 preview. `block` must divide
+    /// the tile side ([`TILE`]) so that no block straddles two dispatches.
+    pub fn preview_image(&self, pass: u32, block: usize) -> Result<Vec<[f32; 3]>> {
+        if block == 0 || !TILE.is_multiple_of(block) {
+            return Err(Error::invalid(format!("preview block {block}: must divide the GPU tile side {TILE}")));
+        }
+        self.gpu().scoped("the render kernel's preview", || {
+            self.dispatch(&self.pipelines.preview, &self.preview, pass, None, block as u32);
+            self.trace_suns(pass);
+        })?;
+        self.read_pass("the render kernel's preview image")
+    }
+
+    fn read_pass(&self, what: &str) -> Result<Vec<[f32; 3]>> {
+        let px = self.read(what, &self.pass_rgb, (self.pixels() * 16) as u64)?;
         if px.iter().any(|p| p[3] != 0.0) {
             return Err(self.overflow_error());
         }
@@ -404,13 +543,13 @@ impl RenderKernel {
     fn overflow_error(&self) -> Error {
         Error::gpu(format!(
             "the render kernel: a BVH traversal stack overflowed on {} (the tree is deeper than the kernel's stack)",
-            self.gpu.describe()
+            self.gpu().describe()
         ))
     }
 
     /// Copy `bytes` of `buffer` to a mappable buffer and read them as vec4s.
     fn read(&self, what: &str, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<[f32; 4]>> {
-        let g = &*self.gpu;
+        let g = &*self.scene.gpu;
         let readback = g.scoped(what, || {
             let rb = g.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(what),

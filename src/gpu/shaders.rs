@@ -32,8 +32,8 @@ const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
     SensorIrradiance,
-    /// `render.wgsl`: its entry points [`RENDER_SAMPLE`], [`RENDER_SUNS`] and
-    /// [`RENDER_ACCUMULATE`] share one module.
+    /// `render.wgsl`: its entry points [`RENDER_SAMPLE`], [`RENDER_PREVIEW`], [`RENDER_SUNS`]
+    /// and [`RENDER_ACCUMULATE`] share one module.
     Render,
     SamplerCheck,
 }
@@ -41,6 +41,7 @@ pub enum Stage {
 /// The render stage's entry points (see `render.wgsl`).
 pub const RENDER_SAMPLE: &str = "render_sample";
 pub const RENDER_SUNS: &str = "render_suns";
+pub const RENDER_PREVIEW: &str = "render_preview";
 pub const RENDER_ACCUMULATE: &str = "render_accumulate";
 
 impl Stage {

@@ -12,8 +12,11 @@
 //! - Frames run on the caller's thread within a time budget (`step`), or on a library thread in
 //!   the background (`start`/`stop`) while the host edits the scene.
 //! - A stop rule ends refinement when a chosen metric's standard error is below a target.
+//! - Frames render on the CPU or the GPU engine (`SessionOptions::engine`, see [`engine`]): the
+//!   same frames, accumulated here either way.
 
 pub mod cached;
+pub mod engine;
 pub mod glare;
 pub mod live;
 
@@ -22,6 +25,7 @@ pub use live::{LiveScene, Snapshot};
 
 use crate::cache::{CacheLookup, IrradianceCache};
 use crate::error::{Error, Result};
+use crate::gpu::Engine;
 use crate::image::display::{FalseColorScale, falsecolor_rgba8, tonemap_rgba8};
 use crate::image::{Picture, View};
 use crate::metrics::{GlareOptions, PixelGeometry};
@@ -29,6 +33,7 @@ use crate::render::accumulation::Accumulation;
 use crate::render::renderer::{Camera, Renderer, SunPixel};
 use crate::trace::integrator::TraceSettings;
 use cached::{CacheError, CachedImage};
+use engine::{GpuFrame, SessionEngine};
 use parking_lot::Mutex;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -70,6 +75,10 @@ pub struct SessionOptions {
     pub cache: Option<Arc<IrradianceCache>>,
     /// Pixels the cache's error in the view is measured on.
     pub cache_validation_pixels: u32,
+    /// The engine that renders frames (see [`engine`]): `Gpu` fails at [`Session::new`]
+    /// without a GPU adapter; `Auto` renders on the CPU without a discrete or integrated GPU;
+    /// cached frames render on the CPU.
+    pub engine: Engine,
 }
 
 impl Default for SessionOptions {
@@ -85,6 +94,7 @@ impl Default for SessionOptions {
             max_frames: 0,
             cache: None,
             cache_validation_pixels: cached::DEFAULT_VALIDATION_PIXELS,
+            engine: Engine::Cpu,
         }
     }
 }
@@ -98,7 +108,7 @@ pub fn session_trace() -> TraceSettings {
 }
 
 /// What a call to `step` did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct FrameInfo {
     /// Frames rendered by this call.
     pub frames_rendered: u32,
@@ -112,6 +122,12 @@ pub struct FrameInfo {
     pub cache_state: CacheState,
     /// Cached frames in the current image (cache mode; 0 otherwise).
     pub cached_frames: u32,
+    /// The engine that rendered the current image's latest frame (`Cpu` or `Gpu`; before any
+    /// frame, the one the session renders on).
+    pub engine: Engine,
+    /// Why the session renders on the CPU engine although `Gpu` or `Auto` was asked for (no
+    /// hardware GPU under `Auto`, or the GPU failed at a frame), if it does.
+    pub fallback: Option<String>,
 }
 
 /// What a session's current image is made of, with respect to its cache.
@@ -145,6 +161,8 @@ struct Image {
     /// Cache mode: the frames in `acc` are cached ones (see [`cached`]). None with a session
     /// cache means the cache does not fit this scene version.
     cached: Option<CachedImage>,
+    /// The engine that rendered the latest frame.
+    engine: Engine,
 }
 
 impl Image {
@@ -184,12 +202,17 @@ struct State {
     suns: Option<ViewSuns>,
     /// Scene version and its fingerprint (cache mode only: is the cache this scene's?).
     fingerprint: Option<(u64, u64)>,
+    /// The engine frames render on and why it is the CPU if it is (a copy of the
+    /// [`SessionEngine`]'s, readable while a frame renders).
+    engine: (Engine, Option<String>),
 }
 
 struct Inner {
     live: Arc<LiveScene>,
     options: SessionOptions,
     state: Mutex<State>,
+    /// Locked for the whole of a frame's render (frames render one at a time).
+    engine: Mutex<SessionEngine>,
 }
 
 struct Worker {
@@ -220,6 +243,7 @@ impl Session {
         }
         options.falsecolor.validate()?;
         let geometry = PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
+        let engine = SessionEngine::new(options.engine)?;
         let state = State {
             view,
             generation: 1,
@@ -229,8 +253,10 @@ impl Session {
             last_frame: Duration::ZERO,
             suns: None,
             fingerprint: None,
+            engine: (engine.current(), engine.fallback().map(String::from)),
         };
-        Ok(Session { inner: Arc::new(Inner { live, options, state: Mutex::new(state) }), worker: Mutex::new(None) })
+        let inner = Inner { live, options, state: Mutex::new(state), engine: Mutex::new(engine) };
+        Ok(Session { inner: Arc::new(inner), worker: Mutex::new(None) })
     }
 
     pub fn options(&self) -> &SessionOptions {
@@ -416,14 +442,15 @@ impl Inner {
 
     fn info(&self, rendered: u32, elapsed: Duration) -> FrameInfo {
         let st = self.state.lock();
-        let (frames_total, scene_version, converged, cache_state, cached_frames) =
-            st.image.as_ref().map_or((0, 0, false, CacheState::None, 0), |i| {
+        let (frames_total, scene_version, converged, cache_state, cached_frames, engine) =
+            st.image.as_ref().map_or((0, 0, false, CacheState::None, 0, st.engine.0), |i| {
                 (
                     i.frames,
                     i.version,
                     i.converged,
                     i.cache_state(self.options.cache.is_some()),
                     if i.cached.is_some() { i.acc.passes } else { 0 },
+                    i.engine,
                 )
             });
         FrameInfo {
@@ -434,6 +461,8 @@ impl Inner {
             converged,
             cache_state,
             cached_frames,
+            engine,
+            fallback: st.engine.1.clone(),
         }
     }
 
@@ -507,18 +536,7 @@ impl Inner {
         };
         let lookup =
             o.cache.as_deref().filter(|_| use_cache).map(|c| CacheLookup { cache: c, accel: &snap.prepared.accel });
-        let renderer =
-            |trace: &TraceSettings| Renderer::with_sun_pixels(&snap.prepared, camera, trace, o.seed, suns.clone());
-        let pixels = match kind {
-            FrameKind::Preview => {
-                let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
-                renderer(&trace).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
-            }
-            FrameKind::Full(pass) => renderer(&o.trace).pass(pass),
-            FrameKind::Cached(pass) => renderer(&o.trace)
-                .with_cache(lookup.as_ref().map(|l| l as &dyn crate::trace::integrator::IndirectLookup))
-                .pass(pass),
-        };
+        let (pixels, engine) = self.render_frame(kind, &snap, generation, camera, &suns, lookup.as_ref());
         // The cache's error in this view, measured once per image with its first cached frame.
         let cache_error = match (kind, &o.cache) {
             (FrameKind::Cached(0), Some(cache)) => {
@@ -536,6 +554,10 @@ impl Inner {
             _ => None,
         };
         let mut st = self.state.lock();
+        {
+            let e = self.engine.lock();
+            st.engine = (e.current(), e.fallback().map(String::from));
+        }
         if st.generation != generation {
             return Ok(false);
         }
@@ -558,6 +580,7 @@ impl Inner {
                     refine: None,
                     showing_refine: false,
                 }),
+                engine,
             });
         }
         let geometry = st.geometry.as_ref().map(|(_, g)| g.clone());
@@ -565,6 +588,7 @@ impl Inner {
         if img.generation != generation || img.version != snap.version || img.frames != frame_no {
             return Ok(false);
         }
+        img.engine = engine;
         match kind {
             FrameKind::Preview => img.preview = pixels,
             FrameKind::Cached(_) => {
@@ -623,6 +647,52 @@ impl Inner {
             }
         }
         Ok(true)
+    }
+
+    /// Render `kind` of `snap` (view `generation`) on the session's engine; returns the pixels
+    /// and the engine that rendered them. Preview and path-traced frames go to the GPU when the
+    /// session is on it (a GPU error moves the session to the CPU engine, which renders this
+    /// frame: passes depend only on the seed, so the image goes on); cached frames read the
+    /// irradiance cache (`lookup`) on the CPU engine.
+    fn render_frame(
+        &self,
+        kind: FrameKind,
+        snap: &Snapshot,
+        generation: u64,
+        camera: Camera,
+        suns: &Arc<Vec<SunPixel>>,
+        lookup: Option<&CacheLookup>,
+    ) -> (Vec<[f32; 3]>, Engine) {
+        let o = &self.options;
+        let on_gpu = match kind {
+            FrameKind::Preview => Some(GpuFrame::Preview { pass: PREVIEW_PASS, block: PREVIEW_BLOCK }),
+            FrameKind::Full(pass) => Some(GpuFrame::Pass(pass)),
+            FrameKind::Cached(_) => None,
+        };
+        if let Some(frame) = on_gpu {
+            let mut engine = self.engine.lock();
+            if engine.current() == Engine::Gpu {
+                let px =
+                    engine.gpu_frame(frame, snap.version, generation, &snap.prepared, &camera, suns, &o.trace, o.seed);
+                match px {
+                    Ok(px) => return (px, Engine::Gpu),
+                    Err(e) => engine.fall_back(&e.message),
+                }
+            }
+        }
+        let renderer =
+            |trace: &TraceSettings| Renderer::with_sun_pixels(&snap.prepared, camera, trace, o.seed, suns.clone());
+        let pixels = match kind {
+            FrameKind::Preview => {
+                let trace = TraceSettings { direct_only: true, ..o.trace.clone() };
+                renderer(&trace).pass_in_blocks(PREVIEW_PASS, PREVIEW_BLOCK)
+            }
+            FrameKind::Full(pass) => renderer(&o.trace).pass(pass),
+            FrameKind::Cached(pass) => renderer(&o.trace)
+                .with_cache(lookup.map(|l| l as &dyn crate::trace::integrator::IndirectLookup))
+                .pass(pass),
+        };
+        (pixels, Engine::Cpu)
     }
 
     fn glare(&self) -> Result<GlareEstimate> {

@@ -80,6 +80,11 @@ namespace Solstice
         public double FalseColorMax { get { return c.falsecolor_max; } set { c.falsecolor_max = value; } }
         /// <summary>RADIANCE -lw.</summary>
         public double MinWeight { get { return c.min_weight; } set { c.min_weight = value; } }
+        /// <summary>Which engine renders frames (ABI 1.7): Cpu by default; Gpu fails at
+        /// new Session(...) when there is no GPU adapter; Auto takes a discrete or integrated
+        /// GPU if there is one, else the CPU. A GPU error at a frame moves the session to the
+        /// CPU (FrameInfo.Engine says which rendered); cached frames render on the CPU.</summary>
+        public Engine Engine { get { return (Engine)c.engine; } set { c.engine = (uint)value; } }
 
         internal SolSessionOptions ToNative() { return c; }
     }

@@ -84,10 +84,13 @@ namespace Solstice
         /// <summary>SOL_CACHE_STATE_*: 0 no cache, 1 cached frames shown, 2 unbiased frames shown
         /// after the cache, 3 the scene is not the cache's (path tracing). ABI 1.6.</summary>
         public byte CacheState { get; private set; }
+        /// <summary>The engine that rendered the current image's latest frame (Cpu or Gpu). ABI 1.7.</summary>
+        public Engine Engine { get; private set; }
 
         internal FrameInfo(SolFrameInfo c)
         {
             CacheState = c.cache_state;
+            Engine = (Engine)c.engine;
             FramesRendered = c.frames_rendered;
             FramesTotal = c.frames_total;
             Converged = c.converged != 0;

@@ -314,8 +314,9 @@ namespace Solstice.Tests
                 uint[] ids = BoxRoom.Build(scene);
                 scene.SetSky(BoxRoom.SummerSky());
                 var view = View.Parse("-vtv -vp 2 4.5 1.5 -vd 0 -1 -0.1 -vh 70 -vv 70");
-                using (var session = new Session(scene, view, new SessionOptions { Width = 64, Height = 64, Seed = 4 }))
+                using (var session = new Session(scene, view, new SessionOptions { Width = 64, Height = 64, Seed = 4, Engine = Engine.Cpu }))
                 {
+                    Assert.True(session.Info.Engine == Engine.Cpu, "a CPU-engine session says so (ABI 1.7)");
                     session.Start();
                     try
                     {

@@ -208,12 +208,16 @@ class FrameInfo:
     #: With a cache: ``"cached"`` (cached frames shown), ``"refined"`` (the session left the
     #: cache for unbiased frames), ``"stale"`` (the scene is not the cache's); else ``"none"``.
     cache_state: str = "none"
+    #: The engine that rendered the current image's latest frame: ``"cpu"`` or ``"gpu"``
+    #: (ABI 1.7).
+    engine: str = "cpu"
 
     @classmethod
     def _from_c(cls, c: SolFrameInfo) -> "FrameInfo":
         return cls(
             c.frames_rendered, c.frames_total, bool(c.converged), c.elapsed_ms, c.scene_version,
             _ffi.CACHE_STATES.get(c.cache_state, "none"),
+            "gpu" if c.engine == _ffi.ENGINES["gpu"] else "cpu",
         )
 
 
@@ -910,7 +914,10 @@ class Session(_Handle):
     ``render_paths=True`` traces paths as ``solstice render`` does, so that the image after
     ``N + 1`` frames equals ``solstice render --passes N`` with the same seed (for a host's final
     render); the default session settings are 25–30 % faster per frame for the same converged
-    image, but not the same samples.
+    image, but not the same samples. ``engine`` is ``"cpu"`` (the default), ``"gpu"`` (fails
+    with :class:`GpuError` when there is no GPU adapter) or ``"auto"`` (a discrete or integrated
+    GPU if there is one, else the CPU), or its ``SOL_ENGINE_*`` integer; a GPU error at a frame
+    moves the session to the CPU (:attr:`FrameInfo.engine` says which engine rendered).
     """
 
     _FREE = "sol_session_free"  # also stops background rendering
@@ -935,6 +942,7 @@ class Session(_Handle):
         min_weight: Optional[float] = None,
         render_paths: Optional[bool] = None,
         cache: Optional["Cache"] = None,
+        engine: Union[str, int, None] = None,
     ):
         self._handle: Optional[int] = None
         self.scene = scene
@@ -958,6 +966,7 @@ class Session(_Handle):
                 ("use_portals", use_portals, _u8),
                 ("min_weight", min_weight, _f64),
                 ("render_paths", render_paths, _u8),
+                ("engine", engine, lambda v, what: _enum(v, _ffi.ENGINES, what)),
             ),
         )
         if cache is not None:

@@ -58,6 +58,8 @@ VIEW_KINDS = {
 METRICS = {"none": 0, "dgp": 1, "ev": 2, "ugr": 3}
 #: ``SolFrameInfo.cache_state`` (SOL_CACHE_STATE_*), ABI 1.6.
 CACHE_STATES = {0: "none", 1: "cached", 2: "refined", 3: "stale"}
+#: ``SOL_ENGINE_*`` (``SolSessionOptions.engine``, ABI 1.7; ``SolFrameInfo.engine``).
+ENGINES = {"cpu": 0, "gpu": 1, "auto": 2}
 DISPLAY_MODES = {"tonemap": 0, "falsecolor": 1}
 REGION_KINDS = {"rect": 0, "cone": 1}
 SKY_KINDS = {
@@ -249,6 +251,8 @@ class SolSessionOptions(Structure):
         ("falsecolor_max", c_double),
         ("min_weight", c_double),
         ("cache", c_void_p),  # ABI 1.6
+        ("engine", c_uint32),  # ABI 1.7
+        ("reserved_tail", c_uint32),
     ]
 
 
@@ -259,7 +263,8 @@ class SolFrameInfo(Structure):
         ("frames_total", c_uint32),
         ("converged", c_uint8),
         ("cache_state", c_uint8),  # ABI 1.6
-        ("reserved", c_uint8 * 2),
+        ("engine", c_uint8),  # ABI 1.7
+        ("reserved", c_uint8 * 1),
         ("elapsed_ms", c_double),
         ("scene_version", c_uint64),
     ]
@@ -375,15 +380,15 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The struct sizes of the header (ABI 1.6: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# The struct sizes of the header (ABI 1.7: SolRegionResult and SolGlare grew in 1.3 from 32 and
 # 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions in 1.6 from 64 to 72 and
-# SolGlare to 144); a mismatch means this file and solstice.h disagree.
+# in 1.7 to 80, SolGlare in 1.6 to 144); a mismatch means this file and solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 64),
     (SolCacheOptions, 56),
     (SolCacheInfo, 40),
     (SolView, 128),
-    (SolSessionOptions, 72),
+    (SolSessionOptions, 80),
     (SolFrameInfo, 32),
     (SolRegion, 72),
     (SolRegionResult, 64),

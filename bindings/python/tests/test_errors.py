@@ -268,6 +268,13 @@ def test_session_errors(scene, tmp_path):
         solstice.Session(scene, SMALL_VIEW, falsecolor_min=100, falsecolor_max=10)
     with expect(solstice.InvalidArgumentError, "options->min_weight"):
         solstice.Session(scene, SMALL_VIEW, min_weight=2)
+    with expect(solstice.InvalidArgumentError, "engine is 'cuda'"):
+        solstice.Session(scene, SMALL_VIEW, engine="cuda")
+    with expect(solstice.InvalidArgumentError, "options->engine is 7"):
+        solstice.Session(scene, SMALL_VIEW, engine=7)
+    # The CPU engine, chosen or by default, says so in every frame's info (ABI 1.7).
+    with solstice.Session(scene, SMALL_VIEW, width=8, height=8, engine="cpu") as s:
+        assert s.step(0).engine == "cpu" and s.info.engine == "cpu"
 
     with solstice.Session(scene, SMALL_VIEW, width=32, height=32, max_frames=3) as s:
         with expect(solstice.InvalidArgumentError, "sol_session_glare", "no frame"):

@@ -69,6 +69,9 @@ USAGE:
   solstice session [settings] SCENE_FILE... VIEW [-x W] [-y H] [--seconds S] [--frames N] [-o OUT.hdr]
       a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
       per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors
+      --engine E          cpu (default), gpu or auto, as for sensors (a GPU error at a frame
+                          moves the session to the CPU engine, said at the end; --cache frames
+                          render on the CPU)
   solstice annual [settings] SCENE_FILE... --points GRID --weather FILE [--out DIR] [--hourly]
       (or --honeybee DIR --grid NAME instead of --points GRID, as for sensors)
       climate-based daylight metrics for a year: writes DIR/metrics.json (sda, ase, da_mean, udi,
@@ -79,7 +82,8 @@ USAGE:
   solstice demo [--samples DIR]     the bundled sample office: sensor illuminance under a clear and
       an overcast sky, then the glare view rendered progressively (DGP every second) into target/demo
   solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
-  solstice bench session [--samples DIR] [--frames N]   session frame times, DGP by frame, edit-to-frame times
+  solstice bench session [--samples DIR] [--frames N] [--size N] [--engine E] [--views fisheye,sunlit]
+      session frame times, DGP by frame, edit-to-frame times (512² by default, on the CPU engine)
   solstice version
 ";
 

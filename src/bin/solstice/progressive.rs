@@ -96,6 +96,7 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
                 "--frames" => opts.max_frames = o.number::<u32>(a, "a frame count")?.saturating_add(1),
                 "-o" => out = Some(o.value(a)?.to_string()),
                 "--cache" => cache_arg = Some(o.value(a)?.to_string()),
+                "--engine" => opts.engine = solstice::gpu::Engine::parse(o.value(a)?).map_err(|e| e.at(a))?,
                 _ if a.starts_with('-') => {
                     return Err(Error::invalid(format!("unknown option '{a}' for 'solstice session'")));
                 }
@@ -121,6 +122,8 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     }
     let session = Session::new(live, view, opts)?;
     run(&session, seconds, &Report { every_frame: true })?;
+    let info = session.info();
+    eprintln!("solstice session: engine {}", engine_words(&info));
     if let Some(path) = out {
         solstice::image::write_picture(&path, &session.picture()?)?;
         eprintln!("solstice: wrote {path}");
@@ -128,12 +131,28 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// `solstice bench session [--samples DIR] [--frames N]`: the sample office's two glare views
-/// at 512² — frame 0 time, full-frame times, DGP and Ev by frame — and the time from an edit
-/// (exterior blinds layer toggled, a host mesh moved) to the first frame of the new state.
+/// The engine that rendered a session's latest frame, and why it is the CPU if it fell back.
+fn engine_words(info: &solstice::session::FrameInfo) -> String {
+    let name = match info.engine {
+        solstice::gpu::Engine::Gpu => "gpu",
+        _ => "cpu",
+    };
+    match &info.fallback {
+        Some(why) => format!("{name} ({why})"),
+        None => name.to_string(),
+    }
+}
+
+/// `solstice bench session [--samples DIR] [--frames N] [--size N] [--engine E] [--views A,B]`:
+/// the sample office's two glare views at 512² (or N²) — frame 0 time, full-frame times, DGP and
+/// Ev by frame — and the time from an edit (exterior blinds layer toggled, a host mesh moved) to
+/// the first frame of the new state, on the engine E (cpu by default).
 pub fn cmd_bench_session(args: &[String]) -> Result<()> {
     let mut dir = PathBuf::from("samples/office");
     let mut frames = 8u32;
+    let mut size = 512usize;
+    let mut engine = solstice::gpu::Engine::Cpu;
+    let mut views = vec!["fisheye.vf".to_string(), "sunlit.vf".to_string()];
     let mut cache_arg: Option<String> = None;
     let mut sky = "sky_clear.rad".to_string();
     let mut o = Opts { args, i: 0 };
@@ -143,6 +162,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             "--frames" => frames = o.number("--frames", "a frame count")?,
             "--cache" => cache_arg = Some(o.value("--cache")?.to_string()),
             "--sky" => sky = o.value("--sky")?.to_string(),
+            "--size" => size = o.number("--size", "a picture side")?,
+            "--engine" => engine = solstice::gpu::Engine::parse(o.value("--engine")?).map_err(|e| e.at("--engine"))?,
+            "--views" => views = o.value("--views")?.split(',').map(|v| format!("{v}.vf")).collect(),
             other => return Err(Error::invalid(format!("unknown option '{other}' for 'solstice bench session'"))),
         }
         o.i += 1;
@@ -151,7 +173,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    for vf in ["fisheye.vf", "sunlit.vf"] {
+    for vf in views.iter().map(String::as_str) {
         let live = Arc::new(LiveScene::new());
         for f in ["materials.rad", "office.rad", sky.as_str()] {
             live.load(&dir.join(f), 0)?;
@@ -181,7 +203,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let t = Instant::now();
         live.snapshot();
         let prepare = t.elapsed().as_secs_f64() * 1e3;
-        let mut options = SessionOptions::default();
+        let mut options = SessionOptions { width: size, height: size, engine, ..SessionOptions::default() };
         let t = Instant::now();
         if let Some(spec) = &cache_arg {
             let prepared = live.snapshot().prepared;
@@ -231,6 +253,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         }
         let g = session.glare()?;
         // Edits: each followed by the first frame of the new state.
+        let info = session.info();
         let mut toggle = Vec::new();
         let mut moved = Vec::new();
         for k in 0..5 {
@@ -270,8 +293,29 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             "ev_final_se": round(g.ev_se, 1),
             "toggle_to_frame0_ms_median": round(median(toggle), 1),
             "transform_to_frame0_ms_median": round(median(moved), 1),
+            "engine": engine_words(&info),
         });
         let mut line = line;
+        if info.engine == solstice::gpu::Engine::Gpu {
+            // What an edit costs on the GPU engine against what it avoids: compiling the render
+            // stage afresh (done once per device; the session's was cached) and uploading the
+            // scene snapshot (done once per edit).
+            let gpu = solstice::gpu::Gpu::open(match engine {
+                solstice::gpu::Engine::Auto => solstice::gpu::AdapterChoice::Hardware,
+                _ => solstice::gpu::AdapterChoice::Any,
+            })?;
+            let t = Instant::now();
+            solstice::gpu::render::RenderPipelines::compile(&gpu)?;
+            let compile = t.elapsed().as_secs_f64() * 1e3;
+            let snap = live.snapshot();
+            let t = Instant::now();
+            solstice::gpu::render::GpuScene::upload(gpu.clone(), &snap.prepared, &session.options().trace, 1)?;
+            let upload = t.elapsed().as_secs_f64() * 1e3;
+            let m = line.as_object_mut().expect("an object");
+            m.insert("gpu_compile_ms".into(), round(compile, 1).into());
+            m.insert("gpu_scene_upload_ms".into(), round(upload, 1).into());
+            m.insert("device".into(), gpu.describe().into());
+        }
         if cache_arg.is_some() {
             // The first cached frame's figures with the cache's stated error, and how many of
             // the timed frames were cached ones (the rest refine without the cache).
