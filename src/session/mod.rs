@@ -553,11 +553,13 @@ impl Inner {
             }
             _ => None,
         };
-        let mut st = self.state.lock();
-        {
+        // Copied before taking the state lock, which never waits for a frame's render.
+        let engine_now = {
             let e = self.engine.lock();
-            st.engine = (e.current(), e.fallback().map(String::from));
-        }
+            (e.current(), e.fallback().map(String::from))
+        };
+        let mut st = self.state.lock();
+        st.engine = engine_now;
         if st.generation != generation {
             return Ok(false);
         }
