@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 6
+#define SOL_ABI_VERSION_MINOR 7
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -92,7 +92,8 @@
 #define SOL_CACHE_STATE_NONE 0
 
 /**
- * Cached frames are shown.
+ * Cached frames are shown. After an edit they read a cache the session derived for the edited
+ * scene from the one it was given (records the edit can change re-sampled or dropped).
  */
 #define SOL_CACHE_STATE_CACHED 1
 
@@ -102,7 +103,8 @@
 #define SOL_CACHE_STATE_REFINED 2
 
 /**
- * The scene is not the one the cache was built for: path tracing.
+ * No cache fits the scene (the given one was built for another scene and no scene it fits was
+ * seen): path tracing.
  */
 #define SOL_CACHE_STATE_STALE 3
 
@@ -560,6 +562,20 @@ typedef struct SolSessionOptions {
      * unbiased frames and shows them when their error is the smaller (`SolFrameInfo.cache_state`).
      */
     const struct SolCache *cache;
+    /**
+     * Which engine renders frames (ABI 1.7): `SOL_ENGINE_CPU` (the default), `SOL_ENGINE_GPU`
+     * (`sol_session_new` fails with `SOL_STATUS_GPU_ERROR` naming what is missing when there
+     * is no GPU adapter; a CPU adapter such as lavapipe counts) or `SOL_ENGINE_AUTO` (a
+     * discrete or integrated GPU if there is one, else the CPU engine). On either GPU choice a
+     * GPU error at a frame moves the session to the CPU engine (`SolFrameInfo.engine` then
+     * reads CPU); cached frames (cache mode) render on the CPU. Callers with the 72-byte
+     * struct (ABI ≤ 1.6) get the CPU engine.
+     */
+    uint32_t engine;
+    /**
+     * Must be zero (keeps the struct a multiple of 8 bytes).
+     */
+    uint32_t reserved_tail;
 } SolSessionOptions;
 
 /**
@@ -585,11 +601,17 @@ typedef struct SolFrameInfo {
     /**
      * `SOL_CACHE_STATE_*` (ABI 1.6; 0 before): what the current image is made of: NONE 0
      * (no cache: path tracing), CACHED 1 (cached frames are shown), REFINED 2 (the session left
-     * the cache: unbiased frames are shown), STALE 3 (the scene is not the one the cache was
-     * built for, e.g. after an edit: path tracing until the scene is that one again).
+     * the cache: unbiased frames are shown), STALE 3 (no cache fits the scene: the given one was
+     * built for another scene; path tracing). After an edit of a scene the cache fits, the
+     * session derives a cache for the edited scene at its first cached frame and stays CACHED.
      */
     uint8_t cache_state;
-    uint8_t reserved[2];
+    /**
+     * `SOL_ENGINE_CPU` 0 or `SOL_ENGINE_GPU` 1 (ABI 1.7; 0 before): the engine that rendered
+     * the current image's latest frame (before any frame, the one the session renders on).
+     */
+    uint8_t engine;
+    uint8_t reserved[1];
     /**
      * Wall-clock time of the call, milliseconds.
      */
@@ -1237,6 +1259,19 @@ SolStatus sol_scene_version(const struct SolScene *scene, uint64_t *version);
 void sol_sensor_options_default(struct SolSensorOptions *out);
 
 /**
+ * Fills the first `size` bytes of `*out` with the default sensor options and sets `out->size`
+ * to `size` (ABI 1.7). Pass `sizeof(SolSensorOptions)` as the caller was compiled: unlike
+ * `sol_sensor_options_default`, which writes this library's whole struct (too many bytes for a
+ * caller built against an older header), it never writes past the caller's struct. Returns
+ * SOL_STATUS_NULL_ARGUMENT for NULL and SOL_STATUS_INVALID_ARGUMENT when `size` is below the
+ * ABI 1.0 struct (48 bytes).
+ *
+ * # Safety
+ * `out` NULL or writable for `size` bytes.
+ */
+SolStatus sol_sensor_options_init(struct SolSensorOptions *out, size_t size);
+
+/**
  * Computes illuminance (lux) at `n_sensors` sensor points, each refined until its standard error
  * meets the options' target (or the time budget is spent).
  *
@@ -1334,6 +1369,19 @@ SolStatus sol_view_parse(const char *options, struct SolView *out);
  * `out` NULL or a writable `SolSessionOptions`.
  */
 void sol_session_options_default(struct SolSessionOptions *out);
+
+/**
+ * Fills the first `size` bytes of `*out` with the default session options and sets
+ * `out->size` to `size` (ABI 1.7). Pass `sizeof(SolSessionOptions)` as the caller was compiled:
+ * unlike `sol_session_options_default`, which writes this library's whole struct (too many bytes
+ * for a caller built against an older header), it never writes past the caller's struct.
+ * Returns SOL_STATUS_NULL_ARGUMENT for NULL and SOL_STATUS_INVALID_ARGUMENT when `size` is below
+ * the ABI 1.0 struct (64 bytes).
+ *
+ * # Safety
+ * `out` NULL or writable for `size` bytes.
+ */
+SolStatus sol_session_options_init(struct SolSessionOptions *out, size_t size);
 
 /**
  * Creates a progressive session of `view` in `scene` and stores it in `*out`. `options` may be

@@ -175,6 +175,35 @@ pub unsafe extern "C" fn sol_sensor_options_default(out: *mut SolSensorOptions) 
     })
 }
 
+/// Fills the first `size` bytes of `*out` with the default sensor options and sets `out->size`
+/// to `size` (ABI 1.7). Pass `sizeof(SolSensorOptions)` as the caller was compiled: unlike
+/// `sol_sensor_options_default`, which writes this library's whole struct (too many bytes for a
+/// caller built against an older header), it never writes past the caller's struct. Returns
+/// SOL_STATUS_NULL_ARGUMENT for NULL and SOL_STATUS_INVALID_ARGUMENT when `size` is below the
+/// ABI 1.0 struct (48 bytes).
+///
+/// # Safety
+/// `out` NULL or writable for `size` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_sensor_options_init(out: *mut SolSensorOptions, size: usize) -> SolStatus {
+    const F: &str = "sol_sensor_options_init";
+    super::guard(F, || {
+        if out.is_null() {
+            return Err(FfiError::null(F, "out"));
+        }
+        if size < SENSOR_OPTIONS_V1_SIZE || size > u32::MAX as usize {
+            return Err(FfiError::invalid(
+                F,
+                format!("size {size}: SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} bytes"),
+            ));
+        }
+        let v = SolSensorOptions { size: size as u32, ..SolSensorOptions::default() };
+        // SAFETY: `out` is writable for `size` bytes by contract.
+        unsafe { super::session::write_versioned(out, &v, size) };
+        Ok(())
+    })
+}
+
 /// Check that a pointer to `n` doubles is non-NULL (when `n > 0`), aligned, and that `n` doubles
 /// fit in the address space.
 fn check_doubles(f: &str, name: &str, p: *const f64, n: usize) -> Result<(), FfiError> {
@@ -500,6 +529,29 @@ mod tests {
         assert_eq!(o.use_portals, 1);
         assert!(o.to_options("f").is_ok());
         unsafe { sol_sensor_options_default(std::ptr::null_mut()) };
+    }
+
+    /// A caller of an older header gets its own struct's bytes and no more.
+    #[test]
+    fn options_init_writes_only_the_callers_struct() {
+        let mut buf = [0xABu8; 80];
+        let out = buf.as_mut_ptr().cast::<SolSensorOptions>();
+        assert_eq!(unsafe { sol_sensor_options_init(out, 48) }, super::super::status::SOL_OK);
+        assert!(buf[48..].iter().all(|&b| b == 0xAB), "wrote past the 1.0 struct");
+        assert_eq!(u32::from_ne_bytes(buf[..4].try_into().unwrap()), 48);
+        let o = unsafe { std::ptr::read_unaligned(out) };
+        assert_eq!((o.max_diffuse_bounces, o.use_portals), (u32::MAX, 1));
+        assert_eq!(unsafe { sol_sensor_options_init(out, 40) }, super::super::status::SOL_STATUS_INVALID_ARGUMENT);
+        assert!(last_error().contains("at least 48 bytes"), "{}", last_error());
+        assert_eq!(
+            unsafe { sol_sensor_options_init(std::ptr::null_mut(), 64) },
+            super::super::status::SOL_STATUS_NULL_ARGUMENT
+        );
+        let mut full = std::mem::MaybeUninit::<SolSensorOptions>::uninit();
+        let size = std::mem::size_of::<SolSensorOptions>();
+        assert_eq!(unsafe { sol_sensor_options_init(full.as_mut_ptr(), size) }, super::super::status::SOL_OK);
+        let full = unsafe { full.assume_init() };
+        assert!(full.to_options("f").is_ok() && full.cache.is_null());
     }
 
     #[test]

@@ -154,7 +154,7 @@ unsafe fn read_versioned<T: Copy>(
 ///
 /// # Safety
 /// `p` valid for writes of `size.min(size_of::<T>())` bytes.
-unsafe fn write_versioned<T: Copy>(p: *mut T, v: &T, size: usize) {
+pub(crate) unsafe fn write_versioned<T: Copy>(p: *mut T, v: &T, size: usize) {
     let n = size.min(std::mem::size_of::<T>());
     // SAFETY: forwarded from the caller's contract.
     unsafe { std::ptr::copy_nonoverlapping((v as *const T).cast::<u8>(), p.cast::<u8>(), n) };
@@ -384,6 +384,35 @@ pub unsafe extern "C" fn sol_session_options_default(out: *mut SolSessionOptions
             // SAFETY: non-NULL and writable by contract.
             unsafe { out.write(SolSessionOptions::default()) };
         }
+    })
+}
+
+/// Fills the first `size` bytes of `*out` with the default session options and sets
+/// `out->size` to `size` (ABI 1.7). Pass `sizeof(SolSessionOptions)` as the caller was compiled:
+/// unlike `sol_session_options_default`, which writes this library's whole struct (too many bytes
+/// for a caller built against an older header), it never writes past the caller's struct.
+/// Returns SOL_STATUS_NULL_ARGUMENT for NULL and SOL_STATUS_INVALID_ARGUMENT when `size` is below
+/// the ABI 1.0 struct (64 bytes).
+///
+/// # Safety
+/// `out` NULL or writable for `size` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sol_session_options_init(out: *mut SolSessionOptions, size: usize) -> SolStatus {
+    const F: &str = "sol_session_options_init";
+    guard(F, || {
+        if out.is_null() {
+            return Err(FfiError::null(F, "out"));
+        }
+        if size < SESSION_OPTIONS_V1_SIZE || size > u32::MAX as usize {
+            return Err(FfiError::invalid(
+                F,
+                format!("size {size}: SolSessionOptions is at least {SESSION_OPTIONS_V1_SIZE} bytes"),
+            ));
+        }
+        let v = SolSessionOptions { size: size as u32, ..SolSessionOptions::default() };
+        // SAFETY: `out` is writable for `size` bytes by contract.
+        unsafe { write_versioned(out, &v, size) };
+        Ok(())
     })
 }
 

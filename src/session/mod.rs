@@ -288,13 +288,8 @@ impl Session {
             suns: None,
             engine: (engine.current(), engine.fallback().map(String::from)),
         };
-        let inner = Inner {
-            live,
-            options,
-            state: Mutex::new(state),
-            cache_slot: Mutex::default(),
-            engine: Mutex::new(engine),
-        };
+        let inner =
+            Inner { live, options, state: Mutex::new(state), cache_slot: Mutex::default(), engine: Mutex::new(engine) };
         Ok(Session { inner: Arc::new(inner), worker: Mutex::new(None) })
     }
 
