@@ -1,11 +1,13 @@
 //! Pictures and views: RADIANCE view options (`-vt? -vp -vd ...`, `VIEW=` header
 //! lines, per-pixel rays and solid angles as evalglare uses them), the RADIANCE
 //! RGBE/XYZE picture format (header, resolution string, RLE scanlines), OpenEXR, and
-//! display output (tone mapping, false colour, PNG).
+//! display output (tone mapping, false colour, PNG, and the display filter of progressive
+//! images).
 //!
 //! See the design reference §8.1 (per-pixel direction and solid angle), §10.2 (view
 //! options) and §10.3 (RGBE format).
 
+pub mod denoise;
 pub mod display;
 mod font;
 pub mod openexr;

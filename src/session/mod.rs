@@ -22,6 +22,7 @@ pub use live::{LiveScene, Snapshot};
 
 use crate::cache::{CacheLookup, IrradianceCache};
 use crate::error::{Error, Result};
+use crate::image::denoise::filter_display;
 use crate::image::display::{FalseColorScale, falsecolor_rgba8, tonemap_rgba8};
 use crate::image::{Picture, View};
 use crate::metrics::{GlareOptions, PixelGeometry};
@@ -70,6 +71,9 @@ pub struct SessionOptions {
     pub cache: Option<Arc<IrradianceCache>>,
     /// Pixels the cache's error in the view is measured on.
     pub cache_validation_pixels: u32,
+    /// `rgba8` shows the mean radiance through the display filter ([`crate::image::denoise`]);
+    /// the radiance, picture and glare figures are never filtered.
+    pub display_filter: bool,
 }
 
 impl Default for SessionOptions {
@@ -85,6 +89,7 @@ impl Default for SessionOptions {
             max_frames: 0,
             cache: None,
             cache_validation_pixels: cached::DEFAULT_VALIDATION_PIXELS,
+            display_filter: true,
         }
     }
 }
@@ -350,9 +355,10 @@ impl Session {
         Some((img.camera.width, img.camera.height, image_radiance(img)))
     }
 
-    /// Tone-mapped (`false_colour` false) or false-colour RGBA8 of the current image.
+    /// Tone-mapped (`false_colour` false) or false-colour RGBA8 of the current image, through
+    /// the display filter unless the options turn it off.
     pub fn rgba8(&self, false_colour: bool) -> Option<(usize, usize, Vec<u8>)> {
-        let (w, h, rgb) = self.radiance()?;
+        let (w, h, rgb) = self.display_radiance()?;
         let bytes = if false_colour {
             let lum: Vec<f32> = rgb.iter().map(|&c| crate::image::display::luminance(c)).collect();
             falsecolor_rgba8(&lum, None, &self.inner.options.falsecolor)
@@ -360,6 +366,23 @@ impl Session {
             tonemap_rgba8(&rgb)
         };
         Some((w, h, bytes))
+    }
+
+    /// The radiance `rgba8` maps: the current image, filtered for display (frame 0's preview,
+    /// which has no variance, as it is). The filter runs after the lock is released.
+    fn display_radiance(&self) -> Option<(usize, usize, Vec<[f32; 3]>)> {
+        let (w, h, rgb, variance, passes) = {
+            let st = self.inner.state.lock();
+            let img = st.image.as_ref()?;
+            let acc = img.shown();
+            let filter = self.inner.options.display_filter && acc.passes > 0;
+            let variance = if filter { acc.variance_image() } else { Vec::new() };
+            (img.camera.width, img.camera.height, image_radiance(img), variance, acc.passes)
+        };
+        if variance.is_empty() {
+            return Some((w, h, rgb));
+        }
+        Some((w, h, filter_display(w, h, &rgb, &variance, passes)))
     }
 
     /// Glare figures of the current image (computed once per frame, on demand).

@@ -67,8 +67,11 @@ USAGE:
       -d sun only, -s sky only, -r rotation (degrees), -g ground reflectance, -c sky colour,
       -h no header, -u sun-up steps only, -5 one sun patch with a disc of the given diameter
   solstice session [settings] SCENE_FILE... VIEW [-x W] [-y H] [--seconds S] [--frames N] [-o OUT.hdr]
+      [--png OUT.png] [--display-filter on|off]
       a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
-      per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors
+      per 2x2 pixels) then full frames; prints each frame's time, Ev and DGP with standard errors;
+      -o writes the (unfiltered) radiance, --png the viewport image a host shows (tone-mapped,
+      through the display filter unless --display-filter off)
   solstice annual [settings] SCENE_FILE... --points GRID --weather FILE [--out DIR] [--hourly]
       (or --honeybee DIR --grid NAME instead of --points GRID, as for sensors)
       climate-based daylight metrics for a year: writes DIR/metrics.json (sda, ase, da_mean, udi,

@@ -70,6 +70,7 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     let mut opts = SessionOptions::default();
     let mut seconds = 5.0;
     let mut out: Option<String> = None;
+    let mut png: Option<String> = None;
     let mut cache_arg: Option<String> = None;
     let mut cache_options = CacheOptions::default();
     let mut o = Opts { args, i: 0 };
@@ -95,6 +96,14 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
                 "--seed" => opts.seed = o.number(a, "an integer")?,
                 "--frames" => opts.max_frames = o.number::<u32>(a, "a frame count")?.saturating_add(1),
                 "-o" => out = Some(o.value(a)?.to_string()),
+                "--png" => png = Some(o.value(a)?.to_string()),
+                "--display-filter" => {
+                    opts.display_filter = match o.value(a)? {
+                        "on" => true,
+                        "off" => false,
+                        v => return Err(Error::invalid(format!("option {a} expects 'on' or 'off', got '{v}'"))),
+                    }
+                }
                 "--cache" => cache_arg = Some(o.value(a)?.to_string()),
                 _ if a.starts_with('-') => {
                     return Err(Error::invalid(format!("unknown option '{a}' for 'solstice session'")));
@@ -123,6 +132,13 @@ pub fn cmd_session(args: &[String]) -> Result<()> {
     run(&session, seconds, &Report { every_frame: true })?;
     if let Some(path) = out {
         solstice::image::write_picture(&path, &session.picture()?)?;
+        eprintln!("solstice: wrote {path}");
+    }
+    // The viewport image, as a host shows it (tone-mapped, through the display filter unless
+    // --display-filter off); -o above is the unfiltered radiance.
+    if let Some(path) = png {
+        let (w, h, rgba) = session.rgba8(false).ok_or_else(|| Error::invalid("no frame has been rendered"))?;
+        solstice::image::display::write_png(&path, w, h, &rgba)?;
         eprintln!("solstice: wrote {path}");
     }
     Ok(())
@@ -230,6 +246,26 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             }
         }
         let g = session.glare()?;
+        // The viewport image: tone mapping with the display filter (what a host reads) against
+        // tone mapping the unfiltered radiance; their difference is the filter's cost.
+        let time_ms = |f: &dyn Fn()| {
+            median(
+                (0..5)
+                    .map(|_| {
+                        let t = Instant::now();
+                        f();
+                        t.elapsed().as_secs_f64() * 1e3
+                    })
+                    .collect(),
+            )
+        };
+        let display_ms = time_ms(&|| {
+            session.rgba8(false);
+        });
+        let unfiltered_ms = time_ms(&|| {
+            let (_, _, rgb) = session.radiance().expect("frames were rendered");
+            solstice::image::display::tonemap_rgba8(&rgb);
+        });
         // Edits: each followed by the first frame of the new state.
         let mut toggle = Vec::new();
         let mut moved = Vec::new();
@@ -270,6 +306,8 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             "ev_final_se": round(g.ev_se, 1),
             "toggle_to_frame0_ms_median": round(median(toggle), 1),
             "transform_to_frame0_ms_median": round(median(moved), 1),
+            "display_rgba8_ms": round(display_ms, 1),
+            "display_unfiltered_ms": round(unfiltered_ms, 1),
         });
         let mut line = line;
         if cache_arg.is_some() {
