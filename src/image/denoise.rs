@@ -68,14 +68,15 @@ fn difference(a: [f32; 3], b: [f32; 3]) -> f32 {
 }
 
 /// e^(−x) for 0 ≤ x < 20 to 0.03 % (2^t as 2^⌈t⌉ by its exponent bits times a 5th-order Taylor
-/// polynomial of 2^f, f ∈ (−1, 0]): the wavelet's weights need no more, and libm's expf was
-/// most of the filter's time.
+/// polynomial of 2^f, f ∈ (−1, 0]): the wavelet's weights need no more, and it spares a libm
+/// call per tap (up to 12 million per 512² image).
 #[inline]
 fn exp_neg(x: f32) -> f32 {
     let t = -x * std::f32::consts::LOG2_E;
     let i = t as i32; // truncation: ⌈t⌉ for t ≤ 0, so f ∈ (−1, 0]
     let f = t - i as f32;
-    let p = 1.0 + f * (0.693_147_2 + f * (0.240_226_5 + f * (0.055_504_1 + f * (0.009_618_13 + f * 0.001_333_36))));
+    let p = 1.0
+        + f * (std::f32::consts::LN_2 + f * (0.240_226_5 + f * (0.055_504_1 + f * (0.009_618_13 + f * 0.001_333_36))));
     f32::from_bits(((i + 127) as u32) << 23) * p
 }
 
