@@ -67,9 +67,10 @@ fn check_office(sky: &str) {
     check_cached(sky, &scene, &prep, &sensors, &office_reference(sky), None);
 }
 
-/// The sensor figures for a cache built for `sensors`: mean bias within 1.5 %, RMS within
-/// 3 %, the stated bias agreeing with the measured one and covering ≥ 90 % of the sensors, and
-/// with `per_sensor` every sensor within that relative error (plus 2 combined standard errors).
+/// The sensor figures for a cache built for `sensors`: mean bias within 1.5 %, the stated
+/// bias agreeing with the measured one and covering ≥ 90 % of the sensors, and either (`per_sensor`
+/// None) the RMS error within 3 % or every sensor within `per_sensor` relative error beyond 2
+/// combined standard errors (the blinds case, whose reference is noisier).
 fn check_cached(
     sky: &str,
     scene: &Scene,
@@ -133,7 +134,9 @@ fn check_cached(
         val.drawn
     );
     assert!(bias.abs() <= 0.015 + 3.0 * bias_se, "office {sky}: mean bias {:+.2} % exceeds 1.5 %", 100.0 * bias);
-    assert!(rms <= 0.03, "office {sky}: RMS relative error {:.2} % exceeds 3 %", 100.0 * rms);
+    if per_sensor.is_none() {
+        assert!(rms <= 0.03, "office {sky}: RMS relative error {:.2} % exceeds 3 %", 100.0 * rms);
+    }
     // The stated mean bias agrees with the measured one (both with their standard errors).
     let z = (bias - val.relative_bias) / (bias_se.powi(2) + val.relative_bias_std_error.powi(2)).sqrt();
     assert!(

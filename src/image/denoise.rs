@@ -113,7 +113,7 @@ pub fn filter_display(
     for level in 0..LEVELS {
         (image, variance) = grid.a_trous(&image, &variance, 1 << level);
     }
-    image
+    grid.limit_change(radiance, variance_of_mean, &image)
 }
 
 #[derive(Clone, Copy)]
@@ -122,7 +122,49 @@ struct Grid {
     height: usize,
 }
 
+/// The most a pixel's displayed luminance may move, in standard errors of its 3×3 neighbourhood
+/// (see [`Grid::limit_change`]).
+pub const CHANGE_SE: f32 = 4.0;
+
 impl Grid {
+    /// Bound each pixel's change by CHANGE_SE × the local uncertainty: the largest per-pixel
+    /// variance of the mean in its 3×3 neighbourhood, or the neighbourhood's spatial variance if
+    /// larger. Where that is 0 — a region certain around the pixel, like the inside of a black
+    /// box next to a noisy edge — the pixel is shown unfiltered, so the à-trous passes (whose
+    /// guide is averaged over 5×5 pixels) cannot carry an uncertain edge's light into it.
+    fn limit_change(&self, raw: &[[f32; 3]], var: &[f32], filtered: &[[f32; 3]]) -> Vec<[f32; 3]> {
+        self.map(|x, y| {
+            let p = y * self.width + x;
+            let (r, f) = (raw[p], filtered[p]);
+            if !finite(r) || !finite(f) {
+                return r;
+            }
+            let (mut v, mut s, mut s2, mut n) = (0.0f32, 0.0f64, 0.0f64, 0u32);
+            for q in self.window(x, y, 1) {
+                if var[q].is_finite() && var[q] > v {
+                    v = var[q];
+                }
+                if finite(raw[q]) {
+                    let l = luminance(raw[q]) as f64;
+                    s += l;
+                    s2 += l * l;
+                    n += 1;
+                }
+            }
+            if n >= 2 {
+                let m = s / n as f64;
+                v = v.max(((s2 / n as f64 - m * m) * n as f64 / (n - 1) as f64).max(0.0) as f32);
+            }
+            let limit = CHANGE_SE * v.sqrt();
+            let change = (luminance(f) - luminance(r)).abs();
+            if change <= limit {
+                return f;
+            }
+            let k = limit / change;
+            [r[0] + (f[0] - r[0]) * k, r[1] + (f[1] - r[1]) * k, r[2] + (f[2] - r[2]) * k]
+        })
+    }
+
     /// Map every pixel (in parallel over rows) from its coordinates.
     fn map<T: Send + Default + Clone>(&self, f: impl Fn(usize, usize) -> T + Sync) -> Vec<T> {
         let mut out = vec![T::default(); self.width * self.height];

@@ -2,7 +2,7 @@
 # Unbiased RADIANCE reference for the sample office with its exterior blinds (samples/office/blinds.rad)
 # under the clear sky, the 160 sensors of grid.pts. Russian roulette to 12 bounces (-lr -12 -ab 12
 # -lw 1e-5, as shared/design/validation.md asks: light between the slats takes many bounces, and
-# -ab 8 with -lw 1e-6 read 1.2 % lower), -aa 0 -as 0 -ad 8192; run twice (sensors forward and
+# -ab 8 with -lw 1e-6 read 1.2 % lower), -aa 0 -as 0 -ad 32768; run twice (sensors forward and
 # reversed: two independent estimates whose mean is the reference and whose difference gives its noise).
 # Usage: tests/data/office/make_reference_blinds.sh   (RADIANCE on PATH and RAYPATH set, see make_reference.sh)
 set -euo pipefail
@@ -10,7 +10,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 OFFICE=$(cd "$HERE/../../../samples/office" && pwd)
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-OPTS="-h -I -aa 0 -as 0 -ad 8192 -ab 12 -lr -12 -lw 1e-5 -n 2"
+OPTS="-h -I -aa 0 -as 0 -ad 32768 -ab 12 -lr -12 -lw 1e-5 -n 2"
 (cd "$OFFICE" && oconv -f materials.rad office.rad blinds.rad sky_clear.rad) > "$TMP/blinds.oct"
 for order in fwd rev; do
     name=ref_as0_blinds_clear; [ $order = rev ] && name=${name}_rev

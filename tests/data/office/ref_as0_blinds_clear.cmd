@@ -1,4 +1,4 @@
 # RADIANCE 6.0a
 # octree: (cd samples/office && oconv -f materials.rad office.rad blinds.rad sky_clear.rad > blinds.oct)
-# 2026-12-21T00:12:01Z, 2 cores; order: fwd
-rtrace -h -I -aa 0 -as 0 -ad 8192 -ab 12 -lr -12 -lw 1e-5 -n 2 blinds.oct < grid.pts | rcalc -e '$1=179*(.265*$1+.670*$2+.065*$3)'
+# 2026-12-21T00:20:41Z, 2 cores; order: fwd
+rtrace -h -I -aa 0 -as 0 -ad 32768 -ab 12 -lr -12 -lw 1e-5 -n 2 blinds.oct < grid.pts | rcalc -e '$1=179*(.265*$1+.670*$2+.065*$3)'
