@@ -123,8 +123,9 @@ struct Grid {
 }
 
 /// The most a pixel's displayed luminance may move, in standard errors of its 3×3 neighbourhood
-/// (see [`Grid::limit_change`]).
-pub const CHANGE_SE: f32 = 4.0;
+/// (see [`Grid::limit_change`]). The bound raises the overcast fisheye view's salt-and-pepper at
+/// 1 s from 0.26 % to 0.58 % (the same with 4 or 10): pixels of a certain neighbourhood stay raw.
+pub const CHANGE_SE: f32 = 10.0;
 
 impl Grid {
     /// Bound each pixel's change by CHANGE_SE × the local uncertainty: the largest per-pixel
