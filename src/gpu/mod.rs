@@ -59,6 +59,12 @@ impl Engine {
     }
 }
 
+/// Errors on which `--engine auto` runs the job on the CPU engine instead: the GPU failed, or the
+/// GPU engine does not support the scene (antimatter, planar mirrors with a sun, …).
+pub fn auto_falls_back(kind: crate::ErrorKind) -> bool {
+    matches!(kind, crate::ErrorKind::Gpu | crate::ErrorKind::Unsupported)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

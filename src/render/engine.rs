@@ -68,7 +68,9 @@ impl<'a> Passes<'a> {
             Engine::Gpu => Ok((on_gpu(AdapterChoice::Any)?, None)),
             Engine::Auto => match on_gpu(AdapterChoice::Hardware) {
                 Ok(p) => Ok((p, None)),
-                Err(e) if falls_back(e.kind) => Ok((Passes::cpu(scene, camera, trace, seed), Some(e.message))),
+                Err(e) if crate::gpu::auto_falls_back(e.kind) => {
+                    Ok((Passes::cpu(scene, camera, trace, seed), Some(e.message)))
+                }
                 Err(e) => Err(e),
             },
         }
@@ -109,12 +111,6 @@ impl<'a> Passes<'a> {
             Passes::Gpu(k) => Ok(Cow::Owned(k.accumulation()?)),
         }
     }
-}
-
-/// Errors on which `auto` takes the CPU engine: the GPU failed, or the GPU engine lacks what the
-/// scene needs.
-fn falls_back(kind: ErrorKind) -> bool {
-    matches!(kind, ErrorKind::Gpu | ErrorKind::Unsupported)
 }
 
 /// A finished render and where it ran.
@@ -173,7 +169,7 @@ pub fn render_on_with_cache<'a>(
     loop {
         if let Err(e) = passes.step() {
             // Only `auto` recovers: the CPU engine starts again from pass 0.
-            if engine == Engine::Auto && falls_back(e.kind) && matches!(passes, Passes::Gpu(_)) {
+            if engine == Engine::Auto && crate::gpu::auto_falls_back(e.kind) && matches!(passes, Passes::Gpu(_)) {
                 fallback = Some(e.message);
                 passes = Passes::cpu_with_cache(scene, camera, trace, seed, cache);
                 continue;

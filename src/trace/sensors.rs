@@ -6,7 +6,7 @@
 use super::integrator::{PreparedScene, TraceSettings, Tracer};
 use super::rng::Sampler;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, Result};
 use crate::gpu::{AdapterChoice, Engine, Gpu};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -114,7 +114,7 @@ pub fn validate_sensors(sensors: &[Sensor]) -> Result<()> {
 
 /// Illuminance at `sensors` on the engine `options.engine` names: `Gpu` fails with an error naming
 /// what is missing when there is no GPU adapter; `Auto` uses a discrete or integrated GPU when
-/// there is one and the CPU engine otherwise (and when the GPU fails).
+/// there is one and the CPU engine otherwise (and when the GPU fails or refuses the scene).
 pub fn compute_sensors(
     scene: &PreparedScene,
     sensors: &[Sensor],
@@ -126,7 +126,7 @@ pub fn compute_sensors(
         Engine::Gpu => compute_sensors_on(&*Gpu::open(AdapterChoice::Any)?, scene, sensors, options),
         Engine::Auto => match Gpu::open(AdapterChoice::Hardware) {
             Ok(gpu) => match compute_sensors_on(&gpu, scene, sensors, options) {
-                Err(e) if e.kind == ErrorKind::Gpu => compute_sensors_cpu(scene, sensors, options),
+                Err(e) if crate::gpu::auto_falls_back(e.kind) => compute_sensors_cpu(scene, sensors, options),
                 r => r,
             },
             Err(_) => compute_sensors_cpu(scene, sensors, options),
