@@ -132,16 +132,22 @@ fn render_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
     // Camera::image_point: x right, y up, from the top row j.
     let x = (f32(i) + uv.x) / f32(w);
     let y = (f32(h - 1u - j) + (1.0 - uv.y)) / f32(h);
-    let ray = camera_ray(x, y);
-    var l = vec3<f32>(0.0);
-    if (ray.ok) {
-        l = radiance_sample(ray.o, ray.d, camera.size.w != 0u, &s);
-        // A non-finite sample (never expected) counts as black, as on the CPU.
-        if (!all(abs(l) < vec3<f32>(INF))) {
-            l = vec3<f32>(0.0);
-        }
-    }
+    let l = trace_image_point(x, y, &s);
     pass_rgb[pixel] = vec4<f32>(l, select(0.0, 1.0, overflowed));
+}
+
+// One radiance sample through image point (x, y): black outside the view and for a non-finite
+// sample (never expected), as on the CPU.
+fn trace_image_point(x: f32, y: f32, s: ptr<function, Sampler>) -> vec3<f32> {
+    let ray = camera_ray(x, y);
+    if (!ray.ok) {
+        return vec3<f32>(0.0);
+    }
+    let l = radiance_sample(ray.o, ray.d, camera.size.w != 0u, s);
+    if (!all(abs(l) < vec3<f32>(INF))) {
+        return vec3<f32>(0.0);
+    }
+    return l;
 }
 
 // Renderer::pass_in_blocks: invocation (bx, by) of the tile traces the block whose first pixel
@@ -165,14 +171,7 @@ fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>) {
     let uv = next_2d(&s);
     let x = (f32(i0) + uv.x * f32(cols)) / f32(w);
     let y = (f32(h - 1u - j0) + (1.0 - uv.y * f32(rows))) / f32(h);
-    let ray = camera_ray(x, y);
-    var l = vec3<f32>(0.0);
-    if (ray.ok) {
-        l = radiance_sample(ray.o, ray.d, camera.size.w != 0u, &s);
-        if (!all(abs(l) < vec3<f32>(INF))) {
-            l = vec3<f32>(0.0);
-        }
-    }
+    let l = trace_image_point(x, y, &s);
     let flag = select(0.0, 1.0, overflowed);
     for (var r = 0u; r < rows; r++) {
         for (var c = 0u; c < cols; c++) {

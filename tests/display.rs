@@ -7,29 +7,12 @@
 //! The converged references are Solstice's own 256-frame images of the same views, tone-mapped
 //! (tests/data/display/README.md has the commands).
 
-use solstice::image::View;
+use crate::session::{office, view};
 use solstice::image::display::tonemap_rgba8;
-use solstice::session::{LiveScene, Session, SessionOptions};
-use std::path::Path;
-use std::sync::Arc;
+use solstice::session::{Session, SessionOptions};
 use std::time::Duration;
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/display/");
-
-fn office(sky: &str) -> Arc<LiveScene> {
-    let live = Arc::new(LiveScene::new());
-    for f in ["materials.rad", "office.rad", sky] {
-        live.load(Path::new(&format!("{DIR}{f}")), 0).unwrap();
-    }
-    live
-}
-
-fn view(file: &str) -> View {
-    let mut v = View::default();
-    v.apply_view_file(&format!("{DIR}views/{file}")).unwrap();
-    v
-}
 
 /// Displayed luminance of RGBA8 pixels, in 8-bit levels (Rec. 709-like weights on the bytes).
 fn display_luminance(rgba: &[u8]) -> Vec<f32> {

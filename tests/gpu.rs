@@ -395,18 +395,13 @@ fn render_view_types_match_cpu() {
 /// names none): an error naming what is missing, no panic; `--engine auto` renders on the CPU.
 #[test]
 fn render_without_an_adapter_is_an_error() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
     let out = std::env::temp_dir().join(format!("solstice_gpu_noadapter_{}.hdr", std::process::id()));
     let run = |engine: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_solstice"))
-            .current_dir(&dir)
-            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-            .args(["render", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"])
-            .args(["-vf", "views/desk.vf", "-x", "16", "-y", "16", "--passes", "1", "--quiet", "-o"])
-            .arg(&out)
-            .output()
-            .unwrap()
+        office_without_adapter(|c| {
+            c.args(["render", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"])
+                .args(["-vf", "views/desk.vf", "-x", "16", "-y", "16", "--passes", "1", "--quiet", "-o"])
+                .arg(&out)
+        })
     };
     let gpu = run("gpu");
     let err = String::from_utf8_lossy(&gpu.stderr);
@@ -652,16 +647,21 @@ fn session_auto_without_a_hardware_gpu_is_the_cpu_engine() {
 /// on the CPU engine and says so.
 #[test]
 fn session_without_an_adapter_is_an_error() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
     let run = |engine: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_solstice"))
-            .current_dir(&dir)
-            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-            .args(["session", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"])
-            .args(["-vf", "views/desk.vf", "-x", "16", "-y", "16", "--frames", "1", "--seconds", "1"])
-            .output()
-            .unwrap()
+        office_without_adapter(|c| {
+            c.args(["session", "--engine", engine, "materials.rad", "office.rad", "sky_overcast.rad"]).args([
+                "-vf",
+                "views/desk.vf",
+                "-x",
+                "16",
+                "-y",
+                "16",
+                "--frames",
+                "1",
+                "--seconds",
+                "1",
+            ])
+        })
     };
     let gpu = run("gpu");
     let err = String::from_utf8_lossy(&gpu.stderr);
@@ -734,4 +734,16 @@ fn session_engine_through_the_c_abi() {
         }
         sol_scene_free(scene);
     }
+}
+
+/// The `solstice` command in samples/office with Vulkan pointed at a driver that does not exist
+/// (no GPU adapter), its arguments added by `args`.
+fn office_without_adapter(
+    args: impl FnOnce(&mut std::process::Command) -> &mut std::process::Command,
+) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_solstice"));
+    c.current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office"))
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json");
+    args(&mut c).output().unwrap()
 }

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/office/");
 
-fn office(sky: &str) -> Arc<LiveScene> {
+pub(crate) fn office(sky: &str) -> Arc<LiveScene> {
     let live = Arc::new(LiveScene::new());
     for f in ["materials.rad", "office.rad", sky] {
         live.load(Path::new(&format!("{DIR}{f}")), 0).unwrap();
@@ -20,7 +20,7 @@ fn office(sky: &str) -> Arc<LiveScene> {
     live
 }
 
-fn view(file: &str) -> View {
+pub(crate) fn view(file: &str) -> View {
     let mut v = View::default();
     v.apply_view_file(&format!("{DIR}views/{file}")).unwrap();
     v
@@ -405,13 +405,8 @@ fn cache_mode_frames_match_converged_and_state_their_bias() {
     }
 }
 
-/// After an edit the session derives a cache for the edited scene from the one it was given
-/// (records the edit can change dropped or re-sampled, `cache::update`) and stays in cache mode;
-/// undoing the edit reads the given cache again without deriving anything; a cache built for
-/// another scene is never read (the session path-traces and says so).
-#[test]
-fn cache_mode_follows_an_edit_and_returns() {
-    use solstice::session::CacheState;
+/// The office under the clear sky with its exterior blinds loaded on layer 1 and hidden.
+fn office_blinds_hidden() -> Arc<LiveScene> {
     let live = office("sky_clear.rad");
     live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
     live.edit(|s| {
@@ -419,6 +414,17 @@ fn cache_mode_follows_an_edit_and_returns() {
         Ok(())
     })
     .unwrap();
+    live
+}
+
+/// After an edit the session derives a cache for the edited scene from the one it was given
+/// (records the edit can change dropped or re-sampled, `cache::update`) and stays in cache mode;
+/// undoing the edit reads the given cache again without deriving anything; a cache built for
+/// another scene is never read (the session path-traces and says so).
+#[test]
+fn cache_mode_follows_an_edit_and_returns() {
+    use solstice::session::CacheState;
+    let live = office_blinds_hidden();
     let small = solstice::cache::CacheOptions {
         seed: 3,
         view_resolution: 16,
@@ -468,13 +474,7 @@ fn cache_mode_follows_an_edit_and_returns() {
 /// scene, and within 3 % of it (two cached frames).
 #[test]
 fn cache_derived_after_an_edit_states_its_bias() {
-    let live = office("sky_clear.rad");
-    live.load(Path::new(&format!("{DIR}blinds.rad")), 1).unwrap();
-    live.edit(|s| {
-        s.set_layer_visible(1, false);
-        Ok(())
-    })
-    .unwrap();
+    let live = office_blinds_hidden();
     let cache = view_cache(&live, &view("sunlit.vf"), &solstice::cache::CacheOptions { seed: 7, ..Default::default() });
     let size = 256;
     let opts =

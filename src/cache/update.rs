@@ -93,18 +93,21 @@ pub fn update_cache(
     let moved: Vec<Record> = cache.records.iter().map(|r| Record { position: r.position + shift, ..*r }).collect();
     let boxes: Option<Vec<(Vec3, Vec3)>> =
         changed.map(|b| b.iter().map(|(lo, hi)| (accel.to_frame(*lo), accel.to_frame(*hi))).collect());
-    // Flat boxes (a planar shade) get a thickness, so that rays can enter them.
-    let pad = Vec3::splat(1e-4 * accel.size.max(1.0));
+    let pad = box_pad(scene);
     let boxes: Option<Vec<(Vec3, Vec3)>> = boxes.map(|b| b.into_iter().map(|(lo, hi)| (lo - pad, hi + pad)).collect());
     let fates: Vec<Fate> = match &boxes {
         None => vec![Fate::Resample; moved.len()],
         Some(b) if b.is_empty() => vec![Fate::Keep; moved.len()],
         Some(b) => {
-            let lit = sun_patch_boxes(scene, b, options.seed);
+            let changed = Changed {
+                boxes: b,
+                with_sun_patches: b.iter().copied().chain(sun_patch_boxes(scene, b, options.seed)).collect(),
+                suns: scene.env.suns().map(|(d, _)| d.dir).collect(),
+            };
             moved
                 .par_iter()
                 .enumerate()
-                .map(|(i, r)| fate(scene, r, i as u32, b, &lit, cache.accuracy, options.seed))
+                .map(|(i, r)| fate(scene, r, i as u32, &changed, cache.accuracy, options.seed))
                 .collect()
         }
     };
@@ -147,25 +150,30 @@ pub fn update_cache(
     (updated, UpdateStats { elapsed: start.elapsed(), ..stats })
 }
 
-/// Whether record `r` (index `i`) is dropped, re-sampled or kept for changed boxes `boxes`
-/// (scene frame, padded).
-/// `lit`: the boxes of the surfaces whose sunlight the edit can change ([`sun_patch_boxes`]), which
-/// count as changed for the share but are not dropped.
-fn fate(
-    scene: &PreparedScene,
-    r: &Record,
-    i: u32,
-    boxes: &[(Vec3, Vec3)],
-    lit: &[(Vec3, Vec3)],
-    accuracy: f32,
-    seed: u32,
-) -> Fate {
+/// Flat boxes (a planar shade) get this thickness, so that rays can enter them.
+fn box_pad(scene: &PreparedScene) -> Vec3 {
+    Vec3::splat(1e-4 * scene.accel.size.max(1.0))
+}
+
+/// What an edit changed, in the scene frame, for every record's test.
+struct Changed<'a> {
+    /// The changed meshes' boxes (padded).
+    boxes: &'a [(Vec3, Vec3)],
+    /// Those and the boxes of the surfaces whose sunlight they can change ([`sun_patch_boxes`]),
+    /// which count as changed for the share but drop no record.
+    with_sun_patches: Vec<(Vec3, Vec3)>,
+    /// Directions to the suns.
+    suns: Vec<Vec3>,
+}
+
+/// Whether record `r` (index `i`) is dropped, re-sampled or kept.
+fn fate(scene: &PreparedScene, r: &Record, i: u32, changed: &Changed, accuracy: f32, seed: u32) -> Fate {
     let valid = accuracy * r.radius;
-    if boxes.iter().any(|&(lo, hi)| r.position.clamp(lo, hi).distance(r.position) < valid) {
+    if changed.boxes.iter().any(|&(lo, hi)| r.position.clamp(lo, hi).distance(r.position) < valid) {
         return Fate::Drop;
     }
-    let all: Vec<(Vec3, Vec3)> = boxes.iter().chain(lit).copied().collect();
-    if changeable_share(scene, r, &all, hash_combine(VISIBILITY_KEY, i), seed) >= RESAMPLE_SHARE {
+    let key = hash_combine(VISIBILITY_KEY, i);
+    if changeable_share(scene, r, &changed.with_sun_patches, &changed.suns, key, seed) >= RESAMPLE_SHARE {
         Fate::Resample
     } else {
         Fate::Keep
@@ -179,9 +187,15 @@ fn fate(
 /// and pure transmitters are passed), or when y's ray to a sun crosses a box (the edit moves a
 /// shadow or a sun patch), and otherwise the share of [`SECOND_RAYS`] cosine rays from y that
 /// meet a box (the edit changes y's light; y's reflectance is taken as 1, an upper bound).
-fn changeable_share(scene: &PreparedScene, r: &Record, boxes: &[(Vec3, Vec3)], key: u32, seed: u32) -> f32 {
+fn changeable_share(
+    scene: &PreparedScene,
+    r: &Record,
+    boxes: &[(Vec3, Vec3)],
+    suns: &[Vec3],
+    key: u32,
+    seed: u32,
+) -> f32 {
     let origin = r.position + r.normal * 1.1e-4;
-    let suns: Vec<Vec3> = scene.env.suns().map(|(d, _)| d.dir).collect();
     let mut share = 0.0f32;
     for k in 0..PROBE_RAYS {
         let mut s = Sampler::new(seed, key, k);
@@ -225,7 +239,6 @@ const SUN_PATCH_KEY: u32 = 0x0ca0_5a7c;
 /// A sun patch is the brightest thing a room's records see, so a record that sees one, or sees
 /// a surface lit by one, is as changed as one that sees the shade itself.
 fn sun_patch_boxes(scene: &PreparedScene, boxes: &[(Vec3, Vec3)], seed: u32) -> Vec<(Vec3, Vec3)> {
-    let accel = &scene.accel;
     let mut per_mesh: std::collections::BTreeMap<u32, (Vec3, Vec3)> = Default::default();
     for (b, &(lo, hi)) in boxes.iter().enumerate() {
         for (si, (sun, _)) in scene.env.suns().enumerate() {
@@ -249,7 +262,7 @@ fn sun_patch_boxes(scene: &PreparedScene, boxes: &[(Vec3, Vec3)], seed: u32) -> 
             }
         }
     }
-    let pad = Vec3::splat(1e-4 * accel.size.max(1.0));
+    let pad = box_pad(scene);
     per_mesh.into_values().map(|(lo, hi)| (lo - pad, hi + pad)).collect()
 }
 

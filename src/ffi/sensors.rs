@@ -188,19 +188,9 @@ pub unsafe extern "C" fn sol_sensor_options_default(out: *mut SolSensorOptions) 
 pub unsafe extern "C" fn sol_sensor_options_init(out: *mut SolSensorOptions, size: usize) -> SolStatus {
     const F: &str = "sol_sensor_options_init";
     super::guard(F, || {
-        if out.is_null() {
-            return Err(FfiError::null(F, "out"));
-        }
-        if size < SENSOR_OPTIONS_V1_SIZE || size > u32::MAX as usize {
-            return Err(FfiError::invalid(
-                F,
-                format!("size {size}: SolSensorOptions is at least {SENSOR_OPTIONS_V1_SIZE} bytes"),
-            ));
-        }
-        let v = SolSensorOptions { size: size as u32, ..SolSensorOptions::default() };
-        // SAFETY: `out` is writable for `size` bytes by contract.
-        unsafe { super::session::write_versioned(out, &v, size) };
-        Ok(())
+        let v = |size| SolSensorOptions { size, ..SolSensorOptions::default() };
+        // SAFETY: forwarded from the caller's contract.
+        unsafe { super::session::init_versioned(F, "SolSensorOptions", out, size, SENSOR_OPTIONS_V1_SIZE, v) }
     })
 }
 

@@ -154,7 +154,7 @@ unsafe fn read_versioned<T: Copy>(
 ///
 /// # Safety
 /// `p` valid for writes of `size.min(size_of::<T>())` bytes.
-pub(crate) unsafe fn write_versioned<T: Copy>(p: *mut T, v: &T, size: usize) {
+unsafe fn write_versioned<T: Copy>(p: *mut T, v: &T, size: usize) {
     let n = size.min(std::mem::size_of::<T>());
     // SAFETY: forwarded from the caller's contract.
     unsafe { std::ptr::copy_nonoverlapping((v as *const T).cast::<u8>(), p.cast::<u8>(), n) };
@@ -400,20 +400,35 @@ pub unsafe extern "C" fn sol_session_options_default(out: *mut SolSessionOptions
 pub unsafe extern "C" fn sol_session_options_init(out: *mut SolSessionOptions, size: usize) -> SolStatus {
     const F: &str = "sol_session_options_init";
     guard(F, || {
-        if out.is_null() {
-            return Err(FfiError::null(F, "out"));
-        }
-        if size < SESSION_OPTIONS_V1_SIZE || size > u32::MAX as usize {
-            return Err(FfiError::invalid(
-                F,
-                format!("size {size}: SolSessionOptions is at least {SESSION_OPTIONS_V1_SIZE} bytes"),
-            ));
-        }
-        let v = SolSessionOptions { size: size as u32, ..SolSessionOptions::default() };
-        // SAFETY: `out` is writable for `size` bytes by contract.
-        unsafe { write_versioned(out, &v, size) };
-        Ok(())
+        let v = |size| SolSessionOptions { size, ..SolSessionOptions::default() };
+        // SAFETY: forwarded from the caller's contract.
+        unsafe { init_versioned(F, "SolSessionOptions", out, size, SESSION_OPTIONS_V1_SIZE, v) }
     })
+}
+
+/// The body of the `sol_*_options_init` functions: `default(size)` (the defaults with `size`
+/// set) written over the caller's first `size` bytes of `out`, after checking `out` and that
+/// `size` is at least the struct's first version (`min`).
+///
+/// # Safety
+/// `out` NULL or writable for `size` bytes.
+pub(crate) unsafe fn init_versioned<T: Copy>(
+    f: &str,
+    name: &str,
+    out: *mut T,
+    size: usize,
+    min: usize,
+    default: impl FnOnce(u32) -> T,
+) -> Result<(), FfiError> {
+    if out.is_null() {
+        return Err(FfiError::null(f, "out"));
+    }
+    if size < min || size > u32::MAX as usize {
+        return Err(FfiError::invalid(f, format!("size {size}: {name} is at least {min} bytes")));
+    }
+    // SAFETY: `out` is writable for `size` bytes by contract.
+    unsafe { write_versioned(out, &default(size as u32), size) };
+    Ok(())
 }
 
 /// What `sol_session_step` did, or (`sol_session_info`) the state of the current image.

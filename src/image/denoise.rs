@@ -105,7 +105,7 @@ pub fn filter_display(
     let (guide, others) = if passes >= 2 {
         grid.mean_variance(radiance, variance_of_mean)
     } else {
-        let g = grid.spatial_variance(radiance);
+        let g = grid.spatial_variance(radiance, 2);
         (g.clone(), g)
     };
     let clamped = grid.clamp_outliers(radiance, variance_of_mean, &guide, &others);
@@ -113,7 +113,7 @@ pub fn filter_display(
     for level in 0..LEVELS {
         (image, variance) = grid.a_trous(&image, &variance, 1 << level);
     }
-    grid.limit_change(radiance, variance_of_mean, &image)
+    grid.limit_change(radiance, variance_of_mean, &grid.spatial_variance(radiance, 1), &image)
 }
 
 #[derive(Clone, Copy)]
@@ -133,29 +133,15 @@ impl Grid {
     /// larger. Where that is 0 — a region certain around the pixel, like the inside of a black
     /// box next to a noisy edge — the pixel is shown unfiltered, so the à-trous passes (whose
     /// guide is averaged over 5×5 pixels) cannot carry an uncertain edge's light into it.
-    fn limit_change(&self, raw: &[[f32; 3]], var: &[f32], filtered: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    fn limit_change(&self, raw: &[[f32; 3]], var: &[f32], spatial: &[f32], filtered: &[[f32; 3]]) -> Vec<[f32; 3]> {
         self.map(|x, y| {
             let p = y * self.width + x;
             let (r, f) = (raw[p], filtered[p]);
             if !finite(r) || !finite(f) {
                 return r;
             }
-            let (mut v, mut s, mut s2, mut n) = (0.0f32, 0.0f64, 0.0f64, 0u32);
-            for q in self.window(x, y, 1) {
-                if var[q].is_finite() && var[q] > v {
-                    v = var[q];
-                }
-                if finite(raw[q]) {
-                    let l = luminance(raw[q]) as f64;
-                    s += l;
-                    s2 += l * l;
-                    n += 1;
-                }
-            }
-            if n >= 2 {
-                let m = s / n as f64;
-                v = v.max(((s2 / n as f64 - m * m) * n as f64 / (n - 1) as f64).max(0.0) as f32);
-            }
+            let largest = self.window(x, y, 1).map(|q| var[q]).filter(|v| v.is_finite()).fold(0.0f32, f32::max);
+            let v = largest.max(spatial[p]);
             let limit = CHANGE_SE * v.sqrt();
             let change = (luminance(f) - luminance(r)).abs();
             if change <= limit {
@@ -207,11 +193,12 @@ impl Grid {
         both.into_iter().unzip()
     }
 
-    /// The spatial variance of the luminance over 5×5 pixels (the guide of a single pass).
-    fn spatial_variance(&self, radiance: &[[f32; 3]]) -> Vec<f32> {
+    /// The spatial variance of the luminance within `r` pixels (5×5: the guide of a single pass;
+    /// 3×3: [`Grid::limit_change`]'s local uncertainty).
+    fn spatial_variance(&self, radiance: &[[f32; 3]], r: usize) -> Vec<f32> {
         self.map(|x, y| {
             let (mut s, mut s2, mut n) = (0.0f64, 0.0f64, 0u32);
-            for q in self.window(x, y, 2) {
+            for q in self.window(x, y, r) {
                 if finite(radiance[q]) {
                     let l = luminance(radiance[q]) as f64;
                     s += l;
