@@ -45,9 +45,13 @@ fn office_with(files: &[&str]) -> (Scene, PreparedScene, Vec<Sensor>) {
 /// The office reference as in tests/office.rs: mean of the two `-as 0` runs, |a − b|/2 as SE.
 /// `case`: the sky, or `blinds_clear` (make_reference_blinds.sh).
 fn office_reference(case: &str) -> Vec<(f64, f64)> {
-    let dir = root().join("tests/data/office");
-    let a = read_values(&dir.join(format!("ref_as0_{case}.txt")));
-    let b = read_values(&dir.join(format!("ref_as0_{case}_rev.txt")));
+    two_run_reference(&root().join("tests/data/office"), &format!("ref_as0_{case}"))
+}
+
+/// Mean of the runs `NAME.txt` and `NAME_rev.txt` in `dir`, with |a − b|/2 as its SE.
+fn two_run_reference(dir: &Path, name: &str) -> Vec<(f64, f64)> {
+    let a = read_values(&dir.join(format!("{name}.txt")));
+    let b = read_values(&dir.join(format!("{name}_rev.txt")));
     a.iter().zip(&b).map(|(x, y)| ((x + y) / 2.0, (x - y).abs() / 2.0)).collect()
 }
 
@@ -170,6 +174,23 @@ fn office_with_blinds_within_issue_tolerances() {
     check_cached("blinds_clear", &scene, &prep, &sensors, &office_reference("blinds_clear"), Some(0.05));
 }
 
+/// A 10 m deep side-lit room (tests/data/deep_room, reference by its make_reference.sh) under the
+/// clear sky: light at the back arrives after several bounces, where records read each other's
+/// errors most. The office's criteria (mean bias 1.5 %, RMS 3 %, stated bias covering ≥ 90 %).
+#[test]
+fn deep_room_within_issue_tolerances() {
+    let dir = root().join("tests/data/deep_room");
+    let office = root().join("samples/office");
+    let mut scene = Scene::new();
+    for f in [office.join("materials.rad"), dir.join("room.rad"), office.join("sky_clear.rad")] {
+        scene.load(&f).unwrap_or_else(|e| panic!("{}: {}", f.display(), e.message));
+    }
+    let pts = dir.join("grid.pts");
+    let sensors = parse_points(&std::fs::read_to_string(&pts).unwrap(), &pts.display().to_string()).unwrap();
+    let prep = PreparedScene::new(&scene);
+    check_cached("deep_room", &scene, &prep, &sensors, &two_run_reference(&dir, "ref_clear"), None);
+}
+
 /// A lit box open to a uniform sky at the top, and a closed box beside it behind a 1 cm gap
 /// (the two walls 1 cm apart, floors coplanar): records on the lit floor next to the wall are
 /// the ones that could leak.
@@ -211,7 +232,13 @@ fn no_light_through_a_thin_wall() {
     let so = SensorOptions { seed: 5, min_samples: 256, ..SensorOptions::default() };
     let res = cached_sensor_values(&prep, scene_fingerprint(&scene), &cache, &sensors, &so).unwrap();
     // Records of the lit floor lie within a valid radius of the closed box's floor sensors.
-    let near = cache.records.iter().filter(|r| r.position.x > 1.7 && r.normal.z > 0.9 && r.irradiance.x > 0.0).count();
+    // (Record positions are in the scene frame: world = accel.center + position.)
+    let world_x = |r: &solstice::cache::Record| prep.accel.center.x + r.position.x as f64;
+    let near = cache
+        .records
+        .iter()
+        .filter(|r| (1.7..2.0).contains(&world_x(r)) && r.normal.z > 0.9 && r.irradiance.x > 0.0)
+        .count();
     assert!(near > 0, "no lit records next to the wall: the test would not test anything");
     let traced = run(&prep, &sensors, &so);
     let dark: Vec<(f64, f64)> = sensors
@@ -222,15 +249,16 @@ fn no_light_through_a_thin_wall() {
         .map(|((_, c), t)| (c.lux, t.lux))
         .collect();
     println!("thin wall: closed-box sensors (cached, path traced) lx: {dark:?}");
-    // KNOWN SHORTFALL (issue 16 asks for exactly 0 lx): path tracing reads 0, the cache reads up
-    // to 3e-5 of the lit side (0.006-0.09 lx against about 3,000 lx), light that gather rays
-    // from seam points (floor meeting wall) find through the 1 cm gap. A record lending its
-    // light through the wall would give hundreds of lux; this bound catches that, not the seams.
+    // The issue asks for 0 lx. Before the accelerator's traversal backoff (src/accel, BACKOFF), path
+    // vertices within 0.1 mm of a wall saw through it and the cache spread that light (0.006-0.09
+    // lx here). Seeds 3, 4 and 6 now read exactly 0; seed 5 reads up to 5e-7 lx (1e-10 of the lit
+    // side) from one gather path in ~10^6, a hit point rounded past a box edge. A record lending its
+    // light through the wall would give hundreds of lux.
     let lit = res.iter().zip(&sensors).filter(|(_, s)| s.position.x < 2.0).map(|(r, _)| r.lux).sum::<f64>() / 16.0;
     for (i, (s, r)) in sensors.iter().zip(&res).enumerate() {
         if s.position.x > 2.0 {
             assert_eq!(traced[i].lux, 0.0, "sensor {i} in the closed box: path tracing reads {} lx", traced[i].lux);
-            assert!(r.lux <= 1e-4 * lit, "sensor {i} in the closed box reads {} lx (lit side {lit:.0} lx)", r.lux);
+            assert!(r.lux <= 1e-6, "sensor {i} in the closed box reads {} lx (lit side {lit:.0} lx)", r.lux);
         } else {
             assert!(r.lux > 100.0, "sensor {i} in the lit box reads only {} lx", r.lux);
         }

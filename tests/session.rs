@@ -462,6 +462,15 @@ fn cache_mode_follows_an_edit_and_returns() {
     assert_eq!(states(&s), (CacheState::Cached, true));
     assert_eq!(s.cache_update(), Some(u), "the given cache fits again: nothing derived");
 
+    // A host that edits before the first frame: the session still knows the scene the given cache
+    // was built for (taken at creation), so it derives one instead of going stale.
+    let s = Session::new(live.clone(), view("sunlit.vf"), opts.clone()).unwrap();
+    toggle(true);
+    assert_eq!(states(&s), (CacheState::Cached, true));
+    let early = s.cache_update().expect("a cache derived for the scene edited before any frame");
+    assert_eq!(early.before, cache.records.len());
+    toggle(false);
+
     // The same cache given to a session of another scene (overcast sky).
     let other = office("sky_overcast.rad");
     let s = Session::new(other, view("sunlit.vf"), opts).unwrap();

@@ -489,3 +489,35 @@ fn rays_through_polygon_centre_hit_it() {
     }
     assert!(missed.is_empty(), "rays through the diagonal seam missed the polygon: {missed:?}");
 }
+
+/// A ray that leaves a point within 0.1 mm of a wall meets the wall. obvhs' node test skipped boxes
+/// a ray leaves within 1e-4 of its origin (src/accel BACKOFF), so rays from a floor point next to
+/// the wall it meets went through the wall: the leak that the irradiance cache spread through
+/// closed rooms (tests/cache.rs `no_light_through_a_thin_wall`).
+#[test]
+fn rays_from_next_to_a_wall_meet_it() {
+    let text = "void plastic grey\n0\n0\n5 0.5 0.5 0.5 0 0\n".to_string()
+        + &box_inward("grey", "room", [0.0, 0.0, 0.0], [2.0, 2.0, 2.0])
+        + &polygon("grey", "slab", &[[5.0, 5.0, 1.0], [6.0, 5.0, 1.0], [6.0, 6.0, 1.0], [5.0, 6.0, 1.0]]);
+    let scene = scene_from_text(&text);
+    let accel = solstice::accel::Accel::build(&scene);
+    for &gap in &[1e-5, 5e-5, 9e-5, 2e-4] {
+        // From just above the floor, down and towards the x = 0 wall; from just beside the wall.
+        let cases = [
+            (DVec3::new(1.0, 1.0, gap), DVec3::new(-0.3, 0.1, -1.0)),
+            (DVec3::new(gap, 1.0, 0.7), DVec3::new(-1.0, 0.2, 0.3)),
+            (DVec3::new(gap, 1.0, gap), DVec3::new(-0.6, 0.0, -0.8)),
+        ];
+        for (k, (p, d)) in cases.iter().enumerate() {
+            let (o, d) = (accel.to_frame(*p), d.normalize().as_vec3());
+            let hit = accel.intersect(o, d, f32::INFINITY);
+            let t = hit.map_or(f32::INFINITY, |h| h.t);
+            assert!(t.is_finite() && t > 0.0 && t < 2.0 * gap as f32 / 0.6, "gap {gap}, case {k}: hit at {t}");
+            assert!(!accel.unoccluded(o, d, 1.0, |_, _, _, _| true), "gap {gap}, case {k}: shadow ray went through");
+        }
+    }
+    // And nothing behind the origin counts: from 1e-5 above the slab, up, nothing is hit.
+    let o = accel.to_frame(DVec3::new(5.5, 5.5, 1.0 + 1e-5));
+    assert!(accel.intersect(o, glam::Vec3::Z, f32::INFINITY).is_none(), "a surface behind the origin was hit");
+    assert!(accel.unoccluded(o, glam::Vec3::Z, 10.0, |_, _, _, _| true));
+}

@@ -120,21 +120,38 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// A scene-frame ray in the instance's local frame, over (0, tmax].
+    /// A scene-frame ray in the instance's local frame, over (r.tmin, tmax]. The direction is not
+    /// renormalised, so distances along the ray are the scene frame's.
     #[inline]
     fn local_ray(&self, r: &Ray, tmax: f32) -> Ray {
         if self.translation_only {
             // Same direction, so the same inverse: no need to recompute it.
-            Ray { origin: r.origin + self.to_local.translation, tmin: 0.0, tmax, ..*r }
+            Ray { origin: r.origin + self.to_local.translation, tmax, ..*r }
         } else {
             Ray::new(
                 self.to_local.transform_point3a(r.origin),
                 self.to_local.transform_vector3a(r.direction),
-                0.0,
+                r.tmin,
                 tmax,
             )
         }
     }
+}
+
+/// How far back along the ray traversal starts. obvhs' CWBVH node test raises every child box's
+/// entry distance to 1e-4 (`cwbvh::node::EPSILON`), so a box the ray leaves within 0.1 mm of its
+/// origin is skipped: a path vertex within 0.1 mm of a wall (a floor point next to the wall it meets)
+/// saw through that wall, and the irradiance cache, which gathers from millions of such vertices,
+/// spread that light through closed rooms. Traversing from `origin − BACKOFF·dir` with tmin =
+/// BACKOFF puts every surface at t ≥ 0 beyond the clamp and still ignores everything behind the
+/// true origin.
+pub(crate) const BACKOFF: f32 = 2.5e-4;
+
+/// A ray over (0, tmax] of `origin + t·dir`, laid out for traversal (see [`BACKOFF`]): its
+/// distances are the true ones plus BACKOFF.
+#[inline]
+pub(crate) fn traversal_ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
+    Ray::new(origin - dir * BACKOFF, dir, BACKOFF, tmax + BACKOFF)
 }
 
 /// Up to this many instances, rays test the instances' boxes in turn instead of traversing
@@ -335,14 +352,14 @@ impl Accel {
             // One bottom level (all static geometry): skip the top level.
             let inst = &self.instances[0];
             let blas = &self.blas[inst.blas as usize];
-            let local = Ray::new(Vec3A::from(origin) + inst.to_local.translation, dir.into(), 0.0, tmax);
+            let local = traversal_ray(Vec3A::from(origin) + inst.to_local.translation, dir.into(), tmax);
             let mut h = RayHit::none();
             if !blas.bvh.ray_traverse(local, &mut h, |lr, slot| blas.triangles[slot].intersect(lr)) {
                 return None;
             }
             let mesh = blas.mesh_of_slot[h.primitive_id as usize];
             return Some(Hit {
-                t: h.t,
+                t: h.t - BACKOFF,
                 instance: 0,
                 slot: h.primitive_id,
                 mesh,
@@ -350,7 +367,8 @@ impl Accel {
                 flat: self.mesh_flat[mesh as usize],
             });
         }
-        let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
+        let ray = traversal_ray(origin.into(), dir.into(), tmax);
+        let tmax = ray.tmax;
         let mut best = Hit { t: tmax, instance: u32::MAX, slot: 0, mesh: 0, material: 0, flat: false };
         let in_instance = |inst_index: u32, r: &Ray, best: &mut Hit| -> f32 {
             let inst = &self.instances[inst_index as usize];
@@ -400,6 +418,7 @@ impl Accel {
         best.mesh = mesh;
         best.material = self.mesh_material[mesh as usize];
         best.flat = self.mesh_flat[mesh as usize];
+        best.t -= BACKOFF;
         Some(best)
     }
 
@@ -433,17 +452,18 @@ impl Accel {
         let mut one = |inst_index: u32, r: &Ray| {
             let inst = &self.instances[inst_index as usize];
             let blas = &self.blas[inst.blas as usize];
-            let local = inst.local_ray(r, tmax);
+            let local = inst.local_ray(r, r.tmax);
             blas.bvh.ray_traverse_miss(local, |lr, slot| {
                 let t = blas.triangles[slot].intersect(lr);
-                if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t) {
+                if t.is_finite() && visit(blas.mesh_of_slot[slot], inst_index, slot as u32, t - BACKOFF) {
                     t
                 } else {
                     f32::INFINITY
                 }
             })
         };
-        let ray = Ray::new(origin.into(), dir.into(), 0.0, tmax);
+        let ray = traversal_ray(origin.into(), dir.into(), tmax);
+        let tmax = ray.tmax;
         if self.instances.len() == 1 {
             return one(0, &ray);
         }

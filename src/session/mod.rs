@@ -293,8 +293,21 @@ impl Session {
             suns: None,
             engine: (engine.current(), engine.fallback().map(String::from)),
         };
+        // The given cache is taken as the base now if it fits the scene as it is: a host that edits
+        // before the first cached frame must still find the scene it was built for.
+        let mut slot = CacheSlot::default();
+        if let Some(given) = &options.cache {
+            let snap = live.snapshot();
+            let scene = live.read();
+            if scene.version == snap.version
+                && crate::cache::fingerprint::scene_fingerprint(&scene) == given.scene_fingerprint
+            {
+                let keys = SceneKeys::of(&scene);
+                slot.entries.push(CacheEntry { cache: given.clone(), keys, center: snap.prepared.accel.center });
+            }
+        }
         let inner =
-            Inner { live, options, state: Mutex::new(state), cache_slot: Mutex::default(), engine: Mutex::new(engine) };
+            Inner { live, options, state: Mutex::new(state), cache_slot: Mutex::new(slot), engine: Mutex::new(engine) };
         Ok(Session { inner: Arc::new(inner), worker: Mutex::new(None) })
     }
 
@@ -563,6 +576,7 @@ impl Inner {
             slot.entries.push(CacheEntry { cache: cache.clone(), keys, center });
             Some(cache)
         } else if given.scene_fingerprint == fp {
+            // (Not taken at creation: the scene was edited meanwhile, and this edit went back.)
             slot.entries.push(CacheEntry { cache: given.clone(), keys, center });
             Some(given.clone())
         } else {

@@ -319,7 +319,9 @@ impl Portals {
         if self.bvh_tris.len() <= LINEAR_PORTALS {
             self.bvh_tris.iter().for_each(add);
         } else {
-            let ray = obvhs::ray::Ray::new(o, d, 1e-6, f32::INFINITY);
+            // Traversed from behind the origin (obvhs skips boxes left within 1e-4: see
+            // accel::BACKOFF); `add` tests each pane from the true origin.
+            let ray = crate::accel::traversal_ray(o, d, f32::INFINITY);
             self.bvh.ray_traverse_anyhit(ray, |_, slot| add(&self.bvh_tris[slot]));
         }
         sum / self.total_area
