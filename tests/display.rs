@@ -234,3 +234,106 @@ fn display_filter_fades_as_the_image_converges() {
     assert!(changes.windows(2).all(|c| c[1] < c[0]), "the filter's change does not shrink: {changes:?}");
     assert!(changes[3] < changes[0] / 3.0, "the filter's change does not fade: {changes:?}");
 }
+
+/// The C ABI's switches (1.8): `SolSessionOptions.display_filter` (on by default, and for a
+/// caller of the 72- or 80-byte struct of ABI ≤ 1.7 whatever lies past its size; 0 shows the
+/// unfiltered mean, byte for byte what the flag shows) and `SOL_DISPLAY_UNFILTERED` (that one
+/// read unfiltered, the next filtered again); bad values are refused naming the field.
+#[test]
+fn display_filter_through_the_c_abi() {
+    use solstice::ffi::*;
+    use std::ffi::CString;
+    let office = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let last_error = || {
+        let mut buf = [0 as std::ffi::c_char; 512];
+        // SAFETY: a writable buffer of that length.
+        unsafe { sol_last_error(buf.as_mut_ptr(), buf.len()) };
+        // SAFETY: sol_last_error NUL-terminates within the buffer.
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+    };
+    // SAFETY: handles from the library, structs initialised by its *_default/*_init functions,
+    // buffers of the sizes passed.
+    unsafe {
+        let mut scene = std::ptr::null_mut();
+        assert_eq!(sol_scene_new(&mut scene), SOL_OK);
+        for f in ["materials.rad", "office.rad", "sky_clear.rad"] {
+            let path = CString::new(office.join(f).display().to_string()).unwrap();
+            assert_eq!(sol_scene_load(scene, path.as_ptr()), SOL_OK, "{f}");
+        }
+        let vf = CString::new(std::fs::read_to_string(office.join("views/sunlit.vf")).unwrap()).unwrap();
+        let mut view: SolView = std::mem::zeroed();
+        assert_eq!(sol_view_parse(vf.as_ptr(), &mut view), SOL_OK, "{}", last_error());
+        let mut o: SolSessionOptions = std::mem::zeroed();
+        sol_session_options_default(&mut o);
+        assert_eq!((o.size, o.display_filter, o.reserved_tail2), (88, 1, 0));
+        (o.width, o.height, o.seed) = (32, 32, 5);
+        // sol_session_options_init for an ABI 1.7 caller writes its 80 bytes, no more.
+        let mut init: SolSessionOptions = std::mem::zeroed();
+        init.display_filter = 0x7f7f_7f7f;
+        assert_eq!(sol_session_options_init(&mut init, 80), SOL_OK);
+        assert_eq!((init.size, init.display_filter), (80, 0x7f7f_7f7f));
+
+        let n = 32 * 32 * 4;
+        // A session of options `o` after frame 0 and 2 full frames.
+        let new_session = |o: &SolSessionOptions| -> Result<*mut SolSession, String> {
+            let mut session = std::ptr::null_mut();
+            if sol_session_new(scene, &view, o, &mut session) != SOL_OK {
+                return Err(last_error());
+            }
+            for _ in 0..3 {
+                assert_eq!(sol_session_step(session, 0.0, std::ptr::null_mut()), SOL_OK, "{}", last_error());
+            }
+            Ok(session)
+        };
+        let read = |session: *mut SolSession, mode: u32| -> Result<Vec<u8>, String> {
+            let mut buf = vec![0u8; n];
+            match sol_session_read_rgba8(session, mode, buf.as_mut_ptr(), n) {
+                SOL_OK => Ok(buf),
+                _ => Err(last_error()),
+            }
+        };
+        let on = new_session(&o).unwrap();
+        let filtered = read(on, SOL_DISPLAY_TONEMAP).unwrap();
+        let unfiltered = read(on, SOL_DISPLAY_TONEMAP | SOL_DISPLAY_UNFILTERED).unwrap();
+        assert_ne!(filtered, unfiltered, "after 2 full frames the filter changes the display");
+        assert_eq!(read(on, SOL_DISPLAY_TONEMAP).unwrap(), filtered, "the flag holds for one call only");
+        let fc_filtered = read(on, SOL_DISPLAY_FALSECOLOR).unwrap();
+        let fc_unfiltered = read(on, SOL_DISPLAY_FALSECOLOR | SOL_DISPLAY_UNFILTERED).unwrap();
+        assert_ne!(fc_filtered, fc_unfiltered, "false colour is filtered too, and the flag applies to it");
+
+        let off = new_session(&SolSessionOptions { display_filter: 0, ..o }).unwrap();
+        assert_eq!(read(off, SOL_DISPLAY_TONEMAP).unwrap(), unfiltered, "display_filter 0: the unfiltered display");
+        assert_eq!(read(off, SOL_DISPLAY_TONEMAP | SOL_DISPLAY_UNFILTERED).unwrap(), unfiltered);
+        assert_eq!(read(off, SOL_DISPLAY_FALSECOLOR).unwrap(), fc_unfiltered);
+        // Callers of ABI 1.6 (72 bytes) and 1.7 (80 bytes): the bytes past their size are not
+        // theirs (here 0x7f...: neither 0 nor 1), and the filter is on.
+        for size in [72, 80] {
+            let old = SolSessionOptions {
+                size,
+                engine: if size == 72 { 0x7f7f_7f7f } else { 0 },
+                reserved_tail: if size == 72 { 0x7f7f_7f7f } else { 0 },
+                display_filter: 0x7f7f_7f7f,
+                reserved_tail2: 0x7f7f_7f7f,
+                ..o
+            };
+            let s = new_session(&old).unwrap_or_else(|e| panic!("{size}-byte caller: {e}"));
+            assert_eq!(read(s, SOL_DISPLAY_TONEMAP).unwrap(), filtered, "a {size}-byte caller gets the filter on");
+            sol_session_free(s);
+        }
+
+        for (bad, field) in [
+            (SolSessionOptions { display_filter: 2, ..o }, "options->display_filter is 2"),
+            (SolSessionOptions { reserved_tail2: 1, ..o }, "options->reserved_tail2"),
+        ] {
+            let err = new_session(&bad).unwrap_err();
+            assert!(err.contains(field), "{err}");
+        }
+        for mode in [2, 0x200, SOL_DISPLAY_UNFILTERED | 2, 0x8000_0000] {
+            let err = read(on, mode).unwrap_err();
+            assert!(err.contains("sol_session_read_rgba8") && err.contains(&format!("'mode' is {mode}")), "{err}");
+        }
+        sol_session_free(on);
+        sol_session_free(off);
+        sol_scene_free(scene);
+    }
+}

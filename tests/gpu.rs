@@ -676,7 +676,7 @@ fn session_without_an_adapter_is_an_error() {
     assert!(err.contains("engine cpu (engine auto: the CPU engine renders"), "{err}");
 }
 
-/// The C ABI (1.7): `SolSessionOptions.engine` (80-byte struct) picks the engine; a caller of the
+/// The C ABI (1.7): `SolSessionOptions.engine` (80 bytes in 1.7, 88 in 1.8) picks the engine; a caller of the
 /// 72-byte struct of ABI ≤ 1.6 (whatever lies past its size) gets the CPU engine; an unknown
 /// value is refused naming the field; `SolFrameInfo.engine` says which engine rendered.
 #[test]
@@ -704,7 +704,7 @@ fn session_engine_through_the_c_abi() {
         sol_view_default(&mut view);
         let mut o: SolSessionOptions = std::mem::zeroed();
         sol_session_options_default(&mut o);
-        assert_eq!((o.size, o.engine, o.reserved_tail), (80, SOL_ENGINE_CPU, 0));
+        assert_eq!((o.size, o.engine, o.reserved_tail), (88, SOL_ENGINE_CPU, 0));
         (o.width, o.height) = (8, 8);
         let frame_engine = |o: &SolSessionOptions| -> Result<(u8, u8), String> {
             let mut session = std::ptr::null_mut();

@@ -274,14 +274,25 @@ pub struct SolSessionOptions {
     /// reads CPU); cached frames (cache mode) render on the CPU. Callers with the 72-byte
     /// struct (ABI ≤ 1.6) get the CPU engine.
     pub engine: u32,
-    /// Must be zero (keeps the struct a multiple of 8 bytes).
+    /// Must be zero (keeps the ABI 1.7 struct a multiple of 8 bytes).
     pub reserved_tail: u32,
+    /// The display filter (ABI 1.8): 1 (the default) = `sol_session_read_rgba8` shows the mean
+    /// radiance through the variance-guided display filter (specks of few frames smoothed, what
+    /// is certain left as it is); 0 = the unfiltered mean. The radiance, pictures and glare
+    /// figures are never filtered. Callers with the 72- or 80-byte struct (ABI ≤ 1.7) get the
+    /// filter on. One read can skip it with `SOL_DISPLAY_UNFILTERED`.
+    pub display_filter: u32,
+    /// Must be zero (keeps the struct a multiple of 8 bytes).
+    pub reserved_tail2: u32,
 }
 
 const SESSION_OPTIONS_V1_SIZE: usize = 64;
+/// The struct of ABI 1.7 (`engine` and `reserved_tail` added), the last without `display_filter`.
+const SESSION_OPTIONS_V1_7_SIZE: usize = 80;
 const _: () = assert!(std::mem::offset_of!(SolSessionOptions, cache) == SESSION_OPTIONS_V1_SIZE);
 const _: () = assert!(std::mem::offset_of!(SolSessionOptions, engine) == 72);
-const _: () = assert!(std::mem::size_of::<SolSessionOptions>() == 80);
+const _: () = assert!(std::mem::offset_of!(SolSessionOptions, display_filter) == SESSION_OPTIONS_V1_7_SIZE);
+const _: () = assert!(std::mem::size_of::<SolSessionOptions>() == 88);
 
 impl Default for SolSessionOptions {
     fn default() -> Self {
@@ -305,6 +316,8 @@ impl Default for SolSessionOptions {
             cache: std::ptr::null(),
             engine: super::sensors::SOL_ENGINE_CPU,
             reserved_tail: 0,
+            display_filter: d.display_filter as u32,
+            reserved_tail2: 0,
         }
     }
 }
@@ -365,6 +378,14 @@ impl SolSessionOptions {
         if self.reserved_tail != 0 {
             return Err(bad("reserved_tail", "must be zero", &self.reserved_tail));
         }
+        if self.reserved_tail2 != 0 {
+            return Err(bad("reserved_tail2", "must be zero", &self.reserved_tail2));
+        }
+        o.display_filter = match self.display_filter {
+            0 => false,
+            1 => true,
+            v => return Err(bad("display_filter", "must be 0 (off) or 1 (on)", &v)),
+        };
         // A caller of ABI ≤ 1.6 has no `engine` field: read as 0, the CPU engine.
         o.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
             bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
@@ -501,9 +522,13 @@ pub unsafe extern "C" fn sol_session_new(
             SessionOptions::default()
         } else {
             // A caller of ABI ≤ 1.5 has no `cache` field: read as NULL.
-            let (raw, _) = unsafe {
+            let (mut raw, size) = unsafe {
                 read_versioned(F, "options", options, SESSION_OPTIONS_V1_SIZE, "sol_session_options_default")
             }?;
+            // A caller of ABI ≤ 1.7 has no `display_filter` field: the filter is on, as it was.
+            if size < SESSION_OPTIONS_V1_7_SIZE + std::mem::size_of::<u32>() {
+                raw.display_filter = 1;
+            }
             let mut o = raw.to_options(F)?;
             if !raw.cache.is_null() {
                 // SAFETY: a cache handle by the caller's contract (checked against the registry).
@@ -690,6 +715,13 @@ pub unsafe extern "C" fn sol_session_stop(session: *mut SolSession) -> SolStatus
 pub const SOL_DISPLAY_TONEMAP: u32 = 0;
 /// False colour of luminance over the options' legend range (falsecolor's "spec" palette).
 pub const SOL_DISPLAY_FALSECOLOR: u32 = 1;
+/// A flag OR-ed into `sol_session_read_rgba8`'s mode (ABI 1.8): this read shows the unfiltered
+/// mean radiance whatever `SolSessionOptions.display_filter` says (a host's "final" view, or a
+/// frame it filters itself). The display modes are the values below it; flags are the bits
+/// from it up.
+pub const SOL_DISPLAY_UNFILTERED: u32 = 0x100;
+/// The bits of `sol_session_read_rgba8`'s mode below the flags: which display mode.
+const DISPLAY_MODE_MASK: u32 = SOL_DISPLAY_UNFILTERED - 1;
 
 fn no_frame(f: &str) -> FfiError {
     FfiError::invalid(f, "no frame has been rendered yet (call sol_session_step or sol_session_start first)")
@@ -703,8 +735,10 @@ fn too_small(f: &str, arg: &str, need: usize, got: usize, unit: &str) -> FfiErro
 }
 
 /// Copies the current image as RGBA8 (4 bytes per pixel, rows from the top, alpha 255) into
-/// `buf` of `len` bytes; `mode` is `SOL_DISPLAY_TONEMAP` or `SOL_DISPLAY_FALSECOLOR`. `len` must
-/// be at least width × height × 4 (`sol_session_size`), else `SOL_STATUS_BUFFER_TOO_SMALL`.
+/// `buf` of `len` bytes; `mode` is `SOL_DISPLAY_TONEMAP` or `SOL_DISPLAY_FALSECOLOR`, optionally
+/// OR-ed with `SOL_DISPLAY_UNFILTERED` (ABI 1.8: this read skips the display filter). Other
+/// values are `SOL_STATUS_INVALID_ARGUMENT`. `len` must be at least width × height × 4
+/// (`sol_session_size`), else `SOL_STATUS_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
 /// `session` a session handle; `buf` NULL or `len` writable bytes.
@@ -719,16 +753,24 @@ pub unsafe extern "C" fn sol_session_read_rgba8(
     guard(F, || {
         // SAFETY: forwarded from the caller's contract.
         let s = unsafe { session_arg(F, session) }?;
-        let false_colour = match mode {
+        let bad_mode = || {
+            FfiError::invalid(
+                F,
+                format!(
+                    "argument 'mode' is {mode} ({mode:#x}): expected SOL_DISPLAY_TONEMAP (0) or SOL_DISPLAY_FALSECOLOR (1), \
+                     optionally | SOL_DISPLAY_UNFILTERED (0x100)"
+                ),
+            )
+        };
+        if mode & !(DISPLAY_MODE_MASK | SOL_DISPLAY_UNFILTERED) != 0 {
+            return Err(bad_mode());
+        }
+        let false_colour = match mode & DISPLAY_MODE_MASK {
             SOL_DISPLAY_TONEMAP => false,
             SOL_DISPLAY_FALSECOLOR => true,
-            v => {
-                return Err(FfiError::invalid(
-                    F,
-                    format!("argument 'mode' is {v}: expected SOL_DISPLAY_TONEMAP (0) or SOL_DISPLAY_FALSECOLOR (1)"),
-                ));
-            }
+            _ => return Err(bad_mode()),
         };
+        let filter = mode & SOL_DISPLAY_UNFILTERED == 0 && s.options().display_filter;
         if buf.is_null() {
             return Err(FfiError::null(F, "buf"));
         }
@@ -736,7 +778,7 @@ pub unsafe extern "C" fn sol_session_read_rgba8(
         if len < w * h * 4 {
             return Err(too_small(F, "buf", w * h * 4, len, "bytes"));
         }
-        let (_, _, bytes) = s.rgba8(false_colour).ok_or_else(|| no_frame(F))?;
+        let (_, _, bytes) = s.rgba8_with_filter(false_colour, filter).ok_or_else(|| no_frame(F))?;
         // SAFETY: `len` ≥ bytes.len() writable bytes by contract.
         unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf, bytes.len()) };
         Ok(())

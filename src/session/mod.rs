@@ -418,7 +418,13 @@ impl Session {
     /// Tone-mapped (`false_colour` false) or false-colour RGBA8 of the current image, through
     /// the display filter unless the options turn it off.
     pub fn rgba8(&self, false_colour: bool) -> Option<(usize, usize, Vec<u8>)> {
-        let (w, h, rgb) = self.display_radiance()?;
+        self.rgba8_with_filter(false_colour, self.inner.options.display_filter)
+    }
+
+    /// [`Session::rgba8`] with the display filter on or off for this call, whatever the
+    /// options say (the C ABI's `SOL_DISPLAY_UNFILTERED`).
+    pub fn rgba8_with_filter(&self, false_colour: bool, filter: bool) -> Option<(usize, usize, Vec<u8>)> {
+        let (w, h, rgb) = self.display_radiance(filter)?;
         let bytes = if false_colour {
             let lum: Vec<f32> = rgb.iter().map(|&c| crate::image::display::luminance(c)).collect();
             falsecolor_rgba8(&lum, None, &self.inner.options.falsecolor)
@@ -433,14 +439,14 @@ impl Session {
         self.inner.cache_slot.lock().last_update
     }
 
-    /// The radiance `rgba8` maps: the current image, filtered for display (frame 0's preview,
-    /// which has no variance, as it is). The filter runs after the lock is released.
-    fn display_radiance(&self) -> Option<(usize, usize, Vec<[f32; 3]>)> {
+    /// The radiance `rgba8` maps: the current image, filtered for display if `filter` (frame
+    /// 0's preview, which has no variance, as it is). The filter runs after the lock is released.
+    fn display_radiance(&self, filter: bool) -> Option<(usize, usize, Vec<[f32; 3]>)> {
         let (w, h, rgb, variance, passes) = {
             let st = self.inner.state.lock();
             let img = st.image.as_ref()?;
             let acc = img.shown();
-            let filter = self.inner.options.display_filter && acc.passes > 0;
+            let filter = filter && acc.passes > 0;
             let variance = if filter { acc.variance_image() } else { Vec::new() };
             (img.camera.width, img.camera.height, image_radiance(img), variance, acc.passes)
         };

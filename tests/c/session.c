@@ -227,7 +227,8 @@ static void test_session(const char *root, const char *tmp) {
     SolSessionOptions o;
     sol_session_options_default(&o);
     CHECK(o.size == sizeof(SolSessionOptions) && o.width == 512 && o.height == 512 &&
-              o.max_diffuse_bounces == 0xFFFFFFFFu && o.use_portals == 1 && o.falsecolor_log == 1,
+              o.max_diffuse_bounces == 0xFFFFFFFFu && o.use_portals == 1 && o.falsecolor_log == 1 &&
+              o.display_filter == 1,
           "session defaults");
     o.width = 64;
     o.height = 48; /* a fisheye is square: the size is fitted */
@@ -708,6 +709,14 @@ static void test_null_and_invalid(const char *root) {
     CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
               "options->render_paths");
     bad = o;
+    bad.display_filter = 2; /* ABI 1.8: 0 or 1 */
+    CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
+              "options->display_filter is 2");
+    bad = o;
+    bad.reserved_tail2 = 1;
+    CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
+              "options->reserved_tail2");
+    bad = o;
     bad.reserved[0] = 1;
     CHECK_ERR(sol_session_new(scene, &view, &bad, &session), SOL_STATUS_INVALID_ARGUMENT,
               "options->reserved");
@@ -802,6 +811,14 @@ static void test_null_and_invalid(const char *root) {
               SOL_STATUS_NULL_ARGUMENT, "'buf'");
     CHECK_ERR(sol_session_read_rgba8(session, 2, rgba, sizeof rgba), SOL_STATUS_INVALID_ARGUMENT,
               "'mode'");
+    /* ABI 1.8: SOL_DISPLAY_UNFILTERED is the only flag; other bits above the modes are refused. */
+    CHECK_ERR(sol_session_read_rgba8(session, SOL_DISPLAY_FALSECOLOR | 0x200, rgba, sizeof rgba),
+              SOL_STATUS_INVALID_ARGUMENT, "'mode' is 513");
+    CHECK_ERR(sol_session_read_rgba8(session, 2 | SOL_DISPLAY_UNFILTERED, rgba, sizeof rgba),
+              SOL_STATUS_INVALID_ARGUMENT, "'mode'");
+    CHECK_STATUS(sol_session_read_rgba8(session, SOL_DISPLAY_TONEMAP | SOL_DISPLAY_UNFILTERED, rgba,
+                                        sizeof rgba),
+                 SOL_OK);
     CHECK_ERR(sol_session_read_rgba8(session, SOL_DISPLAY_TONEMAP, rgba, 0),
               SOL_STATUS_BUFFER_TOO_SMALL, "needs 1024");
     CHECK_ERR(sol_session_read_radiance(NULL, rgb, 16 * 16 * 3), SOL_STATUS_NULL_ARGUMENT, "'session'");

@@ -61,6 +61,8 @@ namespace Solstice
         public IntPtr cache; // since ABI 1.6: const SolCache*, NULL = path tracing
         public uint engine; // since ABI 1.7: SOL_ENGINE_*
         public uint reserved_tail;
+        public uint display_filter; // since ABI 1.8: 1 = on (the default), 0 = off
+        public uint reserved_tail2;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -183,17 +185,17 @@ namespace Solstice
         internal const string Lib = "solstice";
         private const CallingConvention C = CallingConvention.Cdecl;
 
-        /// <summary>The struct sizes of solstice.h (ABI 1.7: SolRegionResult and SolGlare grew in
+        /// <summary>The struct sizes of solstice.h (ABI 1.8: SolRegionResult and SolGlare grew in
         /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions
-        /// in 1.6 from 64 to 72 and in 1.7 to 80, SolGlare in 1.6 to 144); a mismatch means this
-        /// file is wrong.</summary>
+        /// in 1.6 from 64 to 72, in 1.7 to 80 and in 1.8 to 88, SolGlare in 1.6 to 144); a
+        /// mismatch means this file is wrong.</summary>
         internal static readonly Type[] V1Structs =
         {
             typeof(SolSensorOptions), typeof(SolView), typeof(SolSessionOptions), typeof(SolFrameInfo),
             typeof(SolRegion), typeof(SolRegionResult), typeof(SolGlare), typeof(SolSky),
             typeof(SolAnnualOptions), typeof(SolAnnualMetrics),
         };
-        internal static readonly int[] V1Sizes = { 64, 128, 80, 32, 72, 64, 144, 80, 80, 64 };
+        internal static readonly int[] V1Sizes = { 64, 128, 88, 32, 72, 64, 144, 80, 80, 64 };
 
         // Mono resolves a P/Invoke when it JIT-compiles (or inlines) a method that calls it, and
         // remembers a failure. So the imports are called only through these non-inlined

@@ -85,6 +85,12 @@ namespace Solstice
         /// GPU if there is one, else the CPU. A GPU error at a frame moves the session to the
         /// CPU (FrameInfo.Engine says which rendered); cached frames render on the CPU.</summary>
         public Engine Engine { get { return (Engine)c.engine; } set { c.engine = (uint)value; } }
+        /// <summary>The display filter (ABI 1.8): true (the default) = ReadRgba8 shows the mean
+        /// radiance through the library's variance-guided filter (the specks of the first frames
+        /// smoothed, what is certain left as it is); false = the unfiltered mean. The radiance,
+        /// pictures and glare figures are never filtered. One read can skip it with
+        /// ReadRgba8(mode, unfiltered: true).</summary>
+        public bool DisplayFilter { get { return c.display_filter != 0; } set { c.display_filter = value ? 1u : 0u; } }
 
         internal SolSessionOptions ToNative() { return c; }
     }

@@ -13,6 +13,18 @@ namespace Solstice
         FalseColor = 1,
     }
 
+    internal static class DisplayFlags
+    {
+        /// <summary>SOL_DISPLAY_UNFILTERED (ABI 1.8), OR-ed into the mode: that read skips the
+        /// display filter.</summary>
+        internal const uint Unfiltered = 0x100;
+
+        internal static uint Mode(DisplayMode mode, bool unfiltered)
+        {
+            return (uint)mode | (unfiltered ? Unfiltered : 0u);
+        }
+    }
+
     /// <summary>SOL_REGION_*.</summary>
     public enum RegionKind : uint { Rect = 0, Cone = 1 }
 
@@ -126,24 +138,32 @@ namespace Solstice
             Errors.Check(Native.sol_session_set_view(h, ref v));
         }
 
-        /// <summary>The current image as RGBA8, 4 bytes per pixel, rows from the top.</summary>
-        public byte[] ReadRgba8(DisplayMode mode)
+        /// <summary>The current image as RGBA8, 4 bytes per pixel, rows from the top (through the
+        /// display filter unless SessionOptions.DisplayFilter is false).</summary>
+        public byte[] ReadRgba8(DisplayMode mode) { return ReadRgba8(mode, false); }
+
+        /// <summary>ReadRgba8(mode), with unfiltered = true skipping the display filter for this
+        /// read whatever SessionOptions.DisplayFilter says (SOL_DISPLAY_UNFILTERED, ABI 1.8).</summary>
+        public byte[] ReadRgba8(DisplayMode mode, bool unfiltered)
         {
             var h = H("ReadRgba8");
             uint w, hgt;
             Size(out w, out hgt);
             var buf = new byte[(long)w * hgt * 4];
-            Errors.Check(Native.sol_session_read_rgba8(h, (uint)mode, buf, new UIntPtr((ulong)buf.Length)));
+            Errors.Check(Native.sol_session_read_rgba8(h, DisplayFlags.Mode(mode, unfiltered), buf, new UIntPtr((ulong)buf.Length)));
             return buf;
         }
 
         /// <summary>Reads into a buffer the caller reuses (a display conduit's bitmap, say); one
         /// smaller than Width × Height × 4 is SolsticeException with Status.BufferTooSmall.</summary>
-        public void ReadRgba8(DisplayMode mode, byte[] buffer)
+        public void ReadRgba8(DisplayMode mode, byte[] buffer) { ReadRgba8(mode, buffer, false); }
+
+        /// <summary>ReadRgba8(mode, buffer), unfiltered as in ReadRgba8(mode, unfiltered).</summary>
+        public void ReadRgba8(DisplayMode mode, byte[] buffer, bool unfiltered)
         {
             var h = H("ReadRgba8");
             if (buffer == null) throw new ArgumentNullException("buffer");
-            Errors.Check(Native.sol_session_read_rgba8(h, (uint)mode, buffer, new UIntPtr((ulong)buffer.Length)));
+            Errors.Check(Native.sol_session_read_rgba8(h, DisplayFlags.Mode(mode, unfiltered), buffer, new UIntPtr((ulong)buffer.Length)));
         }
 
         /// <summary>The current image's radiance, W/sr/m², 3 floats per pixel, rows from the top.</summary>

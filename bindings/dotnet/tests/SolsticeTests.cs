@@ -51,6 +51,7 @@ namespace Solstice.Tests
             r.Run("sky", SkyTest);
             r.Run("sensors_equal_c", SensorsEqualC);
             r.Run("session_glare_regions", SessionGlareRegions);
+            r.Run("display_filter_switches", DisplayFilterSwitches);
             r.Run("edit_while_background_session_runs", EditWhileRunning);
             r.Run("annual_progress_hourly", AnnualProgressHourly);
             r.Run("annual_cancel", AnnualCancel);
@@ -304,6 +305,37 @@ namespace Solstice.Tests
                     session.SetView(View.Parse("-vtv -vp 1.8 6 1.2 -vd 0 -1 0 -vh 60 -vv 60"));
                     Assert.Equal(1u, session.Step(0).FramesTotal, "after SetView");
                 }
+            }
+        }
+
+        /// <summary>ABI 1.8: SessionOptions.DisplayFilter (on by default) and ReadRgba8's
+        /// unfiltered argument: a session with the filter off shows, byte for byte, what one
+        /// unfiltered read of a filtered session shows; the next read is filtered again.</summary>
+        private static void DisplayFilterSwitches()
+        {
+            using (var scene = OfficeScene("sky_clear.rad"))
+            {
+                View view = View.Parse(File.ReadAllText(Path.Combine(Office, "views", "sunlit.vf")));
+                Assert.True(new SessionOptions().DisplayFilter, "the display filter is on by default");
+                byte[] filtered, unfiltered, again, off;
+                using (var session = new Session(scene, view, new SessionOptions { Width = 32, Height = 32, Seed = 5 }))
+                {
+                    for (int i = 0; i < 3; i++) session.Step(0);
+                    filtered = session.ReadRgba8(DisplayMode.ToneMap);
+                    unfiltered = session.ReadRgba8(DisplayMode.ToneMap, true);
+                    again = session.ReadRgba8(DisplayMode.ToneMap);
+                    var buffer = new byte[32 * 32 * 4];
+                    session.ReadRgba8(DisplayMode.ToneMap, buffer, true);
+                    Assert.True(buffer.SequenceEqual(unfiltered), "unfiltered read into a buffer");
+                }
+                using (var session = new Session(scene, view, new SessionOptions { Width = 32, Height = 32, Seed = 5, DisplayFilter = false }))
+                {
+                    for (int i = 0; i < 3; i++) session.Step(0);
+                    off = session.ReadRgba8(DisplayMode.ToneMap);
+                }
+                Assert.True(!filtered.SequenceEqual(unfiltered), "after 2 full frames the filter changes the display");
+                Assert.True(again.SequenceEqual(filtered), "the unfiltered read holds for one call only");
+                Assert.True(off.SequenceEqual(unfiltered), "DisplayFilter = false shows the unfiltered display");
             }
         }
 

@@ -919,6 +919,10 @@ class Session(_Handle):
     with :class:`GpuError` when there is no GPU adapter) or ``"auto"`` (a discrete or integrated
     GPU if there is one, else the CPU), or its ``SOL_ENGINE_*`` integer; a GPU error at a frame
     moves the session to the CPU (:attr:`FrameInfo.engine` says which engine rendered).
+    ``display_filter`` (default True, ABI 1.8): :meth:`read_rgba8` shows the mean radiance
+    through the library's display filter (the specks of the first frames smoothed, what is
+    certain left as it is); False shows the unfiltered mean. The radiance, pictures and glare
+    figures are never filtered.
     """
 
     _FREE = "sol_session_free"  # also stops background rendering
@@ -944,6 +948,7 @@ class Session(_Handle):
         render_paths: Optional[bool] = None,
         cache: Optional["Cache"] = None,
         engine: Union[str, int, None] = None,
+        display_filter: Optional[bool] = None,
     ):
         self._handle: Optional[int] = None
         self.scene = scene
@@ -968,6 +973,7 @@ class Session(_Handle):
                 ("min_weight", min_weight, _f64),
                 ("render_paths", render_paths, _u8),
                 ("engine", engine, lambda v, what: _enum(v, _ffi.ENGINES, what)),
+                ("display_filter", display_filter, _u32),
             ),
         )
         if cache is not None:
@@ -1029,11 +1035,15 @@ class Session(_Handle):
 
     # -- results -----------------------------------------------------------------------------
 
-    def read_rgba8(self, mode: Union[str, int] = "tonemap"):
+    def read_rgba8(self, mode: Union[str, int] = "tonemap", unfiltered: bool = False):
         """The current image as RGBA8, rows from the top: a (height, width, 4) uint8 array
-        (``bytes`` without NumPy). ``mode`` is ``"tonemap"`` or ``"falsecolor"``."""
+        (``bytes`` without NumPy). ``mode`` is ``"tonemap"`` or ``"falsecolor"``.
+        ``unfiltered=True`` skips the display filter for this read (``SOL_DISPLAY_UNFILTERED``,
+        ABI 1.8), whatever the session's ``display_filter``."""
         h = self._h("read_rgba8")
         m = _enum(mode, _ffi.DISPLAY_MODES, "mode")
+        if unfiltered:
+            m |= _ffi.DISPLAY_UNFILTERED
         w, hgt = self.size
         n = w * hgt * 4
         if np is not None:

@@ -61,6 +61,8 @@ CACHE_STATES = {0: "none", 1: "cached", 2: "refined", 3: "stale"}
 #: ``SOL_ENGINE_*`` (``SolSessionOptions.engine``, ABI 1.7; ``SolFrameInfo.engine``).
 ENGINES = {"cpu": 0, "gpu": 1, "auto": 2}
 DISPLAY_MODES = {"tonemap": 0, "falsecolor": 1}
+#: ``SOL_DISPLAY_UNFILTERED``: OR-ed into a display mode, that read skips the display filter (ABI 1.8).
+DISPLAY_UNFILTERED = 0x100
 REGION_KINDS = {"rect": 0, "cone": 1}
 SKY_KINDS = {
     "cie_clear_sun": 0,
@@ -253,6 +255,8 @@ class SolSessionOptions(Structure):
         ("cache", c_void_p),  # ABI 1.6
         ("engine", c_uint32),  # ABI 1.7
         ("reserved_tail", c_uint32),
+        ("display_filter", c_uint32),  # ABI 1.8
+        ("reserved_tail2", c_uint32),
     ]
 
 
@@ -380,15 +384,16 @@ class SolAnnualMetrics(Structure):
 #: ``void (*)(double fraction, void *user)``: progress, called on the calling thread.
 SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
-# The struct sizes of the header (ABI 1.7: SolRegionResult and SolGlare grew in 1.3 from 32 and
-# 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions in 1.6 from 64 to 72 and
-# in 1.7 to 80, SolGlare in 1.6 to 144); a mismatch means this file and solstice.h disagree.
+# The struct sizes of the header (ABI 1.8: SolRegionResult and SolGlare grew in 1.3 from 32 and
+# 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions in 1.6 from 64 to 72,
+# in 1.7 to 80 and in 1.8 to 88, SolGlare in 1.6 to 144); a mismatch means this file and
+# solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 64),
     (SolCacheOptions, 56),
     (SolCacheInfo, 40),
     (SolView, 128),
-    (SolSessionOptions, 80),
+    (SolSessionOptions, 88),
     (SolFrameInfo, 32),
     (SolRegion, 72),
     (SolRegionResult, 64),

@@ -156,3 +156,28 @@ def test_luminance_along_rays():
         assert 0.6 * 1790.0 < inside[0] < 0.95 * 1790.0, inside
         with pytest.raises(solstice.InvalidArgumentError, match="rays"):
             scene.luminance([[0, 0, 0, 0, 0, 0]])
+
+
+def test_display_filter_switches():
+    """ABI 1.8: ``Session(display_filter=False)`` shows the unfiltered mean, byte for byte what
+    ``read_rgba8(unfiltered=True)`` shows for one read of a filtered session; the radiance is the
+    same either way; a bad value is refused naming the field."""
+    view = solstice.View.from_string((OFFICE / "views" / "sunlit.vf").read_text())
+    with build_office_from_files() as scene:
+        shown = {}
+        for flt in (True, False):
+            with solstice.Session(scene, view, width=32, height=32, seed=5, display_filter=flt) as s:
+                for _ in range(3):
+                    s.step(0)
+                shown[flt] = (s.read_rgba8(), s.read_rgba8(unfiltered=True), s.read_rgba8(), s.read_radiance())
+                shown[flt, "fc"] = (s.read_rgba8("falsecolor"), s.read_rgba8("falsecolor", unfiltered=True))
+        filtered, unfiltered, again, rad = shown[True]
+        assert (filtered != unfiltered).any(), "after 2 full frames the filter changes the display"
+        assert (again == filtered).all(), "unfiltered=True holds for one read only"
+        off, off_flag, off_again, off_rad = shown[False]
+        assert (off == unfiltered).all() and (off_flag == unfiltered).all() and (off_again == unfiltered).all()
+        assert (rad == off_rad).all(), "the filter never touches the radiance"
+        assert (shown[True, "fc"][1] == shown[False, "fc"][0]).all()
+        assert (shown[True, "fc"][0] != shown[True, "fc"][1]).any()
+        with pytest.raises(solstice.InvalidArgumentError, match="options->display_filter is 2"):
+            solstice.Session(scene, view, width=8, height=8, display_filter=2)
