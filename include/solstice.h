@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 7
+#define SOL_ABI_VERSION_MINOR 8
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -137,6 +137,14 @@
  * False colour of luminance over the options' legend range (falsecolor's "spec" palette).
  */
 #define SOL_DISPLAY_FALSECOLOR 1
+
+/**
+ * A flag OR-ed into `sol_session_read_rgba8`'s mode (ABI 1.8): this read shows the unfiltered
+ * mean radiance whatever `SolSessionOptions.display_filter` says (a host's "final" view, or a
+ * frame it filters itself). The display modes are the values below it; flags are the bits
+ * from it up.
+ */
+#define SOL_DISPLAY_UNFILTERED 256
 
 /**
  * A rectangle of pixels: columns `x0 ≤ x < x1`, rows `y0 ≤ y < y1` counted from the top.
@@ -573,9 +581,21 @@ typedef struct SolSessionOptions {
      */
     uint32_t engine;
     /**
-     * Must be zero (keeps the struct a multiple of 8 bytes).
+     * Must be zero (keeps the ABI 1.7 struct a multiple of 8 bytes).
      */
     uint32_t reserved_tail;
+    /**
+     * The display filter (ABI 1.8): 1 (the default) = `sol_session_read_rgba8` shows the mean
+     * radiance through the variance-guided display filter (specks of few frames smoothed, what
+     * is certain left as it is); 0 = the unfiltered mean. The radiance, pictures and glare
+     * figures are never filtered. Callers with the 72- or 80-byte struct (ABI ≤ 1.7) get the
+     * filter on. One read can skip it with `SOL_DISPLAY_UNFILTERED`.
+     */
+    uint32_t display_filter;
+    /**
+     * Must be zero (keeps the struct a multiple of 8 bytes).
+     */
+    uint32_t reserved_tail2;
 } SolSessionOptions;
 
 /**
@@ -1470,8 +1490,10 @@ SolStatus sol_session_stop(struct SolSession *session);
 
 /**
  * Copies the current image as RGBA8 (4 bytes per pixel, rows from the top, alpha 255) into
- * `buf` of `len` bytes; `mode` is `SOL_DISPLAY_TONEMAP` or `SOL_DISPLAY_FALSECOLOR`. `len` must
- * be at least width × height × 4 (`sol_session_size`), else `SOL_STATUS_BUFFER_TOO_SMALL`.
+ * `buf` of `len` bytes; `mode` is `SOL_DISPLAY_TONEMAP` or `SOL_DISPLAY_FALSECOLOR`, optionally
+ * OR-ed with `SOL_DISPLAY_UNFILTERED` (ABI 1.8: this read skips the display filter). Other
+ * values are `SOL_STATUS_INVALID_ARGUMENT`. `len` must be at least width × height × 4
+ * (`sol_session_size`), else `SOL_STATUS_BUFFER_TOO_SMALL`.
  *
  * # Safety
  * `session` a session handle; `buf` NULL or `len` writable bytes.
