@@ -64,13 +64,61 @@ fn build(
 
 fn check_office(sky: &str) {
     let (scene, prep, sensors) = office(sky);
-    check_cached(sky, &scene, &prep, &sensors, &office_reference(sky), None);
+    check_cached(sky, &scene, &prep, &sensors, &office_reference(sky), None, &issue_cache_options());
 }
 
-/// The issue's sensor figures for a cache built for `sensors`: mean bias within 1.5 %, the stated
-/// bias agreeing with the measured one and covering ≥ 90 % of the sensors, and either (`per_sensor`
-/// None) the RMS error within 3 % or every sensor within `per_sensor` relative error beyond 2
-/// combined standard errors (the blinds case, whose reference is noisier).
+/// The cache the issue's sensor figures are measured with (the dynamic placement).
+fn issue_cache_options() -> CacheOptions {
+    CacheOptions { seed: 7, ..CacheOptions::default() }
+}
+
+/// 2 % sampling error, so that the 3 % RMS criterion measures the cache more than the noise.
+fn issue_sensor_options() -> SensorOptions {
+    SensorOptions { seed: 2024, target_error: 0.02, ..SensorOptions::default() }
+}
+
+/// Errors of sensor values against a reference, over the sensors above 50 lx.
+struct Figures {
+    /// Mean relative error and its standard error (noise of both sides).
+    bias: f64,
+    bias_se: f64,
+    /// RMS relative error, raw and with the mean noise variance removed.
+    rms: f64,
+    rms_corrected: f64,
+    /// The worst sensor's relative error beyond 2 combined standard errors.
+    worst: f64,
+    used: usize,
+}
+
+fn figures(values: &[solstice::trace::sensors::SensorResult], refs: &[(f64, f64)]) -> Figures {
+    let (mut rel, mut noise2, mut worst) = (Vec::new(), Vec::new(), 0.0f64);
+    for (x, (m, se)) in values.iter().zip(refs) {
+        if *m <= 50.0 {
+            continue;
+        }
+        rel.push((x.lux - m) / m);
+        noise2.push((se / m).powi(2) + (x.std_error_lux / m).powi(2));
+        let noise = (se * se + x.std_error_lux.powi(2)).sqrt();
+        worst = worst.max(((x.lux - m).abs() - 2.0 * noise).max(0.0) / m);
+    }
+    let n = rel.len() as f64;
+    let rms = (rel.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
+    let mean_noise2 = noise2.iter().sum::<f64>() / n;
+    Figures {
+        bias: rel.iter().sum::<f64>() / n,
+        bias_se: noise2.iter().sum::<f64>().sqrt() / n,
+        rms,
+        rms_corrected: (rms * rms - mean_noise2).max(0.0).sqrt(),
+        worst,
+        used: rel.len(),
+    }
+}
+
+/// The issue's sensor figures for a cache built for `sensors` with `o`: mean bias within 1.5 %,
+/// the stated bias agreeing with the measured one and covering ≥ 90 % of the sensors, and either
+/// (`per_sensor` None) the RMS error within 3 % or every sensor within `per_sensor` relative
+/// error beyond 2 combined standard errors (the blinds case, whose reference is noisier).
+/// Returns the cache's record count and the figures.
 fn check_cached(
     sky: &str,
     scene: &Scene,
@@ -78,40 +126,31 @@ fn check_cached(
     sensors: &[Sensor],
     refs: &[(f64, f64)],
     per_sensor: Option<f64>,
-) {
+    o: &CacheOptions,
+) -> (usize, Figures) {
     let t0 = Instant::now();
-    let cache = build(scene, prep, sensors, &[], &CacheOptions { seed: 7, ..CacheOptions::default() });
+    let cache = build(scene, prep, sensors, &[], o);
     let t_build = t0.elapsed();
     let info = cache.info();
-    // 2 % sampling error, so that the 3 % RMS criterion measures the cache more than the noise.
-    let so = SensorOptions { seed: 2024, target_error: 0.02, ..SensorOptions::default() };
+    let so = issue_sensor_options();
     let t1 = Instant::now();
     let (res, val) = compute_sensors_cached(prep, scene_fingerprint(scene), &cache, sensors, &so, 24).unwrap();
     let t_sensors = t1.elapsed();
-    let (mut rel, mut noise2, mut covered) = (Vec::new(), Vec::new(), 0usize);
-    let (mut used, mut worst) = (0usize, 0.0f64);
+    let values: Vec<_> = res.iter().map(|r| r.result.clone()).collect();
+    let f = figures(&values, refs);
+    let (mut covered, mut used) = (0usize, 0usize);
     for (r, (m, se)) in res.iter().zip(refs) {
         if *m <= 50.0 {
             continue;
         }
         used += 1;
         let x = &r.result;
-        rel.push((x.lux - m) / m);
-        noise2.push((se / m).powi(2) + (x.std_error_lux / m).powi(2));
         // The stated bias covers the true error: within bias ± 2 of the combined standard errors.
         let total_se = (r.cache_bias_std_error.powi(2) + x.std_error_lux.powi(2) + se * se).sqrt();
         if ((x.lux - m) - r.cache_bias).abs() <= 2.0 * total_se {
             covered += 1;
         }
-        let noise = (se * se + x.std_error_lux.powi(2)).sqrt();
-        worst = worst.max(((x.lux - m).abs() - 2.0 * noise).max(0.0) / m);
     }
-    let n = rel.len() as f64;
-    let bias = rel.iter().sum::<f64>() / n;
-    let rms = (rel.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
-    let mean_noise2 = noise2.iter().sum::<f64>() / n;
-    let rms_corrected = (rms * rms - mean_noise2).max(0.0).sqrt();
-    let bias_se = noise2.iter().sum::<f64>().sqrt() / n;
     let samples: u64 = res.iter().map(|r| r.result.samples as u64).sum();
     println!(
         "cache office {sky}: {} records {:?}, build {:.2} s, sensors {:.2} s ({} samples)",
@@ -123,19 +162,20 @@ fn check_cached(
     );
     println!(
         "cache office {sky}: bias {:+.2} % (± {:.2} %), RMS {:.2} % raw, {:.2} % noise removed; stated bias {:+.2} % ± {:.2} % (scatter {:.2} %, {} of {} validated); covered {covered}/{used}",
-        100.0 * bias,
-        100.0 * bias_se,
-        100.0 * rms,
-        100.0 * rms_corrected,
+        100.0 * f.bias,
+        100.0 * f.bias_se,
+        100.0 * f.rms,
+        100.0 * f.rms_corrected,
         100.0 * val.relative_bias,
         100.0 * val.relative_bias_std_error,
         100.0 * val.relative_scatter,
         val.used,
         val.drawn
     );
+    let (bias, bias_se) = (f.bias, f.bias_se);
     assert!(bias.abs() <= 0.015 + 3.0 * bias_se, "office {sky}: mean bias {:+.2} % exceeds 1.5 %", 100.0 * bias);
     if per_sensor.is_none() {
-        assert!(rms <= 0.03, "office {sky}: RMS relative error {:.2} % exceeds 3 %", 100.0 * rms);
+        assert!(f.rms <= 0.03, "office {sky}: RMS relative error {:.2} % exceeds 3 %", 100.0 * f.rms);
     }
     // The stated mean bias agrees with the measured one (both with their standard errors).
     let z = (bias - val.relative_bias) / (bias_se.powi(2) + val.relative_bias_std_error.powi(2)).sqrt();
@@ -146,10 +186,36 @@ fn check_cached(
         100.0 * bias
     );
     assert!(covered as f64 >= 0.9 * used as f64, "office {sky}: stated bias covers only {covered} of {used} sensors");
-    println!("cache office {sky}: worst sensor {:.2} % beyond 2 combined SE", 100.0 * worst);
+    println!("cache office {sky}: worst sensor {:.2} % beyond 2 combined SE", 100.0 * f.worst);
     if let Some(limit) = per_sensor {
-        assert!(worst <= limit, "office {sky}: a sensor is {:.2} % off (beyond 2 SE)", 100.0 * worst);
+        assert!(f.worst <= limit, "office {sky}: a sensor is {:.2} % off (beyond 2 SE)", 100.0 * f.worst);
     }
+    (info.records, f)
+}
+
+/// A fixed-size (k-means) cache's figures on the office files `files`, `k` records per level.
+fn fixed_figures(files: &[&str], case: &str, k: u32) -> (IrradianceCache, Figures) {
+    let (scene, prep, sensors) = office_with(files);
+    let o = CacheOptions { fixed_records: Some(k), ..issue_cache_options() };
+    let t0 = Instant::now();
+    let cache = build(&scene, &prep, &sensors, &[], &o);
+    let t_build = t0.elapsed();
+    let values =
+        cached_sensor_values(&prep, scene_fingerprint(&scene), &cache, &sensors, &issue_sensor_options()).unwrap();
+    let f = figures(&values, &office_reference(case));
+    println!(
+        "fixed cache {case}, {k} per level: {} records {:?}, build {:.2} s: bias {:+.2} % (± {:.2} %), RMS {:.2} % ({:.2} % noise removed), worst sensor {:.2} % beyond 2 SE ({} sensors)",
+        cache.records.len(),
+        cache.info().records_per_level,
+        t_build.as_secs_f64(),
+        100.0 * f.bias,
+        100.0 * f.bias_se,
+        100.0 * f.rms,
+        100.0 * f.rms_corrected,
+        100.0 * f.worst,
+        f.used
+    );
+    (cache, f)
 }
 
 #[test]
@@ -164,10 +230,44 @@ fn office_overcast_within_issue_tolerances() {
 
 /// The office with its exterior blinds (thin slats 8 cm apart in front of the window) under the
 /// clear sky: the issue's "within 5 % per sensor", against make_reference_blinds.sh's reference.
+/// Beside it, the fixed-size comparison mode. MEASURED, AGAINST THE ISSUE'S EXPECTATION: with as
+/// many records as the dynamic cache it passes the 5 % too (worst 4.1 %, bias −1.3 %); it fails
+/// only at a small count (100 per level: worst 12 %), where a dynamic cache of that size
+/// (`-aa 0.4`: 747 records, worst 20 %) fails as well. The test pins both figures.
 #[test]
 fn office_with_blinds_within_issue_tolerances() {
-    let (scene, prep, sensors) = office_with(&["materials.rad", "office.rad", "blinds.rad", "sky_clear.rad"]);
-    check_cached("blinds_clear", &scene, &prep, &sensors, &office_reference("blinds_clear"), Some(0.05));
+    let files = ["materials.rad", "office.rad", "blinds.rad", "sky_clear.rad"];
+    let (scene, prep, sensors) = office_with(&files);
+    let refs = office_reference("blinds_clear");
+    let (dynamic_records, _) =
+        check_cached("blinds_clear", &scene, &prep, &sensors, &refs, Some(0.05), &issue_cache_options());
+    // k-means with the dynamic cache's record count over the same levels (2 % more, for the few
+    // representatives on seams that get no record).
+    let levels = issue_cache_options().bounces as usize;
+    let k = (dynamic_records * 102 / 100).div_ceil(levels) as u32;
+    let (fixed, f) = fixed_figures(&files, "blinds_clear", k);
+    assert!(
+        fixed.records.len() >= dynamic_records,
+        "fixed cache has {} records, fewer than the dynamic cache's {dynamic_records}: not a fair comparison",
+        fixed.records.len()
+    );
+    assert!(f.bias.abs() <= 0.03 && f.worst <= 0.08, "fixed cache at {k} per level on the blinds: not a working cache");
+    // Where the fixed count is too small for the blinds.
+    let (_, small) = fixed_figures(&files, "blinds_clear", 100);
+    assert!(small.worst > 0.05, "100 records per level pass the blinds' 5 % (worst {:.2} %)", 100.0 * small.worst);
+}
+
+/// The fixed-size comparison mode on the plain office, clear sky: a working cache (bias and RMS
+/// within a few per cent), with its record count as asked.
+#[test]
+fn fixed_size_cache_on_the_office_within_sensible_bounds() {
+    let k = 500;
+    let (cache, f) = fixed_figures(&["materials.rad", "office.rad", "sky_clear.rad"], "clear", k);
+    let per_level = cache.info().records_per_level;
+    assert!(per_level.iter().all(|&n| n as u32 <= k), "a level has more than {k} records: {per_level:?}");
+    assert!(per_level[0] as u32 >= k * 9 / 10, "level 1 has {} of {k} records", per_level[0]);
+    assert!(f.bias.abs() <= 0.05 + 3.0 * f.bias_se, "fixed cache on the office: bias {:+.2} %", 100.0 * f.bias);
+    assert!(f.rms <= 0.08, "fixed cache on the office: RMS {:.2} %", 100.0 * f.rms);
 }
 
 /// A lit box open to a uniform sky at the top, and a closed box beside it behind a 1 cm gap
@@ -244,19 +344,26 @@ fn same_cache_and_results_on_one_and_two_threads() {
     let o = CacheOptions { seed: 11, gather_samples: 64, ..CacheOptions::default() };
     let so = SensorOptions { seed: 2, min_samples: 64, ..SensorOptions::default() };
     let fp = scene_fingerprint(&scene);
-    let run = |threads: usize| {
+    let run = |threads: usize, o: &CacheOptions| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let c = build(&scene, &prep, &sensors, &[], &o);
+            let c = build(&scene, &prep, &sensors, &[], o);
             let r = cached_sensor_values(&prep, fp, &c, &sensors, &so).unwrap();
             (c.records, r.iter().map(|x| (x.lux, x.samples)).collect::<Vec<_>>())
         })
     };
-    let (r1, s1) = run(1);
-    let (r2, s2) = run(2);
+    let (r1, s1) = run(1, &o);
+    let (r2, s2) = run(2, &o);
     assert!(!r1.is_empty());
     assert_eq!(r1, r2);
     assert_eq!(s1, s2);
+    // The fixed-size comparison mode too (k-means assignment runs in parallel).
+    let fixed = CacheOptions { fixed_records: Some(40), ..o.clone() };
+    let (f1, t1) = run(1, &fixed);
+    let (f2, t2) = run(2, &fixed);
+    assert!(!f1.is_empty() && f1.len() <= 40 * fixed.bounces as usize);
+    assert_eq!(f1, f2);
+    assert_eq!(t1, t2);
 }
 
 #[test]

@@ -1,9 +1,10 @@
-//! Building a cache: placement level by level, then irradiance in reverse bounce order — the
+//! Building a cache: placement level by level (dynamic, or the fixed-size comparison mode), then irradiance in reverse bounce order — the
 //! deepest level first (its hemisphere samples are path-traced), then each shallower level with
 //! its hemisphere samples reading the records of the levels below it. Every level runs in
 //! parallel over its records; every sample's random numbers depend only on (seed, level, record,
 //! sample), so the cache is the same on any thread count.
 
+use super::fixed::place_level_fixed;
 use super::lookup::RecordTree;
 use super::placement::{Candidate, Coverage, place_level, ray_candidates, sensor_candidates};
 use super::{CacheOptions, IrradianceCache, Record, lookup_in};
@@ -106,16 +107,28 @@ pub fn build_cache(
     let mut coverage = Coverage::new(a, a * limits.1);
     for level in 1..=options.bounces as u8 {
         cancelled()?;
-        candidates = place_level(
-            &t.direct,
-            &candidates,
-            &mut coverage,
-            level,
-            options.placement_rays,
-            limits,
-            options.max_records_per_level,
-            seed,
-        );
+        candidates = match options.fixed_records {
+            Some(k) => place_level_fixed(
+                &t.direct,
+                &candidates,
+                &mut coverage,
+                level,
+                k as usize,
+                options.placement_rays,
+                limits,
+                seed,
+            ),
+            None => place_level(
+                &t.direct,
+                &candidates,
+                &mut coverage,
+                level,
+                options.placement_rays,
+                limits,
+                options.max_records_per_level,
+                seed,
+            ),
+        };
         progress(0.2 * level as f64 / options.bounces as f64);
     }
     let mut records = coverage.records;

@@ -12,6 +12,8 @@
 //! - [`placement`]: where records go: candidates at the primary hits of the given sensors and
 //!   views and down their bounce tree, a cell-based greedy selection (coarse, then fine records
 //!   where the coarse ones leave gaps), split-sphere radii clamped to [r_min, r_max].
+//! - [`fixed`]: the fixed-size placement, a comparison mode (`CacheOptions::fixed_records`):
+//!   k-means clusters of the candidates, a record count given in advance (Accelerad's cache).
 //! - [`build`]: irradiance sampled in reverse bounce order (deepest level first, each level's
 //!   gather reading the deeper levels' records; the deepest level path-traces).
 //! - [`record`], [`lookup`]: one record and its validity; the BVH over records.
@@ -25,6 +27,7 @@
 pub mod build;
 pub mod file;
 pub mod fingerprint;
+pub mod fixed;
 pub mod lookup;
 pub mod placement;
 pub mod record;
@@ -64,6 +67,10 @@ pub struct CacheOptions {
     pub view_resolution: u32,
     /// Upper bound on the records of one level (a safety cap; the greedy selection stops there).
     pub max_records_per_level: usize,
+    /// Some(k): the fixed-size comparison mode ([`fixed`]): k records per level chosen by
+    /// k-means (Accelerad's `-ac`) instead of the dynamic cell-based placement. Kept only to
+    /// chart where a record count fixed in advance fails; not in the C ABI.
+    pub fixed_records: Option<u32>,
     /// Path tracing settings for the direct part, the fallback and the deepest level.
     pub trace: TraceSettings,
 }
@@ -80,6 +87,7 @@ impl Default for CacheOptions {
             placement_rays: 32,
             view_resolution: 64,
             max_records_per_level: 200_000,
+            fixed_records: None,
             trace: TraceSettings::default(),
         }
     }
@@ -99,6 +107,9 @@ impl CacheOptions {
         }
         if self.gather_samples < 4 || self.min_gather_samples < 4 || self.placement_rays < 4 {
             return bad("gather_samples, min_gather_samples and placement_rays must be >= 4");
+        }
+        if self.fixed_records == Some(0) {
+            return bad("fixed_records must be >= 1");
         }
         if self.view_resolution == 0 {
             return bad("view_resolution must be >= 1");

@@ -24,7 +24,7 @@ pub struct Candidate {
 const SENSOR_KEY: u32 = 0x0ca0_5e75;
 /// Candidates that see a surface closer than this fraction of r_min are on a seam (see
 /// [`place_level`]).
-const SEAM_FRACTION: f32 = 0.05;
+pub(crate) const SEAM_FRACTION: f32 = 0.05;
 const VIEW_KEY: u32 = 0x0ca0_71e3;
 const RECORD_KEY: u32 = 0x0ca0_4ec0;
 
@@ -67,7 +67,7 @@ fn hit_candidate(tracer: &Tracer, origin: Vec3, dir: Vec3, s: &mut Sampler) -> O
 
 /// Geometry rays from a record-to-be: its clamped split-sphere radius, what its hemisphere sees
 /// (the next level's candidates), and the nearest surface it saw.
-fn probe(
+pub(crate) fn probe(
     tracer: &Tracer,
     c: &Candidate,
     rays: u32,
@@ -110,6 +110,10 @@ impl Coverage {
         Coverage { cell: max_valid.max(1e-6), grid: HashMap::new(), records: Vec::new(), accuracy }
     }
 
+    pub fn accuracy(&self) -> f32 {
+        self.accuracy
+    }
+
     fn key(&self, p: Vec3) -> [i32; 3] {
         let q = (p / self.cell).floor();
         [q.x as i32, q.y as i32, q.z as i32]
@@ -132,7 +136,7 @@ impl Coverage {
         false
     }
 
-    fn insert(&mut self, r: Record) {
+    pub(crate) fn insert(&mut self, r: Record) {
         let k = self.key(r.position);
         self.grid.entry(k).or_default().push(self.records.len() as u32);
         self.records.push(r);

@@ -25,6 +25,7 @@ pub fn cache_option(o: &mut Opts, c: &mut CacheOptions) -> Result<bool> {
         "--placement-rays" => c.placement_rays = o.number(a, "an integer")?,
         "--view-resolution" => c.view_resolution = o.number(a, "an integer")?,
         "--cache-seed" => c.seed = o.number(a, "an integer seed")?,
+        "--fixed-records" => c.fixed_records = Some(o.number(a, "a record count per level")?),
         _ => return Ok(false),
     }
     Ok(true)
