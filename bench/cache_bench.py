@@ -1,16 +1,23 @@
 #!/usr/bin/env python3
-"""Irradiance cache benchmark (BENCHMARKS.md §9): time against error of path tracing and of the
-cache on the sample office.
+"""Irradiance cache benchmark (BENCHMARKS.md §9): time against error of path tracing, the dynamic
+cache and the fixed-size (k-means) cache on the sample office.
 
 Error: over the 160 sensors of samples/office/grid.pts that have stored RADIANCE references
-(tests/data/office/ref_as0_{sky}*.txt, mean of two runs), sensors above 50 lux: mean relative
-bias and RMS relative error. Time: the same command on a 1,066-sensor grid of the same room
-(26 × 41 points at 0.8 m, 0.12 m × 0.19 m spacing), whole command wall time, median of
---repeats runs; the cache's time includes building it (`--cache auto`) and its validation.
+(tests/data/office/ref_as0_{case}*.txt, mean of two runs, |a - b|/2 their standard error), sensors
+above 50 lux: mean relative bias, RMS relative error, and the worst sensor's relative error beyond
+2 combined standard errors (the blinds criterion of tests/cache.rs). Time: the same command on a
+1,066-sensor grid of the same room (26 × 41 points at 0.8 m, 0.12 m × 0.19 m spacing), whole
+command wall and CPU time, median of --repeats runs; a cache's time includes building it
+(`--cache auto`) and its validation.
 
-    python3 bench/cache_bench.py [--sky clear|overcast] [--repeats 3]
+    python3 bench/cache_bench.py [--case clear|overcast|blinds_clear] [--repeats 3]
+        [--targets 0.05,0.03,0.02] [--fixed 250,500,1000,2000] [--methods pt,dynamic,fixed]
+        [--json OUT.json]
+
+--fixed: records per level of the fixed-size cache (`--fixed-records`), run at the last target.
 """
 import argparse
+import json
 import math
 import os
 import resource
@@ -31,55 +38,96 @@ def grid1066(path):
                 f.write("%.3f %.3f 0.8 0 0 1\n" % (0.3 + 0.12 * i, 0.3 + 0.19 * j))
 
 
-def reference(sky):
+def scene_files(case):
+    if case == "blinds_clear":
+        names = ("materials.rad", "office.rad", "blinds.rad", "sky_clear.rad")
+    else:
+        names = ("materials.rad", "office.rad", f"sky_{case}.rad")
+    return [os.path.join(OFFICE, f) for f in names]
+
+
+def reference(case):
+    """(mean, standard error) per sensor: the two stored runs' mean and |a - b| / 2."""
     d = os.path.join(ROOT, "tests", "data", "office")
-    a = [float(x) for x in open(os.path.join(d, f"ref_as0_{sky}.txt")).read().split()]
-    b = [float(x) for x in open(os.path.join(d, f"ref_as0_{sky}_rev.txt")).read().split()]
-    return [(x + y) / 2 for x, y in zip(a, b)]
+    a = [float(x) for x in open(os.path.join(d, f"ref_as0_{case}.txt")).read().split()]
+    b = [float(x) for x in open(os.path.join(d, f"ref_as0_{case}_rev.txt")).read().split()]
+    return [((x + y) / 2, abs(x - y) / 2) for x, y in zip(a, b)]
 
 
-def run(args, points, sky):
-    files = [os.path.join(OFFICE, f) for f in ("materials.rad", "office.rad", f"sky_{sky}.rad")]
+def run(args, points, case):
+    """(wall s, CPU s), [(lux, standard error)], stderr of one `solstice sensors --errors` run."""
     t = time.monotonic()
     c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out = subprocess.run([EXE, "sensors", *args, "--points", points, *files], capture_output=True, text=True, check=True)
+    out = subprocess.run([EXE, "sensors", "--errors", *args, "--points", points, *scene_files(case)],
+                         capture_output=True, text=True, check=True)
     c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
-    return (time.monotonic() - t, cpu), [float(l.split()[0]) for l in out.stdout.split("\n") if l.strip()], out.stderr
+    rows = [l.split() for l in out.stdout.split("\n") if l.strip()]
+    return (time.monotonic() - t, cpu), [(float(r[0]), float(r[1])) for r in rows], out.stderr
 
 
 def errors(values, ref):
-    rel = [(v - r) / r for v, r in zip(values, ref) if r > 50]
+    """Bias %, RMS %, worst sensor % beyond 2 combined SE (sensors above 50 lx)."""
+    rel, worst = [], 0.0
+    for (v, se), (r, rse) in zip(values, ref):
+        if r <= 50:
+            continue
+        rel.append((v - r) / r)
+        worst = max(worst, max(0.0, abs(v - r) - 2 * math.hypot(se, rse)) / r)
     n = len(rel)
-    return 100 * sum(rel) / n, 100 * math.sqrt(sum(x * x for x in rel) / n)
+    return 100 * sum(rel) / n, 100 * math.sqrt(sum(x * x for x in rel) / n), 100 * worst
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sky", default="clear")
+    ap.add_argument("--case", "--sky", default="clear")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--targets", default="0.05,0.03,0.02")
+    ap.add_argument("--fixed", default="250,500,1000,2000")
+    ap.add_argument("--methods", default="pt,dynamic,fixed")
+    ap.add_argument("--json")
+    ap.add_argument("--timing-grid", default="1066", choices=["1066", "160"],
+                    help="160: time the error run on the 160 referenced sensors itself (one run)")
     o = ap.parse_args()
-    ref = reference(o.sky)
+    ref = reference(o.case)
     tmp = tempfile.mkdtemp()
     big = os.path.join(tmp, "grid1066.pts")
     grid1066(big)
     small = os.path.join(OFFICE, "grid.pts")
     targets = o.targets.split(",")
-    settings = [("path tracing", ["--target-error", t]) for t in targets]
-    settings += [("cache", ["--cache", "auto", "--target-error", t]) for t in targets]
-    print("| method | settings | wall s (1,066 sensors) | CPU s | bias % (160) | RMS % (160) | load |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    methods = o.methods.split(",")
+    settings = []
+    if "pt" in methods:
+        settings += [("path tracing", ["--target-error", t]) for t in targets]
+    if "dynamic" in methods:
+        settings += [("dynamic cache", ["--cache", "auto", "--target-error", t]) for t in targets]
+    if "fixed" in methods:
+        settings += [("fixed cache", ["--cache", "auto", "--fixed-records", k, "--target-error", targets[-1]])
+                     for k in o.fixed.split(",")]
+    rows = []
+    print(f"| method | settings | wall s ({o.timing_grid} sensors) | CPU s | bias % (160) | RMS % (160) | worst % | load |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     for name, args in settings:
-        _, vals, err = run(args, small, o.sky)
-        bias, rms = errors(vals, ref)
-        times = [run(args, big, o.sky)[0] for _ in range(o.repeats)]
+        t_small, vals, err = run(args, small, o.case)
+        bias, rms, worst = errors(vals, ref)
+        if o.timing_grid == "160":
+            times = [t_small] + [run(args, small, o.case)[0] for _ in range(o.repeats - 1)]
+        else:
+            times = [run(args, big, o.case)[0] for _ in range(o.repeats)]
         wall = statistics.median(t[0] for t in times)
         cpu = statistics.median(t[1] for t in times)
         load = os.getloadavg()[0]
-        print(f"| {name} | `{' '.join(args)}` | {wall:.2f} | {cpu:.2f} | {bias:+.2f} | {rms:.2f} | {load:.2f} |", flush=True)
+        print(f"| {name} | `{' '.join(args)}` | {wall:.2f} | {cpu:.2f} | {bias:+.2f} | {rms:.2f} | {worst:.2f} "
+              f"| {load:.2f} |", flush=True)
         if err.strip():
             print("    " + err.strip().replace("\n", "\n    "), flush=True)
+        rows.append({"method": name, "settings": " ".join(args), "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
+                     "bias_pct": round(bias, 2), "rms_pct": round(rms, 2), "worst_pct": round(worst, 2),
+                     "load": round(load, 2), "log": err.strip()})
+    if o.json:
+        json.dump({"command": "python3 bench/cache_bench.py " + " ".join(os.sys.argv[1:]),
+                   "time": f"median of {o.repeats} whole commands on the {o.timing_grid}-sensor grid; error over "
+                           "the 160 referenced sensors above 50 lx", "rows": rows}, open(o.json, "w"), indent=1)
 
 
 if __name__ == "__main__":

@@ -231,9 +231,10 @@ fn office_overcast_within_issue_tolerances() {
 /// The office with its exterior blinds (thin slats 8 cm apart in front of the window) under the
 /// clear sky: the issue's "within 5 % per sensor", against make_reference_blinds.sh's reference.
 /// Beside it, the fixed-size comparison mode. MEASURED, AGAINST THE ISSUE'S EXPECTATION: with as
-/// many records as the dynamic cache it passes the 5 % too (worst 4.1 %, bias −1.3 %); it fails
-/// only at a small count (100 per level: worst 12 %), where a dynamic cache of that size
-/// (`-aa 0.4`: 747 records, worst 20 %) fails as well. The test pins both figures.
+/// many records as the dynamic cache (6,933 against 6,865) it passes the 5 % too (worst 3.38 %,
+/// bias +0.03 %; the dynamic one 3.71 %, +0.82 %); it fails only at a small count (100 per level:
+/// worst 12.4 %), where a dynamic cache of that size (`-aa 0.4`: 747 records, worst 20.5 %) fails
+/// as well. The test pins both figures (BENCHMARKS.md §9, "Fixed-size cache").
 #[test]
 fn office_with_blinds_within_issue_tolerances() {
     let files = ["materials.rad", "office.rad", "blinds.rad", "sky_clear.rad"];
