@@ -289,7 +289,15 @@ fn deep_room_within_issue_tolerances() {
     let pts = dir.join("grid.pts");
     let sensors = parse_points(&std::fs::read_to_string(&pts).unwrap(), &pts.display().to_string()).unwrap();
     let prep = PreparedScene::new(&scene);
-    check_cached("deep_room", &scene, &prep, &sensors, &two_run_reference(&dir, "ref_clear"), None);
+    check_cached(
+        "deep_room",
+        &scene,
+        &prep,
+        &sensors,
+        &two_run_reference(&dir, "ref_clear"),
+        None,
+        &issue_cache_options(),
+    );
 }
 
 /// A lit box open to a uniform sky at the top, and a closed box beside it behind a 1 cm gap
