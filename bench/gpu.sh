@@ -9,7 +9,9 @@
 # Usage: bench/gpu.sh [RUNS]   (RUNS timed runs per engine, default 3; the median is reported)
 # Then 512² session frames of the office's fisheye on each engine (`solstice bench session --size
 # 512`: frame times, and edit → next-frame times for a layer toggle and a transform).
-# Not yet timed here: daylight coefficients (a later slice).
+# Then daylight coefficients (MF 1, the 10,000 sensors, 512 paths each) on each engine, through
+# the annual_dc bench driver: the GPU's steady state after a one-sensor warm-up run that compiles
+# the kernel (timed apart).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-3}
@@ -96,6 +98,21 @@ for engine in gpu cpu; do
     echo "bench/gpu.sh: the GPU session did not render on the GPU: $line" >&2; exit 1
   fi
 done
+# Daylight coefficients: one run per engine (a CPU run is ~10 s on 16 cores).
+declare -A dcs dcwarm
+dcdir=$(mktemp -d)
+trap 'rm -f "$pts"; rm -rf "$rdir" "$dcdir"' EXIT
+for engine in gpu cpu; do
+  SOLSTICE_DC_OUT="$dcdir/$engine.txt" SOLSTICE_DC_POINTS="$pts" SOLSTICE_DC_SAMPLES=512 SOLSTICE_DC_SEED=7 \
+    SOLSTICE_DC_ENGINE=$engine timeout 240 cargo test --release --test integration annual_dc::dc_bench_driver \
+    -- --ignored --nocapture >/dev/null 2>&1 || { echo "bench/gpu.sh: the $engine daylight coefficients failed" >&2; exit 1; }
+  head=$(head -1 "$dcdir/$engine.txt")
+  dcfield() { echo "$head" | awk -v k="$1" '{ for (i = 1; i < NF; i++) if ($i == k) print $(i + 1) }'; }
+  dcs[$engine]=$(dcfield dc_s)
+  dcwarm[$engine]=$(dcfield warmup_s)
+  echo "daylight coefficients $engine: ${dcs[$engine]} s (warm-up ${dcwarm[$engine]} s)"
+done
+dc_speedup=$(echo "${dcs[cpu]} / ${dcs[gpu]}" | bc -l)
 session_speedup=$(echo "${sframe[cpu]} / ${sframe[gpu]}" | bc -l)
 render_speedup=$(echo "${per_pass[cpu]} / ${per_pass[gpu]}" | bc -l)
 speedup=$(echo "$(rate gpu) / $(rate cpu)" | bc -l)
@@ -120,6 +137,12 @@ cat > "$out" <<JSON
     "gpu": { "frame0_ms": ${sfirst[gpu]}, "frame_ms_median": ${sframe[gpu]}, "toggle_to_frame_ms": ${stoggle[gpu]}, "transform_to_frame_ms": ${smove[gpu]} },
     "cpu": { "frame0_ms": ${sfirst[cpu]}, "frame_ms_median": ${sframe[cpu]}, "toggle_to_frame_ms": ${stoggle[cpu]}, "transform_to_frame_ms": ${smove[cpu]} },
     "speedup_per_frame": $session_speedup
+  },
+  "daylight_coefficients": {
+    "scene": "samples/office, the 10,000 sensors, MF 1 (146 patches), 512 paths per sensor, seed 7",
+    "gpu": { "dc_s": ${dcs[gpu]}, "warmup_s": ${dcwarm[gpu]} },
+    "cpu": { "dc_s": ${dcs[cpu]} },
+    "speedup": $dc_speedup
   }
 }
 JSON
@@ -156,6 +179,17 @@ Render speed-up per pass: $(printf %.1f "$render_speedup")×.
 | CPU | ${sfirst[cpu]} | ${sframe[cpu]} | ${stoggle[cpu]} | ${smove[cpu]} |
 
 Session speed-up per frame: $(printf %.1f "$session_speedup")×.
+
+Daylight coefficients (\`annual_dc::dc_bench_driver\`, \`SOLSTICE_DC_ENGINE=gpu|cpu\`): the 10,000 sensors,
+MF 1, 512 paths each, seed 7, one run each; the GPU's time after a one-sensor warm-up run (kernel
+compile and upload: ${dcwarm[gpu]} s), the scene upload included.
+
+| engine | coefficients (s) |
+|---|---|
+| GPU | ${dcs[gpu]} |
+| CPU | ${dcs[cpu]} |
+
+Daylight-coefficient speed-up: $(printf %.1f "$dc_speedup")×.
 MD
 cat "$section"
 echo "bench/gpu.sh: done in $(( $(date +%s) - start )) s"

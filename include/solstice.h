@@ -25,7 +25,7 @@
 /**
  * Minor version of the C ABI: additions only (new functions, new trailing struct fields).
  */
-#define SOL_ABI_VERSION_MINOR 7
+#define SOL_ABI_VERSION_MINOR 8
 
 /**
  * Matrix file formats for `sol_matrix_save`.
@@ -269,6 +269,18 @@ typedef struct SolAnnualOptions {
      * Ground reflectance of the sky (default 0.2).
      */
     double ground_reflectance;
+    /**
+     * Which engine traces the daylight coefficients (ABI 1.8): `SOL_ENGINE_CPU` (the default),
+     * `SOL_ENGINE_GPU` (fails with `SOL_STATUS_GPU_ERROR` naming what is missing when there is
+     * no GPU adapter) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if there is one, else
+     * the CPU engine). Same seeds, same paths on either. The direct sun is traced on the CPU.
+     * Callers with the 80-byte struct (ABI ≤ 1.7) get the CPU engine.
+     */
+    uint32_t engine;
+    /**
+     * Must be zero (keeps the struct a multiple of 8 bytes; room for a later field).
+     */
+    uint32_t reserved2;
 } SolAnnualOptions;
 
 /**

@@ -42,6 +42,8 @@ struct Params {
 const FLAG_PORTALS: u32 = 1u;
 const FLAG_DIRECT_ONLY: u32 = 2u;
 const FLAG_SKY_MIXTURE: u32 = 4u;
+// Daylight coefficients: unit sky everywhere, tallied per patch by the stage (integrator.wgsl).
+const FLAG_SKY_TALLY: u32 = 8u;
 
 struct Instance {
     to_local: array<vec4<f32>, 3>,

@@ -6,8 +6,15 @@
 // -lw roulette and -lr depth cap. Not carried over yet: the sunlit-patch strategy (its MIS
 // partner weight is then 1, which keeps the estimate unbiased) and pre-traced sun landings.
 //
-// Entry points for the stages: `irradiance_sample` (sensors), `radiance_sample` (a primary
-// ray: renders) and `glass_transmittance` (a renderer's sun pixels).
+// Entry points for the stages: `irradiance_sample` (sensors, daylight coefficients),
+// `radiance_sample` (a primary ray: renders) and `glass_transmittance` (a renderer's sun pixels).
+//
+// Light from the sky goes through the CPU engine's SkyResponse, here `sky_radiance` and the
+// stage's `sky_record(dir, contribution, direct)` (every stage defines one; sensors and renders
+// an empty one): with FLAG_SKY_TALLY (daylight coefficients, the CPU's PatchTally under
+// Tracer::for_uniform_sky) every direction has unit radiance, the scene's own emitters take no
+// part, explicit sky samples go through the portals only, and each sky term is handed to
+// `sky_record`, which bins it into its patch.
 
 struct Vertex {
     p: vec3<f32>,
@@ -21,6 +28,15 @@ struct ShadowState {
     t: vec3<f32>,
     // Only glass passes (Tracer::glass_transmittance): trans surfaces block too.
     glass_only: bool,
+    // Nothing but glass was passed (Transmission::only_glass: a trans surface clears it).
+    only_glass: bool,
+}
+
+// Tracer::transmit_from's Transmission: `clear` false when something opaque is in the way.
+struct Transmission {
+    t: vec3<f32>,
+    clear: bool,
+    only_glass: bool,
 }
 
 struct Mis {
@@ -57,20 +73,32 @@ fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowSta
             return true;
         }
         (*st).t *= h.color * h.tspec;
+        (*st).only_glass = false;
         return false;
     }
     return true;
 }
 
-// Transmittance from `p` (surface normal `n`, either side) along `dir` up to `tmax`; w = 0 when
-// something opaque is in the way.
-fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32) -> vec4<f32> {
+// Transmittance from `p` (surface normal `n`, either side) along `dir` up to `tmax`.
+fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32) -> Transmission {
     let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    var st = ShadowState(vec3<f32>(1.0), false);
+    var st = ShadowState(vec3<f32>(1.0), false, true);
     if (!unoccluded(origin, dir, tmax, &st) || max3(st.t) <= 0.0) {
-        return vec4<f32>(0.0);
+        return Transmission(vec3<f32>(0.0), false, false);
     }
-    return vec4<f32>(st.t, 1.0);
+    return Transmission(st.t, true, st.only_glass);
+}
+
+fn tally_on() -> bool {
+    return (params.flags & FLAG_SKY_TALLY) != 0u;
+}
+
+// SkyResponse::radiance: the scene's sky, or unit radiance everywhere for the tally.
+fn sky_radiance(dir: vec3<f32>, indirect: bool) -> vec3<f32> {
+    if (tally_on()) {
+        return vec3<f32>(1.0);
+    }
+    return escaped(dir, indirect);
 }
 
 fn event_weight(l: Lobes, ambient: bool, e: u32) -> f32 {
@@ -120,6 +148,10 @@ fn portal_pdf(p: vec3<f32>, dir: vec3<f32>) -> f32 {
 }
 
 fn sky_pdf(dir: vec3<f32>, ppdf: f32) -> f32 {
+    // SkySampling::Portals (the tally's; ppdf is 0 without portals).
+    if (tally_on()) {
+        return ppdf;
+    }
     if ((params.flags & FLAG_SKY_MIXTURE) == 0u) {
         return 0.0;
     }
@@ -149,16 +181,19 @@ fn diffuse_cos(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
     return v.lobes.diffuse_transmit * (-cos / PI);
 }
 
-fn sky_term(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
+// Tracer::sky_sample: one explicit sky sample toward `dir`, balanced against the diffuse
+// continuation; recorded with the path's `throughput` (direct when seen from the sensor's own
+// surface through glass only) and returned.
+fn sky_term(v: Vertex, dir: vec3<f32>, at_sensor: bool, throughput: vec3<f32>) -> vec3<f32> {
     let f = diffuse_cos(v, dir);
     if (!(max3(f) > 0.0)) {
         return vec3<f32>(0.0);
     }
     let tr = transmit_from(v.p, v.n, dir, INF);
-    if (tr.w == 0.0) {
+    if (!tr.clear) {
         return vec3<f32>(0.0);
     }
-    let le = escaped(dir, true);
+    let le = sky_radiance(dir, true);
     if (!(max3(le) > 0.0)) {
         return vec3<f32>(0.0);
     }
@@ -171,11 +206,14 @@ fn sky_term(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
     if (!(q + p_b > 0.0)) {
         return vec3<f32>(0.0);
     }
-    return le * tr.xyz * f / (q + p_b);
+    let c = le * tr.t * f / (q + p_b);
+    sky_record(dir, throughput * c, at_sensor && tr.only_glass);
+    return c;
 }
 
-// Tracer::direct without the sunlit patch.
-fn direct(v: Vertex, ambient: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+// Tracer::direct without the sunlit patch (the tally's scene has no distant or light sources:
+// its parameters carry none).
+fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     var sum = vec3<f32>(0.0);
     for (var i = 0u; i < params.n_distant; i++) {
         let info = distant_info(i);
@@ -187,8 +225,8 @@ fn direct(v: Vertex, ambient: bool, s: ptr<function, Sampler>) -> vec3<f32> {
         let coef = direct_coef(v.hit, v.n, v.d, l, dd.w);
         if (max3(coef) > 0.0) {
             let tr = transmit_from(v.p, v.n, l, INF);
-            if (tr.w != 0.0) {
-                sum += tables[params.distant_off + 3u * i + 2u].xyz * coef * tr.xyz;
+            if (tr.clear) {
+                sum += tables[params.distant_off + 3u * i + 2u].xyz * coef * tr.t;
             }
         }
     }
@@ -206,13 +244,20 @@ fn direct(v: Vertex, ambient: bool, s: ptr<function, Sampler>) -> vec3<f32> {
             let coef = direct_coef(v.hit, v.n, v.d, l, omega);
             if (max3(coef) > 0.0) {
                 let tr = transmit_from(v.p, v.n, l, dist * (1.0 - 1e-4));
-                if (tr.w != 0.0) {
-                    sum += ls.radiance * coef * tr.xyz;
+                if (tr.clear) {
+                    sum += ls.radiance * coef * tr.t;
                 }
             }
         }
     }
-    if (ambient && has_diffuse(v.lobes) && (params.flags & FLAG_SKY_MIXTURE) != 0u) {
+    if (ambient && has_diffuse(v.lobes) && tally_on()) {
+        // SkySampling::Portals: one point stratified over the portals' area.
+        if (portals_on()) {
+            let u = next_2d(s);
+            let dir = normalize_or_zero(portal_sample_point_2d(u.x, u.y) - v.p);
+            sum += sky_term(v, dir, at_sensor, throughput);
+        }
+    } else if (ambient && has_diffuse(v.lobes) && (params.flags & FLAG_SKY_MIXTURE) != 0u) {
         let u = next_2d(s);
         let choose = next_1d(s);
         var dir: vec3<f32>;
@@ -223,7 +268,7 @@ fn direct(v: Vertex, ambient: bool, s: ptr<function, Sampler>) -> vec3<f32> {
         } else {
             dir = sky_sample_dir(u).dir;
         }
-        sum += sky_term(v, dir);
+        sum += sky_term(v, dir, at_sensor, throughput);
     }
     return sum;
 }
@@ -237,23 +282,29 @@ struct Path {
 // Tracer::follow: through specular events to the next normal-material vertex (true) or the end
 // of the path (false); emission met on the way goes into `path.l`. `hide_straight_suns`: a sun
 // reached through glass transmission only is left out (a renderer adds it exactly).
+// `from_sensor`: the ray leaves a sensor's surface (sky reached through glass only is direct).
 fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: Mis, indirect: bool,
-          hide_straight_suns: bool, s: ptr<function, Sampler>, out: ptr<function, Vertex>) -> bool {
+          hide_straight_suns: bool, from_sensor: bool, s: ptr<function, Sampler>,
+          out: ptr<function, Vertex>) -> bool {
     var origin = origin0;
     var dir = dir0;
     var mis = mis0;
     // Suns stay hidden only until something other than glass transmission turns the path.
     var straight = hide_straight_suns;
+    // Likewise the sky stays seen directly from the sensor.
+    var direct = from_sensor;
     loop {
         let hit = closest(origin, dir, INF);
         if (hit.inst == 0xffffffffu) {
-            let le = escaped(dir, indirect || straight);
+            let le = sky_radiance(dir, indirect || straight);
             var weight = 1.0;
             if (mis.on) {
                 let q = sky_pdf(dir, mis.portal_pdf);
                 weight = mis.bsdf_pdf / (mis.bsdf_pdf + q);
             }
-            (*path).l += (*path).throughput * le * weight;
+            let c = (*path).throughput * le * weight;
+            sky_record(dir, c, direct);
+            (*path).l += c;
             return false;
         }
         let p = origin + dir * hit.t;
@@ -266,13 +317,13 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         let kind = materials[m].head.x;
         let pattern = pattern_at(m, dir);
         if (kind == M_GLOW) {
-            if (front) {
+            if (front && !tally_on()) {
                 (*path).l += (*path).throughput * materials[m].color.xyz * pattern;
             }
             return false;
         }
         if (kind == M_LIGHT) {
-            if (front && !indirect) {
+            if (front && !indirect && !tally_on()) {
                 (*path).l += (*path).throughput * materials[m].color.xyz * pattern;
             }
             return false;
@@ -285,6 +336,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             dir = reflect_dir(dir, n);
             mis.on = false;
             straight = false;
+            direct = false;
             origin = offset_point(p, n);
         } else if (kind == M_GLASS) {
             let g = glass_coefficients(m, abs(cos_in));
@@ -302,6 +354,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
                 dir = reflect_dir(dir, n);
                 mis.on = false;
                 straight = false;
+                direct = false;
                 origin = offset_point(p, n);
             }
         } else {
@@ -321,9 +374,11 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
 }
 
 // Tracer::from_vertex_with: continue a path from vertex `v0`, reached with `throughput0` after
-// `depth0` events and no diffuse one.
-fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool, s: ptr<function, Sampler>) -> vec3<f32> {
+// `depth0` events and no diffuse one; `sensor`: `v0` is a sensor's surface.
+fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool, sensor: bool,
+               s: ptr<function, Sampler>) -> vec3<f32> {
     var v = v0;
+    var at_sensor = sensor;
     var path = Path(throughput0, vec3<f32>(0.0), depth0);
     var diffuse = 0u;
     var indirect = indirect0;
@@ -331,7 +386,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
     let w0 = max(bright(path.throughput), 1e-30);
     loop {
         let ambient = diffuse < params.max_diffuse;
-        path.l += path.throughput * direct(v, ambient || direct_only, s);
+        path.l += path.throughput * direct(v, ambient || direct_only, at_sensor, path.throughput, s);
         let amb_events = ambient && !direct_only;
         let total = event_total(v.lobes, amb_events);
         if (total <= 0.0) {
@@ -413,10 +468,11 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
         path.throughput = tp;
         let origin = offset_point(v.p, select(-v.n, v.n, dot(dir, v.n) >= 0.0));
         var next: Vertex;
-        if (!follow(origin, dir, &path, mis, indirect, false, s, &next)) {
+        if (!follow(origin, dir, &path, mis, indirect, false, at_sensor, s, &next)) {
             return path.l;
         }
         v = next;
+        at_sensor = false;
     }
     return path.l;
 }
@@ -425,7 +481,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
 fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
     let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold));
-    return from_vertex(v, vec3<f32>(1.0), 0u, true, s);
+    return from_vertex(v, vec3<f32>(1.0), 0u, true, true, s);
 }
 
 // Tracer::radiance_sample (`visible_suns`) and Tracer::radiance_sample_without_visible_suns:
@@ -433,16 +489,16 @@ fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> v
 fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr<function, Sampler>) -> vec3<f32> {
     var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
     var v: Vertex;
-    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, s, &v)) {
+    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, false, s, &v)) {
         return path.l;
     }
-    return path.l + from_vertex(v, path.throughput, path.depth, false, s);
+    return path.l + from_vertex(v, path.throughput, path.depth, false, false, s);
 }
 
 // Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when
 // anything else is in the way).
 fn glass_transmittance(origin: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
-    var st = ShadowState(vec3<f32>(1.0), true);
+    var st = ShadowState(vec3<f32>(1.0), true, true);
     if (!unoccluded(origin, dir, INF, &st)) {
         return vec3<f32>(0.0);
     }

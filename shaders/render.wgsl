@@ -235,3 +235,6 @@ fn render_accumulate(@builtin(global_invocation_id) gid: vec3<u32>) {
     sums[2u * pixel + 1u] = (t - sum) - y;
     sums[2u * pixel] = t;
 }
+
+// The integrator's sky terms are already in the path's sum: nothing to tally here.
+fn sky_record(dir: vec3<f32>, contribution: vec3<f32>, direct: bool) {}

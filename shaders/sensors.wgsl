@@ -49,3 +49,6 @@ fn sensor_irradiance(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invoca
         sums[at + 1u] = vec4<f32>(b.x, b.y, 0.0, 0.0);
     }
 }
+
+// The integrator's sky terms are already in the path's sum: nothing to tally here.
+fn sky_record(dir: vec3<f32>, contribution: vec3<f32>, direct: bool) {}

@@ -128,6 +128,18 @@ fn portal_sample_point(u1: f32, u2: f32, u3: f32) -> PortalPoint {
     return PortalPoint(triangle_point(tables[b].xyz, tables[b + 1u].xyz, tables[b + 2u].xyz, u2, u3), tables[b + 3u].xyz);
 }
 
+// Portals::sample_point_2d: the triangle picked by u1 by area, u1 rescaled within its share
+// places the point with u2, so a stratified (u1, u2) stays stratified over the portals' area.
+fn portal_sample_point_2d(u1: f32, u2: f32) -> vec3<f32> {
+    let goal = u1 * params.portal_area;
+    let i = cdf_pick(CDF_PORTALS, params.n_portals, goal);
+    let lo = select(cdf_at(CDF_PORTALS, i - 1u), 0.0, i == 0u);
+    let w = cdf_at(CDF_PORTALS, i) - lo;
+    let v = clamp((goal - lo) / max(w, 1e-30), 0.0, 0.99999994);
+    let b = params.portal_off + 4u * i;
+    return triangle_point(tables[b].xyz, tables[b + 1u].xyz, tables[b + 2u].xyz, v, u2);
+}
+
 // Portals::pdf_along: Σ t²/(A·|cos|) over the portal triangles the line crosses (obvhs'
 // Möller–Trumbore variant, as the CPU engine's PortalTri).
 fn portal_pdf_along(o: vec3<f32>, d: vec3<f32>) -> f32 {

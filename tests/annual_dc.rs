@@ -703,7 +703,9 @@ fn office_against_live_rcontrib() {
 /// it. Parameters from the environment: SOLSTICE_DC_OUT (file), SOLSTICE_DC_SAMPLES,
 /// SOLSTICE_DC_SEED, SOLSTICE_DC_AB (-ab; default unlimited), SOLSTICE_DC_MF (default 1),
 /// SOLSTICE_DC_LW (-lw, the roulette weight), SOLSTICE_DC_POINTS (sensor file; default
-/// samples/office/grid.pts).
+/// samples/office/grid.pts), SOLSTICE_DC_ENGINE (cpu, gpu or auto; default cpu: on the GPU a
+/// one-sensor warm-up run first compiles the kernel, timed apart as `warmup_s`, so that `dc_s`
+/// is the steady state; bench/gpu.sh reads both).
 #[test]
 #[ignore]
 fn dc_bench_driver() {
@@ -728,18 +730,25 @@ fn dc_bench_driver() {
         samples: num("SOLSTICE_DC_SAMPLES", 1024),
         seed: num("SOLSTICE_DC_SEED", 1),
         trace,
+        engine: solstice::gpu::Engine::parse(&env("SOLSTICE_DC_ENGINE").unwrap_or_else(|| "cpu".into())).unwrap(),
     };
+    let tw = std::time::Instant::now();
+    if opts.engine != solstice::gpu::Engine::Cpu {
+        dc(&prep, &sensors[..1], &DcOptions { samples: 64, ..opts.clone() });
+    }
+    let t_warm = tw.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let r = dc(&prep, &sensors, &opts);
     let t_dc = t1.elapsed().as_secs_f64();
     let mut text = format!(
-        "# solstice dc: sensors {} patches {} samples {} seed {} ab {} prepare_s {t_prep:.4} dc_s {t_dc:.4} threads {}\n",
+        "# solstice dc: sensors {} patches {} samples {} seed {} ab {} prepare_s {t_prep:.4} dc_s {t_dc:.4} threads {} engine {:?} warmup_s {t_warm:.4}\n",
         r.sensors,
         r.patches,
         r.samples,
         opts.seed,
         opts.trace.max_diffuse_bounces,
-        rayon::current_num_threads()
+        rayon::current_num_threads(),
+        opts.engine,
     );
     // The sky patches each sensor sees through the window (patch centres), for the bench's
     // per-patch metric.

@@ -747,3 +747,298 @@ fn office_without_adapter(
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json");
     args(&mut c).output().unwrap()
 }
+
+/// Per-path statistics of the CPU engine's daylight-coefficient estimator, for honest standard
+/// errors: the same paths as `daylight_coefficients` (Tracer::for_uniform_sky, sampler keys
+/// (seed, sensor, sample)), each path's terms gathered per patch, then Σx and Σx² over paths of
+/// each path's row sum (photopic, total and indirect) and of each patch's coefficient (photopic).
+struct DcPathStats {
+    n: f64,
+    /// Per sensor: [Σ total, Σ total², Σ indirect, Σ indirect²] of the row sum, lux per unit sky.
+    rows: Vec<[f64; 4]>,
+    /// Per sensor × patch: [Σ total, Σ total², Σ indirect, Σ indirect²].
+    patches: Vec<[f64; 4]>,
+}
+
+struct PathTally<'b> {
+    basis: &'b solstice::annual::skymtx::PatchBasis,
+    /// This path's (total, indirect) photopic contribution per patch.
+    path: Vec<[f64; 2]>,
+}
+
+impl solstice::trace::integrator::SkyResponse for PathTally<'_> {
+    const SCENE_SOURCES: bool = false;
+
+    fn radiance(&self, _dir: glam::Vec3, _indirect: bool) -> glam::Vec3 {
+        glam::Vec3::ONE
+    }
+
+    fn record(&mut self, dir: glam::Vec3, c: glam::Vec3, direct: bool) {
+        if !c.is_finite() {
+            return;
+        }
+        let v = solstice::annual::coefficients::lux(c.to_array());
+        let k = self.basis.patch_of_direction(dir.as_dvec3());
+        self.path[k][0] += v;
+        if !direct {
+            self.path[k][1] += v;
+        }
+    }
+}
+
+fn dc_path_stats(
+    prep: &PreparedScene,
+    sensors: &[solstice::trace::sensors::Sensor],
+    opts: &solstice::annual::coefficients::DcOptions,
+) -> DcPathStats {
+    let basis = solstice::annual::skymtx::PatchBasis::new(opts.mf).unwrap();
+    let np = basis.count();
+    let tracer = solstice::trace::integrator::Tracer::for_uniform_sky(prep, &opts.trace);
+    let mut rows = vec![[0.0; 4]; sensors.len()];
+    let mut patches = vec![[0.0; 4]; sensors.len() * np];
+    for (i, s) in sensors.iter().enumerate() {
+        let (p, n) = (prep.accel.to_frame(s.position), s.direction.normalize().as_vec3());
+        for k in 0..opts.samples {
+            let mut tally = PathTally { basis: &basis, path: vec![[0.0; 2]; np] };
+            let mut sampler = Sampler::new(opts.seed, i as u32, k);
+            tracer.irradiance_sample_with(p, n, &mut sampler, &mut tally);
+            let (mut t, mut d) = (0.0, 0.0);
+            for (j, [a, b]) in tally.path.iter().enumerate() {
+                t += a;
+                d += b;
+                let e = &mut patches[i * np + j];
+                *e = [e[0] + a, e[1] + a * a, e[2] + b, e[3] + b * b];
+            }
+            let r = &mut rows[i];
+            *r = [r[0] + t, r[1] + t * t, r[2] + d, r[3] + d * d];
+        }
+    }
+    DcPathStats { n: f64::from(opts.samples), rows, patches }
+}
+
+/// Photopic row sum (total or indirect) of sensor `s`: lux per unit radiance of the whole sky.
+fn dc_row_lux(dc: &solstice::annual::coefficients::DaylightCoefficients, s: usize, indirect: bool) -> f64 {
+    let row = if indirect { dc.indirect_row(s) } else { dc.row(s) };
+    row.iter().map(|c| solstice::annual::coefficients::lux(*c)).sum()
+}
+
+/// The sample office's daylight-coefficient matrix (MF 1) on the GPU against the CPU engine's:
+/// per sensor, the row sums (total and indirect, photopic) and the four largest coefficients
+/// within 3 combined standard errors, with the GPU on an independent seed. Standard errors from
+/// the per-path variance of the CPU estimator (the GPU traces the same estimator, so its
+/// variance is the same): √(2·var/N). 5 sensors × (2 rows + 4 coefficients) = 30 comparisons;
+/// by chance 0.08 of them would be beyond 3σ, so at most one is allowed and none beyond 4.5σ.
+/// On the same seed the engines trace the same paths: the row sums must then agree within a
+/// tenth of a standard error (rounding only).
+#[test]
+fn daylight_coefficients_match_cpu() {
+    use solstice::annual::coefficients::{DcOptions, daylight_coefficients, lux};
+    if gpu_or_skip("gpu daylight coefficients").is_none() {
+        return;
+    }
+    let (prep, all) = office("overcast");
+    let sensors: Vec<_> = all.iter().step_by(32).cloned().collect();
+    let samples = parity_samples(512);
+    let cpu_o = DcOptions { mf: 1, samples, seed: 17, ..DcOptions::default() };
+    let gpu_o = DcOptions { engine: Engine::Gpu, seed: 18, ..cpu_o.clone() };
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let t0 = Instant::now();
+    let cpu = daylight_coefficients(&prep, &sensors, &cpu_o, &mut |_| {}, &cancel).unwrap();
+    let t_cpu = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let gpu = daylight_coefficients(&prep, &sensors, &gpu_o, &mut |_| {}, &cancel)
+        .unwrap_or_else(|e| panic!("gpu daylight coefficients: {}", e.message));
+    let t_gpu = t1.elapsed().as_secs_f64();
+    let same =
+        daylight_coefficients(&prep, &sensors, &DcOptions { seed: 17, ..gpu_o.clone() }, &mut |_| {}, &cancel).unwrap();
+    assert_eq!((gpu.sensors, gpu.patches, gpu.samples), (cpu.sensors, 146, samples));
+    let stats = dc_path_stats(&prep, &sensors, &cpu_o);
+    let n = stats.n;
+    let se = |sum: f64, sq: f64| ((sq / n - (sum / n).powi(2)).max(0.0) / (n - 1.0)).sqrt();
+    let (mut beyond3, mut worst, mut worst_same) = (0, 0.0f64, 0.0f64);
+    let mut check = |what: String, c: f64, g: f64, se1: f64| {
+        let z = (g - c) / (2f64.sqrt() * se1).max(1e-12);
+        println!("gpu dc {what}: CPU {c:.4}, GPU {g:.4} (SE {se1:.4}), z {z:+.2}");
+        if z.abs() > 3.0 {
+            beyond3 += 1;
+        }
+        worst = worst.max(z.abs());
+    };
+    for s in 0..sensors.len() {
+        let r = stats.rows[s];
+        // The path statistics are the CPU run's own paths.
+        assert!((r[0] / n - dc_row_lux(&cpu, s, false)).abs() <= 1e-4 * (1.0 + r[0] / n), "sensor {s}: CPU tally");
+        for (k, indirect) in [(0, false), (2, true)] {
+            let se1 = se(r[k], r[k + 1]);
+            let what = format!("sensor {s} row sum {}", if indirect { "indirect" } else { "total" });
+            check(what, dc_row_lux(&cpu, s, indirect), dc_row_lux(&gpu, s, indirect), se1);
+            let zs = (dc_row_lux(&same, s, indirect) - dc_row_lux(&cpu, s, indirect)).abs() / se1.max(1e-12);
+            worst_same = worst_same.max(zs);
+        }
+        let mut order: Vec<usize> = (0..cpu.patches).collect();
+        order.sort_by(|&a, &b| lux(cpu.row(s)[b]).total_cmp(&lux(cpu.row(s)[a])));
+        for &p in &order[..4] {
+            let e = stats.patches[s * cpu.patches + p];
+            check(format!("sensor {s} patch {p}"), lux(cpu.row(s)[p]), lux(gpu.row(s)[p]), se(e[0], e[1]));
+        }
+    }
+    println!(
+        "gpu dc: {} sensors × {samples} paths, {beyond3} beyond 3σ, worst |z| {worst:.2}, same seed worst {worst_same:.3} SE; \
+         CPU {t_cpu:.2} s, GPU {t_gpu:.2} s",
+        sensors.len()
+    );
+    assert!(beyond3 <= 1, "{beyond3} comparisons beyond 3 combined SE");
+    assert!(worst <= 4.5, "a comparison {worst:.2} combined SE from the CPU engine");
+    assert!(worst_same <= 0.1, "same seed: row sums {worst_same:.3} SE apart");
+}
+
+/// MF 4 (2306 patches) fits the kernel too: the row sums on the same seed as the CPU engine's
+/// agree within a tenth of their standard error, and the patches' total equals MF 1's row sum
+/// on the same paths (the binning only moves terms between patches).
+#[test]
+fn daylight_coefficients_mf4_match_cpu() {
+    use solstice::annual::coefficients::{DcOptions, daylight_coefficients};
+    if gpu_or_skip("gpu daylight coefficients MF 4").is_none() {
+        return;
+    }
+    let (prep, all) = office("overcast");
+    let sensors: Vec<_> = all.iter().step_by(80).cloned().collect();
+    let o = DcOptions { mf: 4, samples: 256, seed: 5, engine: Engine::Gpu, ..DcOptions::default() };
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let g4 = daylight_coefficients(&prep, &sensors, &o, &mut |_| {}, &cancel).unwrap();
+    let g1 = daylight_coefficients(&prep, &sensors, &DcOptions { mf: 1, ..o.clone() }, &mut |_| {}, &cancel).unwrap();
+    let c4 =
+        daylight_coefficients(&prep, &sensors, &DcOptions { engine: Engine::Cpu, ..o.clone() }, &mut |_| {}, &cancel)
+            .unwrap();
+    assert_eq!(g4.patches, 2306);
+    let stats = dc_path_stats(&prep, &sensors, &DcOptions { engine: Engine::Cpu, ..o.clone() });
+    for s in 0..sensors.len() {
+        for (k, indirect) in [(0, false), (2, true)] {
+            let r = stats.rows[s];
+            let n = stats.n;
+            let se1 = ((r[k + 1] / n - (r[k] / n).powi(2)).max(0.0) / (n - 1.0)).sqrt();
+            let (a, b, c) = (dc_row_lux(&g4, s, indirect), dc_row_lux(&c4, s, indirect), dc_row_lux(&g1, s, indirect));
+            println!(
+                "gpu dc MF 4 sensor {s} indirect {indirect}: GPU {a:.4}, CPU {b:.4}, GPU MF 1 {c:.4} (SE {se1:.4})"
+            );
+            assert!((a - b).abs() <= 0.1 * se1, "sensor {s}: MF 4 row sums {a} vs {b}");
+            assert!((a - c).abs() <= 1e-4 * a.max(1e-6), "sensor {s}: MF 4 and MF 1 totals {a} vs {c}");
+        }
+    }
+}
+
+/// No adapter: `--engine gpu` on `annual` fails with a message naming what is missing.
+#[test]
+fn annual_without_an_adapter_is_an_error() {
+    let out = office_without_adapter(|c| {
+        c.args([
+            "annual",
+            "--engine",
+            "gpu",
+            "--weather",
+            "weather/USA_NC_Greensboro.723170_TMY3.epw",
+            "--points",
+            "grid.pts",
+            "--samples",
+            "4",
+            "materials.rad",
+            "office.rad",
+        ])
+    });
+    let err = String::from_utf8_lossy(&out.stderr);
+    println!("annual --engine gpu without an adapter: {err}");
+    assert!(!out.status.success());
+    assert!(err.contains("no GPU adapter"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// `auto` never picks a CPU adapter: where only lavapipe exists the coefficients are the CPU
+/// engine's exactly.
+#[test]
+fn daylight_coefficients_auto_without_a_hardware_gpu_is_the_cpu_engine() {
+    use solstice::annual::coefficients::{DcOptions, daylight_coefficients};
+    if Gpu::open(AdapterChoice::Hardware).is_ok() {
+        println!("dc auto: a hardware GPU exists; nothing to check here");
+        return;
+    }
+    let (prep, all) = office("overcast");
+    let sensors = &all[..2];
+    let o = DcOptions { samples: 16, ..DcOptions::default() };
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let cpu = daylight_coefficients(&prep, sensors, &o, &mut |_| {}, &cancel).unwrap();
+    let auto =
+        daylight_coefficients(&prep, sensors, &DcOptions { engine: Engine::Auto, ..o }, &mut |_| {}, &cancel).unwrap();
+    assert_eq!(cpu, auto);
+}
+
+/// `annual` with the coefficients on the GPU engine, on the sample office and weather: per
+/// sensor, the mean occupied-hour illuminance equals the CPU engine's within its noise, and the
+/// metrics follow. The GPU runs an independent seed (8) against the CPU's 7; the noise is
+/// measured by a second CPU seed (9): σ_rel² = mean over sensors of ((E₇ − E₉)/Ē)²/2 (pooled,
+/// since one pair per sensor says little alone), and z = (E_gpu − E₇)/(E₇·σ_rel·√2). 16 sensors:
+/// the RMS of z is then √F(16, 16), beyond 2 with probability ≈ 0.4 %; none beyond 4.5. The
+/// direct sun is traced on the CPU with the same seed in all three runs, so ASE hours are equal
+/// exactly; mean DA (percentage points) within 3 of the seed-to-seed difference's scale.
+#[test]
+fn annual_on_gpu_matches_cpu() {
+    use solstice::annual::pipeline::{AnnualOptions, AnnualResult, annual};
+    if gpu_or_skip("gpu annual").is_none() {
+        return;
+    }
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
+    let mut scene = Scene::new();
+    for f in ["materials.rad", "office.rad"] {
+        scene.load(&dir.join(f)).unwrap_or_else(|e| panic!("{f}: {}", e.message));
+    }
+    let prep = PreparedScene::new(&scene);
+    let all = parse_points(&std::fs::read_to_string(dir.join("grid.pts")).unwrap(), "grid.pts").unwrap();
+    let sensors: Vec<_> = all.iter().step_by(10).cloned().collect();
+    let weather = solstice::weather::WeatherData::read(dir.join("weather/USA_NC_Greensboro.723170_TMY3.epw")).unwrap();
+    let run = |engine: Engine, seed: u32| -> (AnnualResult, f64) {
+        let mut o = AnnualOptions { hourly: true, ..AnnualOptions::default() };
+        o.dc.samples = parity_samples(256);
+        o.dc.seed = seed;
+        o.dc.engine = engine;
+        o.sun.seed = 7;
+        let t = Instant::now();
+        let r = annual(&prep, &sensors, &weather, &o, &mut |_, _| {}, &std::sync::atomic::AtomicBool::new(false))
+            .unwrap_or_else(|e| panic!("annual on {engine:?}: {}", e.message));
+        (r, t.elapsed().as_secs_f64())
+    };
+    let (c7, t_cpu) = run(Engine::Cpu, 7);
+    let (c9, _) = run(Engine::Cpu, 9);
+    let (g8, t_gpu) = run(Engine::Gpu, 8);
+    let mean_lux = |r: &AnnualResult| -> Vec<f64> {
+        let h = r.hourly.as_ref().unwrap();
+        let occupied: Vec<usize> = (0..r.hours).filter(|h| (8..18).contains(&(h % 24))).collect();
+        (0..sensors.len())
+            .map(|i| occupied.iter().map(|&t| f64::from(h.row(i)[t])).sum::<f64>() / occupied.len() as f64)
+            .collect()
+    };
+    let (e7, e9, eg) = (mean_lux(&c7), mean_lux(&c9), mean_lux(&g8));
+    let n = sensors.len() as f64;
+    let rel_var = e7.iter().zip(&e9).map(|(a, b)| ((a - b) / (0.5 * (a + b))).powi(2)).sum::<f64>() / n / 2.0;
+    let sigma = rel_var.sqrt();
+    let z: Vec<f64> = eg.iter().zip(&e7).map(|(g, c)| (g - c) / (c * sigma * 2f64.sqrt())).collect();
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+    let worst = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let da_mean = |r: &AnnualResult| r.metrics.spatial(None).unwrap().da_mean;
+    let (d_gpu, d_seed) = (da_mean(&g8) - da_mean(&c7), da_mean(&c9) - da_mean(&c7));
+    println!(
+        "gpu annual: {} sensors, per-run noise {:.2} % of the mean illuminance, z RMS {rms:.2}, worst {worst:.2}; \
+         mean DA CPU {:.2}, GPU {:.2} (CPU seed 9: {:.2}); CPU {t_cpu:.1} s, GPU {t_gpu:.1} s",
+        sensors.len(),
+        100.0 * sigma,
+        da_mean(&c7),
+        da_mean(&g8),
+        da_mean(&c9)
+    );
+    for (i, ((g, c), zi)) in eg.iter().zip(&e7).zip(&z).enumerate() {
+        println!("gpu annual sensor {i}: CPU {c:.1} lx, GPU {g:.1} lx, z {zi:+.2}");
+    }
+    assert!(rms <= 2.0, "z RMS {rms:.2}");
+    assert!(worst <= 4.5, "a sensor {worst:.2} σ from the CPU engine");
+    assert!(d_gpu.abs() <= 3.0 * d_seed.abs().max(0.5), "mean DA differs by {d_gpu:.2} points (seeds: {d_seed:.2})");
+    let ase = |r: &AnnualResult| r.metrics.sensors.iter().map(|m| m.ase_hours).collect::<Vec<_>>();
+    assert_eq!(ase(&g8), ase(&c7), "ASE hours come from the CPU's direct sun on either engine");
+}

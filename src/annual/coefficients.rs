@@ -49,6 +49,7 @@ use super::skymtx::{PatchBasis, TimeStep};
 use crate::accel::offset_point;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
 use crate::error::{Error, ErrorKind, Result};
+use crate::gpu::{self, AdapterChoice, Engine, Gpu};
 use crate::trace::integrator::{PreparedScene, SkyResponse, TraceSettings, Tracer};
 use crate::trace::rng::{Sampler, hash_combine};
 use crate::trace::sampling::uniform_cone;
@@ -69,11 +70,16 @@ pub struct DcOptions {
     pub seed: u32,
     /// Path-tracing settings, as for sensors (`-ab`, `-lw`, `-lr`, `-st`, portals).
     pub trace: TraceSettings,
+    /// Which engine traces the paths (same seeds, same paths, same estimator on either): `Gpu`
+    /// fails with an error naming what is missing when there is no adapter; `Auto` uses a
+    /// discrete or integrated GPU when there is one and the CPU engine otherwise (and when the
+    /// GPU fails or refuses the scene, [`gpu::auto_falls_back`]).
+    pub engine: Engine,
 }
 
 impl Default for DcOptions {
     fn default() -> Self {
-        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default() }
+        DcOptions { mf: 1, samples: 4096, seed: 1, trace: TraceSettings::default(), engine: Engine::Cpu }
     }
 }
 
@@ -231,12 +237,13 @@ fn by_chunks(
     Ok(())
 }
 
-/// Sensor × patch daylight coefficients (rcontrib `-I+` semantics) by path tracing; see the
-/// module documentation. Memory is O(sensors × patches).
+/// Sensor × patch daylight coefficients (rcontrib `-I+` semantics) by path tracing, on the engine
+/// `opts.engine` names; see the module documentation. Memory is O(sensors × patches).
 ///
 /// Errors: invalid sensors, `mf` outside 1..=32, `samples` 0, `trace.direct_only` (a preview mode
-/// that drops the indirect ray, which here is the only sampling of sky outside the portals), or
-/// `cancel` set (checked between chunks of sensors; [`ErrorKind::Cancelled`]).
+/// that drops the indirect ray, which here is the only sampling of sky outside the portals),
+/// `cancel` set (checked between chunks of sensors; [`ErrorKind::Cancelled`]), or on
+/// [`Engine::Gpu`] no adapter or a GPU failure ([`ErrorKind::Gpu`]).
 pub fn daylight_coefficients(
     scene: &PreparedScene,
     sensors: &[Sensor],
@@ -244,6 +251,52 @@ pub fn daylight_coefficients(
     progress: &mut dyn FnMut(f64),
     cancel: &AtomicBool,
 ) -> Result<DaylightCoefficients> {
+    check_dc_options(sensors, opts)?;
+    match opts.engine {
+        Engine::Cpu => daylight_coefficients_cpu(scene, sensors, opts, progress, cancel),
+        Engine::Gpu => {
+            daylight_coefficients_on(&*Gpu::open(AdapterChoice::Any)?, scene, sensors, opts, progress, cancel)
+        }
+        Engine::Auto => match Gpu::open(AdapterChoice::Hardware) {
+            Ok(g) => match daylight_coefficients_on(&g, scene, sensors, opts, progress, cancel) {
+                Err(e) if gpu::auto_falls_back(e.kind) => {
+                    daylight_coefficients_cpu(scene, sensors, opts, progress, cancel)
+                }
+                r => r,
+            },
+            Err(_) => daylight_coefficients_cpu(scene, sensors, opts, progress, cancel),
+        },
+    }
+}
+
+/// [`daylight_coefficients`] on the GPU engine, on device `gpu` (whatever `opts.engine` says):
+/// the same paths as the CPU engine's, tallied by `shaders/coefficients.wgsl`.
+pub fn daylight_coefficients_on(
+    gpu: &Gpu,
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    opts: &DcOptions,
+    progress: &mut dyn FnMut(f64),
+    cancel: &AtomicBool,
+) -> Result<DaylightCoefficients> {
+    check_dc_options(sensors, opts)?;
+    let frames = sensor_frames(scene, sensors);
+    let (total, indirect) = gpu::coefficients::daylight_coefficients_on(
+        gpu,
+        scene,
+        &frames,
+        opts.mf,
+        opts.samples,
+        opts.seed,
+        &opts.trace,
+        progress,
+        cancel,
+    )?;
+    let patches = PatchBasis::new(opts.mf)?.count();
+    Ok(DaylightCoefficients { mf: opts.mf, sensors: sensors.len(), patches, samples: opts.samples, total, indirect })
+}
+
+fn check_dc_options(sensors: &[Sensor], opts: &DcOptions) -> Result<()> {
     validate_sensors(sensors)?;
     if !(1..=32).contains(&opts.mf) {
         return Err(Error::invalid(format!(
@@ -260,6 +313,17 @@ pub fn daylight_coefficients(
              which samples the sky outside the window portals)",
         ));
     }
+    Ok(())
+}
+
+/// [`daylight_coefficients`] on the CPU engine (options checked).
+fn daylight_coefficients_cpu(
+    scene: &PreparedScene,
+    sensors: &[Sensor],
+    opts: &DcOptions,
+    progress: &mut dyn FnMut(f64),
+    cancel: &AtomicBool,
+) -> Result<DaylightCoefficients> {
     let basis = PatchBasis::new(opts.mf)?;
     let patches = basis.count();
     let tracer = Tracer::for_uniform_sky(scene, &opts.trace);

@@ -131,13 +131,13 @@ impl PatchBasis {
     }
 
     /// Patches in sky band `row` (0..7·MF; the zenith cap, band 7·MF, has 1).
-    fn band_count(&self, row: usize) -> usize {
+    pub(crate) fn band_count(&self, row: usize) -> usize {
         let mf = self.mf as usize;
         if row >= 7 * mf { 1 } else { mf * TREGENZA_ROWS[row / mf] }
     }
 
     /// Sky patches in the bands below band `row`.
-    fn patches_below(&self, row: usize) -> usize {
+    pub(crate) fn patches_below(&self, row: usize) -> usize {
         let mf = self.mf as usize;
         let group = row.min(7 * mf) / mf;
         let full: usize = TREGENZA_ROWS[..group].iter().sum();

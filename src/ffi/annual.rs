@@ -103,16 +103,26 @@ pub struct SolAnnualOptions {
     pub sda_percent: f64,
     /// Ground reflectance of the sky (default 0.2).
     pub ground_reflectance: f64,
+    /// Which engine traces the daylight coefficients (ABI 1.8): `SOL_ENGINE_CPU` (the default),
+    /// `SOL_ENGINE_GPU` (fails with `SOL_STATUS_GPU_ERROR` naming what is missing when there is
+    /// no GPU adapter) or `SOL_ENGINE_AUTO` (a discrete or integrated GPU if there is one, else
+    /// the CPU engine). Same seeds, same paths on either. The direct sun is traced on the CPU.
+    /// Callers with the 80-byte struct (ABI ≤ 1.7) get the CPU engine.
+    pub engine: u32,
+    /// Must be zero (keeps the struct a multiple of 8 bytes; room for a later field).
+    pub reserved2: u32,
 }
 
+/// The size of the first version of `SolAnnualOptions`, the smallest accepted.
 const ANNUAL_OPTIONS_V1_SIZE: usize = 80;
-const _: () = assert!(std::mem::size_of::<SolAnnualOptions>() == ANNUAL_OPTIONS_V1_SIZE);
+const _: () = assert!(std::mem::size_of::<SolAnnualOptions>() == 88);
+const _: () = assert!(std::mem::offset_of!(SolAnnualOptions, engine) == ANNUAL_OPTIONS_V1_SIZE);
 
 impl Default for SolAnnualOptions {
     fn default() -> Self {
         let d = AnnualOptions::default();
         SolAnnualOptions {
-            size: ANNUAL_OPTIONS_V1_SIZE as u32,
+            size: std::mem::size_of::<SolAnnualOptions>() as u32,
             mf: d.dc.mf,
             samples: d.dc.samples,
             sun_rays: d.sun.rays,
@@ -126,6 +136,8 @@ impl Default for SolAnnualOptions {
             udi_high: d.metrics.udi_high as f64,
             sda_percent: d.metrics.sda_percent,
             ground_reflectance: d.ground_reflectance as f64,
+            engine: d.dc.engine as u32,
+            reserved2: 0,
         }
     }
 }
@@ -170,6 +182,13 @@ impl SolAnnualOptions {
         if self.reserved != 0 {
             return Err(bad("reserved", "must be zero", &self.reserved));
         }
+        if self.reserved2 != 0 {
+            return Err(bad("reserved2", "must be zero", &self.reserved2));
+        }
+        // An older caller's struct was read over zeros (`read_options`): its engine is the CPU.
+        o.dc.engine = crate::gpu::Engine::from_u32(self.engine).ok_or_else(|| {
+            bad("engine", "must be SOL_ENGINE_CPU (0), SOL_ENGINE_GPU (1) or SOL_ENGINE_AUTO (2)", &self.engine)
+        })?;
         Ok(o)
     }
 }
@@ -192,18 +211,12 @@ unsafe fn read_options(f: &str, p: *const SolAnnualOptions) -> Result<AnnualOpti
     if p.is_null() {
         return Ok(AnnualOptions::default());
     }
-    // SAFETY: non-NULL; every version starts with `size`.
-    let size = unsafe { std::ptr::read_unaligned(p.cast::<u32>()) } as usize;
-    if size < ANNUAL_OPTIONS_V1_SIZE {
-        return Err(FfiError::invalid(
-            f,
-            format!(
-                "options->size is {size} but SolAnnualOptions is at least {ANNUAL_OPTIONS_V1_SIZE} bytes (initialise it with sol_annual_options_default)"
-            ),
-        ));
-    }
-    // SAFETY: at least the v1 size is readable.
-    unsafe { std::ptr::read_unaligned(p) }.to_options(f)
+    // SAFETY: non-NULL; the caller's `size` bytes are readable by contract. Fields past them
+    // read as zero (engine: the CPU).
+    let (o, _) = unsafe {
+        super::session::read_versioned(f, "options", p, ANNUAL_OPTIONS_V1_SIZE, "sol_annual_options_default")
+    }?;
+    o.to_options(f)
 }
 
 /// Sensors from `n × 6` doubles (`x y z dx dy dz`), checked.

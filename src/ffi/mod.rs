@@ -42,7 +42,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// Major version of the C ABI: a wrapper built against another major must refuse to load.
 pub const SOL_ABI_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C ABI: additions only (new functions, new trailing struct fields).
-pub const SOL_ABI_VERSION_MINOR: u32 = 7;
+pub const SOL_ABI_VERSION_MINOR: u32 = 8;
 
 static VERSION_STRING: &std::ffi::CStr =
     match std::ffi::CStr::from_bytes_with_nul(concat!("solstice ", env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {

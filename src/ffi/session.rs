@@ -123,7 +123,7 @@ unsafe fn read_sized<T: Copy>(f: &str, arg: &str, p: *const T, min: usize, init:
 ///
 /// # Safety
 /// `p` NULL or valid for reads of its `size` field's bytes.
-unsafe fn read_versioned<T: Copy>(
+pub(crate) unsafe fn read_versioned<T: Copy>(
     f: &str,
     arg: &str,
     p: *const T,

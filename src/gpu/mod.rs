@@ -8,6 +8,7 @@
 //! - [`scene`]: the prepared scene flattened into the buffers the kernels read.
 //! - [`sensors`]: the sensor irradiance kernel's driver.
 //! - [`render`]: the render kernel's driver (passes traced and accumulated on the device).
+//! - [`coefficients`]: the daylight-coefficient kernel's driver (sensor × sky patch tallies).
 //!
 //! Design: a megakernel (one invocation follows one path to its end), chosen for this first
 //! slice because sensors need no per-pixel state, the CPU engine's integrator maps onto it
@@ -17,6 +18,7 @@
 //! wavefront split (pbrt-v4's GPU path) is the candidate for renders and sessions once it can be
 //! measured on a real GPU; the scene buffers and the sampler are shared by both designs.
 
+pub mod coefficients;
 pub mod context;
 pub mod render;
 pub mod scene;

@@ -44,6 +44,8 @@ pub struct Params {
 pub const FLAG_PORTALS: u32 = 1;
 pub const FLAG_DIRECT_ONLY: u32 = 2;
 pub const FLAG_SKY_MIXTURE: u32 = 4;
+/// Daylight coefficients: unit sky, sky terms tallied per patch (`FLAG_SKY_TALLY` in common.wgsl).
+pub const FLAG_SKY_TALLY: u32 = 8;
 
 /// `Instance` in common.wgsl.
 #[repr(C)]

@@ -11,7 +11,9 @@
 //! 5. `materials.wgsl`: material models and sky patterns
 //! 6. `sources.wgsl`: suns, sky, portals, light surfaces
 //! 7. `integrator.wgsl`: the path tracer
-//! 8. the stage: `sensors.wgsl` (bindings 7–9) or `render.wgsl` (bindings 7–12)
+//! 8. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
+//!    `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
+//!    hook for its sky terms (empty but for daylight coefficients).
 //!
 //! `sampler_check.wgsl` (tests) needs only `rng.wgsl`. WGSL declarations are order-independent
 //! within a module, so the order only keeps line numbers in error messages predictable: a
@@ -26,6 +28,7 @@ const SOURCES: &str = include_str!("../../shaders/sources.wgsl");
 const INTEGRATOR: &str = include_str!("../../shaders/integrator.wgsl");
 const SENSORS: &str = include_str!("../../shaders/sensors.wgsl");
 const RENDER: &str = include_str!("../../shaders/render.wgsl");
+const COEFFICIENTS: &str = include_str!("../../shaders/coefficients.wgsl");
 const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
 
 /// A compute stage: its entry point and the files it is made of, in order.
@@ -36,6 +39,8 @@ pub enum Stage {
     /// and [`RENDER_ACCUMULATE`] share one module.
     Render,
     SamplerCheck,
+    /// `coefficients.wgsl`: daylight coefficients (sensor × sky patch).
+    DaylightCoefficients,
 }
 
 /// The render stage's entry points (see `render.wgsl`).
@@ -50,6 +55,7 @@ impl Stage {
             Stage::SensorIrradiance => "sensor_irradiance",
             Stage::Render => RENDER_SAMPLE,
             Stage::SamplerCheck => "sampler_check",
+            Stage::DaylightCoefficients => "daylight_coefficients",
         }
     }
 
@@ -75,6 +81,16 @@ impl Stage {
                 ("sources.wgsl", SOURCES),
                 ("integrator.wgsl", INTEGRATOR),
                 ("render.wgsl", RENDER),
+            ],
+            Stage::DaylightCoefficients => vec![
+                ("common.wgsl", COMMON),
+                ("rng.wgsl", RNG),
+                ("sampling.wgsl", SAMPLING),
+                ("traverse.wgsl", TRAVERSE),
+                ("materials.wgsl", MATERIALS),
+                ("sources.wgsl", SOURCES),
+                ("integrator.wgsl", INTEGRATOR),
+                ("coefficients.wgsl", COEFFICIENTS),
             ],
             Stage::SamplerCheck => vec![("rng.wgsl", RNG), ("sampler_check.wgsl", SAMPLER_CHECK)],
         }

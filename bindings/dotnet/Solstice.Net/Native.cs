@@ -156,6 +156,8 @@ namespace Solstice
         public double udi_high;
         public double sda_percent;
         public double ground_reflectance;
+        public uint engine; // ABI 1.8
+        public uint reserved2;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -185,15 +187,15 @@ namespace Solstice
 
         /// <summary>The struct sizes of solstice.h (ABI 1.7: SolRegionResult and SolGlare grew in
         /// 1.3 from 32 and 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions
-        /// in 1.6 from 64 to 72 and in 1.7 to 80, SolGlare in 1.6 to 144); a mismatch means this
-        /// file is wrong.</summary>
+        /// in 1.6 from 64 to 72 and in 1.7 to 80, SolGlare in 1.6 to 144, SolAnnualOptions in 1.8
+        /// from 80 to 88); a mismatch means this file is wrong.</summary>
         internal static readonly Type[] V1Structs =
         {
             typeof(SolSensorOptions), typeof(SolView), typeof(SolSessionOptions), typeof(SolFrameInfo),
             typeof(SolRegion), typeof(SolRegionResult), typeof(SolGlare), typeof(SolSky),
             typeof(SolAnnualOptions), typeof(SolAnnualMetrics),
         };
-        internal static readonly int[] V1Sizes = { 64, 128, 80, 32, 72, 64, 144, 80, 80, 64 };
+        internal static readonly int[] V1Sizes = { 64, 128, 80, 32, 72, 64, 144, 80, 88, 64 };
 
         // Mono resolves a P/Invoke when it JIT-compiles (or inlines) a method that calls it, and
         // remembers a failure. So the imports are called only through these non-inlined

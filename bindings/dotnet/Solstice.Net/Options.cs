@@ -120,6 +120,10 @@ namespace Solstice
         /// <summary>sDA: a sensor counts with DA at least this, percent (default 50).</summary>
         public double SdaPercent { get { return c.sda_percent; } set { c.sda_percent = value; } }
         public double GroundReflectance { get { return c.ground_reflectance; } set { c.ground_reflectance = value; } }
+        /// <summary>Which engine traces the daylight coefficients (ABI 1.8): Cpu by default; Gpu
+        /// fails when there is no GPU adapter; Auto uses a discrete or integrated GPU if there is
+        /// one, else the CPU. The direct sun is traced on the CPU.</summary>
+        public Engine Engine { get { return (Engine)c.engine; } set { c.engine = (uint)value; } }
 
         internal SolAnnualOptions ToNative() { return c; }
     }

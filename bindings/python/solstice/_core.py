@@ -842,13 +842,17 @@ class Scene(_Handle):
         ground_reflectance: Optional[float] = None,
         hourly: bool = False,
         progress=None,
+        engine: Union[str, int, None] = None,
     ) -> AnnualResult:
         """Climate-based daylight metrics of sensors ``points`` (N×6, ``x y z dx dy dz``) for a
         year of ``weather``: daylight coefficients by path tracing plus the direct sun at each
         hour's true position, streamed into sDA, ASE, DA, cDA and UDI (occupied 8:00–18:00).
         Unset options keep the library's defaults (``sol_annual_options_default``). The scene's
         own sky is not used. ``progress(fraction)`` is called on this thread between chunks of
-        work; if it returns True the run stops with :class:`CancelledError`."""
+        work; if it returns True the run stops with :class:`CancelledError`. ``engine`` traces
+        the daylight coefficients: ``"cpu"`` (the default), ``"gpu"`` (fails with
+        :class:`GpuError` when there is no GPU adapter) or ``"auto"`` (a discrete or integrated
+        GPU if there is one, else the CPU), or a ``SOL_ENGINE_*`` number; same seeds on either."""
         h = self._h("annual")
         rays = _Doubles(points, 6, "points")
         o = SolAnnualOptions()
@@ -866,6 +870,7 @@ class Scene(_Handle):
                 ("ase_hours", ase_hours, _u32),
                 ("sda_percent", sda_percent, _f64),
                 ("ground_reflectance", ground_reflectance, _f64),
+                ("engine", engine, lambda v, what: _enum(v, _ffi.ENGINES, what)),
             ),
         )
         if udi is not None:

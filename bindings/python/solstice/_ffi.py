@@ -360,6 +360,8 @@ class SolAnnualOptions(Structure):
         ("udi_high", c_double),
         ("sda_percent", c_double),
         ("ground_reflectance", c_double),
+        ("engine", c_uint32),  # ABI 1.8
+        ("reserved2", c_uint32),
     ]
 
 
@@ -382,7 +384,8 @@ SolProgressFn = ctypes.CFUNCTYPE(None, c_double, c_void_p)
 
 # The struct sizes of the header (ABI 1.7: SolRegionResult and SolGlare grew in 1.3 from 32 and
 # 96 bytes, SolSensorOptions in 1.4-1.5 from 48 to 64, SolSessionOptions in 1.6 from 64 to 72 and
-# in 1.7 to 80, SolGlare in 1.6 to 144); a mismatch means this file and solstice.h disagree.
+# in 1.7 to 80, SolGlare in 1.6 to 144, SolAnnualOptions in 1.8 from 80 to 88); a mismatch means
+# this file and solstice.h disagree.
 for _s, _n in (
     (SolSensorOptions, 64),
     (SolCacheOptions, 56),
@@ -394,7 +397,7 @@ for _s, _n in (
     (SolRegionResult, 64),
     (SolGlare, 144),
     (SolSky, 80),
-    (SolAnnualOptions, 80),
+    (SolAnnualOptions, 88),
     (SolAnnualMetrics, 64),
 ):
     assert ctypes.sizeof(_s) == _n, f"{_s.__name__} is {ctypes.sizeof(_s)} bytes, expected {_n}"

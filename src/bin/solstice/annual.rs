@@ -35,6 +35,7 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
                 "--weather" => weather = Some(PathBuf::from(o.value(a)?)),
                 "--out" => out = PathBuf::from(o.value(a)?),
                 "--hourly" => opts.hourly = true,
+                "--engine" => opts.dc.engine = solstice::gpu::Engine::parse(o.value(a)?).map_err(|e| e.at(a))?,
                 "--samples" | "-ad" => opts.dc.samples = o.number(a, "a sample count")?,
                 "-m" | "--mf" => opts.dc.mf = o.number(a, "a Reinhart subdivision (1 = 145 patches)")?,
                 "--sun-rays" => opts.sun.rays = o.number(a, "a ray count")?,
@@ -133,6 +134,7 @@ pub fn cmd_annual(args: &[String]) -> Result<()> {
     json["settings"] = serde_json::json!({
         "mf": opts.dc.mf, "samples_per_sensor": opts.dc.samples, "sun_rays": opts.sun.rays,
         "seed": opts.dc.seed, "ground_reflectance": opts.ground_reflectance,
+        "engine": format!("{:?}", opts.dc.engine).to_lowercase(),
     });
     if let (Some(g), Some(views)) = (&result.glare, &opts.glare) {
         let positions = g.positions();

@@ -81,7 +81,8 @@ USAGE:
       cda_mean...), DIR/sensors.csv (per sensor: da, cda, ase_hours, udi bins) and with --hourly
       DIR/illuminance.mtx (sensors x hours, lux, RADIANCE matrix); daylight coefficients by path
       tracing (--samples N per sensor, -m MF patches) plus the sun at its true position each hour
-      (--sun-rays N); --occupancy CSV, --da LUX, --ase LUX, --ase-hours N, --udi LOW HIGH, -g RHO
+      (--sun-rays N); --occupancy CSV, --da LUX, --ase LUX, --ase-hours N, --udi LOW HIGH, -g RHO;
+      --engine cpu|gpu|auto traces the coefficients (as for sensors; the direct sun stays on the CPU)
   solstice demo [--samples DIR]     the bundled sample office: sensor illuminance under a clear and
       an overcast sky, then the glare view rendered progressively (DGP every second) into target/demo
   solstice bench trace MESH.obj [--rays N] [--seed N]   closest-hit throughput on random rays
