@@ -973,12 +973,12 @@ fn daylight_coefficients_auto_without_a_hardware_gpu_is_the_cpu_engine() {
 
 /// `annual` with the coefficients on the GPU engine, on the sample office and weather: per
 /// sensor, the mean occupied-hour illuminance equals the CPU engine's within its noise, and the
-/// metrics follow. The GPU runs an independent seed (8) against the CPU's 7; the noise is
-/// measured by a second CPU seed (9): σ_rel² = mean over sensors of ((E₇ − E₉)/Ē)²/2 (pooled,
-/// since one pair per sensor says little alone), and z = (E_gpu − E₇)/(E₇·σ_rel·√2). 16 sensors:
-/// the RMS of z is then √F(16, 16), beyond 2 with probability ≈ 0.4 %; none beyond 4.5. The
-/// direct sun is traced on the CPU with the same seed in all three runs, so ASE hours are equal
-/// exactly; mean DA (percentage points) within 3 of the seed-to-seed difference's scale.
+/// metrics follow. The noise is measured: the CPU engine runs K = 12 seeds (a run is well under
+/// a second), the GPU an independent one; per sensor z = (E_gpu − mean)/(sd·√(1 + 1/K)), a
+/// Student t with 11 degrees of freedom: |z| > 5 has probability 0.04 % per sensor (0.6 % for
+/// the 16), and the RMS of z (expected 1.1) beyond 1.8 is as rare. The same for the grid's mean
+/// DA, within 4.5 (0.1 %). The direct sun is traced on the CPU with one seed in every run, so
+/// ASE hours are equal exactly.
 #[test]
 fn annual_on_gpu_matches_cpu() {
     use solstice::annual::pipeline::{AnnualOptions, AnnualResult, annual};
@@ -1005,9 +1005,10 @@ fn annual_on_gpu_matches_cpu() {
             .unwrap_or_else(|e| panic!("annual on {engine:?}: {}", e.message));
         (r, t.elapsed().as_secs_f64())
     };
-    let (c7, t_cpu) = run(Engine::Cpu, 7);
-    let (c9, _) = run(Engine::Cpu, 9);
-    let (g8, t_gpu) = run(Engine::Gpu, 8);
+    const K: u32 = 12;
+    let cpu: Vec<AnnualResult> = (0..K).map(|k| run(Engine::Cpu, 100 + k).0).collect();
+    let t_cpu = run(Engine::Cpu, 7).1;
+    let (g, t_gpu) = run(Engine::Gpu, 8);
     let mean_lux = |r: &AnnualResult| -> Vec<f64> {
         let h = r.hourly.as_ref().unwrap();
         let occupied: Vec<usize> = (0..r.hours).filter(|h| (8..18).contains(&(h % 24))).collect();
@@ -1015,30 +1016,35 @@ fn annual_on_gpu_matches_cpu() {
             .map(|i| occupied.iter().map(|&t| f64::from(h.row(i)[t])).sum::<f64>() / occupied.len() as f64)
             .collect()
     };
-    let (e7, e9, eg) = (mean_lux(&c7), mean_lux(&c9), mean_lux(&g8));
+    // Mean and sample standard deviation over the CPU seeds.
+    let spread = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt())
+    };
+    let inflate = (1.0 + 1.0 / f64::from(K)).sqrt();
+    let cpu_lux: Vec<Vec<f64>> = cpu.iter().map(mean_lux).collect();
+    let eg = mean_lux(&g);
+    let mut z = Vec::new();
+    for (i, e) in eg.iter().enumerate() {
+        let (m, sd) = spread(&cpu_lux.iter().map(|r| r[i]).collect::<Vec<_>>());
+        z.push((e - m) / (sd * inflate).max(1e-9));
+        println!("gpu annual sensor {i}: CPU {m:.1} ± {sd:.1} lx (sd over {K} seeds), GPU {e:.1} lx, z {:+.2}", z[i]);
+    }
     let n = sensors.len() as f64;
-    let rel_var = e7.iter().zip(&e9).map(|(a, b)| ((a - b) / (0.5 * (a + b))).powi(2)).sum::<f64>() / n / 2.0;
-    let sigma = rel_var.sqrt();
-    let z: Vec<f64> = eg.iter().zip(&e7).map(|(g, c)| (g - c) / (c * sigma * 2f64.sqrt())).collect();
     let rms = (z.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
     let worst = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let da_mean = |r: &AnnualResult| r.metrics.spatial(None).unwrap().da_mean;
-    let (d_gpu, d_seed) = (da_mean(&g8) - da_mean(&c7), da_mean(&c9) - da_mean(&c7));
+    let (da_m, da_sd) = spread(&cpu.iter().map(da_mean).collect::<Vec<_>>());
+    let z_da = (da_mean(&g) - da_m) / (da_sd * inflate).max(1e-9);
     println!(
-        "gpu annual: {} sensors, per-run noise {:.2} % of the mean illuminance, z RMS {rms:.2}, worst {worst:.2}; \
-         mean DA CPU {:.2}, GPU {:.2} (CPU seed 9: {:.2}); CPU {t_cpu:.1} s, GPU {t_gpu:.1} s",
+        "gpu annual: {} sensors, z RMS {rms:.2}, worst {worst:.2}; mean DA CPU {da_m:.2} ± {da_sd:.2}, GPU {:.2} \
+         (z {z_da:+.2}); one run: CPU {t_cpu:.1} s, GPU {t_gpu:.1} s",
         sensors.len(),
-        100.0 * sigma,
-        da_mean(&c7),
-        da_mean(&g8),
-        da_mean(&c9)
+        da_mean(&g),
     );
-    for (i, ((g, c), zi)) in eg.iter().zip(&e7).zip(&z).enumerate() {
-        println!("gpu annual sensor {i}: CPU {c:.1} lx, GPU {g:.1} lx, z {zi:+.2}");
-    }
-    assert!(rms <= 2.0, "z RMS {rms:.2}");
-    assert!(worst <= 4.5, "a sensor {worst:.2} σ from the CPU engine");
-    assert!(d_gpu.abs() <= 3.0 * d_seed.abs().max(0.5), "mean DA differs by {d_gpu:.2} points (seeds: {d_seed:.2})");
+    assert!(rms <= 1.8, "z RMS {rms:.2}");
+    assert!(worst <= 5.0, "a sensor {worst:.2} σ from the CPU engine");
+    assert!(z_da.abs() <= 4.5, "mean DA z {z_da:+.2}");
     let ase = |r: &AnnualResult| r.metrics.sensors.iter().map(|m| m.ase_hours).collect::<Vec<_>>();
-    assert_eq!(ase(&g8), ase(&c7), "ASE hours come from the CPU's direct sun on either engine");
+    assert_eq!(ase(&g), ase(&cpu[0]), "ASE hours come from the CPU's direct sun on either engine");
 }

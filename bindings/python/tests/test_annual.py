@@ -106,3 +106,15 @@ def test_bad_arguments(office, weather):
     w.close()
     with pytest.raises(solstice.ClosedError):
         office.annual(grid()[:4], w)
+
+
+def test_engine(office, weather):
+    """``engine`` reaches SolAnnualOptions (ABI 1.8): the CPU engine by name is the default's
+    year exactly; unknown names and numbers are refused naming the field."""
+    a = office.annual(grid()[:4], weather, samples=32, seed=5)
+    b = office.annual(grid()[:4], weather, samples=32, seed=5, engine="cpu")
+    assert a.sda == b.sda and list(a.da) == list(b.da)
+    with pytest.raises(solstice.InvalidArgumentError, match="engine is 'cuda'"):
+        office.annual(grid()[:4], weather, samples=32, engine="cuda")
+    with pytest.raises(solstice.InvalidArgumentError, match="options->engine is 7"):
+        office.annual(grid()[:4], weather, samples=32, engine=7)
