@@ -12,8 +12,10 @@ command wall and CPU time, median of --repeats runs; a cache's time includes bui
 
     python3 bench/cache_bench.py [--case clear|overcast|blinds_clear] [--repeats 3]
         [--targets 0.05,0.03,0.02] [--fixed 250,500,1000,2000] [--methods pt,dynamic,fixed]
-        [--json OUT.json]
+        [--rtrace "SETTINGS;SETTINGS..."] [--json OUT.json]
 
+--methods takes pt, dynamic, fixed and rtrace (RADIANCE's rtrace -I with its own irradiance cache at
+each --rtrace setting; RADIANCE on PATH and RAYPATH set).
 --fixed: records per level of the fixed-size cache (`--fixed-records`), run at the last target.
 """
 import argparse
@@ -66,6 +68,19 @@ def run(args, points, case):
     return (time.monotonic() - t, cpu), [(float(r[0]), float(r[1])) for r in rows], out.stderr
 
 
+def run_rtrace(settings, points, octree):
+    """(wall s, CPU s), [(lux, 0)] of one `rtrace -I` run with its own irradiance cache (RADIANCE
+    on PATH and RAYPATH set); no standard error: a cache's error is not a sampling one."""
+    cmd = (f"rtrace -h -I -n 2 {settings} {octree} < {points} "
+           f"| rcalc -e '$1=179*(.265*$1+.670*$2+.065*$3)'")
+    t = time.monotonic()
+    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = subprocess.run(cmd, shell=True, capture_output=True, text=True, check=True)
+    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
+    return (time.monotonic() - t, cpu), [(float(x), 0.0) for x in out.stdout.split()], out.stderr
+
+
 def errors(values, ref):
     """Bias %, RMS %, worst sensor % beyond 2 combined SE (sensors above 50 lx)."""
     rel, worst = [], 0.0
@@ -85,6 +100,8 @@ def main():
     ap.add_argument("--targets", default="0.05,0.03,0.02")
     ap.add_argument("--fixed", default="250,500,1000,2000")
     ap.add_argument("--methods", default="pt,dynamic,fixed")
+    ap.add_argument("--rtrace", default="-ab 5 -ad 2048 -as 512 -aa 0.1 -ar 256 -lw 1e-4",
+                    help="rtrace settings, ';'-separated (method rtrace)")
     ap.add_argument("--json")
     ap.add_argument("--timing-grid", default="1066", choices=["1066", "160"],
                     help="160: time the error run on the 160 referenced sensors itself (one run)")
@@ -104,16 +121,26 @@ def main():
     if "fixed" in methods:
         settings += [("fixed cache", ["--cache", "auto", "--fixed-records", k, "--target-error", targets[-1]])
                      for k in o.fixed.split(",")]
+    if "rtrace" in methods:
+        settings += [("rtrace", r.strip()) for r in o.rtrace.split(";")]
+        octree = os.path.join(tmp, "scene.oct")
+        with open(octree, "wb") as f:
+            subprocess.run(["oconv", "-f", *scene_files(o.case)], stdout=f, check=True, cwd=OFFICE)
     rows = []
     print(f"| method | settings | wall s ({o.timing_grid} sensors) | CPU s | bias % (160) | RMS % (160) | worst % | load |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
     for name, args in settings:
-        t_small, vals, err = run(args, small, o.case)
+        if name == "rtrace":
+            one = lambda pts, a=args: run_rtrace(a, pts, octree)  # noqa: E731
+            args = args.split()
+        else:
+            one = lambda pts, a=args: run(a, pts, o.case)  # noqa: E731
+        t_small, vals, err = one(small)
         bias, rms, worst = errors(vals, ref)
         if o.timing_grid == "160":
-            times = [t_small] + [run(args, small, o.case)[0] for _ in range(o.repeats - 1)]
+            times = [t_small] + [one(small)[0] for _ in range(o.repeats - 1)]
         else:
-            times = [run(args, big, o.case)[0] for _ in range(o.repeats)]
+            times = [one(big)[0] for _ in range(o.repeats)]
         wall = statistics.median(t[0] for t in times)
         cpu = statistics.median(t[1] for t in times)
         load = os.getloadavg()[0]

@@ -222,6 +222,7 @@ namespace Solstice
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_layer_set_visible(SceneHandle scene, uint layer, byte visible) { return Imports.sol_layer_set_visible(scene, layer, visible); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_scene_version(SceneHandle scene, out ulong version) { return Imports.sol_scene_version(scene, out version); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_sensor_options_default(ref SolSensorOptions o) { Imports.sol_sensor_options_default(ref o); }
+        [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_sensor_options_init(ref SolSensorOptions o, UIntPtr size) { return Imports.sol_sensor_options_init(ref o, size); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_sensors_compute(SceneHandle scene, double[] rays, UIntPtr nSensors, ref SolSensorOptions options, double[] luxOut, double[] stdErrorOut) { return Imports.sol_sensors_compute(scene, rays, nSensors, ref options, luxOut, stdErrorOut); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_rays_luminance(SceneHandle scene, double[] rays, UIntPtr nRays, ref SolSensorOptions options, double[] cdOut, double[] stdErrorOut) { return Imports.sol_rays_luminance(scene, rays, nRays, ref options, cdOut, stdErrorOut); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_weather_load(byte[] path, out WeatherHandle weather) { return Imports.sol_weather_load(path, out weather); }
@@ -238,6 +239,7 @@ namespace Solstice
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_view_default(ref SolView v) { Imports.sol_view_default(ref v); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_view_parse(byte[] options, ref SolView v) { return Imports.sol_view_parse(options, ref v); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_session_options_default(ref SolSessionOptions o) { Imports.sol_session_options_default(ref o); }
+        [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_session_options_init(ref SolSessionOptions o, UIntPtr size) { return Imports.sol_session_options_init(ref o, size); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_session_new(SceneHandle scene, ref SolView view, ref SolSessionOptions options, out SessionHandle session) { return Imports.sol_session_new(scene, ref view, ref options, out session); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static void sol_session_free(IntPtr session) { Imports.sol_session_free(session); }
         [MethodImpl(MethodImplOptions.NoInlining)] internal static int sol_session_set_view(SessionHandle s, ref SolView view) { return Imports.sol_session_set_view(s, ref view); }
@@ -276,6 +278,7 @@ namespace Solstice
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_layer_set_visible(SceneHandle scene, uint layer, byte visible);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_scene_version(SceneHandle scene, out ulong version);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_sensor_options_default(ref SolSensorOptions o);
+            [DllImport(Lib, CallingConvention = C)] internal static extern int sol_sensor_options_init(ref SolSensorOptions o, UIntPtr size);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_sensors_compute(SceneHandle scene, double[] rays, UIntPtr nSensors, ref SolSensorOptions options, double[] luxOut, double[] stdErrorOut);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_rays_luminance(SceneHandle scene, double[] rays, UIntPtr nRays, ref SolSensorOptions options, double[] cdOut, double[] stdErrorOut);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_weather_load(byte[] path, out WeatherHandle weather);
@@ -292,6 +295,7 @@ namespace Solstice
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_view_default(ref SolView v);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_view_parse(byte[] options, ref SolView v);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_session_options_default(ref SolSessionOptions o);
+            [DllImport(Lib, CallingConvention = C)] internal static extern int sol_session_options_init(ref SolSessionOptions o, UIntPtr size);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_session_new(SceneHandle scene, ref SolView view, ref SolSessionOptions options, out SessionHandle session);
             [DllImport(Lib, CallingConvention = C)] internal static extern void sol_session_free(IntPtr session);
             [DllImport(Lib, CallingConvention = C)] internal static extern int sol_session_set_view(SessionHandle s, ref SolView view);

@@ -1,10 +1,13 @@
-// Options classes: each starts from the library's sol_*_default values (size included), so fields
-// this wrapper does not set keep the library's defaults, also those of a newer library.
+// Options classes: each starts from the library's defaults (size included), so fields this wrapper
+// does not set keep the library's defaults, also those of a newer library. Sensor and session
+// options come from sol_*_options_init(out, size) (ABI >= 1.7), which writes only this wrapper's
+// struct: sol_*_options_default writes the library's whole struct, larger in a newer library.
 using System;
+using System.Runtime.InteropServices;
 
 namespace Solstice
 {
-    /// <summary>Options of Scene.Sensors (sol_sensor_options_default, then your changes).</summary>
+    /// <summary>Options of Scene.Sensors (sol_sensor_options_init, then your changes).</summary>
     public sealed class SensorOptions
     {
         /// <summary>Value of the bounce limits meaning "no limit" (Russian roulette ends paths).</summary>
@@ -14,7 +17,14 @@ namespace Solstice
         public SensorOptions()
         {
             Library.Ensure();
-            Native.sol_sensor_options_default(ref c);
+            try
+            {
+                Errors.Check(Native.sol_sensor_options_init(ref c, (UIntPtr)Marshal.SizeOf(typeof(SolSensorOptions))));
+            }
+            catch (EntryPointNotFoundException)
+            {
+                Native.sol_sensor_options_default(ref c); // a library older than 1.7: its struct is smaller
+            }
         }
 
         /// <summary>Seed of the random sequence: the same seed gives the same result on any thread count.</summary>
@@ -46,7 +56,7 @@ namespace Solstice
     /// <summary>SOL_METRIC_*: the metric whose standard error ends a session's refinement.</summary>
     public enum StopMetric : uint { None = 0, Dgp = 1, Ev = 2, Ugr = 3 }
 
-    /// <summary>Options of a Session (sol_session_options_default: 512×512, seed 1, unlimited
+    /// <summary>Options of a Session (sol_session_options_init: 512×512, seed 1, unlimited
     /// bounces, no frame limit, no stop rule, false colour 10-10,000 cd/m² log).</summary>
     public sealed class SessionOptions
     {
@@ -55,7 +65,14 @@ namespace Solstice
         public SessionOptions()
         {
             Library.Ensure();
-            Native.sol_session_options_default(ref c);
+            try
+            {
+                Errors.Check(Native.sol_session_options_init(ref c, (UIntPtr)Marshal.SizeOf(typeof(SolSessionOptions))));
+            }
+            catch (EntryPointNotFoundException)
+            {
+                Native.sol_session_options_default(ref c); // a library older than 1.7: its struct is smaller
+            }
         }
 
         /// <summary>Requested picture size; refitted to square pixels (read Session.Width/Height).</summary>

@@ -701,7 +701,7 @@ class Scene(_Handle):
     ):
         """Illuminance at sensors: ``points`` N×6 (``x y z dx dy dz``). Returns
         ``Sensors(lux, std_error)``, two length-N arrays. Unset options keep the library's
-        defaults (``sol_sensor_options_default``). ``engine``: ``SOL_ENGINE_CPU`` (0),
+        defaults (``sol_sensor_options_init``). ``engine``: ``SOL_ENGINE_CPU`` (0),
         ``SOL_ENGINE_GPU`` (1) or ``SOL_ENGINE_AUTO`` (2). With ``cache`` (:meth:`build_cache`,
         :meth:`Cache.load`) the indirect light is read from it and the result is
         ``CachedSensors(lux, std_error, cache_bias, cache_bias_std_error)``, the bias measured
@@ -753,7 +753,8 @@ class Scene(_Handle):
     def _sensor_options(options: dict) -> SolSensorOptions:
         """The library's default SolSensorOptions with the given (not None) options set."""
         o = SolSensorOptions()
-        lib().sol_sensor_options_default(byref(o))
+        # _init writes only this wrapper's struct (a newer library's is larger; ABI >= 1.7).
+        check(lib().sol_sensor_options_init(byref(o), ctypes.sizeof(o)))
         kinds = dict(
             seed=_u32, target_error=_f64, absolute_error_lux=_f64, time_budget_s=_f64,
             max_diffuse_bounces=_u32, min_samples=_u32, max_samples=_u32, use_portals=_u8, engine=_u32,
@@ -914,7 +915,7 @@ class Session(_Handle):
     """A progressive render of ``view`` in ``scene``, stepped with :meth:`step` or run in the
     background with :meth:`start`/:meth:`stop`. It keeps a reference to its :class:`Scene`.
 
-    Options left as None keep the library's defaults (``sol_session_options_default``): 512×512,
+    Options left as None keep the library's defaults (``sol_session_options_init``): 512×512,
     seed 1, unlimited bounces, no frame limit, no stop rule, false colour 10–10,000 cd/m² log.
     ``stop_metric`` is ``"none"``, ``"dgp"``, ``"ev"`` or ``"ugr"`` (or its integer).
     ``render_paths=True`` traces paths as ``solstice render`` does, so that the image after
@@ -960,7 +961,7 @@ class Session(_Handle):
         self._region_names: list[str] = []
         v = _as_view(view)._to_c()
         o = SolSessionOptions()
-        lib().sol_session_options_default(byref(o))
+        check(lib().sol_session_options_init(byref(o), ctypes.sizeof(o)))
         _set_options(
             o,
             (

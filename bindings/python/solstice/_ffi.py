@@ -431,6 +431,7 @@ _PROTOTYPES = {
     "sol_layer_set_visible": (c_int32, [c_void_p, c_uint32, c_uint8]),
     "sol_scene_version": (c_int32, [c_void_p, POINTER(c_uint64)]),
     "sol_sensor_options_default": (None, [POINTER(SolSensorOptions)]),
+    "sol_sensor_options_init": (c_int32, [POINTER(SolSensorOptions), c_size_t]),
     "sol_sensors_compute": (
         c_int32,
         [c_void_p, _PD, c_size_t, POINTER(SolSensorOptions), _PD, _PD],
@@ -467,6 +468,7 @@ _PROTOTYPES = {
     "sol_view_default": (None, [POINTER(SolView)]),
     "sol_view_parse": (c_int32, [c_char_p, POINTER(SolView)]),
     "sol_session_options_default": (None, [POINTER(SolSessionOptions)]),
+    "sol_session_options_init": (c_int32, [POINTER(SolSessionOptions), c_size_t]),
     "sol_session_new": (
         c_int32,
         [c_void_p, POINTER(SolView), POINTER(SolSessionOptions), POINTER(c_void_p)],
