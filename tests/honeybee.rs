@@ -125,6 +125,48 @@ fn sensors_through_the_folder_equal_the_files_one_by_one() {
     assert_eq!(parent, via_folder);
 }
 
+/// `--state EastPane=1` puts the dynamic aperture group's state 1 (its dark glass) in the scene
+/// instead of its black file: the folder's files one by one with that swap give the same numbers,
+/// bit for bit; the state's identifier gives the same; its clear state 0 lets in more light than
+/// the dark one, which lets in more than black; unknown states and groups are errors naming what
+/// exists.
+#[test]
+fn dynamic_group_in_a_chosen_state() {
+    let dir = data();
+    let solstice = |args: &[&str]| solstice_in(&dir, args);
+    let common = ["--seed", "7", "--target-error", "0.05", "--threads", "2", "sky_clear.rad"];
+    let folder = |state: &[&str]| {
+        solstice(&[&["sensors", "--honeybee", "model", "--grid", "Office"][..], state, &common].concat())
+    };
+    let dark = folder(&["--state", "EastPane=1"]);
+    assert_eq!(folder(&["--state", "EastPane=1_EastPane"]), dark);
+    let files: Vec<String> = folder_files()
+        .into_iter()
+        .map(|f| {
+            if f.ends_with("EastPane..black.rad") { "model/aperture_group/EastPane..default..1.rad".into() } else { f }
+        })
+        .collect();
+    assert!(files.iter().any(|f| f.ends_with("default..1.rad")), "{files:?}");
+    let mut args: Vec<&str> = vec!["sensors", "--points", "model/grid/Office.pts"];
+    args.extend(files.iter().map(String::as_str));
+    assert_eq!(solstice(&[&args[..], &common].concat()), dark);
+    // Mean lux (24 sensors at 5 %: about 1 % noise): measured black 3166, dark 4041, clear 6829.
+    let mean = |t: &str| t.lines().map(|l| l.parse::<f64>().unwrap()).sum::<f64>() / 24.0;
+    let (black, dark, clear) = (mean(&folder(&[])), mean(&dark), mean(&folder(&["--state", "EastPane=0"])));
+    assert!(clear > 1.3 * dark && dark > 1.1 * black, "black {black:.0}, dark {dark:.0}, clear {clear:.0} lx");
+
+    let m = model().display().to_string();
+    let sky = data().join("sky_clear.rad").display().to_string();
+    let msg = failure(&["sensors", "--honeybee", &m, "--grid", "Office", "--state", "EastPane=2", &sky]);
+    assert!(msg.contains("--state EastPane=2") && msg.contains("the states 0 (0_EastPane), 1 (1_EastPane)"), "{msg}");
+    let msg = failure(&["sensors", "--honeybee", &m, "--grid", "Office", "--state", "West=0", &sky]);
+    assert!(msg.contains("no dynamic group 'West'") && msg.contains("its groups: EastPane"), "{msg}");
+    let msg = failure(&["sensors", "--honeybee", &m, "--grid", "Office", "--state", "EastPane", &sky]);
+    assert!(msg.contains("--state expects GROUP=STATE"), "{msg}");
+    let msg = failure(&["sensors", "--grid", "Office", "--state", "EastPane=1", &sky]);
+    assert!(msg.contains("--honeybee DIR"), "{msg}");
+}
+
 /// `annual --honeybee model --grid Office` against `--points` with the same files: the same
 /// metrics and sensors.csv.
 #[test]

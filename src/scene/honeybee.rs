@@ -9,8 +9,10 @@
 //!    (`*.rad`); the blacked-out variants (`*.blk`) are for direct-sun studies and not used;
 //! 2. `aperture/`: the static apertures, paired the same way, with their normal materials;
 //! 3. `aperture_group/states.json`: each dynamic aperture group's *black* file (Honeybee
-//!    computes the groups' states separately and adds them, so its static scene has them black);
-//! 4. `scene_dynamic/states.json`: each dynamic shade group's first state (`default` file);
+//!    computes the groups' states separately and adds them, so its static scene has them black),
+//!    or the `default` file of a state chosen with [`HoneybeeFolder::open_in_states`];
+//! 4. `scene_dynamic/states.json`: each dynamic shade group's first state (`default` file), or a
+//!    chosen one;
 //! 5. `ies/`: the luminaires' `.rad` files.
 //!
 //! Folder names and file patterns come from the folder's own `folder.cfg` (written by Honeybee
@@ -65,6 +67,14 @@ impl HoneybeeFolder {
     /// Read the model folder `dir`: the folder holding `folder.cfg`, or the folder that
     /// `model-to-rad-folder --folder` was given (holding `model/folder.cfg`).
     pub fn open(dir: &Path) -> Result<HoneybeeFolder> {
+        HoneybeeFolder::open_in_states(dir, &[])
+    }
+
+    /// [`open`](Self::open) with dynamic groups in chosen states: each (group, state) puts that
+    /// group's state (its index in `states.json`, from 0, or its identifier) in the scene: an
+    /// aperture group's `default` file instead of its black one, a shade group's instead of its
+    /// first state's. The `--state GROUP=STATE` of the command line.
+    pub fn open_in_states(dir: &Path, states: &[(String, String)]) -> Result<HoneybeeFolder> {
         if !dir.is_dir() {
             return Err(Error::io(format!("{}: no such Honeybee model folder", dir.display())));
         }
@@ -91,8 +101,20 @@ impl HoneybeeFolder {
             let files = folder.paired_files(&config, section)?;
             folder.scene_files.extend(files);
         }
-        folder.aperture_groups_black(&config)?;
-        folder.dynamic_shades_first_state(&config)?;
+        let mut groups = Vec::new();
+        folder.aperture_groups(&config, states, &mut groups)?;
+        folder.dynamic_shades(&config, states, &mut groups)?;
+        if let Some((g, _)) = states.iter().find(|(g, _)| !groups.contains(g)) {
+            return Err(Error::invalid(format!(
+                "--state {g}=…: no dynamic group '{g}' in Honeybee folder {} ({})",
+                folder.root.display(),
+                if groups.is_empty() {
+                    "it has none".to_string()
+                } else {
+                    format!("its groups: {}", groups.join(", "))
+                }
+            )));
+        }
         let ies_dir = root.join(config.get("IES", "path")?);
         let ies = config.pattern("IES", "rad_pattern")?;
         folder.scene_files.extend(matching_files(&ies_dir, &ies)?);
@@ -179,29 +201,56 @@ impl HoneybeeFolder {
         Ok(out)
     }
 
-    /// Each exterior dynamic aperture group's black file (`states[0].black`).
-    fn aperture_groups_black(&mut self, config: &FolderConfig) -> Result<()> {
+    /// Each exterior dynamic aperture group's black file (`states[0].black`), or the `default`
+    /// file of the state `chosen` names for it. The groups' names go into `groups`.
+    fn aperture_groups(
+        &mut self,
+        config: &FolderConfig,
+        chosen: &[(String, String)],
+        groups: &mut Vec<String>,
+    ) -> Result<()> {
         let dir = self.root.join(config.get("APERTURE-GROUP", "path")?);
         let states = dir.join(config.get("APERTURE-GROUP", "states")?);
-        for (group, first) in read_states(&states)? {
-            let black = state_file(&states, &group, &first, "black")?;
-            self.notes.push(format!(
-                "aperture group '{group}' ({}) is black, as in honeybee-radiance's octree from-folder: \
-                 Honeybee simulates its states separately",
-                states.display()
-            ));
-            self.scene_files.push(dir.join(black));
+        for (group, list) in read_states(&states)? {
+            let file = match chosen.iter().find(|(g, _)| *g == group) {
+                Some((_, want)) => {
+                    let (which, state) = pick_state(&states, &group, &list, want)?;
+                    self.notes.push(format!("aperture group '{group}' is in its {which} (--state)"));
+                    state_file(&states, &group, state, &which, "default")?
+                }
+                None => {
+                    self.notes.push(format!(
+                        "aperture group '{group}' ({}) is black, as in honeybee-radiance's octree from-folder: \
+                         Honeybee simulates its states separately (--state {group}=N puts state N in)",
+                        states.display()
+                    ));
+                    state_file(&states, &group, &list[0], "first state", "black")?
+                }
+            };
+            self.scene_files.push(dir.join(file));
+            groups.push(group);
         }
         Ok(())
     }
 
-    /// Each outdoor dynamic shade group in its first state (`states[0].default`).
-    fn dynamic_shades_first_state(&mut self, config: &FolderConfig) -> Result<()> {
+    /// Each outdoor dynamic shade group in its first state (`states[0].default`), or in the state
+    /// `chosen` names for it. The groups' names go into `groups`.
+    fn dynamic_shades(
+        &mut self,
+        config: &FolderConfig,
+        chosen: &[(String, String)],
+        groups: &mut Vec<String>,
+    ) -> Result<()> {
         let dir = self.root.join(config.get("DYNAMIC-SCENE", "path")?);
         let states = dir.join(config.get("DYNAMIC-SCENE", "states")?);
-        for (group, first) in read_states(&states)? {
-            let default = state_file(&states, &group, &first, "default")?;
+        for (group, list) in read_states(&states)? {
+            let (which, state) = match chosen.iter().find(|(g, _)| *g == group) {
+                Some((_, want)) => pick_state(&states, &group, &list, want)?,
+                None => ("first state".to_string(), &list[0]),
+            };
+            let default = state_file(&states, &group, state, &which, "default")?;
             self.scene_files.push(dir.join(default));
+            groups.push(group);
         }
         Ok(())
     }
@@ -373,8 +422,9 @@ fn read_json(path: &Path) -> Result<Option<serde_json::Value>> {
         .map_err(|e| Error::parse(format!("{}:{}: malformed JSON: {e}", path.display(), e.line())))
 }
 
-/// A `states.json`: each group (in name order) with its first state; none if the file is absent.
-fn read_states(path: &Path) -> Result<Vec<(String, serde_json::Value)>> {
+/// A `states.json`: each group (in name order) with its states (at least one); none if the file
+/// is absent.
+fn read_states(path: &Path) -> Result<Vec<(String, Vec<serde_json::Value>)>> {
     let Some(json) = read_json(path)? else {
         return Ok(Vec::new());
     };
@@ -383,18 +433,43 @@ fn read_states(path: &Path) -> Result<Vec<(String, serde_json::Value)>> {
     })?;
     let mut out = Vec::new();
     for (group, states) in groups {
-        let first = states.as_array().and_then(|s| s.first()).ok_or_else(|| {
+        let list = states.as_array().filter(|s| !s.is_empty()).ok_or_else(|| {
             Error::parse(format!("{}: group '{group}' needs a non-empty list of states", path.display()))
         })?;
-        out.push((group.clone(), first.clone()));
+        out.push((group.clone(), list.clone()));
     }
     Ok(out)
 }
 
-/// A state's file entry (`./name.rad`), checked to exist beside `states.json`.
-fn state_file(states: &Path, group: &str, state: &serde_json::Value, key: &str) -> Result<PathBuf> {
+/// The state `want` (an index from 0, or an identifier) of `group`'s `list`, with how messages
+/// name it ("state 1 (1_EastPane)").
+fn pick_state<'a>(
+    states: &Path,
+    group: &str,
+    list: &'a [serde_json::Value],
+    want: &str,
+) -> Result<(String, &'a serde_json::Value)> {
+    let id = |s: &serde_json::Value| s.get("identifier").and_then(|v| v.as_str()).unwrap_or("").to_string();
+    let found = match want.parse::<usize>() {
+        Ok(i) if i < list.len() => Some(i),
+        _ => list.iter().position(|s| id(s) == want),
+    };
+    let Some(i) = found else {
+        let known: Vec<String> = list.iter().enumerate().map(|(i, s)| format!("{i} ({})", id(s))).collect();
+        return Err(Error::invalid(format!(
+            "--state {group}={want}: {} gives group '{group}' the states {}",
+            states.display(),
+            known.join(", ")
+        )));
+    };
+    Ok((format!("state {i} ({})", id(&list[i])), &list[i]))
+}
+
+/// A state's file entry (`./name.rad`), checked to exist beside `states.json`. `which` names the
+/// state in messages ("first state").
+fn state_file(states: &Path, group: &str, state: &serde_json::Value, which: &str, key: &str) -> Result<PathBuf> {
     let name = state.get(key).and_then(|v| v.as_str()).ok_or_else(|| {
-        Error::parse(format!("{}: group '{group}': its first state has no '{key}' file", states.display()))
+        Error::parse(format!("{}: group '{group}': its {which} has no '{key}' file", states.display()))
     })?;
     let rel = PathBuf::from(name.trim_start_matches("./"));
     let dir = states.parent().unwrap_or(Path::new(""));

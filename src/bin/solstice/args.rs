@@ -46,13 +46,16 @@ pub fn load_scene(files: &[PathBuf]) -> Result<Scene> {
     Ok(scene)
 }
 
-/// `--honeybee DIR` (a Honeybee model folder, src/scene/honeybee.rs) with `--grid NAME` and, for
-/// `render`, `--view NAME`: the folder's scene files load before the SCENE_FILEs given.
+/// `--honeybee DIR` (a Honeybee model folder, src/scene/honeybee.rs) with `--grid NAME`, for
+/// `render` `--view NAME`, and `--state GROUP=STATE` for dynamic groups: the folder's scene files
+/// load before the SCENE_FILEs given.
 #[derive(Default)]
 pub struct HoneybeeArgs {
     pub dir: Option<PathBuf>,
     pub grid: Option<String>,
     pub view: Option<String>,
+    /// `--state GROUP=STATE` (repeatable): dynamic groups in a chosen state.
+    pub states: Vec<(String, String)>,
 }
 
 impl HoneybeeArgs {
@@ -64,6 +67,19 @@ impl HoneybeeArgs {
             "--honeybee" => self.dir = Some(PathBuf::from(o.value(a)?)),
             "--grid" => self.grid = Some(o.value(a)?.to_string()),
             "--view" if views => self.view = Some(o.value(a)?.to_string()),
+            "--state" => {
+                let v = o.value(a)?;
+                let Some((group, state)) = v.split_once('=').filter(|(g, s)| !g.is_empty() && !s.is_empty()) else {
+                    return Err(Error::invalid(format!(
+                        "option --state expects GROUP=STATE (a dynamic group of --honeybee DIR and its state's \
+                         index or identifier), got '{v}'"
+                    )));
+                };
+                if self.states.iter().any(|(g, _)| g == group) {
+                    return Err(Error::invalid(format!("option --state names group '{group}' twice")));
+                }
+                self.states.push((group.to_string(), state.to_string()));
+            }
             _ => return Ok(false),
         }
         Ok(true)
@@ -73,7 +89,9 @@ impl HoneybeeArgs {
     /// Its notes (blacked-out aperture groups and the like) go to standard error.
     pub fn open(&self) -> Result<Option<HoneybeeFolder>> {
         let Some(dir) = &self.dir else {
-            for (opt, given) in [("--grid", self.grid.is_some()), ("--view", self.view.is_some())] {
+            for (opt, given) in
+                [("--grid", self.grid.is_some()), ("--view", self.view.is_some()), ("--state", !self.states.is_empty())]
+            {
                 if given {
                     return Err(Error::invalid(format!(
                         "option {opt} names a sensor grid or view of --honeybee DIR, which is missing"
@@ -82,7 +100,7 @@ impl HoneybeeArgs {
             }
             return Ok(None);
         };
-        let folder = HoneybeeFolder::open(dir)?;
+        let folder = HoneybeeFolder::open_in_states(dir, &self.states)?;
         for n in &folder.notes {
             eprintln!("solstice: honeybee: {n}");
         }

@@ -30,6 +30,9 @@ USAGE:
       --honeybee DIR      a Honeybee model folder (honeybee-radiance translate model-to-rad-folder):
                           its scene as Honeybee's recipes trace it, before the SCENE_FILEs (the sky);
       --grid NAME         with --honeybee: the sensors of its grid NAME (grid/_info.json identifier)
+      --state GROUP=STATE with --honeybee (repeatable): dynamic group GROUP in state STATE (index in its
+                          states.json from 0, or identifier) instead of black (aperture groups) or
+                          its first state (shade groups)
       --irradiance        print R G B irradiance (W/m²) instead of lux
       --luminance         luminance (cd/m²) along each ray instead, as rtrace -ov without -I:
                           'x y z dx dy dz' is a point luminance meter's origin and view
