@@ -222,14 +222,7 @@ impl GpuScene {
         let direct = scene::Params { flags: rec.params.flags | scene::FLAG_DIRECT_ONLY, ..rec.params };
         let params_direct = uniform(g, "GPU parameters (direct only)", params_size)?;
         g.queue.write_buffer(&params_direct, 0, bytemuck::bytes_of(&direct));
-        let buffers = [
-            g.storage("the BVH nodes", bytemuck::cast_slice(&rec.nodes))?,
-            g.storage("the triangles", bytemuck::cast_slice(&rec.tris))?,
-            g.storage("the instances", bytemuck::cast_slice(&rec.instances))?,
-            g.storage("the meshes", bytemuck::cast_slice(&rec.meshes))?,
-            g.storage("the materials", bytemuck::cast_slice(&rec.materials))?,
-            g.storage("the source tables", bytemuck::cast_slice(&rec.tables))?,
-        ];
+        let buffers = rec.upload_buffers(g)?;
         Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center }))
     }
 

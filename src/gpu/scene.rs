@@ -87,6 +87,21 @@ pub struct SceneRecords {
     pub tables: Vec<[f32; 4]>,
 }
 
+impl SceneRecords {
+    /// The storage buffers every stage binds at 1–6: BVH nodes, triangles, instances, meshes,
+    /// materials, source tables (binding 0 holds the parameters, which stages adjust).
+    pub fn upload_buffers(&self, gpu: &super::context::Gpu) -> Result<[wgpu::Buffer; 6]> {
+        Ok([
+            gpu.storage("the BVH nodes", bytemuck::cast_slice(&self.nodes))?,
+            gpu.storage("the triangles", bytemuck::cast_slice(&self.tris))?,
+            gpu.storage("the instances", bytemuck::cast_slice(&self.instances))?,
+            gpu.storage("the meshes", bytemuck::cast_slice(&self.meshes))?,
+            gpu.storage("the materials", bytemuck::cast_slice(&self.materials))?,
+            gpu.storage("the source tables", bytemuck::cast_slice(&self.tables))?,
+        ])
+    }
+}
+
 /// Mesh ids travel as exact f32 values.
 const MAX_EXACT: usize = 1 << 24;
 

@@ -119,12 +119,7 @@ impl<'g> SensorKernel<'g> {
         let pipeline = pipeline(gpu, Stage::SensorIrradiance, &Stage::SensorIrradiance.source())?;
         let params = uniform(gpu, "GPU parameters", std::mem::size_of::<scene::Params>() as u64)?;
         gpu.queue.write_buffer(&params, 0, bytemuck::bytes_of(&rec.params));
-        let nodes = gpu.storage("the BVH nodes", bytemuck::cast_slice(&rec.nodes))?;
-        let tris = gpu.storage("the triangles", bytemuck::cast_slice(&rec.tris))?;
-        let instances = gpu.storage("the instances", bytemuck::cast_slice(&rec.instances))?;
-        let meshes = gpu.storage("the meshes", bytemuck::cast_slice(&rec.meshes))?;
-        let materials = gpu.storage("the materials", bytemuck::cast_slice(&rec.materials))?;
-        let tables = gpu.storage("the source tables", bytemuck::cast_slice(&rec.tables))?;
+        let [nodes, tris, instances, meshes, materials, tables] = rec.upload_buffers(gpu)?;
         let sensor_data: Vec<[f32; 4]> =
             sensors.iter().flat_map(|(p, n)| [[p.x, p.y, p.z, 0.0], [n.x, n.y, n.z, 0.0]]).collect();
         let sensor_buf = gpu.storage("the sensors", bytemuck::cast_slice(&sensor_data))?;

@@ -49,6 +49,17 @@ pub const RENDER_SUNS: &str = "render_suns";
 pub const RENDER_PREVIEW: &str = "render_preview";
 pub const RENDER_ACCUMULATE: &str = "render_accumulate";
 
+/// The parts every path-tracing stage starts with, in concatenation order.
+const PATH_TRACER: [(&str, &str); 7] = [
+    ("common.wgsl", COMMON),
+    ("rng.wgsl", RNG),
+    ("sampling.wgsl", SAMPLING),
+    ("traverse.wgsl", TRAVERSE),
+    ("materials.wgsl", MATERIALS),
+    ("sources.wgsl", SOURCES),
+    ("integrator.wgsl", INTEGRATOR),
+];
+
 impl Stage {
     pub fn entry_point(self) -> &'static str {
         match self {
@@ -62,36 +73,9 @@ impl Stage {
     /// (file name, text) of each part, in concatenation order.
     pub fn parts(self) -> Vec<(&'static str, &'static str)> {
         match self {
-            Stage::SensorIrradiance => vec![
-                ("common.wgsl", COMMON),
-                ("rng.wgsl", RNG),
-                ("sampling.wgsl", SAMPLING),
-                ("traverse.wgsl", TRAVERSE),
-                ("materials.wgsl", MATERIALS),
-                ("sources.wgsl", SOURCES),
-                ("integrator.wgsl", INTEGRATOR),
-                ("sensors.wgsl", SENSORS),
-            ],
-            Stage::Render => vec![
-                ("common.wgsl", COMMON),
-                ("rng.wgsl", RNG),
-                ("sampling.wgsl", SAMPLING),
-                ("traverse.wgsl", TRAVERSE),
-                ("materials.wgsl", MATERIALS),
-                ("sources.wgsl", SOURCES),
-                ("integrator.wgsl", INTEGRATOR),
-                ("render.wgsl", RENDER),
-            ],
-            Stage::DaylightCoefficients => vec![
-                ("common.wgsl", COMMON),
-                ("rng.wgsl", RNG),
-                ("sampling.wgsl", SAMPLING),
-                ("traverse.wgsl", TRAVERSE),
-                ("materials.wgsl", MATERIALS),
-                ("sources.wgsl", SOURCES),
-                ("integrator.wgsl", INTEGRATOR),
-                ("coefficients.wgsl", COEFFICIENTS),
-            ],
+            Stage::SensorIrradiance => [&PATH_TRACER[..], &[("sensors.wgsl", SENSORS)]].concat(),
+            Stage::Render => [&PATH_TRACER[..], &[("render.wgsl", RENDER)]].concat(),
+            Stage::DaylightCoefficients => [&PATH_TRACER[..], &[("coefficients.wgsl", COEFFICIENTS)]].concat(),
             Stage::SamplerCheck => vec![("rng.wgsl", RNG), ("sampler_check.wgsl", SAMPLER_CHECK)],
         }
     }
