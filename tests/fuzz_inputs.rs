@@ -653,3 +653,62 @@ fn c_abi_scene_text_survives_mutations() {
     // SAFETY: created above, freed once.
     unsafe { sol_scene_free(scene) };
 }
+
+/// Irradiance cache files (`solstice cache build -o`, `sol_cache_load`). A mutated file almost
+/// always fails the checksum, so half the inputs get their CRC re-stamped: the header and record
+/// checks then see the mutation. An accepted cache must answer look-ups in a scene with finite
+/// values (a huge radius or an odd normal must not break the record tree).
+#[test]
+fn cache_file_reader_survives_mutations() {
+    use glam::Vec3;
+    use solstice::cache::{IrradianceCache, file, record::Record};
+    use solstice::trace::integrator::PreparedScene;
+    let mut scene = Scene::new();
+    solstice::scene::rad::load_rad_text(
+        &mut scene,
+        "void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w room 2 2 2\n!genbox w block .5 .5 .5 | xform -t .7 .7 0\n",
+        "fuzz.rad",
+    )
+    .unwrap();
+    let prep = PreparedScene::new(&scene);
+    let record = |i: usize, level: u8| {
+        let f = i as f32 * 0.37;
+        Record {
+            position: Vec3::new(0.2 + f % 1.6, 0.2 + (f * 1.7) % 1.6, 0.0),
+            normal: Vec3::Z,
+            radius: 0.05 + 0.01 * i as f32,
+            irradiance: Vec3::splat(1.0 + f),
+            level,
+        }
+    };
+    let seeds: Vec<Vec<u8>> = [(1usize, 1u32), (6, 2), (24, 4)]
+        .iter()
+        .map(|&(n, bounces)| {
+            let records = (0..n).map(|i| record(i, 1 + (i as u32 % bounces) as u8)).collect();
+            file::to_bytes(&IrradianceCache::new(records, 0.15, bounces, 0x5eed, Duration::from_millis(12)))
+        })
+        .collect();
+    let mut restamp = false;
+    let ok = fuzz("cache", &seeds, 0x3c6ef372fe94f82b, iterations(), |input| {
+        restamp = !restamp;
+        let mut bytes = input.to_vec();
+        if restamp && bytes.len() >= 4 {
+            let body = bytes.len() - 4;
+            let crc = crc32fast::hash(&bytes[..body]);
+            bytes[body..].copy_from_slice(&crc.to_le_bytes());
+        }
+        match file::from_bytes(&bytes, "fuzz.cache", None) {
+            Ok(cache) => {
+                for p in [[0.5, 0.5, 0.0], [1.5, 1.2, 0.0], [1.0, 1.0, 2.0]] {
+                    let x = prep.accel.to_frame(glam::DVec3::from(p));
+                    if let Some(e) = cache.lookup(&prep.accel, x, Vec3::Z, 0) {
+                        assert!(e.is_finite(), "a look-up in an accepted cache gave {e}");
+                    }
+                }
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(ok > 0, "no mutated cache file was accepted");
+}

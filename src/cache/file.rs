@@ -102,13 +102,32 @@ pub fn from_bytes(b: &[u8], name: &str, fingerprint: Option<u64>) -> Result<Irra
             irradiance: v(7),
             level: u32_at(o + 40).min(255) as u8,
         };
-        let finite = r.position.is_finite() && r.normal.is_finite() && r.irradiance.is_finite();
-        if !finite || !(r.radius > 0.0) || r.level == 0 || r.level as u32 > bounces {
-            return Err(bad(format!("record {}: values out of range", i + 1)));
+        if let Some(what) = implausible(&r, bounces) {
+            return Err(bad(format!("record {}: {what}", i + 1)));
         }
         records.push(r);
     }
     Ok(IrradianceCache::new(records, accuracy, bounces, file_fp, build_time))
+}
+
+/// Bounds a written record always meets: finite and within the scene's extent, a unit normal, a
+/// positive radius, irradiance that sums without overflow (a sun gives ~10³ W/m²; the fuzzer
+/// found 3e38 W/m² records that made look-ups infinite), a level of the cache. What is wrong, or None.
+fn implausible(r: &Record, bounces: u32) -> Option<&'static str> {
+    let extent = crate::scene::MAX_COORDINATE as f32 * 4.0;
+    if !(r.position.is_finite() && r.position.abs().max_element() <= extent) {
+        Some("position not finite or beyond the scene's extent")
+    } else if !(r.normal.is_finite() && (r.normal.length() - 1.0).abs() < 1e-3) {
+        Some("normal not of unit length")
+    } else if !(r.radius > 0.0 && r.radius <= extent) {
+        Some("radius not positive or beyond the scene's extent")
+    } else if !(r.irradiance.is_finite() && r.irradiance.min_element() >= 0.0 && r.irradiance.max_element() <= 1e20) {
+        Some("irradiance negative, not finite or over 1e20 W/m2")
+    } else if r.level == 0 || r.level as u32 > bounces {
+        Some("bounce level 0 or beyond the cache's bounces")
+    } else {
+        None
+    }
 }
 
 pub fn save(cache: &IrradianceCache, path: &Path) -> Result<()> {
