@@ -712,3 +712,28 @@ fn cache_file_reader_survives_mutations() {
     });
     assert!(ok > 0, "no mutated cache file was accepted");
 }
+
+/// The fuzzer's find at 10⁶ iterations: 920 copies of a rounded box (thousands of triangles each)
+/// from a 200-byte file took 4.5 s to tessellate. Curved surfaces now share a budget of 10⁶
+/// triangles per file read, the chord tolerance growing beyond it, with a warning.
+#[test]
+fn arrays_of_curved_primitives_keep_to_the_triangle_budget() {
+    let text = "void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -r .1 | xform -n p -rz 30 | xform -a 2 -t 2 0 0\
+                | xform -n p -rz 30 | xform -a 230 | xform -a 2 -t 2 0 0\n";
+    let mut scene = Scene::new();
+    solstice::scene::rad::load_rad_text(&mut scene, text, "rounded.rad").unwrap();
+    let triangles: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+    // 920 boxes: 6 faces, 12 edge cylinders and 8 corner spheres each.
+    assert!((920 * 12 * 16..=1_100_000).contains(&triangles), "{triangles} triangles");
+    assert!(scene.warnings.iter().any(|w| w.contains("chord tolerance")), "{:?}", scene.warnings);
+    // One box keeps the fine tessellation and no warning.
+    let mut one = Scene::new();
+    solstice::scene::rad::load_rad_text(
+        &mut one,
+        "void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -r .1\n",
+        "one.rad",
+    )
+    .unwrap();
+    let fine: usize = one.meshes.iter().map(|m| m.triangles.len()).sum();
+    assert!(fine > 2000 && one.warnings.iter().all(|w| !w.contains("chord tolerance")), "{fine} {:?}", one.warnings);
+}

@@ -28,6 +28,7 @@ mod materials;
 mod mirror_shelf;
 mod office;
 mod radiance_interop;
+mod radiance_rooms;
 mod render;
 mod session;
 mod sky;

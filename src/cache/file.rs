@@ -131,7 +131,8 @@ fn implausible(r: &Record, bounces: u32) -> Option<&'static str> {
 }
 
 pub fn save(cache: &IrradianceCache, path: &Path) -> Result<()> {
-    std::fs::write(path, to_bytes(cache)).map_err(|e| Error::io(format!("{}: cannot write: {e}", path.display())))
+    // Temporary file, then rename: an interrupted save leaves the old cache or none (issue 18).
+    crate::atomic::write(path, &to_bytes(cache))
 }
 
 pub fn load(path: &Path, fingerprint: Option<u64>) -> Result<IrradianceCache> {

@@ -438,7 +438,7 @@ impl<'s> RadReader<'s> {
             hi = hi.max(b);
         }
         let size = if lo.x <= hi.x { (hi - lo).max_element() } else { 1.0 };
-        let tol = (size * 2e-4).max(1e-6);
+        let tol = curved_tolerance(&pending, (size * 2e-4).max(1e-6), &mut self.scene.warnings, source_name)?;
         let mut groups: HashMap<(MaterialId, bool), Triangles> = HashMap::new();
         let mut order: Vec<(MaterialId, bool)> = Vec::new();
         for s in pending {
@@ -480,6 +480,57 @@ impl<'s> RadReader<'s> {
         }
         Ok(())
     }
+}
+
+/// Triangles that curved primitives may tessellate into per file read: a few `!xform -a` copies
+/// of a rounded `!genbox` (thousands of triangles each) reached 6 million, seconds of work for a
+/// 200-byte file (the fuzzer's find). Beyond the budget the chord tolerance grows instead.
+const CURVED_TRIANGLE_BUDGET: usize = 1_000_000;
+
+/// Triangles `tessellate` makes of a curved shape at chord tolerance `tol` (0 for polygons).
+fn curved_triangles(s: &Shape, tol: f64) -> usize {
+    match s {
+        Shape::Polygon(_) => 0,
+        Shape::Sphere { r, .. } => {
+            let n = tessellate::segments_for(*r, tol);
+            2 * n * (n / 2).max(4)
+        }
+        Shape::Cone { r0, r1, .. } => 2 * tessellate::segments_for(r0.abs().max(r1.abs()), tol),
+        Shape::Ring { r1, .. } => 2 * tessellate::segments_for(*r1, tol),
+    }
+}
+
+/// The chord tolerance for `pending`: `tol`, or coarser so that its curved surfaces stay within
+/// [`CURVED_TRIANGLE_BUDGET`] triangles (said in a warning). A count still 4x over it at the
+/// coarsest tessellation (8 segments a circle) is refused.
+fn curved_tolerance(pending: &[PendingSurface], tol: f64, warnings: &mut Vec<String>, source: &str) -> Result<f64> {
+    let count = |t: f64| pending.iter().map(|p| curved_triangles(&p.shape, t)).sum::<usize>();
+    let first = count(tol);
+    if first <= CURVED_TRIANGLE_BUDGET {
+        return Ok(tol);
+    }
+    // Triangles scale about as 1/tol (segments as 1/sqrt(tol), a sphere's as their square).
+    let mut t = tol;
+    let mut n = first;
+    for _ in 0..8 {
+        if n <= CURVED_TRIANGLE_BUDGET {
+            break;
+        }
+        t *= 1.2 * n as f64 / CURVED_TRIANGLE_BUDGET as f64;
+        n = count(t);
+    }
+    if n > 4 * CURVED_TRIANGLE_BUDGET {
+        return Err(Error::parse(format!(
+            "{source}: its spheres, cones, cylinders and rings would make {n} triangles even at 8 segments a \
+             circle (at most {} are allowed); refused",
+            4 * CURVED_TRIANGLE_BUDGET
+        )));
+    }
+    warnings.push(format!(
+        "{source}: curved surfaces tessellated with a chord tolerance of {t:.3e} m instead of {tol:.3e} m, \
+         {n} triangles instead of {first} (at most {CURVED_TRIANGLE_BUDGET})"
+    ));
+    Ok(t)
 }
 
 fn shape_bounds(s: &Shape) -> (DVec3, DVec3) {
