@@ -241,6 +241,14 @@ fn office(extra: Option<&str>) -> (Vec<Sensor>, PreparedScene) {
     (sensors, PreparedScene::new(&scene))
 }
 
+/// rcontrib's default specular threshold (`rcontrib -defaults`: `-st 0.02`; rtrace's, and
+/// [`TraceSettings::default`]'s, is 0.15). Every comparison with rcontrib runs Solstice at it: the
+/// office's `desk_gloss` (specularity 0.03) lies between the two, and its sheen is a traced
+/// specular event below 0.03 but part of the diffuse (ambient) coefficient above. At a truncated
+/// `-ab` that decides whether a path may still reflect the sky there (BENCHMARKS.md §8, "The
+/// bounce limit and the specular threshold").
+const RCONTRIB_ST: f32 = 0.02;
+
 /// The 21 March 10:00 sun of `sky_clear.rad` (samples/office/README.md).
 const OFFICE_SUN: [f64; 3] = [0.468, -0.601, 0.648];
 
@@ -487,15 +495,7 @@ fn mean_z2_bound(n: usize) -> f64 {
 
 /// Compare per-sensor group sums with a reference (mean, SE) table: |z| ≤ K each, the mean z²
 /// within [`mean_z2_bound`], and the mean relative bias over sensors within 1 % + 3 SE.
-/// `known`: (group, sensor, bound) of measured deviations that are not noise, kept out of the
-/// statistics and checked on their own: |relative difference| ≤ bound.
-fn check_groups(
-    what: &str,
-    ours: &[[(f64, f64); 3]],
-    reference: &[[(f64, f64); 3]],
-    min_value: f64,
-    known: &[(usize, usize, f64)],
-) {
+fn check_groups(what: &str, ours: &[[(f64, f64); 3]], reference: &[[(f64, f64); 3]], min_value: f64) {
     for (gi, (name, _)) in GROUPS.iter().enumerate() {
         let mut z2 = Vec::new();
         // Relative differences and their variances, for the inverse-variance weighted mean bias.
@@ -503,16 +503,6 @@ fn check_groups(
         for (s, (o, r)) in ours.iter().zip(reference).enumerate() {
             let ((m, se), (rm, rse)) = (o[gi], r[gi]);
             if rm < min_value {
-                continue;
-            }
-            if let Some(&(_, _, bound)) = known.iter().find(|k| k.0 == gi && k.1 == s) {
-                let d = (m - rm) / rm;
-                println!(
-                    "{what}, {name}, sensor {s} (known deviation): {:+.1} % (bound {:.0} %)",
-                    100.0 * d,
-                    100.0 * bound
-                );
-                assert!(d.abs() <= bound, "{what}, {name}, sensor {s}: known deviation grew to {:+.1} %", 100.0 * d);
                 continue;
             }
             let comb = (se * se + rse * rse).sqrt();
@@ -562,10 +552,13 @@ fn office_against_stored_rcontrib_reference() {
         .collect();
     assert_eq!(groups_ref.len(), 160);
     let (sensors, prep) = office(None);
-    let trace = TraceSettings { max_diffuse_bounces: 8, ..TraceSettings::default() };
-    let opts = DcOptions { samples: 128, seed: 2024, trace, ..DcOptions::default() };
+    // The reference ran at rcontrib's default -st (README there).
+    let trace = TraceSettings { max_diffuse_bounces: 8, specular_threshold: RCONTRIB_ST, ..TraceSettings::default() };
+    // 256 paths per batch: at 128 and rcontrib's -st a few dim sensors' batch SEs came out small enough
+    // for |z| 4.95 (sensor 120, high sky), though 32 × 8192 paths there agree with the reference.
+    let opts = DcOptions { samples: 256, seed: 2024, trace, ..DcOptions::default() };
     let (runs, b) = runs_and_stats(&prep, &sensors, &opts, 16);
-    check_groups("office (stored rcontrib -ab 8)", &group_sums(&runs), &groups_ref, 1e-3, &[]);
+    check_groups("office (stored rcontrib -ab 8)", &group_sums(&runs), &groups_ref, 1e-3);
     let mut checked = 0;
     for row in read_table(&dir.join("office_patches_ab8.txt")) {
         let s = row[0] as usize;
@@ -583,13 +576,74 @@ fn office_against_stored_rcontrib_reference() {
     assert!(checked >= 50, "only {checked} window patches checked");
 }
 
+/// The -ab limit counts diffuse (ambient) events only: a glossy event at the last ambient level
+/// still reflects the sky. The office's `desk_gloss` (specularity 0.03, roughness 0.05) is traced
+/// as a glossy lobe at `-st 0.029` and folded into its diffuse coefficient at `-st 0.031`; at
+/// `-ab 2` that moves the high-sky coefficients of sensors 85 and 101 (whose ceiling receives
+/// the sheen's image of the sky) by 7–8 % in rcontrib. Solstice against the stored rcontrib runs
+/// at both thresholds (tests/data/annual/office_ab2_sheen.txt, command there), per group, and
+/// the difference between the thresholds per sensor: the test fails if a glossy event is
+/// counted as an ambient bounce (or the sheen is lost at the limit), which makes that difference
+/// vanish, 16 (sensor 85) and 11 (sensor 101) standard errors away; the group sums alone would
+/// miss it at sensor 85 (z ≈ −4).
+#[test]
+fn office_ab2_glossy_sheen_against_stored_rcontrib() {
+    let table = read_table(&root().join("tests/data/annual/office_ab2_sheen.txt"));
+    let (all, prep) = office(None);
+    let at = |st: f32| {
+        let trace = TraceSettings { max_diffuse_bounces: 2, specular_threshold: st, ..TraceSettings::default() };
+        let opts = DcOptions { samples: 32768, seed: 85, trace, ..DcOptions::default() };
+        runs_and_stats(&prep, &[all[85], all[101]], &opts, 16).0
+    };
+    let (traced, folded) = (at(0.029), at(0.031));
+    let reference = |sensor: usize, st: f64| -> [(f64, f64); 3] {
+        let r = table
+            .iter()
+            .find(|r| r[0] as usize == sensor && (r[1] - st).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("office_ab2_sheen.txt: no row for sensor {sensor} at -st {st}"));
+        [(r[2], r[3]), (r[4], r[5]), (r[6], r[7])]
+    };
+    for (s, sensor) in [85usize, 101].into_iter().enumerate() {
+        let (rc_traced, rc_folded) = (reference(sensor, 0.029), reference(sensor, 0.031));
+        for (what, runs, rc) in [("-st 0.029", &traced, &rc_traced), ("-st 0.031", &folded, &rc_folded)] {
+            let ours = &group_sums(runs)[s];
+            for (gi, (name, _)) in GROUPS.iter().enumerate() {
+                let ((m, se), (rm, rse)) = (ours[gi], rc[gi]);
+                let z = (m - rm) / se.hypot(rse);
+                println!(
+                    "sensor {sensor}, {what}, {name}: Solstice {m:.4e} ± {se:.1e}, rcontrib {rm:.4e} ± {rse:.1e} (z = {z:.2})"
+                );
+                assert!(
+                    z.abs() <= K,
+                    "sensor {sensor}, {what}, {name}: Solstice {m:.4e} ± {se:.1e}, rcontrib {rm:.4e} ± {rse:.1e}"
+                );
+            }
+        }
+        // The sheen's share of the high sky: the same seeds at both thresholds, so Solstice's
+        // difference is taken batch by batch; rcontrib's two runs are independent.
+        let high = GROUPS[2].1.clone();
+        let sum = |r: &DaylightCoefficients| r.row(s)[high.clone()].iter().map(|&c| bright(c)).sum::<f64>();
+        let (d, d_se) = mean_se(&traced.iter().zip(&folded).map(|(a, b)| sum(a) - sum(b)).collect::<Vec<_>>());
+        let rd = rc_traced[2].0 - rc_folded[2].0;
+        let rd_se = rc_traced[2].1.hypot(rc_folded[2].1);
+        let z = (d - rd) / d_se.hypot(rd_se);
+        println!(
+            "sensor {sensor}, high sky, sheen's share: Solstice {d:.3e} ± {d_se:.1e}, rcontrib {rd:.3e} ± {rd_se:.1e} (z = {z:.2})"
+        );
+        assert!(
+            z.abs() <= K,
+            "sensor {sensor}: the sheen adds {d:.3e} ± {d_se:.1e} at -ab 2, rcontrib {rd:.3e} ± {rd_se:.1e}"
+        );
+    }
+}
+
 /// rcontrib run live on 8 office sensors at `-ab 2` (a different bounce limit from the stored
 /// reference, so the -ab semantics are checked too): each sensor is fed 96 times, giving 96
 /// independent estimates in one process; Solstice gives 32 batches. RADIANCE seeds from the
 /// clock, so its side differs run to run. With 32 repeats and a plain mean of relative biases
 /// this failed in about one run in five (CI included): one faint sensor's noisy ground sum
-/// decided the bias. With 96 repeats, the weighted bias and the known deviation below, 12 of 12
-/// runs passed with every group's mean z² at most 1.9 (bound 3.2 for 7 sensors: 3.34).
+/// decided the bias. With 96 repeats, the weighted bias and both sides at rcontrib's -st, 3 of 3
+/// runs passed with every sensor in the statistics (high sky mean z² 0.49–0.77, bound 3.2).
 #[test]
 fn office_against_live_rcontrib() {
     let Some(rad) = radiance() else { return };
@@ -632,7 +686,7 @@ fn office_against_live_rcontrib() {
             input.push_str(&format!("{} {} {} {} {} {}\n", p.x, p.y, p.z, d.x, d.y, d.z));
         }
     }
-    let args = "-h -I+ -ab 2 -ad 2048 -lw 1e-6 -e MF:1 -f reinhart.cal -b rbin -bn Nrbins -m skyglow dc.oct";
+    let args = "-h -I+ -ab 2 -ad 2048 -lw 1e-6 -st 0.02 -e MF:1 -f reinhart.cal -b rbin -bn Nrbins -m skyglow dc.oct";
     let mut child = Command::new(rad.join("bin/rcontrib"))
         .args(args.split_whitespace())
         .current_dir(&dir)
@@ -673,14 +727,13 @@ fn office_against_live_rcontrib() {
             })
         })
         .collect();
-    let trace = TraceSettings { max_diffuse_bounces: 2, ..TraceSettings::default() };
+    // -st as rcontrib's (written out in `args` too): at Solstice's default 0.15 sensors 85 and
+    // 101 got 7 % less high-sky light than rcontrib, because the glossy desk's sheen then counts
+    // as an ambient bounce ([`RCONTRIB_ST`]).
+    let trace = TraceSettings { max_diffuse_bounces: 2, specular_threshold: RCONTRIB_ST, ..TraceSettings::default() };
     let opts = DcOptions { samples: 2048, seed: 77, trace, ..DcOptions::default() };
     let (runs, b) = runs_and_stats(&prep, &sensors, &opts, BATCHES);
-    // Sensor 85 (index 4) gets 10 % less high-sky light than rcontrib at -ab 2 whatever the seed
-    // (Solstice 1.31–1.46e-3 over six 65,536-sample seeds, rcontrib 1.533e-3 ± 1.5e-5 over 512
-    // repeats), while -ab 8 agrees (the stored test): the bounce count differs on some path with a
-    // specular event (the metal desk legs?). Tracked here, not hidden in the noise statistics.
-    check_groups("office (live rcontrib -ab 2)", &group_sums(&runs), &rc_groups, 1e-4, &[(2, 4, 0.15)]);
+    check_groups("office (live rcontrib -ab 2)", &group_sums(&runs), &rc_groups, 1e-4);
     for (s, &i) in picked.iter().enumerate() {
         let window = window_patches(&prep, sensors[s]);
         check_window_patches(
