@@ -293,6 +293,13 @@ impl RenderKernel {
         if (w * h) as u64 >= u32::MAX as u64 {
             return Err(Error::invalid(format!("picture {w}×{h}: too many pixels for the GPU engine")));
         }
+        // A sun's image in a mirror needs the mirror's virtual sources, which the GPU engine
+        // refuses on upload; no such pixel may reach the straight-through sun table.
+        if suns.iter().any(|sp| sp.mirror.is_some()) {
+            return Err(Error::gpu(
+                "planar mirrors with a sun: the sun's image in a mirror is not on the GPU engine yet (use the CPU engine)",
+            ));
+        }
         let g = &*scene.gpu.clone();
         let pipelines = RenderPipelines::of(g)?;
         let (sun_words, n_sun_pixels, record_off, dir_off) = sun_table(suns);

@@ -4,14 +4,16 @@
 //! filter, as rpict's -pj 1 would) with the tracer that computes sensors, so a pixel's mean
 //! converges to the pixel-averaged radiance. Samples depend only on (seed, pixel, pass), not
 //! on the thread count. Pixels whose jittered point falls outside a fisheye's circle add 0,
-//! so edge pixels average their covered part. Suns seen straight through glass are added
-//! exactly, by the part of each pixel their disc covers (see [`Renderer`]).
+//! so edge pixels average their covered part. Suns seen straight through glass, and their images
+//! in plane mirrors (through glass only, one reflection), are added exactly, by the part of each
+//! pixel their disc covers (see [`Renderer`]).
 
 use super::accumulation::Accumulation;
 use crate::error::{Error, Result};
 use crate::image::{View, ViewFrame};
 use crate::trace::integrator::{IndirectLookup, PreparedScene, TraceSettings, Tracer};
 use crate::trace::rng::Sampler;
+use crate::trace::sources::Distant;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -70,6 +72,18 @@ pub struct SunPixel {
     pub(crate) radiance: Vec3,
     pub(crate) coverage: f32,
     pub(crate) dirs: Vec<Vec3>,
+    /// None for the sun itself (seen straight through glass); for its image in a plane mirror,
+    /// which one.
+    pub(crate) mirror: Option<MirrorImage>,
+}
+
+/// A sun's image in a plane mirror (a virtual sun at the sun's reflected direction).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct MirrorImage {
+    /// The sun, in `Environment::suns` order.
+    pub(crate) sun: usize,
+    /// The mirror plane, an index into `PreparedScene::mirrors`.
+    pub(crate) plane: usize,
 }
 
 /// Renders passes of one camera in one prepared scene.
@@ -174,15 +188,19 @@ impl<'a> Renderer<'a> {
                 }
             }
         });
-        // The suns' straight-through part, exactly: coverage × mean transmittance over covered
-        // sub-pixel directions (a stratified subset each pass).
+        // The suns' straight-through part and their images in plane mirrors, exactly: coverage ×
+        // mean transmittance over covered sub-pixel directions (a stratified subset each pass).
         let origin = self.scene.accel.to_frame(camera.frame.view.vp);
+        let discs: Vec<&Distant> = self.scene.env.suns().map(|(d, _)| d).collect();
         for sp in self.suns.iter() {
             let n = sp.dirs.len();
             let mut t = Vec3::ZERO;
             for k in 0..SUN_RAYS_PER_PASS {
                 let idx = ((pass as usize * SUN_RAYS_PER_PASS + k) * 7919 + sp.pixel) % n;
-                t += tracer.glass_transmittance(origin, sp.dirs[idx]);
+                t += match sp.mirror {
+                    None => tracer.glass_transmittance(origin, sp.dirs[idx]),
+                    Some(m) => tracer.mirror_sun_transmittance(origin, sp.dirs[idx], discs[m.sun], m.plane),
+                };
             }
             let add = sp.radiance * sp.coverage * t / SUN_RAYS_PER_PASS as f32;
             let px = &mut out[sp.pixel];
@@ -194,14 +212,21 @@ impl<'a> Renderer<'a> {
     }
 }
 
-/// A pixel (column `i`, row `j` from the top) that may see part of a sun's disc (direction
-/// `dir`, cosine of the half-angle `cos_half`).
-struct SunCandidate {
+/// A disc the scan looks for: a sun, or a sun's image in a plane mirror.
+struct ScanDisc {
+    /// Toward the disc's centre (the sun's direction reflected in the plane for an image).
+    dir: Vec3,
+    /// Cosine of the disc's half-angle.
+    cos_half: f64,
+    radiance: Vec3,
+    mirror: Option<MirrorImage>,
+}
+
+/// A pixel (column `i`, row `j` from the top) that may see part of `disc`.
+struct SunCandidate<'d> {
     i: usize,
     j: usize,
-    radiance: Vec3,
-    dir: DVec3,
-    cos_half: f64,
+    disc: &'d ScanDisc,
 }
 
 /// Side in pixels of the blocks that the scan for sun pixels rules out as a whole.
@@ -217,7 +242,7 @@ fn angle(a: DVec3, b: DVec3) -> f64 {
 /// reach r (largest angle from its centre ray to its corner rays) bounds the angle from its
 /// centre to any pixel's centre (r) and each pixel's own reach (2r), so a block whose centre is
 /// more than half-angle + 3r from every sun holds no pixel that the per-pixel test keeps.
-fn sun_blocks(camera: &Camera, suns: &[(Vec3, f64, Vec3)]) -> Vec<bool> {
+fn sun_blocks(camera: &Camera, suns: &[ScanDisc]) -> Vec<bool> {
     let (w, h) = (camera.width, camera.height);
     let (bw, bh) = (w.div_ceil(SCAN_BLOCK), h.div_ceil(SCAN_BLOCK));
     let ray = |x: f64, y: f64| camera.frame.ray(x, y).map(|(_, d)| d.normalize());
@@ -239,14 +264,13 @@ fn sun_blocks(camera: &Camera, suns: &[(Vec3, f64, Vec3)]) -> Vec<bool> {
                     None => return true, // part outside the view: leave it to the pixels
                 }
             }
-            suns.iter().any(|&(sdir, cos_half, _)| {
-                angle(c, sdir.as_dvec3()) <= cos_half.clamp(-1.0, 1.0).acos() + 3.1 * reach + 1e-6
-            })
+            suns.iter().any(|s| angle(c, s.dir.as_dvec3()) <= s.cos_half.clamp(-1.0, 1.0).acos() + 3.1 * reach + 1e-6)
         })
         .collect()
 }
 
-/// The pixels of `camera` that see part of a distant `light` source, with their coverage.
+/// The pixels of `camera` that see part of a distant `light` source or of its image in a plane
+/// mirror, with their coverage.
 fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
     scan_sun_pixels(scene, camera, true)
 }
@@ -255,14 +279,39 @@ fn sun_pixels(scene: &PreparedScene, camera: &Camera) -> Vec<SunPixel> {
 fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> Vec<SunPixel> {
     // The disc's edge from its solid angle in f64 (the f32 cosine of a 0.27° half-angle is
     // off by up to 0.5 % in 1 − cos).
-    let suns: Vec<_> = scene
+    let mut suns: Vec<ScanDisc> = scene
         .env
         .suns()
-        .map(|(d, radiance)| (d.dir, 1.0 - d.solid_angle as f64 / (2.0 * std::f64::consts::PI), radiance))
+        .map(|(d, radiance)| ScanDisc {
+            dir: d.dir,
+            cos_half: 1.0 - d.solid_angle as f64 / (2.0 * std::f64::consts::PI),
+            radiance,
+            mirror: None,
+        })
         .collect();
     if suns.is_empty() || camera.frame.view.kind == crate::image::ViewType::Parallel {
         return Vec::new();
     }
+    // Each sun's image in each mirror plane whose front the eye is on: a superset (the sun a
+    // little behind the plane, a plane the eye cannot see), since the transmittance decides.
+    let eye = scene.accel.to_frame(camera.frame.view.vp);
+    let images: Vec<ScanDisc> = scene
+        .mirrors
+        .iter()
+        .enumerate()
+        .filter(|(_, plane)| plane.normal.dot(eye) > plane.offset - 1e-3 * (1.0 + plane.offset.abs()))
+        .flat_map(|(k, plane)| {
+            suns.iter().enumerate().filter(move |(_, s)| s.dir.dot(plane.normal) > -0.01).map(move |(sun, s)| {
+                ScanDisc {
+                    dir: (s.dir - plane.normal * (2.0 * s.dir.dot(plane.normal))).normalize(),
+                    cos_half: s.cos_half,
+                    radiance: s.radiance,
+                    mirror: Some(MirrorImage { sun, plane: k }),
+                }
+            })
+        })
+        .collect();
+    suns.extend(images);
     let (w, h) = (camera.width, camera.height);
     // A pixel's corners are looked at only when its centre is within GATE of a sun's edge: no
     // pixel of an image at least MIN_GATED pixels across reaches that far from its centre, and
@@ -287,12 +336,12 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                 let centre = camera.image_point(i, j, 0.5, 0.5);
                 let Some((_, c)) = camera.frame.ray(centre.0, centre.1) else { continue };
                 let c = c.normalize();
-                let near: Vec<_> = suns
+                let near: Vec<&ScanDisc> = suns
                     .iter()
-                    .filter(|&&(sdir, cos_half, _)| {
+                    .filter(|s| {
                         !gated
-                            || c.dot(sdir.as_dvec3())
-                                >= (cos_half.clamp(-1.0, 1.0).acos() + GATE).min(std::f64::consts::PI).cos()
+                            || c.dot(s.dir.as_dvec3())
+                                >= (s.cos_half.clamp(-1.0, 1.0).acos() + GATE).min(std::f64::consts::PI).cos()
                     })
                     .collect();
                 if near.is_empty() {
@@ -308,13 +357,12 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                     }
                 }
                 debug_assert!(!gated || reach < GATE, "pixel reach {reach} beyond the gate");
-                for &&(sdir, cos_half, radiance) in &near {
-                    let half = cos_half.clamp(-1.0, 1.0).acos();
-                    let sd = sdir.as_dvec3();
-                    if angle(c, sd) > half + reach * 1.01 + 1e-9 {
+                for &disc in &near {
+                    let half = disc.cos_half.clamp(-1.0, 1.0).acos();
+                    if angle(c, disc.dir.as_dvec3()) > half + reach * 1.01 + 1e-9 {
                         continue;
                     }
-                    found.push(SunCandidate { i, j, radiance, dir: sd, cos_half });
+                    found.push(SunCandidate { i, j, disc });
                 }
             }
             found
@@ -323,7 +371,8 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
     let g = COVERAGE_GRID;
     rows.into_iter()
         .flatten()
-        .filter_map(|SunCandidate { i, j, radiance, dir: sd, cos_half }| {
+        .filter_map(|SunCandidate { i, j, disc }| {
+            let (sd, cos_half) = (disc.dir.as_dvec3(), disc.cos_half);
             let dirs: Vec<Vec3> = (0..g)
                 .into_par_iter()
                 .flat_map_iter(|a| {
@@ -338,7 +387,13 @@ fn scan_sun_pixels(scene: &PreparedScene, camera: &Camera, by_blocks: bool) -> V
                 })
                 .collect();
             let coverage = dirs.len() as f32 / (g * g) as f32;
-            (!dirs.is_empty()).then(|| SunPixel { pixel: j * w + i, radiance, coverage, dirs })
+            (!dirs.is_empty()).then(|| SunPixel {
+                pixel: j * w + i,
+                radiance: disc.radiance,
+                coverage,
+                dirs,
+                mirror: disc.mirror,
+            })
         })
         .collect()
 }

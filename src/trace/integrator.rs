@@ -96,6 +96,13 @@ impl PreparedScene {
         mirrors.truncate(MAX_MIRROR_PLANES);
         PreparedScene { accel, materials: scene.materials.clone(), env, sky, portals, lights, clip, mirrors }
     }
+
+    /// The first of [`PreparedScene::mirrors`] that a mirror triangle with geometric normal `ng`
+    /// through `p` lies in (the one whose virtual sources it belongs to).
+    #[inline]
+    pub fn mirror_plane_of(&self, ng: Vec3, p: Vec3) -> Option<usize> {
+        self.mirrors.iter().position(|plane| plane.contains(ng, p))
+    }
 }
 
 /// What a path does with light from the distant environment (sky and ground glows).
@@ -417,7 +424,9 @@ impl<'a> Tracer<'a> {
     /// Like [`Tracer::radiance_sample`], but a sun (distant `light`) reached straight through
     /// glass only is left out: the renderer adds that part exactly, by the sun's coverage of the
     /// pixel times [`Tracer::glass_transmittance`], because a jittered ray finds a sun of a
-    /// few pixels too rarely for a stable image.
+    /// few pixels too rarely for a stable image. So is a sun reached through glass only with one
+    /// reflection in a plane mirror on the way (one of [`PreparedScene::mirrors`]; not with
+    /// antimatter): the renderer adds its image by [`Tracer::mirror_sun_transmittance`].
     pub fn radiance_sample_without_visible_suns(&self, origin: Vec3, dir: Vec3, sampler: &mut Sampler) -> Vec3 {
         self.primary(origin, dir, sampler, false)
     }
@@ -653,8 +662,10 @@ impl<'a> Tracer<'a> {
         let w0 = 1.0;
         // Surfaces passed invisibly (antimatter), bounded in case an offset fails to advance.
         let mut passes = 0u32;
-        // Suns are hidden only until something other than glass transmission turns the path.
+        // Suns are hidden only until something other than glass transmission, or a first
+        // reflection in a plane mirror, turns the path.
         let mut straight = hide_straight_suns;
+        let mut mirrored = false;
         // Likewise the sky stays seen directly from the sensor.
         let mut direct = from_sensor;
         loop {
@@ -748,9 +759,17 @@ impl<'a> Tracer<'a> {
                         return Next::Done;
                     }
                     *throughput *= m.color * pattern;
+                    // The sun's image in a plane mirror stays hidden: the renderer adds it
+                    // exactly (mirror_sun_transmittance, whose conditions these are).
+                    straight = straight
+                        && !mirrored
+                        && scene.clip.is_none()
+                        && m.alternate == MirrorAlternate::None
+                        && material == hit.material
+                        && scene.mirror_plane_of(ng, p).is_some();
+                    mirrored = true;
                     dir = reflect(dir, n);
                     mis = None;
-                    straight = false;
                     direct = false;
                     origin = offset_point(p, n);
                 }
@@ -1195,6 +1214,52 @@ impl<'a> Tracer<'a> {
             }
         });
         if clear { t_total } else { Vec3::ZERO }
+    }
+
+    /// The sun `sun` seen from `origin` (scene frame) along `dir` as its image in mirror plane
+    /// `plane` (an index into [`PreparedScene::mirrors`]): through glass only, as
+    /// [`Tracer::glass_transmittance`] passes it, to a front-facing mirror triangle (no alternate
+    /// material) whose first plane is `plane`, reflected there into the sun's disc, then through
+    /// glass only to the sky. Returns the transmittance times the mirror's reflectance, or zero.
+    /// It is the part that [`Tracer::radiance_sample_without_visible_suns`] leaves out after a
+    /// mirror reflection, so the two conditions must stay the same (zero with antimatter, where
+    /// that sample hides nothing).
+    pub fn mirror_sun_transmittance(&self, origin: Vec3, dir: Vec3, sun: &Distant, plane: usize) -> Vec3 {
+        let scene = self.scene;
+        if scene.clip.is_some() {
+            return Vec3::ZERO;
+        }
+        let mut origin = origin;
+        let mut t = Vec3::ONE;
+        for _ in 0..MAX_CLIP_PASSES {
+            let Some(hit) = scene.accel.intersect(origin, dir, f32::INFINITY) else { return Vec3::ZERO };
+            let p = origin + dir * hit.t;
+            let ng = scene.accel.normal(&hit);
+            let cos = ng.dot(dir);
+            let n = if cos < 0.0 { ng } else { -ng };
+            let mat = &scene.materials[hit.material as usize];
+            match &mat.material {
+                Material::Glass(g) => t *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir),
+                Material::Mirror(m) if m.alternate == MirrorAlternate::None => {
+                    if cos >= 0.0 || scene.mirror_plane_of(ng, p) != Some(plane) {
+                        return Vec3::ZERO;
+                    }
+                    let r = reflect(dir, n);
+                    if !sun.contains(r) {
+                        return Vec3::ZERO;
+                    }
+                    return t * m.color * mat.pattern_at(dir) * self.glass_transmittance(offset_point(p, n), r);
+                }
+                Material::Mirror(m) => {
+                    if self.alternate_blocks(m, dir, hit.instance, hit.slot, &mut t) {
+                        return Vec3::ZERO;
+                    }
+                }
+                _ => return Vec3::ZERO,
+            }
+            origin = offset_point(p, -n);
+        }
+        Vec3::ZERO
     }
 
     fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {

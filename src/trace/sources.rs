@@ -22,8 +22,9 @@ pub struct Distant {
 }
 
 impl Distant {
+    /// Whether unit direction `dir` lies in the source's disc (RADIANCE's `sourcehit` test).
     #[inline]
-    fn contains(&self, dir: Vec3) -> bool {
+    pub fn contains(&self, dir: Vec3) -> bool {
         2.0 * PI * (1.0 - self.dir.dot(dir)) <= self.solid_angle
     }
 }
