@@ -4,6 +4,7 @@
 //! Modules, one concept each:
 //! - [`scene`]: scene model and readers (RADIANCE `.rad`, OBJ)
 //! - [`material`]: RADIANCE material models
+//! - [`cal`]: RADIANCE's function language (`.cal`) and data files, for patterns
 //! - [`sky`]: solar position, gensky and gendaylit skies
 //! - [`accel`]: two-level BVH (obvhs)
 //! - [`gpu`]: the GPU engine (wgpu compute, WGSL in `shaders/`)
@@ -23,6 +24,7 @@ pub mod annual;
 pub mod atomic;
 pub mod bench;
 pub mod cache;
+pub mod cal;
 pub mod color;
 pub mod error;
 pub mod ffi;

@@ -418,6 +418,10 @@ fn rad_reader_survives_mutations() {
 
 fn rad_seeds() -> Vec<Vec<u8>> {
     vec![
+        b"void brightfunc r 2 if(Dz-.75,1,.5+.5*cos(40*(acos(Dz)-acos(.75)))) . 0 0\nr light l 0 0 3 1 1 1\n\
+          l sphere s 0 0 4 0 0 0 1\nvoid colorfunc c 6 Dx*A1 Dy+Px sq(Dz) . -rz 30 -s 2 0 2 1 2\n\
+          c plastic p 0 0 5 .5 .5 .5 0 0\np polygon f 0 0 12 0 0 0 1 0 0 1 1 0 0 1 0\n"
+            .to_vec(),
         sample("office.rad"),
         sample("materials.rad"),
         sample("blinds.rad"),
@@ -441,6 +445,58 @@ fn rad_seeds() -> Vec<Vec<u8>> {
           !genprism w p 3 0 0 1 0 0 1 -l 0 0 2 | xform -mx\n"
             .to_vec(),
     ]
+}
+
+/// `.cal` text: whatever parses, links and evaluates gives a finite value or a fault, and every
+/// definition is tried (variables as themselves, functions with arguments 0.5).
+#[test]
+fn cal_reader_survives_mutations() {
+    use solstice::cal::{CalFile, Frame, Program, Root};
+    let seeds = vec![
+        solstice::cal::library::STANDARD_CAL.as_bytes().to_vec(),
+        solstice::cal::library::ILLUM_CAL.as_bytes().to_vec(),
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cal/lamp.cal")).unwrap(),
+        b"{ a {nested} comment }\nf(x, y) : x^2 - -y/3e-2;\ng = select(A1, Dx, Dy, Dz) + if(Dz - .5, f(Dx, 2), arg(0));\n\
+          fact(n) = if(n - 1.5, n*fact(n - 1), 1);\nh = fact(A2) + max(1, 2, 3) + Atan2(Py, Px) * PI;\n"
+            .to_vec(),
+    ];
+    let channels = Frame::IDENTITY.channels([0.0, 0.6, 0.8], [0.0, 0.0, 1.0], [1.0, 2.0, 3.0], 5.0);
+    let ok = fuzz("cal", &seeds, 0x5be0cd19137e2179, iterations(), |input| {
+        let text = String::from_utf8_lossy(input);
+        let Ok(file) = CalFile::parse(&text, "fuzz.cal") else { return false };
+        let names: Vec<(String, usize)> = file.names().map(|n| (n.to_string(), file.params(n).unwrap_or(0))).collect();
+        for (name, n) in names.iter().take(20) {
+            let root = Root::call(name, *n, "fuzz root");
+            if let Ok(prog) = Program::link(Some(&file), &[root], &[1.0, 2.0, 3.0], Frame::IDENTITY) {
+                if let Ok(v) = prog.eval(0, &channels, &vec![0.5; *n]) {
+                    assert!(v.is_finite(), "{name} evaluated to {v}");
+                }
+            }
+        }
+        true
+    });
+    assert!(ok > 0, "no mutated .cal text parsed");
+}
+
+/// RADIANCE data files: whatever parses interpolates without panicking, inside and outside.
+#[test]
+fn data_reader_survives_mutations() {
+    use solstice::cal::DataArray;
+    let seeds = vec![
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cal/lamp.dat")).unwrap(),
+        b"1\n0 2 3\n1 3 7\n".to_vec(),
+        b"3\n1 0 2\n0 0 3 0 1 4\n-1 1 2\n1 2 3 4 5 6 7 8 9 10 11 12\n".to_vec(),
+    ];
+    let ok = fuzz("data", &seeds, 0x1f83d9abfb41bd6b, iterations(), |input| {
+        let text = String::from_utf8_lossy(input);
+        let Ok(d) = DataArray::parse(&text, "fuzz.dat") else { return false };
+        for x in [-1e300, -3.0, 0.0, 0.37, 1.0, 2.5, 1e300] {
+            let pt = vec![x; d.dimensions()];
+            let _ = d.value(&pt);
+        }
+        true
+    });
+    assert!(ok > 0, "no mutated data file parsed");
 }
 
 /// What an accepted scene must satisfy: finite geometry, triangles indexing their own vertices.

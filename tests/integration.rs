@@ -13,6 +13,7 @@ mod annual_pipeline;
 mod antimatter;
 mod c_abi;
 mod cache;
+mod cal;
 mod display;
 mod fuzz_inputs;
 mod generators;

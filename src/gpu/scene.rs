@@ -110,7 +110,16 @@ fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
 }
 
 fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
-    let Pattern::Sky(f) = p;
+    let f = match p {
+        Pattern::Sky(f) => f,
+        // A GPU error, so that `auto` falls back to the CPU engine (which evaluates them).
+        Pattern::Cal(c) => {
+            return Err(Error::gpu(format!(
+                "{who}: a {} pattern (a .cal expression or data file) is not on the GPU engine (use the CPU engine)",
+                c.kind.type_name()
+            )));
+        }
+    };
     let (kind, args, ok) = match f {
         SkyFunction::SkyBright { args } => (1, args, check_skybright_args(args).is_ok()),
         SkyFunction::PerezLum { args } => (2, args, check_perezlum_args(args).is_ok()),

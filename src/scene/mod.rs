@@ -9,13 +9,13 @@ pub mod edit;
 pub mod generators;
 pub mod honeybee;
 pub mod obj;
+pub mod pattern;
 pub mod rad;
 pub mod tessellate;
 pub mod xform;
 
 use crate::error::{Error, Result};
 use crate::material::Material;
-use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -40,20 +40,7 @@ pub fn anchor(lo: DVec3, hi: DVec3) -> DVec3 {
 /// Index into `Scene::materials` (a resolved material: model + patterns).
 pub type MaterialId = u32;
 
-/// A pattern that modifies a material's colour per ray direction.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Pattern {
-    /// `brightfunc` with gensky's `skybr skybright.cal` or gendaylit's `skybright perezlum.cal`.
-    Sky(SkyFunction),
-}
-
-impl Pattern {
-    pub fn eval(&self, dir: DVec3) -> f64 {
-        match self {
-            Pattern::Sky(f) => f.eval(dir),
-        }
-    }
-}
+pub use pattern::{CalPattern, Pattern, PatternContext};
 
 /// A RADIANCE modifier definition as read (before binding to surfaces).
 #[derive(Clone, Debug)]
@@ -84,15 +71,15 @@ pub struct SceneMaterial {
 }
 
 impl SceneMaterial {
-    /// Product of the chain's patterns for a ray travelling in `dir`.
-    pub fn pattern_factor(&self, dir: DVec3) -> f64 {
-        self.patterns.iter().map(|p| p.eval(dir)).product()
+    /// Product of the chain's patterns (per colour channel) for the ray `ctx`.
+    pub fn pattern_factor(&self, ctx: &PatternContext) -> DVec3 {
+        self.patterns.iter().fold(DVec3::ONE, |f, p| f * p.eval(ctx))
     }
 
     /// `pattern_factor` for the tracer, skipping the work when there are no patterns.
     #[inline]
-    pub fn pattern_at(&self, dir: glam::Vec3) -> f32 {
-        if self.patterns.is_empty() { 1.0 } else { self.pattern_factor(dir.as_dvec3()) as f32 }
+    pub fn pattern_at(&self, ctx: &PatternContext) -> Vec3 {
+        if self.patterns.is_empty() { Vec3::ONE } else { self.pattern_factor(ctx).as_vec3() }
     }
 }
 

@@ -3,6 +3,7 @@
 //! code; xform, genbox and genprism by [`super::xform`]), free-form whitespace. Every error names
 //! file:line and the primitive.
 
+use super::pattern::{self, CalKind, PatternFiles};
 use super::tessellate::{self, Triangles};
 use super::xform::Expander;
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
@@ -145,11 +146,20 @@ pub struct RadReader<'s> {
     /// Directory `!` commands run in (that of the file being read).
     dir: PathBuf,
     commands: Expander,
+    /// `.cal` and data files read so far (patterns share them).
+    pattern_files: PatternFiles,
 }
 
 impl<'s> RadReader<'s> {
     pub fn new(scene: &'s mut Scene) -> Self {
-        RadReader { scene, pending: Vec::new(), degenerate: 0, dir: PathBuf::new(), commands: Expander::new() }
+        RadReader {
+            scene,
+            pending: Vec::new(),
+            degenerate: 0,
+            dir: PathBuf::new(),
+            commands: Expander::new(),
+            pattern_files: PatternFiles::default(),
+        }
     }
 
     /// Parse RADIANCE text; `source_name` is used in messages (a path or "gensky output").
@@ -238,18 +248,32 @@ impl<'s> RadReader<'s> {
                     location,
                 );
             }
-            "brightfunc" => {
-                if p.strings.len() != 2 {
-                    return Err(Error::unsupported(format!(
-                        "{what}: only brightfunc with 2 string arguments (function, file) is supported; transforms are not"
-                    )));
-                }
+            "brightfunc" if is_sky_function(&p.strings) => {
                 let func = SkyFunction::from_rad(&p.strings[0], &p.strings[1], &p.reals)
                     .map_err(|e| Error::unsupported(format!("{what}: {e}")))?;
                 self.check_parent(&p.modifier, &what)?;
                 self.scene.define_modifier(
                     &p.name,
                     ModifierDef::Pattern { pattern: Pattern::Sky(func), parent },
+                    location,
+                );
+            }
+            "brightfunc" | "colorfunc" | "brightdata" | "colordata" => {
+                self.check_parent(&p.modifier, &what)?;
+                let kind = CalKind::from_type(&p.kind).expect("a function or data pattern type");
+                let scene_dir = (!self.dir.as_os_str().is_empty()).then_some(self.dir.as_path());
+                let pattern = pattern::cal_pattern(
+                    kind,
+                    &what,
+                    &p.strings,
+                    &p.reals,
+                    scene_dir,
+                    &mut self.pattern_files,
+                    &mut self.scene.warnings,
+                )?;
+                self.scene.define_modifier(
+                    &p.name,
+                    ModifierDef::Pattern { pattern: Pattern::Cal(std::sync::Arc::new(pattern)), parent },
                     location,
                 );
             }
@@ -628,11 +652,8 @@ fn is_known_radiance_type(kind: &str) -> bool {
             | "WGMDfunc"
             | "texfunc"
             | "texdata"
-            | "colorfunc"
-            | "colordata"
             | "colorpict"
             | "colortext"
-            | "brightdata"
             | "brighttext"
             | "mixfunc"
             | "mixdata"
@@ -642,6 +663,14 @@ fn is_known_radiance_type(kind: &str) -> bool {
             | "specdata"
             | "specpict"
     )
+}
+
+/// gensky's `skybr skybright.cal` or gendaylit's `skybright perezlum.cal` (read natively, with
+/// any directory on the file name), which keep their fast [`Pattern::Sky`] form.
+fn is_sky_function(strings: &[String]) -> bool {
+    let [func, file] = strings else { return false };
+    let base = file.rsplit(['/', '\\']).next().unwrap_or(file);
+    matches!((func.as_str(), base), ("skybr", "skybright.cal") | ("skybright", "perezlum.cal"))
 }
 
 /// Load a .rad file into the scene.

@@ -21,7 +21,7 @@ use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
 use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
 use crate::material::{Lobes, Material, MirrorAlternate, Normal, NormalKind};
-use crate::scene::{Scene, SceneMaterial};
+use crate::scene::{PatternContext, Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -729,7 +729,7 @@ impl<'a> Tracer<'a> {
                 }
             }
             let mat = &scene.materials[material as usize];
-            let pattern = mat.pattern_at(dir);
+            let pattern = mat.pattern_at(&PatternContext::hit(dir, p, ng, hit.t));
             match &mat.material {
                 Material::Glow(g) => {
                     if R::SCENE_SOURCES && front {
@@ -775,7 +775,7 @@ impl<'a> Tracer<'a> {
                     }
                 }
                 Material::Normal(nm) => {
-                    let hit = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), hit.flat);
+                    let hit = nm.at_hit(pattern, n.dot(-dir), hit.flat);
                     let lobes = hit.lobes(self.settings.specular_threshold);
                     let prev = mis.filter(|m| m.patch).map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
                     return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev, clip });
@@ -944,7 +944,9 @@ impl<'a> Tracer<'a> {
                 if coef.max_element() > 0.0
                     && let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4))
                 {
-                    sum += s.radiance * coef * tr.t;
+                    let pattern = scene.materials[s.material as usize]
+                        .pattern_at(&PatternContext::hit(l, s.point, s.normal, dist));
+                    sum += s.radiance * pattern * coef * tr.t;
                 }
             }
         }
@@ -1090,8 +1092,8 @@ impl<'a> Tracer<'a> {
         }
         let ny = if ng.dot(d_xy) < 0.0 { ng } else { -ng };
         let mat = &scene.materials[landing.material as usize];
-        let pattern = mat.pattern_at(d_xy);
-        let hit_y = nm.at_hit(Vec3::splat(pattern), ny.dot(-d_xy), landing.flat);
+        let pattern = mat.pattern_at(&PatternContext::hit(d_xy, py, landing.ng, dist));
+        let hit_y = nm.at_hit(pattern, ny.dot(-d_xy), landing.flat);
         let coef_y = hit_y.direct(ny, d_xy, l, sun.solid_angle);
         if coef_y.max_element() <= 0.0 {
             return Vec3::ZERO;
@@ -1180,16 +1182,17 @@ impl<'a> Tracer<'a> {
                 .map_or(Vec3::ZERO, |t| t.t);
         }
         let mut t_total = Vec3::ONE;
-        let clear = scene.accel.unoccluded(origin, dir, f32::INFINITY, |mesh, instance, slot, _t| {
+        let clear = scene.accel.unoccluded(origin, dir, f32::INFINITY, |mesh, instance, slot, t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
             match &mat.material {
                 Material::Glass(g) => {
-                    let cos = scene.accel.normal_of(instance, slot).dot(dir);
-                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                    let ng = scene.accel.normal_of(instance, slot);
+                    let cos = ng.dot(dir);
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(&shadow_hit(origin, dir, t, ng));
                     false
                 }
                 Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
-                    self.alternate_blocks(m, dir, instance, slot, &mut t_total)
+                    self.alternate_blocks(m, origin, dir, t, instance, slot, &mut t_total)
                 }
                 _ => true,
             }
@@ -1212,14 +1215,15 @@ impl<'a> Tracer<'a> {
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
         let mut only_glass = true;
-        let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, _t| {
+        let clear = scene.accel.unoccluded(origin, dir, tmax, |mesh, instance, slot, t| {
             let mat = &scene.materials[scene.accel.mesh_material[mesh as usize] as usize];
             // Normal and pattern only where the ray may pass: most surfaces met are opaque and
             // end the query.
             match &mat.material {
                 Material::Glass(g) => {
-                    let cos = scene.accel.normal_of(instance, slot).dot(dir);
-                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                    let ng = scene.accel.normal_of(instance, slot);
+                    let cos = ng.dot(dir);
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(&shadow_hit(origin, dir, t, ng));
                     if self.is_portal(mesh) {
                         portal_inv_cos += 1.0 / cos.abs().max(1e-6);
                     }
@@ -1228,9 +1232,9 @@ impl<'a> Tracer<'a> {
                 Material::Normal(nm) if nm.kind == NormalKind::Trans => {
                     let ng = scene.accel.normal_of(instance, slot);
                     let cos = ng.dot(dir);
-                    let pattern = mat.pattern_at(dir);
+                    let pattern = mat.pattern_at(&shadow_hit(origin, dir, t, ng));
                     let n = if cos < 0.0 { ng } else { -ng };
-                    let h = nm.at_hit(Vec3::splat(pattern), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
+                    let h = nm.at_hit(pattern, n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
                     if !h.pure || h.tspec <= crate::material::FTINY {
                         return true;
                     }
@@ -1239,7 +1243,7 @@ impl<'a> Tracer<'a> {
                     false
                 }
                 Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
-                    self.alternate_blocks(m, dir, instance, slot, &mut t_total)
+                    self.alternate_blocks(m, origin, dir, t, instance, slot, &mut t_total)
                 }
                 _ => true,
             }
@@ -1285,11 +1289,13 @@ impl<'a> Tracer<'a> {
                 Material::Mirror(m) if front && material == hit.material && plane.contains(ng, p) => {
                     // The reflected ray inherits the clip set of the ray that reached the mirror.
                     let tr = self.transmit_from(p, ng, l, f32::INFINITY, &clip)?;
-                    return Some(t_total * m.color * mat.pattern_at(lv) * tr.t);
+                    return Some(t_total * m.color * mat.pattern_at(&PatternContext::hit(lv, p, ng, hit.t)) * tr.t);
                 }
-                Material::Glass(g) => t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(lv),
+                Material::Glass(g) => {
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(&PatternContext::hit(lv, p, ng, hit.t))
+                }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans => {
-                    let h = nm.at_hit(Vec3::splat(mat.pattern_at(lv)), n.dot(-lv), hit.flat);
+                    let h = nm.at_hit(mat.pattern_at(&PatternContext::hit(lv, p, ng, hit.t)), n.dot(-lv), hit.flat);
                     if !h.pure || h.tspec <= crate::material::FTINY {
                         return None;
                     }
@@ -1306,13 +1312,25 @@ impl<'a> Tracer<'a> {
     /// A shadow ray (not aimed at a virtual source) meets a mirror with an alternate material:
     /// `void` lets it pass, a glass alternate transmits, anything else blocks. (RADIANCE passes a
     /// `void` one only for shadow rays of points that primary rays reached; here every shadow ray.)
-    fn alternate_blocks(&self, m: &crate::material::Mirror, dir: Vec3, instance: u32, slot: u32, t: &mut Vec3) -> bool {
+    #[allow(clippy::too_many_arguments)]
+    fn alternate_blocks(
+        &self,
+        m: &crate::material::Mirror,
+        origin: Vec3,
+        dir: Vec3,
+        dist: f32,
+        instance: u32,
+        slot: u32,
+        t: &mut Vec3,
+    ) -> bool {
         match m.alternate {
             MirrorAlternate::Void => false,
             MirrorAlternate::Material(alt) => match &self.scene.materials[alt as usize].material {
                 Material::Glass(g) => {
-                    let cos = self.scene.accel.normal_of(instance, slot).dot(dir);
-                    *t *= g.coefficients(cos.abs()).0 * self.scene.materials[alt as usize].pattern_at(dir);
+                    let ng = self.scene.accel.normal_of(instance, slot);
+                    let cos = ng.dot(dir);
+                    let pattern = self.scene.materials[alt as usize].pattern_at(&shadow_hit(origin, dir, dist, ng));
+                    *t *= g.coefficients(cos.abs()).0 * pattern;
                     false
                 }
                 _ => true,
@@ -1367,22 +1385,22 @@ impl<'a> Tracer<'a> {
                 }
             }
             let mat = &scene.materials[material as usize];
+            let at = shadow_hit(origin, dir, t, ng);
             match &mat.material {
                 Material::Glass(g) => {
-                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                    t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(&at);
                     if self.is_portal(mesh) {
                         portal_inv_cos += 1.0 / cos.abs().max(1e-6);
                     }
                 }
                 Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
-                    if self.alternate_blocks(m, dir, instance, slot, &mut t_total) {
+                    if self.alternate_blocks(m, origin, dir, t, instance, slot, &mut t_total) {
                         return None;
                     }
                 }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans && !glass_only => {
                     let n = if front { ng } else { -ng };
-                    let h =
-                        nm.at_hit(Vec3::splat(mat.pattern_at(dir)), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
+                    let h = nm.at_hit(mat.pattern_at(&at), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
                     if !h.pure || h.tspec <= crate::material::FTINY {
                         return None;
                     }
@@ -1402,6 +1420,12 @@ impl<'a> Tracer<'a> {
 
 /// Most invisible surfaces (antimatter) one ray passes before it is given up.
 const MAX_CLIP_PASSES: u32 = 1024;
+
+/// The pattern context of a surface met by a shadow ray from `origin` along `dir` at distance `t`.
+#[inline]
+fn shadow_hit(origin: Vec3, dir: Vec3, t: f32, ng: Vec3) -> PatternContext {
+    PatternContext::hit(dir, origin + dir * t, ng, t)
+}
 
 /// The vertex's diffuse (ambient) BRDF times |cos| toward `dir`, front or back side.
 #[inline]

@@ -6,7 +6,7 @@ use super::sampling::{GuidedCdf, sample_cdf, triangle_point, uniform_cone};
 use crate::accel::Accel;
 use crate::color::bright_f32;
 use crate::material::Material;
-use crate::scene::{Scene, SceneMaterial};
+use crate::scene::{PatternContext, Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -67,7 +67,7 @@ impl Environment {
             Material::Glow(g) => g.radiance,
             _ => Vec3::ZERO,
         };
-        base * m.pattern_at(dir)
+        base * m.pattern_at(&PatternContext::distant(dir))
     }
 
     /// Radiance seen by a ray that escapes the scene. `indirect` rays (after any diffuse or rough
@@ -362,6 +362,7 @@ struct LightTriangle {
     normal: Vec3,
     area: f32,
     radiance: Vec3,
+    material: crate::scene::MaterialId,
 }
 
 /// `light` surfaces for explicit sampling, chosen by power (area × brightness).
@@ -374,7 +375,9 @@ pub struct SurfaceLights {
 pub struct LightSample {
     pub point: Vec3,
     pub normal: Vec3,
+    /// The material's radiance, before its patterns (the caller evaluates them for its ray).
     pub radiance: Vec3,
+    pub material: crate::scene::MaterialId,
     /// Probability of picking this triangle × 1/area (area pdf).
     pub pdf_area: f32,
 }
@@ -386,12 +389,13 @@ impl SurfaceLights {
             let blas = &accel.blas[inst.blas as usize];
             for slot in 0..blas.triangles.len() {
                 let mesh = blas.mesh_of_slot[slot] as usize;
-                let Material::Light(l) = &materials[accel.mesh_material[mesh] as usize].material else { continue };
+                let material = accel.mesh_material[mesh];
+                let Material::Light(l) = &materials[material as usize].material else { continue };
                 let v = accel.triangle_world(ii as u32, slot as u32);
                 let c = (v[1] - v[0]).cross(v[2] - v[0]);
                 let area = 0.5 * c.length();
                 if area > 0.0 {
-                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance: l.radiance });
+                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance: l.radiance, material });
                 }
             }
         }
@@ -426,6 +430,7 @@ impl SurfaceLights {
             point: triangle_point(t.v[0], t.v[1], t.v[2], u2, u3),
             normal: t.normal,
             radiance: t.radiance,
+            material: t.material,
             pdf_area: p_pick / t.area,
         }
     }
