@@ -133,7 +133,7 @@ fn data_file_one_dimension_even_and_uneven() {
     assert!((a.value(&[2.5]) - 9.0).abs() < 1e-12);
     let b = DataArray::parse("1\n0 0 3 0 1 4\n1 3 7\n", "b.dat").unwrap();
     assert!((b.value(&[2.5]) - 5.0).abs() < 1e-12);
-    let c = DataArray::parse("1\n0 0 3 4 1 0\n7 3 1\n", "c.dat").unwrap();
+    let c = DataArray::parse("# RCSid comment\n1 # one dimension\n0 0 3 4 1 0\n7 3 1\n", "c.dat").unwrap();
     assert!((c.value(&[2.5]) - 5.0).abs() < 1e-12);
 }
 
@@ -149,7 +149,7 @@ fn data_file_errors_name_file_and_line() {
     let e = DataArray::parse("1\n0 1 3\n1 2\n", "s.dat").unwrap_err();
     assert!(e.message.contains("s.dat:2") && e.message.contains("3 points"), "{}", e.message);
     let e = DataArray::parse("1\n0 1 2\n1\n", "s.dat").unwrap_err();
-    assert!(e.message.contains("s.dat:3") && e.message.contains("value 2"), "{}", e.message);
+    assert!(e.message.contains("s.dat:2") && e.message.contains("2 points"), "{}", e.message);
     let e = DataArray::parse("9\n", "s.dat").unwrap_err();
     assert!(e.message.contains("s.dat:1"), "{}", e.message);
     let e = DataArray::parse("1\n0 1 2\n1 nan\n", "s.dat").unwrap_err();

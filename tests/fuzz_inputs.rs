@@ -467,10 +467,10 @@ fn cal_reader_survives_mutations() {
         let names: Vec<(String, usize)> = file.names().map(|n| (n.to_string(), file.params(n).unwrap_or(0))).collect();
         for (name, n) in names.iter().take(20) {
             let root = Root::call(name, *n, "fuzz root");
-            if let Ok(prog) = Program::link(Some(&file), &[root], &[1.0, 2.0, 3.0], Frame::IDENTITY) {
-                if let Ok(v) = prog.eval(0, &channels, &vec![0.5; *n]) {
-                    assert!(v.is_finite(), "{name} evaluated to {v}");
-                }
+            if let Ok(prog) = Program::link(Some(&file), &[root], &[1.0, 2.0, 3.0], Frame::IDENTITY)
+                && let Ok(v) = prog.eval(0, &channels, &vec![0.5; *n])
+            {
+                assert!(v.is_finite(), "{name} evaluated to {v}");
             }
         }
         true

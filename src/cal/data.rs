@@ -7,6 +7,7 @@
 //! 0 0 n p1 … pn             n uneven points (monotonic)
 //! values …                  n1·n2·…·nN values, the last dimension changing fastest
 //! ```
+//! `#` starts a comment to the end of the line (RADIANCE's fgetval).
 //! Interpolation is multilinear. Outside the points it extrapolates linearly for one division and
 //! then tapers harmonically to zero, as data.c's `data_interp` does (no clamping).
 
@@ -44,6 +45,8 @@ impl<'a> Words<'a> {
     fn new(text: &'a str, source: &'a str) -> Self {
         let mut words = Vec::new();
         for (i, line) in text.lines().enumerate() {
+            // fgetval's comments: `#` to the end of the line.
+            let line = line.split('#').next().unwrap_or("");
             words.extend(line.split_whitespace().map(|w| (w, i + 1)));
         }
         Words { words, next: 0, source }

@@ -133,6 +133,9 @@ enum Node {
     /// A call of a defined function.
     Call(u32, Box<[Node]>),
     Lib(Builtin, Box<[Node]>),
+    /// A strict one-argument library function (sqrt, cos, …): the common case, without an
+    /// argument array.
+    Lib1(Builtin, Box<Node>),
     Neg(Box<Node>),
     Bin(BinOp, Box<[Node; 2]>),
 }
@@ -200,7 +203,7 @@ fn depth_of(n: &Node) -> u32 {
     match n {
         Node::Num(_) | Node::Chan(_) | Node::Param(_) | Node::Var(_) => 1,
         Node::Call(_, a) | Node::Lib(_, a) => 1 + a.iter().map(depth_of).max().unwrap_or(0),
-        Node::Neg(a) => 1 + depth_of(a),
+        Node::Neg(a) | Node::Lib1(_, a) => 1 + depth_of(a),
         Node::Bin(_, ab) => 1 + depth_of(&ab[0]).max(depth_of(&ab[1])),
     }
 }
@@ -390,6 +393,10 @@ impl<'a> Linker<'a> {
                 }
             }
         }
+        if f.arity() == (1, 1) && f != Builtin::Arg {
+            let mut linked = linked;
+            return Ok(Node::Lib1(f, Box::new(linked.swap_remove(0))));
+        }
         Ok(Node::Lib(f, linked.into_boxed_slice()))
     }
 }
@@ -509,6 +516,10 @@ impl Evaluator<'_> {
             Node::Param(i) => frame.get(*i as usize).copied().ok_or(Fault::Domain),
             Node::Var(i) => self.enter(&self.prog.bodies[*i as usize], &[], budget),
             Node::Neg(a) => Ok(-self.eval(a, frame, budget)?),
+            Node::Lib1(f, a) => {
+                let x = self.eval(a, frame, budget)?;
+                f.apply(&[x]).ok_or(Fault::Domain)
+            }
             Node::Bin(op, ab) => {
                 let a = self.eval(&ab[0], frame, budget)?;
                 let b = self.eval(&ab[1], frame, budget)?;
