@@ -91,7 +91,10 @@ fn runaway_recursion_and_domain_errors_are_faults() {
     assert_eq!(value("f(x) = if(x, f(x - 1) + f(x - 1), 1);", "f(60)", &[], dir).unwrap(), Err(Fault::Steps));
     assert_eq!(value("", "sqrt(Dz - 1)", &[], dir).unwrap(), Err(Fault::Domain));
     assert_eq!(value("", "1/(Dz - Dz)", &[], dir).unwrap(), Err(Fault::Domain));
-    assert_eq!(value("", "arg(3*Dz + .6)", &[1.0], dir).unwrap(), Err(Fault::Domain), "arg(3) of 1");
+    assert_eq!(value("", "arg(3*Dz + .6)", &[1.0], dir).unwrap(), Err(Fault::Argument), "arg(3) of 1");
+    assert_eq!(value("", "arg(2)", &[1.0], dir).unwrap(), Err(Fault::Argument));
+    // A constant condition links only the branch taken (source.cal's corr with no arguments).
+    assert_eq!(value("corr(v) = if(AC - .5, A1*v, v);", "corr(Dz)", &[], dir).unwrap(), Ok(0.8));
 }
 
 #[test]
@@ -110,8 +113,6 @@ fn errors_name_file_line_and_name() {
     assert!(e.contains("t.cal:2") && e.contains("comment"), "{e}");
     let e = value("", "sqrt(-1)", &[], [0.0, 0.0, 1.0]).unwrap_err();
     assert!(e.contains("no finite value"), "{e}");
-    let e = value("", "arg(2)", &[1.0], [0.0, 0.0, 1.0]).unwrap_err();
-    assert!(e.contains("arg(2)") && e.contains("1 real arguments"), "{e}");
     let deep = format!("{}1{}", "(".repeat(5000), ")".repeat(5000));
     let e = value("", &deep, &[], [0.0, 0.0, 1.0]).unwrap_err();
     assert!(e.contains("nested"), "{e}");
@@ -197,6 +198,8 @@ fn pattern_errors_name_the_primitive() {
     assert!(e.message.contains("cannot find data file 'none.dat'"), "{}", e.message);
     let e = solstice::scene::rad::load_rad_text(&mut s, "void brightfunc p 4 Dz . -rz x 0 0\n", "x.rad").unwrap_err();
     assert!(e.message.contains("bad transform"), "{}", e.message);
+    let e = solstice::scene::rad::load_rad_text(&mut s, "void brightfunc p 2 A3*Dz . 0 1 1\n", "x.rad").unwrap_err();
+    assert!(e.message.contains("x.rad:1") && e.message.contains("beyond the 1 it has"), "{}", e.message);
     let e = solstice::scene::rad::load_rad_text(&mut s, "void brightfunc p 1 Dz 0 0\n", "x.rad").unwrap_err();
     assert!(e.message.contains("needs at least 2 string arguments"), "{}", e.message);
     let e = solstice::scene::rad::load_rad_text(

@@ -41,6 +41,8 @@ pub enum Fault {
     Depth,
     /// More than [`MAX_STEPS`] calls.
     Steps,
+    /// `arg(n)` (or `An`) beyond the modifier's real arguments.
+    Argument,
 }
 
 /// Parsed definitions of one `.cal` text, the last definition of each name kept.
@@ -358,29 +360,30 @@ impl<'a> Linker<'a> {
             let want = if lo == hi { format!("{lo}") } else { format!("at least {lo}") };
             return Err(self.err(scope, line, format!("{name}() takes {want} arguments, called with {}", args.len())));
         }
-        let linked: Vec<Node> = args.iter().map(|a| self.expr(a, scope)).collect::<Result<_>>()?;
         let num = |n: &Node| if let Node::Num(v) = n { Some(*v) } else { None };
+        // A constant condition or index links only the argument chosen, as calcomp evaluates
+        // only that one (`if(AC - .5, A1*v, v)` with no real arguments never reads A1).
+        if matches!(f, Builtin::If | Builtin::Select) {
+            let first = self.expr(&args[0], scope)?;
+            if let Some(c) = num(&first) {
+                let k = if f == Builtin::If {
+                    if c > 0.0 { 1 } else { 2 }
+                } else {
+                    select_index(c, args.len())
+                        .map_err(|_| self.err(scope, line, format!("select({c}, …) with {} choices", args.len() - 1)))?
+                };
+                if k == 0 {
+                    return Ok(Node::Num((args.len() - 1) as f64));
+                }
+                return self.expr(&args[k], scope);
+            }
+        }
+        let linked: Vec<Node> = args.iter().map(|a| self.expr(a, scope)).collect::<Result<_>>()?;
         match f {
-            Builtin::If => {
-                if let Some(c) = num(&linked[0]) {
-                    let mut linked = linked;
-                    return Ok(linked.swap_remove(if c > 0.0 { 1 } else { 2 }));
-                }
-            }
-            Builtin::Select => {
-                if let Some(n) = num(&linked[0]) {
-                    let k = select_index(n, linked.len()).map_err(|_| {
-                        self.err(scope, line, format!("select({n}, …) with {} choices", linked.len() - 1))
-                    })?;
-                    let mut linked = linked;
-                    return Ok(if k == 0 { Node::Num((linked.len() - 1) as f64) } else { linked.swap_remove(k) });
-                }
-            }
             Builtin::Arg => {
-                if let Some(n) = num(&linked[0]) {
-                    return arg_value(self.args, n).map(Node::Num).map_err(|_| {
-                        self.err(scope, line, format!("arg({n}): the modifier has {} real arguments", self.args.len()))
-                    });
+                // Past the last argument stays a node that faults: an error only if evaluated.
+                if let Some(Ok(v)) = num(&linked[0]).map(|n| arg_value(self.args, n)) {
+                    return Ok(Node::Num(v));
                 }
             }
             _ => {
@@ -413,7 +416,7 @@ fn arg_value(args: &[f64], n: f64) -> std::result::Result<f64, Fault> {
     if k < 1.0 {
         return Ok(args.len() as f64);
     }
-    if k > args.len() as f64 { Err(Fault::Domain) } else { Ok(args[k as usize - 1]) }
+    if k > args.len() as f64 { Err(Fault::Argument) } else { Ok(args[k as usize - 1]) }
 }
 
 impl Program {
@@ -443,6 +446,11 @@ impl Program {
 
     pub fn root_count(&self) -> usize {
         self.roots.len()
+    }
+
+    /// How many real arguments the modifier has.
+    pub fn arg_count(&self) -> usize {
+        self.args.len()
     }
 
     /// How many parameter values root `root` takes.

@@ -368,6 +368,12 @@ fn probe(p: &CalPattern, what: &str) -> Result<()> {
                     cal::program::MAX_STACK
                 )));
             }
+            Err(cal::Fault::Argument) => {
+                return Err(Error::parse(format!(
+                    "{what}: its expressions read a real argument (arg(n), An) beyond the {} it has",
+                    p.program.arg_count()
+                )));
+            }
             Err(cal::Fault::Steps) => {
                 return Err(Error::parse(format!(
                     "{what}: one evaluation takes more than {} calls (runaway recursion?)",
