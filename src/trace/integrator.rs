@@ -1242,7 +1242,7 @@ impl<'a> Tracer<'a> {
             let n = if cos < 0.0 { ng } else { -ng };
             let mat = &scene.materials[hit.material as usize];
             match &mat.material {
-                Material::Glass(g) => t *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir),
+                Material::Glass(g) => t *= g.coefficients(cos.abs()).0 * mat.pattern_at(&shadow_hit(origin, dir, hit.t, ng)),
                 Material::Mirror(m) if m.alternate == MirrorAlternate::None => {
                     if cos >= 0.0 || scene.mirror_plane_of(ng, p) != Some(plane) {
                         return Vec3::ZERO;
@@ -1251,10 +1251,11 @@ impl<'a> Tracer<'a> {
                     if !sun.contains(r) {
                         return Vec3::ZERO;
                     }
-                    return t * m.color * mat.pattern_at(dir) * self.glass_transmittance(offset_point(p, n), r);
+                    let pattern = mat.pattern_at(&shadow_hit(origin, dir, hit.t, ng));
+                    return t * m.color * pattern * self.glass_transmittance(offset_point(p, n), r);
                 }
                 Material::Mirror(m) => {
-                    if self.alternate_blocks(m, dir, hit.instance, hit.slot, &mut t) {
+                    if self.alternate_blocks(m, origin, dir, hit.t, hit.instance, hit.slot, &mut t) {
                         return Vec3::ZERO;
                     }
                 }
