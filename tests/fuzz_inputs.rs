@@ -429,6 +429,9 @@ fn rad_seeds() -> Vec<Vec<u8>> {
           w cone c 0 0 8 0 0 0 0 0 1 1 .5\nw ring r 0 0 8 0 0 0 0 0 1 0 1\nw cylinder y 0 0 7 0 0 0 0 0 1 .2\n\
           void glass g 0 0 3 .9 .9 .9\nvoid mirror m 0 0 3 .9 .9 .9\nvoid alias a w\na polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n"
             .to_vec(),
+        b"void glass g 0 0 3 .9 .9 .9\nvoid illum i 1 g 0 3 20 20 20\ni polygon w 0 0 12 1 0 2 3 0 2 3 0 1 1 0 1\n\
+          void illum v 0 0 3 5 5 5\nv sphere s 0 0 4 0 2 1 .2\nv ring r 0 0 8 0 2 2 0 0 -1 0 .3\n"
+            .to_vec(),
         b"void brightfunc b 2 skybright skybright.cal 0 0\nb glow g 0 0 4 1 1 1 0\ng source s 0 0 4 0 0 1 180\n\
           void light sun 0 0 3 1e6 1e6 1e6\nsun source sol 0 0 4 .3 .3 .9 .53\n"
             .to_vec(),

@@ -215,3 +215,34 @@ fn sensors_validated_by_compute_sensors() {
     let e = compute_sensors(&prep, &bad, &SensorOptions::default()).unwrap_err();
     has(&e, &["sensor 2"]);
 }
+
+#[test]
+fn illum_arguments_and_alternate() {
+    let glass = "void glass g\n0\n0\n3 .9 .9 .9\n";
+    let e = rad_err(&format!("{glass}void illum ill\n1 g\n0\n4 1 1 1 0\n"));
+    has(&e, &["bad.rad:5", "illum 'ill'", "3 real arguments", "got 4"]);
+    let e = rad_err(&format!("{glass}void illum ill\n2 g g\n0\n3 1 1 1\n"));
+    has(&e, &["bad.rad:5", "illum 'ill'", "at most one string argument"]);
+    let e = rad_err(&format!("{glass}\nvoid illum ill\n1 nothere\n0\n3 1 1 1\n"));
+    has(&e, &["bad.rad:6", "illum 'ill'", "unknown alternate material 'nothere'"]);
+    let e = rad_err("void light l\n0\n0\n3 1 1 1\nvoid illum ill\n1 l\n0\n3 1 1 1\n");
+    has(&e, &["bad.rad:5", "illum 'ill'", "alternate material 'l' must be plastic, metal, trans or glass"]);
+    assert_eq!(e.kind, ErrorKind::Unsupported);
+    // RADIANCE's source.c makes no source of a cone, and no distant illum here.
+    let e = rad_err(&format!("{glass}void illum ill\n1 g\n0\n3 1 1 1\nill cylinder c\n0\n0\n7 0 0 0 0 0 1 .5\n"));
+    has(&e, &["bad.rad:9", "cylinder 'c'", "illum 'ill' on a cylinder"]);
+    let e = rad_err("void illum ill\n0\n0\n3 1 1 1\nill source s\n0\n0\n4 0 0 1 5\n");
+    has(&e, &["bad.rad:5", "source 's'", "illum on a distant source"]);
+    // Accepted: no string argument (alternate `void`), `void`, a glass alternate.
+    let mut s = Scene::new();
+    rad::load_rad_text(
+        &mut s,
+        &format!(
+            "{glass}void illum a\n0\n0\n3 1 1 1\nvoid illum b\n1 void\n0\n3 1 1 1\nvoid illum c\n1 g\n0\n3 1 1 1\n\
+             a polygon p 0 0 9 0 0 0 1 0 0 0 1 0\nb sphere q 0 0 4 0 0 0 1\nc ring r 0 0 8 0 0 0 0 0 1 0 1\n"
+        ),
+        "ok.rad",
+    )
+    .unwrap();
+    assert_eq!(s.meshes.len(), 3);
+}

@@ -20,6 +20,7 @@ mod glare;
 mod gpu;
 mod header;
 mod honeybee;
+mod illum;
 mod image_views;
 mod input_errors;
 mod json_output;

@@ -50,6 +50,7 @@ use crate::accel::offset_point;
 use crate::color::{LUMINANCE_WEIGHTS, WHITE_EFFICACY};
 use crate::error::{Error, ErrorKind, Result};
 use crate::gpu::{self, AdapterChoice, Engine, Gpu};
+use crate::material::Material;
 use crate::trace::integrator::{PreparedScene, SkyResponse, TraceSettings, Tracer};
 use crate::trace::rng::{Sampler, hash_combine};
 use crate::trace::sampling::uniform_cone;
@@ -252,6 +253,7 @@ pub fn daylight_coefficients(
     cancel: &AtomicBool,
 ) -> Result<DaylightCoefficients> {
     check_dc_options(sensors, opts)?;
+    check_dc_scene(scene)?;
     match opts.engine {
         Engine::Cpu => daylight_coefficients_cpu(scene, sensors, opts, progress, cancel),
         Engine::Gpu => {
@@ -280,6 +282,7 @@ pub fn daylight_coefficients_on(
     cancel: &AtomicBool,
 ) -> Result<DaylightCoefficients> {
     check_dc_options(sensors, opts)?;
+    check_dc_scene(scene)?;
     let frames = sensor_frames(scene, sensors);
     let (total, indirect) = gpu::coefficients::daylight_coefficients_on(
         gpu,
@@ -294,6 +297,23 @@ pub fn daylight_coefficients_on(
     )?;
     let patches = PatchBasis::new(opts.mf)?.count();
     Ok(DaylightCoefficients { mf: opts.mf, sensors: sensors.len(), patches, samples: opts.samples, total, indirect })
+}
+
+/// A scene with an illum is refused: mkillum computed the illum's radiance under one sky, so it
+/// answers neither a sky patch of the basis (it is not the sky) nor another hour's sky (as a
+/// constant term it would bring that one sky's window light into every hour), and its front is
+/// black to the indirect rays that carry the sky patches (RADIANCE's badcomponent), so the
+/// window would let no patch in. rcontrib likewise gives an illum's light to no sky patch.
+fn check_dc_scene(scene: &PreparedScene) -> Result<()> {
+    let used = |id: usize| scene.accel.mesh_material.iter().any(|&m| m as usize == id);
+    match scene.materials.iter().enumerate().find(|(i, m)| matches!(m.material, Material::Illum(_)) && used(*i)) {
+        Some((_, m)) => Err(Error::invalid(format!(
+            "daylight coefficients: material '{}' ({}) is an illum, mkillum's secondary source computed for one \
+             sky; it cannot respond to the sky patches (use the window's original material, the illum's alternate)",
+            m.name, m.origin
+        ))),
+        None => Ok(()),
+    }
 }
 
 fn check_dc_options(sensors: &[Sensor], opts: &DcOptions) -> Result<()> {

@@ -169,6 +169,11 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
             Material::Antimatter(_) => {
                 return Err(Error::gpu(format!("{who}: antimatter is not on the GPU engine yet (use the CPU engine)")));
             }
+            Material::Illum(_) => {
+                return Err(Error::gpu(format!(
+                    "{who}: illum (mkillum's secondary sources) is not on the GPU engine yet (use the CPU engine)"
+                )));
+            }
         }
         if m.patterns.len() > 2 {
             return Err(Error::unsupported(format!(

@@ -10,6 +10,7 @@
 pub mod antimatter;
 pub mod emitter;
 pub mod glass;
+pub mod illum;
 pub mod mirror;
 pub mod normal;
 
@@ -19,6 +20,7 @@ use glam::Vec3;
 pub use antimatter::Antimatter;
 pub use emitter::{Glow, Light};
 pub use glass::Glass;
+pub use illum::{Illum, IllumAlternate};
 pub use mirror::{Mirror, MirrorAlternate};
 pub use normal::{Normal, NormalKind};
 
@@ -35,6 +37,8 @@ pub enum Material {
     Glow(Glow),
     /// Built by the .rad reader, which resolves its modifier names (see [`Antimatter`]).
     Antimatter(Antimatter),
+    /// mkillum's secondary source; the .rad reader resolves its alternate material (see [`Illum`]).
+    Illum(Illum),
 }
 
 impl Material {
@@ -96,6 +100,15 @@ impl Material {
                 expect(3)?;
                 Material::Light(Light { radiance: rgb(0) })
             }
+            "illum" => {
+                // source.c's marksources: an illum takes exactly 3 reals (no glow radius, no spot).
+                expect(3)?;
+                // The .rad reader resolves an alternate material's name; here only none is possible.
+                if !strings.is_empty() {
+                    return Err(Error::unsupported("illum with an alternate material outside a .rad file"));
+                }
+                Material::Illum(Illum { radiance: rgb(0), alternate: IllumAlternate::Void })
+            }
             "glow" => {
                 expect(4)?;
                 Material::Glow(Glow { radiance: rgb(0), max_radius: reals[3] as f32 })
@@ -104,9 +117,9 @@ impl Material {
         })
     }
 
-    /// Whether this material emits light (light, glow).
+    /// Whether this material emits light (light, glow, illum).
     pub fn is_emitter(&self) -> bool {
-        matches!(self, Material::Light(_) | Material::Glow(_))
+        matches!(self, Material::Light(_) | Material::Glow(_) | Material::Illum(_))
     }
 }
 

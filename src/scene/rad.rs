@@ -7,7 +7,7 @@ use super::tessellate::{self, Triangles};
 use super::xform::Expander;
 use super::{DistantSource, MaterialId, Mesh, ModifierDef, Pattern, Scene};
 use crate::error::{Error, Result};
-use crate::material::{Antimatter, Material, MirrorAlternate};
+use crate::material::{Antimatter, IllumAlternate, Material, MirrorAlternate};
 use crate::sky::SkyFunction;
 use glam::{DMat4, DVec3};
 use std::collections::HashMap;
@@ -194,31 +194,32 @@ impl<'s> RadReader<'s> {
                 }
                 let mut material = Material::from_rad(&p.kind, &[], &p.reals)
                     .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })?;
-                let alt = &p.strings[0];
-                let alternate = if alt == "void" {
-                    MirrorAlternate::Void
-                } else {
-                    if !self.scene.modifiers.contains_key(alt) {
-                        return Err(Error::parse(format!("{what}: unknown alternate material '{alt}'")));
-                    }
-                    match self.surface_material(alt, &what)? {
-                        Some(id)
-                            if matches!(
-                                self.scene.materials[id as usize].material,
-                                Material::Normal(_) | Material::Glass(_)
-                            ) =>
-                        {
-                            MirrorAlternate::Material(id)
-                        }
-                        _ => {
-                            return Err(Error::unsupported(format!(
-                                "{what}: alternate material '{alt}' must be plastic, metal, trans or glass"
-                            )));
-                        }
-                    }
+                let alternate = match self.alternate_material(&p.strings[0], &what)? {
+                    None => MirrorAlternate::Void,
+                    Some(id) => MirrorAlternate::Material(id),
                 };
                 if let Material::Mirror(m) = &mut material {
                     m.alternate = alternate;
+                }
+                self.check_parent(&p.modifier, &what)?;
+                self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
+            }
+            "illum" => {
+                // m_light.c: sarg[0] is the alternate material; none at all means `void`.
+                if p.strings.len() > 1 {
+                    return Err(Error::parse(format!(
+                        "{what}: takes at most one string argument (its alternate material), got {}",
+                        p.strings.len()
+                    )));
+                }
+                let mut material = Material::from_rad(&p.kind, &[], &p.reals)
+                    .map_err(|e| Error { message: format!("{what}: {}", e.message), ..e })?;
+                let alternate = match p.strings.first() {
+                    None => None,
+                    Some(alt) => self.alternate_material(alt, &what)?,
+                };
+                if let Material::Illum(il) = &mut material {
+                    il.alternate = alternate.map_or(IllumAlternate::Void, IllumAlternate::Material);
                 }
                 self.check_parent(&p.modifier, &what)?;
                 self.scene.define_modifier(&p.name, ModifierDef::Material { material, parent }, location);
@@ -266,6 +267,15 @@ impl<'s> RadReader<'s> {
                 let dir = v(0);
                 if dir.length() == 0.0 {
                     return Err(Error::parse(format!("{what} has a zero direction")));
+                }
+                if let Some(id) = material
+                    && matches!(self.scene.materials[id as usize].material, Material::Illum(_))
+                {
+                    return Err(Error::unsupported(format!(
+                        "{what}: an illum on a distant source (modifier '{}') is not supported; \
+                         mkillum's illums on polygons, spheres and rings are",
+                        p.modifier
+                    )));
                 }
                 if let Some(material) = material {
                     self.scene.distant.push(DistantSource {
@@ -377,6 +387,28 @@ impl<'s> RadReader<'s> {
         Ok(Antimatter { clipped, shade })
     }
 
+    /// A mirror's or illum's alternate material, resolved when it is read as RADIANCE's
+    /// `lastmod` does: None for `void`, else a plastic, metal, trans or glass material (the ones
+    /// the tracer can show in its place).
+    fn alternate_material(&mut self, alt: &str, what: &str) -> Result<Option<MaterialId>> {
+        if alt == "void" {
+            return Ok(None);
+        }
+        if !self.scene.modifiers.contains_key(alt) {
+            return Err(Error::parse(format!("{what}: unknown alternate material '{alt}'")));
+        }
+        match self.surface_material(alt, what)? {
+            Some(id)
+                if matches!(self.scene.materials[id as usize].material, Material::Normal(_) | Material::Glass(_)) =>
+            {
+                Ok(Some(id))
+            }
+            _ => Err(Error::unsupported(format!(
+                "{what}: alternate material '{alt}' must be plastic, metal, trans or glass"
+            ))),
+        }
+    }
+
     fn check_parent(&self, modifier: &str, what: &str) -> Result<()> {
         if modifier != "void" && !self.scene.modifiers.contains_key(modifier) {
             return Err(Error::parse(format!("{what} uses unknown modifier '{modifier}'")));
@@ -401,6 +433,15 @@ impl<'s> RadReader<'s> {
     ) -> Result<()> {
         if (p1 - p0).length() == 0.0 {
             return Err(Error::parse(format!("{what} has zero length")));
+        }
+        // source.c's marksources: cones, cylinders, cups and tubes cannot be light sources.
+        if let Some(id) = self.surface_material(&p.modifier, what)?
+            && matches!(self.scene.materials[id as usize].material, Material::Illum(_))
+        {
+            return Err(Error::parse(format!(
+                "{what}: illum '{}' on a {} (RADIANCE's illegal material: an illum must be a polygon, sphere or ring)",
+                p.modifier, p.kind
+            )));
         }
         self.push_surface(p, what, Shape::Cone { p0, p1, r0, r1, inward })
     }
@@ -610,7 +651,6 @@ fn is_known_radiance_type(kind: &str) -> bool {
             | "trans2"
             | "dielectric"
             | "interface"
-            | "illum"
             | "spotlight"
             | "mist"
             | "prism1"

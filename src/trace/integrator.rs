@@ -4,6 +4,9 @@
 //! the cosine-sampled indirect ray by multiple importance sampling (balance heuristic). Glass and
 //! pure-specular trans pass shadow rays with their transmittance, as RADIANCE's direct calculation
 //! does. Indirect rays see black where a `light` source is (it is counted by source sampling).
+//! An `illum` (mkillum's secondary source) is sampled with the `light`s; other rays see its
+//! alternate material, except that indirect rays and sky samples meeting its front see black
+//! (see `material::illum` for RADIANCE's rules and [`Aim`]).
 //! Paths end by Russian roulette on their weight (RADIANCE's -lw) or at a depth cap (-lr).
 //!
 //! Light from the sky and ground glows goes through a [`SkyResponse`]: the scene's own sky
@@ -20,7 +23,7 @@ use super::sources::{
 use crate::accel::{Accel, offset_point};
 use crate::color::bright_f32;
 use crate::material::normal::{NormalHit, sample_glossy_reflect, sample_glossy_transmit};
-use crate::material::{Lobes, Material, MirrorAlternate, Normal, NormalKind};
+use crate::material::{Illum, IllumAlternate, Lobes, Material, MirrorAlternate, Normal, NormalKind};
 use crate::scene::{Scene, SceneMaterial};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -700,6 +703,27 @@ impl<'a> Tracer<'a> {
                     }
                 }
             }
+            // An illum (m_light.c): its light is counted by source sampling, so an indirect ray
+            // (after a diffuse or rough event) that meets its front sees black (badcomponent; this
+            // is what keeps the sky behind an illum window from being counted a second time);
+            // every other ray sees its alternate material (passillum).
+            if let Material::Illum(il) = &scene.materials[material as usize].material {
+                if front && indirect {
+                    return Next::Done;
+                }
+                match il.alternate {
+                    IllumAlternate::Material(alt) => material = alt,
+                    IllumAlternate::Void => {
+                        passes += 1;
+                        if passes > MAX_CLIP_PASSES {
+                            return Next::Done;
+                        }
+                        origin = offset_point(p, -n);
+                        clip = straight_on;
+                        continue;
+                    }
+                }
+            }
             // A mirror's alternate material (m_mirror): seen from the back and by rays that made
             // no diffuse or rough event; later rays see the alternate only if it is transparent,
             // else the mirror (so the sun's image is not counted twice).
@@ -780,8 +804,8 @@ impl<'a> Tracer<'a> {
                     let prev = mis.filter(|m| m.patch).map(|m| PrevDiffuse { bsdf_pdf: m.bsdf_pdf, dist: m.travelled });
                     return Next::Vertex(Vertex { p, n, d: dir, hit, lobes, prev, clip });
                 }
-                // Antimatter faces are resolved by the clip table above.
-                Material::Antimatter(_) => return Next::Done,
+                // Antimatter faces are resolved by the clip table above, illums just before.
+                Material::Antimatter(_) | Material::Illum(_) => return Next::Done,
             }
             *depth += 1;
             if *depth > self.settings.max_depth || !roulette(throughput, w0, self.settings.min_weight, sampler) {
@@ -891,7 +915,7 @@ impl<'a> Tracer<'a> {
             };
             let coef = v.hit.direct(v.n, v.d, l, sun.solid_angle);
             if coef.max_element() > 0.0
-                && let Some(tr) = self.transmit(v, l, f32::INFINITY)
+                && let Some(tr) = self.transmit(v, l, f32::INFINITY, Aim::Source)
             {
                 // Balance against the sunlit-patch strategy of the previous diffuse vertex.
                 let w = match (v.prev, &scene.portals) {
@@ -941,10 +965,13 @@ impl<'a> Tracer<'a> {
             if cos_l > 0.0 && dist > 0.0 {
                 let omega = cos_l / (dist2 * s.pdf_area);
                 let coef = v.hit.direct(v.n, v.d, l, omega);
+                let aim = if s.illum { Aim::IllumOrAmbient } else { Aim::Source };
                 if coef.max_element() > 0.0
-                    && let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4))
+                    && let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4) - 1e-6, aim)
                 {
-                    sum += s.radiance * coef * tr.t;
+                    // The pattern (mkillum's distribution) along the shadow ray, as m_light's
+                    // raytexture evaluates it.
+                    sum += s.radiance * scene.materials[s.material as usize].pattern_at(l) * coef * tr.t;
                 }
             }
         }
@@ -995,7 +1022,8 @@ impl<'a> Tracer<'a> {
         if !(f.max_element() > 0.0) {
             return None;
         }
-        let tr = self.transmit(v, dir, f32::INFINITY)?;
+        // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
+        let tr = self.transmit(v, dir, f32::INFINITY, Aim::IllumOrAmbient)?;
         let le = sky_response.radiance(dir, true);
         let t = tr.t;
         if !(le.max_element() > 0.0) {
@@ -1067,7 +1095,7 @@ impl<'a> Tracer<'a> {
     /// The sun's transmittance from a landing point back out through the portals: None when
     /// something opaque blocks it or it crosses no portal.
     fn landing_sun(&self, landing: &SunLanding) -> Option<Transmission> {
-        self.transmit_from(landing.p, landing.ng, landing.l, f32::INFINITY, &ClipState::default())
+        self.transmit_from(landing.p, landing.ng, landing.l, f32::INFINITY, &ClipState::default(), Aim::Source)
             .filter(|t| t.portal_inv_cos > 0.0)
     }
 
@@ -1103,7 +1131,8 @@ impl<'a> Tracer<'a> {
                 None => return Vec3::ZERO,
             },
         };
-        let Some(conn) = self.transmit(v, d_xy, dist * (1.0 - 1e-4)) else { return Vec3::ZERO };
+        // The connection stands in for the diffuse ray from `v`: an ambient ray.
+        let Some(conn) = self.transmit(v, d_xy, dist * (1.0 - 1e-4), Aim::IllumOrAmbient) else { return Vec3::ZERO };
         let p_area = ny.dot(l).abs() * sun_tr.portal_inv_cos / portals.total_area;
         let p_omega = p_area * dist2 / ny.dot(d_xy).abs().max(1e-6);
         let p_b = self.diffuse_pdf(v, d_xy, self.portal_pdf(v.p, d_xy));
@@ -1176,7 +1205,7 @@ impl<'a> Tracer<'a> {
         let scene = self.scene;
         if let Some(table) = &scene.clip {
             return self
-                .transmit_clipped(table, origin, dir, f32::INFINITY, ClipState::default(), true)
+                .transmit_clipped(table, origin, dir, f32::INFINITY, ClipState::default(), true, Aim::Source)
                 .map_or(Vec3::ZERO, |t| t.t);
         }
         let mut t_total = Vec3::ONE;
@@ -1191,23 +1220,41 @@ impl<'a> Tracer<'a> {
                 Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
                     self.alternate_blocks(m, dir, instance, slot, &mut t_total)
                 }
+                // A primary ray sees an illum's alternate (passillum).
+                Material::Illum(il) => {
+                    let mut only_glass = true;
+                    self.illum_blocks(il, Aim::Source, mesh, instance, slot, dir, &mut t_total, &mut only_glass)
+                        || !only_glass
+                }
                 _ => true,
             }
         });
         if clear { t_total } else { Vec3::ZERO }
     }
 
-    fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32) -> Option<Transmission> {
-        self.transmit_from(v.p, v.n, dir, tmax, &v.clip)
+    fn transmit(&self, v: &Vertex, dir: Vec3, tmax: f32, aim: Aim) -> Option<Transmission> {
+        self.transmit_from(v.p, v.n, dir, tmax, &v.clip, aim)
     }
 
     /// [`Tracer::transmit`] from point `p` of a surface with normal `n` (either orientation: the
     /// ray leaves on the side `dir` points to).
-    fn transmit_from(&self, p: Vec3, n: Vec3, dir: Vec3, tmax: f32, clip: &ClipState) -> Option<Transmission> {
+    fn transmit_from(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        clip: &ClipState,
+        aim: Aim,
+    ) -> Option<Transmission> {
         let scene = self.scene;
         let origin = offset_point(p, if dir.dot(n) >= 0.0 { n } else { -n });
+        // `tmax` is measured from `p`; the offset origin is up to 256 ulps (6e-5 m at 2 m from
+        // the frame's origin) nearer the target, more than a 1e-4·distance margin below 0.6 m,
+        // which let a light or illum (or a sunlit-patch landing) block its own shadow ray.
+        let tmax = tmax - (origin - p).dot(dir).max(0.0);
         if let Some(table) = &scene.clip {
-            return self.transmit_clipped(table, origin, dir, tmax, *clip, false);
+            return self.transmit_clipped(table, origin, dir, tmax, *clip, false, aim);
         }
         let mut t_total = Vec3::ONE;
         let mut portal_inv_cos = 0.0f32;
@@ -1240,6 +1287,9 @@ impl<'a> Tracer<'a> {
                 }
                 Material::Mirror(m) if m.alternate != MirrorAlternate::None => {
                     self.alternate_blocks(m, dir, instance, slot, &mut t_total)
+                }
+                Material::Illum(il) => {
+                    self.illum_blocks(il, aim, mesh, instance, slot, dir, &mut t_total, &mut only_glass)
                 }
                 _ => true,
             }
@@ -1284,7 +1334,7 @@ impl<'a> Tracer<'a> {
             match &mat.material {
                 Material::Mirror(m) if front && material == hit.material && plane.contains(ng, p) => {
                     // The reflected ray inherits the clip set of the ray that reached the mirror.
-                    let tr = self.transmit_from(p, ng, l, f32::INFINITY, &clip)?;
+                    let tr = self.transmit_from(p, ng, l, f32::INFINITY, &clip, Aim::Source)?;
                     return Some(t_total * m.color * mat.pattern_at(lv) * tr.t);
                 }
                 Material::Glass(g) => t_total *= g.coefficients(cos.abs()).0 * mat.pattern_at(lv),
@@ -1294,6 +1344,22 @@ impl<'a> Tracer<'a> {
                         return None;
                     }
                     t_total *= h.color * h.tspec;
+                }
+                // A ray toward a virtual source passes an illum as its alternate (passillum).
+                Material::Illum(il) => {
+                    let mut only_glass = true;
+                    if self.illum_blocks(
+                        il,
+                        Aim::Source,
+                        hit.mesh,
+                        hit.instance,
+                        hit.slot,
+                        lv,
+                        &mut t_total,
+                        &mut only_glass,
+                    ) {
+                        return None;
+                    }
                 }
                 _ => return None,
             }
@@ -1321,6 +1387,48 @@ impl<'a> Tracer<'a> {
         }
     }
 
+    /// A shadow ray meets an illum (m_light.c, see [`Aim`]): whether it is blocked; if not,
+    /// `t` takes the alternate material's transmittance (glass, or pure-specular trans, which
+    /// clears `only_glass`), and a `void` alternate passes it unchanged.
+    #[allow(clippy::too_many_arguments)]
+    fn illum_blocks(
+        &self,
+        il: &Illum,
+        aim: Aim,
+        mesh: u32,
+        instance: u32,
+        slot: u32,
+        dir: Vec3,
+        t: &mut Vec3,
+        only_glass: &mut bool,
+    ) -> bool {
+        let scene = self.scene;
+        let ng = scene.accel.normal_of(instance, slot);
+        let cos = ng.dot(dir);
+        if cos < 0.0 && aim == Aim::IllumOrAmbient {
+            return true;
+        }
+        let IllumAlternate::Material(alt) = il.alternate else { return false };
+        let mat = &scene.materials[alt as usize];
+        match &mat.material {
+            Material::Glass(g) => {
+                *t *= g.coefficients(cos.abs()).0 * mat.pattern_at(dir);
+                false
+            }
+            Material::Normal(nm) if nm.kind == NormalKind::Trans => {
+                let n = if cos < 0.0 { ng } else { -ng };
+                let h = nm.at_hit(Vec3::splat(mat.pattern_at(dir)), n.dot(-dir), scene.accel.mesh_flat[mesh as usize]);
+                if !h.pure || h.tspec <= crate::material::FTINY {
+                    return true;
+                }
+                *t *= h.color * h.tspec;
+                *only_glass = false;
+                false
+            }
+            _ => true,
+        }
+    }
+
     /// A shadow ray through a scene with antimatter: the surfaces along it in order of distance,
     /// each met with the ray's clip state (m_clip's rules), passing glass and pure-specular trans
     /// (`glass_only`: glass alone) and invisible surfaces. Two triangles of one mesh met at the
@@ -1333,6 +1441,7 @@ impl<'a> Tracer<'a> {
         tmax: f32,
         mut clip: ClipState,
         glass_only: bool,
+        aim: Aim,
     ) -> Option<Transmission> {
         let scene = self.scene;
         let mut hits: Vec<(f32, u32, u32, u32)> = Vec::new();
@@ -1379,6 +1488,13 @@ impl<'a> Tracer<'a> {
                         return None;
                     }
                 }
+                Material::Illum(il) => {
+                    if self.illum_blocks(il, aim, mesh, instance, slot, dir, &mut t_total, &mut only_glass)
+                        || (glass_only && !only_glass)
+                    {
+                        return None;
+                    }
+                }
                 Material::Normal(nm) if nm.kind == NormalKind::Trans && !glass_only => {
                     let n = if front { ng } else { -ng };
                     let h =
@@ -1398,6 +1514,19 @@ impl<'a> Tracer<'a> {
         }
         Some(Transmission { t: t_total, portal_inv_cos, only_glass })
     }
+}
+
+/// How a shadow ray treats the illum surfaces it crosses (m_light.c; see `material::illum`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Aim {
+    /// Toward a sun, a `light` or a sun's mirror image, or a primary ray: every illum passes as
+    /// its alternate material (wrongsource lets an illum pass unless the aimed source is itself
+    /// an illum or a glow; passillum).
+    Source,
+    /// Toward an illum (illumblock: no relaying from illum to illum), or a sky sample or sunlit-
+    /// patch connection, which stand in for an ambient ray (badcomponent): an illum met from its
+    /// front blocks; one met from behind passes as its alternate.
+    IllumOrAmbient,
 }
 
 /// Most invisible surfaces (antimatter) one ray passes before it is given up.

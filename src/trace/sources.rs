@@ -1,6 +1,7 @@
 //! Everything that emits: distant sources (sun discs, sky and ground glows) in RADIANCE's
 //! `sourcehit` order, a tabulated sky distribution for explicit sky sampling, window "portals"
-//! (glass surfaces, through which daylight enters), and emitting surfaces (`light` geometry).
+//! (glass surfaces, through which daylight enters), and emitting surfaces (`light` and `illum`
+//! geometry).
 
 use super::sampling::{GuidedCdf, sample_cdf, triangle_point, uniform_cone};
 use crate::accel::Accel;
@@ -356,15 +357,19 @@ impl Portals {
     }
 }
 
-/// One emitting triangle of `light` geometry.
+/// One emitting triangle of `light` or `illum` geometry.
 struct LightTriangle {
     v: [Vec3; 3],
     normal: Vec3,
     area: f32,
     radiance: Vec3,
+    /// Its scene material, whose patterns (mkillum's distribution) scale the radiance per direction.
+    material: u32,
+    illum: bool,
 }
 
-/// `light` surfaces for explicit sampling, chosen by power (area × brightness).
+/// `light` and `illum` surfaces for explicit sampling, chosen by power (area × brightness, the
+/// pattern left out: it only shapes the density, the estimate stays unbiased).
 pub struct SurfaceLights {
     tris: Vec<LightTriangle>,
     cdf: Vec<f32>,
@@ -377,6 +382,10 @@ pub struct LightSample {
     pub radiance: Vec3,
     /// Probability of picking this triangle × 1/area (area pdf).
     pub pdf_area: f32,
+    /// The surface's scene material (its patterns apply along the shadow ray's direction).
+    pub material: u32,
+    /// An illum (mkillum's secondary source): its shadow ray is blocked by other illums' fronts.
+    pub illum: bool,
 }
 
 impl SurfaceLights {
@@ -386,12 +395,17 @@ impl SurfaceLights {
             let blas = &accel.blas[inst.blas as usize];
             for slot in 0..blas.triangles.len() {
                 let mesh = blas.mesh_of_slot[slot] as usize;
-                let Material::Light(l) = &materials[accel.mesh_material[mesh] as usize].material else { continue };
+                let material = accel.mesh_material[mesh];
+                let (radiance, illum) = match &materials[material as usize].material {
+                    Material::Light(l) => (l.radiance, false),
+                    Material::Illum(il) => (il.radiance, true),
+                    _ => continue,
+                };
                 let v = accel.triangle_world(ii as u32, slot as u32);
                 let c = (v[1] - v[0]).cross(v[2] - v[0]);
                 let area = 0.5 * c.length();
                 if area > 0.0 {
-                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance: l.radiance });
+                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance, material, illum });
                 }
             }
         }
@@ -427,6 +441,8 @@ impl SurfaceLights {
             normal: t.normal,
             radiance: t.radiance,
             pdf_area: p_pick / t.area,
+            material: t.material,
+            illum: t.illum,
         }
     }
 }
