@@ -1433,6 +1433,7 @@ impl<'a> Tracer<'a> {
     /// each met with the ray's clip state (m_clip's rules), passing glass and pure-specular trans
     /// (`glass_only`: glass alone) and invisible surfaces. Two triangles of one mesh met at the
     /// same distance (a ray through their shared edge) count once.
+    #[allow(clippy::too_many_arguments)]
     fn transmit_clipped(
         &self,
         table: &ClipTable,
