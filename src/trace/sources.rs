@@ -1,6 +1,7 @@
 //! Everything that emits: distant sources (sun discs, sky and ground glows) in RADIANCE's
 //! `sourcehit` order, a tabulated sky distribution for explicit sky sampling, window "portals"
-//! (glass surfaces, through which daylight enters), and emitting surfaces (`light` geometry).
+//! (glass surfaces, through which daylight enters), and emitting surfaces (`light` and `illum`
+//! geometry).
 
 use super::sampling::{GuidedCdf, sample_cdf, triangle_point, uniform_cone};
 use crate::accel::Accel;
@@ -357,16 +358,19 @@ impl Portals {
     }
 }
 
-/// One emitting triangle of `light` geometry.
+/// One emitting triangle of `light` or `illum` geometry.
 struct LightTriangle {
     v: [Vec3; 3],
     normal: Vec3,
     area: f32,
     radiance: Vec3,
+    /// Its scene material, whose patterns (mkillum's distribution) scale the radiance per direction.
     material: crate::scene::MaterialId,
+    illum: bool,
 }
 
-/// `light` surfaces for explicit sampling, chosen by power (area × brightness).
+/// `light` and `illum` surfaces for explicit sampling, chosen by power (area × brightness, the
+/// pattern left out: it only shapes the density, the estimate stays unbiased).
 pub struct SurfaceLights {
     tris: Vec<LightTriangle>,
     cdf: Vec<f32>,
@@ -378,9 +382,12 @@ pub struct LightSample {
     pub normal: Vec3,
     /// The material's radiance, before its patterns (the caller evaluates them for its ray).
     pub radiance: Vec3,
+    /// The surface's scene material (its patterns apply along the shadow ray's direction).
     pub material: crate::scene::MaterialId,
     /// Probability of picking this triangle × 1/area (area pdf).
     pub pdf_area: f32,
+    /// An illum (mkillum's secondary source): its shadow ray is blocked by other illums' fronts.
+    pub illum: bool,
 }
 
 impl SurfaceLights {
@@ -391,12 +398,16 @@ impl SurfaceLights {
             for slot in 0..blas.triangles.len() {
                 let mesh = blas.mesh_of_slot[slot] as usize;
                 let material = accel.mesh_material[mesh];
-                let Material::Light(l) = &materials[material as usize].material else { continue };
+                let (radiance, illum) = match &materials[material as usize].material {
+                    Material::Light(l) => (l.radiance, false),
+                    Material::Illum(il) => (il.radiance, true),
+                    _ => continue,
+                };
                 let v = accel.triangle_world(ii as u32, slot as u32);
                 let c = (v[1] - v[0]).cross(v[2] - v[0]);
                 let area = 0.5 * c.length();
                 if area > 0.0 {
-                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance: l.radiance, material });
+                    tris.push(LightTriangle { v, normal: c.normalize(), area, radiance, material, illum });
                 }
             }
         }
@@ -433,6 +444,7 @@ impl SurfaceLights {
             radiance: t.radiance,
             material: t.material,
             pdf_area: p_pick / t.area,
+            illum: t.illum,
         }
     }
 }
