@@ -1245,8 +1245,18 @@ impl<'a> Tracer<'a> {
                 // A primary ray sees an illum's alternate (passillum).
                 Material::Illum(il) => {
                     let mut only_glass = true;
-                    self.illum_blocks(il, Aim::Source, mesh, instance, slot, origin, dir, t, &mut t_total, &mut only_glass)
-                        || !only_glass
+                    self.illum_blocks(
+                        il,
+                        Aim::Source,
+                        mesh,
+                        instance,
+                        slot,
+                        origin,
+                        dir,
+                        t,
+                        &mut t_total,
+                        &mut only_glass,
+                    ) || !only_glass
                 }
                 _ => true,
             }
@@ -1277,7 +1287,9 @@ impl<'a> Tracer<'a> {
             let n = if cos < 0.0 { ng } else { -ng };
             let mat = &scene.materials[hit.material as usize];
             match &mat.material {
-                Material::Glass(g) => t *= g.coefficients(cos.abs()).0 * mat.pattern_at(&shadow_hit(origin, dir, hit.t, ng)),
+                Material::Glass(g) => {
+                    t *= g.coefficients(cos.abs()).0 * mat.pattern_at(&shadow_hit(origin, dir, hit.t, ng))
+                }
                 Material::Mirror(m) if m.alternate == MirrorAlternate::None => {
                     if cos >= 0.0 || scene.mirror_plane_of(ng, p) != Some(plane) {
                         return Vec3::ZERO;
