@@ -259,3 +259,29 @@ fn inverse_square_and_cosine() {
     assert!((res[0].lux / res[3].lux - 4.0).abs() < 0.01);
     assert!((res[0].lux / res[6].lux - 16.0).abs() < 0.04);
 }
+
+/// A sensor facing a 1 m square `light` panel (radiance L) on its axis at distance h reads
+/// 4·π·L·F, with F the corner form factor of a quarter panel (a/h, a/h), times 179 lm/W. Near the
+/// panel every shadow ray toward it is grazing: aimed from the sensor instead of from the offset
+/// origin, it met the panel's plane early, and a sensor 2 cm below read 0 lux (illum windows
+/// lost their light the same way). Within 3 SE at 0.5 m to 2 cm.
+#[test]
+fn sensor_next_to_a_light_panel_reads_its_form_factor() {
+    let l = 100.0;
+    let (_s, prep) = common::prepare(&format!(
+        "void light bright 0 0 3 {l} {l} {l}\nbright polygon panel 0 0 12  -.5 -.5 1  -.5 .5 1  .5 .5 1  .5 -.5 1\n"
+    ));
+    let corner = |x: f64, y: f64| {
+        (x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan()
+            + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan())
+            / (2.0 * std::f64::consts::PI)
+    };
+    for (i, h) in [0.5f64, 0.1, 0.03, 0.02].into_iter().enumerate() {
+        let exact = 4.0 * corner(0.5 / h, 0.5 / h) * std::f64::consts::PI * l * 179.0;
+        let s = [common::sensor([0.0, 0.0, 1.0 - h], [0.0, 0.0, 1.0])];
+        let r = &common::run(&prep, &s, &common::options(40 + i as u32, 0.01))[0];
+        let z = (r.lux - exact) / r.std_error_lux;
+        eprintln!("h {h}: {:.1} ± {:.1} lux, exact {exact:.1} (z {z:+.2})", r.lux, r.std_error_lux);
+        assert!(z.abs() < 3.0 && r.std_error_lux < 0.03 * exact, "h {h}: {:.1} ± {:.1} vs {exact:.1}", r.lux, r.std_error_lux);
+    }
+}

@@ -986,7 +986,7 @@ impl<'a> Tracer<'a> {
                 let coef = v.hit.direct(v.n, v.d, l, omega);
                 let aim = if s.illum { Aim::IllumOrAmbient } else { Aim::Source };
                 if coef.max_element() > 0.0
-                    && let Some(tr) = self.transmit(v, l, dist * (1.0 - 1e-4) - 1e-6, aim)
+                    && let Some(tr) = self.transmit_to(v, s.point, aim)
                 {
                     // The pattern (mkillum's distribution) along the shadow ray, as m_light's
                     // raytexture evaluates it.
@@ -1153,7 +1153,7 @@ impl<'a> Tracer<'a> {
             },
         };
         // The connection stands in for the diffuse ray from `v`: an ambient ray.
-        let Some(conn) = self.transmit(v, d_xy, dist * (1.0 - 1e-4), Aim::IllumOrAmbient) else { return Vec3::ZERO };
+        let Some(conn) = self.transmit_to(v, py, Aim::IllumOrAmbient) else { return Vec3::ZERO };
         let p_area = ny.dot(l).abs() * sun_tr.portal_inv_cos / portals.total_area;
         let p_omega = p_area * dist2 / ny.dot(d_xy).abs().max(1e-6);
         let p_b = self.diffuse_pdf(v, d_xy, self.portal_pdf(v.p, d_xy));
@@ -1317,6 +1317,21 @@ impl<'a> Tracer<'a> {
         self.transmit_from(v.p, v.n, dir, tmax, &v.clip, aim)
     }
 
+    /// [`Tracer::transmit`] toward a point `target` (a sample on a light, a sunlit landing),
+    /// stopping just short of it. The ray leaves the offset origin aimed at the target itself:
+    /// aimed along the direction from `v.p`, it runs parallel to that line, shifted by the offset
+    /// (1.5e-5 m near the frame's axes), and at grazing incidence meets the target's own surface
+    /// offset/cos earlier, far beyond any margin (a sensor 2 cm below a light panel read 0 lux).
+    fn transmit_to(&self, v: &Vertex, target: Vec3, aim: Aim) -> Option<Transmission> {
+        let origin = offset_point(v.p, if (target - v.p).dot(v.n) >= 0.0 { v.n } else { -v.n });
+        let to = target - origin;
+        let dist = to.length();
+        if !(dist > 0.0) {
+            return None;
+        }
+        self.transmit_along(origin, to / dist, dist * (1.0 - 1e-4) - 1e-6, &v.clip, aim)
+    }
+
     /// [`Tracer::transmit`] from point `p` of a surface with normal `n` (either orientation: the
     /// ray leaves on the side `dir` points to).
     fn transmit_from(
@@ -1328,12 +1343,17 @@ impl<'a> Tracer<'a> {
         clip: &ClipState,
         aim: Aim,
     ) -> Option<Transmission> {
-        let scene = self.scene;
         let origin = offset_point(p, if dir.dot(n) >= 0.0 { n } else { -n });
         // `tmax` is measured from `p`; the offset origin is up to 256 ulps (6e-5 m at 2 m from
         // the frame's origin) nearer the target, more than a 1e-4·distance margin below 0.6 m,
         // which let a light or illum (or a sunlit-patch landing) block its own shadow ray.
         let tmax = tmax - (origin - p).dot(dir).max(0.0);
+        self.transmit_along(origin, dir, tmax, clip, aim)
+    }
+
+    /// [`Tracer::transmit_from`] from an origin already offset from its surface.
+    fn transmit_along(&self, origin: Vec3, dir: Vec3, tmax: f32, clip: &ClipState, aim: Aim) -> Option<Transmission> {
+        let scene = self.scene;
         if let Some(table) = &scene.clip {
             return self.transmit_clipped(table, origin, dir, tmax, *clip, false, aim);
         }
