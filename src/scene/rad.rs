@@ -289,7 +289,7 @@ impl<'s> RadReader<'s> {
                 need(4)?;
                 let material = self.surface_material(&p.modifier, &what)?;
                 let dir = v(0);
-                if dir.length() == 0.0 {
+                if unit(dir).is_none() {
                     return Err(Error::parse(format!("{what} has a zero direction")));
                 }
                 if let Some(id) = material
@@ -304,7 +304,7 @@ impl<'s> RadReader<'s> {
                 if let Some(material) = material {
                     self.scene.distant.push(DistantSource {
                         name: p.name.clone(),
-                        direction: dir.normalize(),
+                        direction: unit(dir).unwrap_or(DVec3::Z),
                         angle_deg: p.reals[3],
                         material,
                     });
@@ -347,10 +347,10 @@ impl<'s> RadReader<'s> {
             "ring" => {
                 need(8)?;
                 let (r0, r1) = (p.reals[6], p.reals[7]);
-                if r0 < 0.0 || r1 <= r0 || v(3).length() == 0.0 {
+                let Some(normal) = unit(v(3)).filter(|_| r0 >= 0.0 && r1 > r0) else {
                     return Err(Error::parse(format!("{what} has illegal radii {r0} {r1} or a zero normal")));
-                }
-                let shape = Shape::Ring { center: v(0), normal: v(3).normalize(), r0, r1 };
+                };
+                let shape = Shape::Ring { center: v(0), normal, r0, r1 };
                 self.push_surface(&p, &what, shape)?;
             }
             "mesh" | "instance" => {
@@ -596,6 +596,13 @@ fn curved_tolerance(pending: &[PendingSurface], tol: f64, warnings: &mut Vec<Str
          {n} triangles instead of {first} (at most {CURVED_TRIANGLE_BUDGET})"
     ));
     Ok(t)
+}
+
+/// `v` scaled to unit length, or None for a zero vector. Scaled by its largest component first:
+/// a normal of (0, 1e308, 0) is finite but its squared length is not (the fuzzer's find).
+fn unit(v: DVec3) -> Option<DVec3> {
+    let m = v.abs().max_element();
+    (m > 0.0 && m.is_finite()).then(|| (v / m).normalize())
 }
 
 fn shape_bounds(s: &Shape) -> (DVec3, DVec3) {
