@@ -282,6 +282,11 @@ fn sensor_next_to_a_light_panel_reads_its_form_factor() {
         let r = &common::run(&prep, &s, &common::options(40 + i as u32, 0.01))[0];
         let z = (r.lux - exact) / r.std_error_lux;
         eprintln!("h {h}: {:.1} ± {:.1} lux, exact {exact:.1} (z {z:+.2})", r.lux, r.std_error_lux);
-        assert!(z.abs() < 3.0 && r.std_error_lux < 0.03 * exact, "h {h}: {:.1} ± {:.1} vs {exact:.1}", r.lux, r.std_error_lux);
+        assert!(
+            z.abs() < 3.0 && r.std_error_lux < 0.03 * exact,
+            "h {h}: {:.1} ± {:.1} vs {exact:.1}",
+            r.lux,
+            r.std_error_lux
+        );
     }
 }
