@@ -15,25 +15,11 @@ fn data() -> PathBuf {
 
 /// Per sensor: mean and standard error of the reference runs.
 fn reference() -> Vec<(f64, f64)> {
-    let text = std::fs::read_to_string(data().join("reference.txt")).expect("reference.txt");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let runs: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-            common::mean_se(&runs)
-        })
-        .collect()
+    common::repeats(&data().join("reference.txt"))
 }
 
 fn sensors() -> Vec<solstice::trace::sensors::Sensor> {
-    let text = std::fs::read_to_string(data().join("sensors.pts")).unwrap();
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            common::sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])
-        })
-        .collect()
+    common::sensor_points(&data().join("sensors.pts"))
 }
 
 #[test]

@@ -250,14 +250,7 @@ fn illum_cal_fallback_and_colordata() {
 }
 
 fn sensors(file: &str) -> Vec<solstice::trace::sensors::Sensor> {
-    let text = std::fs::read_to_string(data().join(file)).unwrap();
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            common::sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])
-        })
-        .collect()
+    common::sensor_points(&data().join(file))
 }
 
 /// Per sensor: mean and standard error of a reference file's lines.

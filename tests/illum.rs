@@ -20,14 +20,7 @@ fn data() -> PathBuf {
 
 /// Per line of `file` (comments skipped): mean and standard error of its repeats.
 fn repeats(file: &str) -> Vec<(f64, f64)> {
-    let text = std::fs::read_to_string(data().join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let runs: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-            common::mean_se(&runs)
-        })
-        .collect()
+    common::repeats(&data().join(file))
 }
 
 /// Lines of six numbers: sensors (position, direction) or view rays (origin, direction).
@@ -43,7 +36,7 @@ fn six(file: &str) -> Vec<[f64; 6]> {
 }
 
 fn sensors() -> Vec<Sensor> {
-    six("sensors.pts").iter().map(|v| common::sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])).collect()
+    common::sensor_points(&data().join("sensors.pts"))
 }
 
 fn load(files: &[&str]) -> PreparedScene {

@@ -17,11 +17,7 @@ fn data() -> PathBuf {
 }
 
 fn reference(file: &str) -> Vec<(f64, f64)> {
-    let text = std::fs::read_to_string(data().join(file)).expect("reference file");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| common::mean_se(&l.split_whitespace().map(|v| v.parse().unwrap()).collect::<Vec<f64>>()))
-        .collect()
+    common::repeats(&data().join(file))
 }
 
 #[test]

@@ -23,23 +23,11 @@ fn data() -> PathBuf {
 }
 
 fn reference(file: &str) -> Vec<(f64, f64)> {
-    let text = std::fs::read_to_string(data().join(file)).expect("reference file");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| common::mean_se(&l.split_whitespace().map(|v| v.parse().unwrap()).collect::<Vec<f64>>()))
-        .collect()
+    common::repeats(&data().join(file))
 }
 
 fn sensors(file: &str) -> Vec<Sensor> {
-    std::fs::read_to_string(data().join(file))
-        .unwrap()
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            common::sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])
-        })
-        .collect()
+    common::sensor_points(&data().join(file))
 }
 
 fn room(files: &[&str]) -> PreparedScene {

@@ -110,3 +110,25 @@ pub fn mean_se(v: &[f64]) -> (f64, f64) {
     let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0).max(1.0);
     (m, (var / n).sqrt())
 }
+
+/// Sensor points of an rtrace-style file (`x y z dx dy dz` per line, blank lines skipped).
+pub fn sensor_points(path: &std::path::Path) -> Vec<Sensor> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            sensor([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+        })
+        .collect()
+}
+
+/// A reference file of repeated estimates (one line per sensor, `#` comments skipped): each
+/// line's mean and standard error.
+pub fn repeats(path: &std::path::Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| mean_se(&l.split_whitespace().map(|v| v.parse().unwrap()).collect::<Vec<f64>>()))
+        .collect()
+}
