@@ -487,10 +487,16 @@ fn check_window_patches(what: &str, est: &[(f64, f64)], reference: &[(f64, f64)]
     assert!(mean_z2 <= mean_z2_bound(z2.len()), "{what}: mean z² {mean_z2:.2} over the window patches");
 }
 
-/// Upper bound on the mean of n squared z-scores: 1.2 (SEs estimated from 8–16 batches make
-/// E[z²] a little above 1) plus 4 standard deviations of the mean of n χ²₁ values.
+/// Upper bound on the mean of n squared z-scores: 1.2 (SEs estimated from 8–32 batches make
+/// E[z²] a little above 1) times the mean of n χ²₁ values that is exceeded with probability
+/// 10⁻⁴ (the χ²ₙ quantile by Wilson and Hilferty's cube-root approximation). "1.2 plus 4 standard
+/// deviations" before it ignored the χ² tail's skew: for 6 window patches it was a 0.75 %
+/// bound, and the live rcontrib test failed about one run in eight there (mean z² 4.65).
 fn mean_z2_bound(n: usize) -> f64 {
-    1.2 + 4.0 * (2.0 / n.max(1) as f64).sqrt()
+    let n = n.max(1) as f64;
+    let z = 3.719; // the normal quantile of 1 − 10⁻⁴
+    let h = 2.0 / (9.0 * n);
+    1.2 * (1.0 - h + z * h.sqrt()).powi(3)
 }
 
 /// Compare per-sensor group sums with a reference (mean, SE) table: |z| ≤ K each, the mean z²

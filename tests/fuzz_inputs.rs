@@ -387,6 +387,44 @@ fn coordinates_beyond_f32_are_an_error() {
     }
 }
 
+/// Arrays of rounded boxes whose spheres and cylinders the reader cannot tessellate are refused
+/// while they are generated (found by the 10⁶-iteration fuzz: they were refused only after 16 s,
+/// xform's `-i` products for copy i taking i matrix products, and every copy's text generated).
+/// The message is the expander's, given while the copies are generated (the reader's own
+/// refusal, after all of them, names the total: "would make 21120000 triangles").
+#[test]
+fn arrays_of_curved_surfaces_are_refused_while_generated() {
+    for n in [29_999, 99_992] {
+        let text = format!(
+            "void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -r .1 | xform -n p -rz 30 | xform -a {n} -t 2 0 0\n\
+             !genprism w p 3 0 0 1 0 0 1 -l 0 0 2 | xform -mx\n"
+        );
+        let mut scene = Scene::new();
+        let e = solstice::scene::rad::load_rad_text(&mut scene, &text, "array.rad").unwrap_err();
+        assert!(
+            e.message.contains("array.rad:2")
+                && e.message.contains(
+                    "commands generate spheres, cones, cylinders and rings that would make more than 4000000 triangles"
+                ),
+            "{}",
+            e.message
+        );
+    }
+}
+
+/// 920 rounded boxes, 230 of them at each place (found slow by the fuzz: PLOC paired coincident
+/// boxes one per pass): they load, with their curved surfaces within the triangle budget.
+#[test]
+fn coincident_array_copies_load() {
+    let text = "void plastic w 0 0 5 .5 .5 .5 0 0\n\
+        !genbox w b 1 2 3 -r .1 | xform -n p -rz 30 | xform -a 2 -t 2 0 0| xform -n p -rz 30 | xform -a 230 | xform -a 2 -t 2 0 0\n\
+        !genprism w p 3 0 0 1 0 0 1 -l 0 0 2 | xform -mx\n";
+    let mut scene = Scene::new();
+    solstice::scene::rad::load_rad_text(&mut scene, text, "copies.rad").unwrap();
+    let triangles: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+    assert!((700_000..=1_100_000).contains(&triangles), "{triangles} triangles");
+}
+
 /// A huge declared argument count ends in a parse error, not in an allocation that aborts the
 /// process (found by the fuzzer through sol_material_define).
 #[test]

@@ -12,12 +12,13 @@ use glam::{Affine3A, DAffine3, DVec3, Mat3A, Vec3, Vec3A};
 use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
-    cwbvh::{CwBvh, builder::build_cwbvh, builder::build_cwbvh_from_tris},
+    bvh2::reinsertion::ReinsertionOptimizer,
+    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
+    ploc::PlocBuilder,
     ray::{Ray, RayHit},
     triangle::Triangle,
 };
 use std::sync::Arc;
-use std::time::Duration;
 
 /// A mesh's triangles in BVH order, with their geometric normals.
 pub struct Blas {
@@ -37,7 +38,8 @@ impl Blas {
         // Two triangles per leaf measured fastest (bench trace, office: 5.4 Mrays/s against 4.6 for
         // fast_build with 4; detailed office: all within noise of each other).
         let params = BvhBuildParams { max_prims_per_leaf: 2, ..BvhBuildParams::medium_build() };
-        let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
+        let boxes: Vec<Aabb> = tris.iter().map(Triangle::aabb).collect();
+        let bvh = build_tree(&boxes, params);
         let ordered: Vec<RtTri> = bvh.primitive_indices.iter().map(|&i| RtTri::new(&tris[i as usize])).collect();
         let mesh_of_slot = bvh.primitive_indices.iter().map(|&i| mesh_of_tri[i as usize]).collect();
         let normals = ordered.iter().map(|t| Vec3::from(t.e1.cross(t.e2)).normalize_or_zero()).collect();
@@ -60,6 +62,58 @@ impl Blas {
             .collect();
         Blas::build(tris, vec![mesh; triangles.len()])
     }
+}
+
+/// obvhs' `build_cwbvh` with the topology chosen on [`tie_broken`] boxes and the bounds refitted
+/// to the true ones before the wide tree is made: traversal culls exactly as with plain boxes
+/// (grown boxes let rays reach the triangle test's edge slack, 2e-6 of a 200 m polygon, and a
+/// penumbra test saw 2 % more shadow).
+fn build_tree(boxes: &[Aabb], params: BvhBuildParams) -> CwBvh {
+    let indices = (0..boxes.len() as u32).collect();
+    let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+        params.ploc_search_distance,
+        &tie_broken(boxes),
+        indices,
+        params.sort_precision,
+        params.search_depth_threshold,
+    );
+    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    let primitive_indices = &bvh2.primitive_indices;
+    for node in bvh2.nodes.iter_mut().filter(|n| n.is_leaf()) {
+        let first = node.first_index as usize;
+        let mut b = Aabb::empty();
+        for &p in &primitive_indices[first..first + node.prim_count as usize] {
+            b = b.union(&boxes[p as usize]);
+        }
+        node.set_aabb(b);
+    }
+    bvh2.refit_all();
+    bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false)
+}
+
+/// `boxes` each grown by small, deterministic, pseudo-random amounts, for the builder only (the
+/// bounds stay conservative). obvhs' PLOC pairs nodes that choose each other as their cheapest
+/// neighbour and breaks ties one way, so a regular array of equal objects (`xform -a`, a façade
+/// of equal panels) paired one node per pass: 240,000 triangles took 12 s to build, 1.2 million
+/// minutes; copies at one place (`xform -a 230` without a move) were as slow. Unequal costs pair
+/// nodes everywhere, as on irregular geometry (300,000 boxes: 0.3–0.7 s in all three cases).
+fn tie_broken(boxes: &[Aabb]) -> Vec<Aabb> {
+    boxes
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            // A few f32 ulps of the box's position (ties between coordinates that large must
+            // differ after rounding) plus a thousandth of its size, times u, v in [0.5, 1); both
+            // corners, by different amounts, so that unions of coincident boxes differ too.
+            let magnitude = b.min.abs().max(b.max.abs()).max_element();
+            let size = (b.max - b.min).max_element();
+            let grow = 8.0 * f32::EPSILON * magnitude + 1e-3 * size;
+            let hash = (i as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let u = 0.5 + (hash >> 40) as f32 / (1u64 << 25) as f32;
+            let v = 0.5 + ((hash >> 16) & 0xff_ffff) as f32 / (1u64 << 25) as f32;
+            Aabb { min: b.min - Vec3A::new(v, u, v) * grow, max: b.max + Vec3A::new(u, v, u) * grow }
+        })
+        .collect()
 }
 
 /// A triangle laid out for intersection: a vertex and two edges (Möller–Trumbore).
@@ -326,11 +380,8 @@ impl Accel {
             instances.push(Instance { blas: i as u32, to_scene, to_local, normal_matrix, translation_only, bounds });
         }
         let aabbs: Vec<Aabb> = instances.iter().map(|i| i.bounds).collect();
-        self.tlas = if aabbs.is_empty() {
-            CwBvh::default()
-        } else {
-            build_cwbvh(&aabbs, BvhBuildParams::medium_build(), &mut Duration::default())
-        };
+        self.tlas =
+            if aabbs.is_empty() { CwBvh::default() } else { build_tree(&aabbs, BvhBuildParams::medium_build()) };
         self.blas = blas;
         self.instances = instances;
     }
@@ -521,4 +572,54 @@ pub fn offset_point(p: Vec3, n: Vec3) -> Vec3 {
         out[k] = if p[k].abs() < ORIGIN { p[k] + FLOAT_SCALE * n[k] } else { pi[k] };
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deepest node of a CWBVH (the root at depth 1).
+    fn depth(bvh: &CwBvh) -> usize {
+        let parents = bvh.compute_parents();
+        (0..bvh.nodes.len())
+            .map(|mut i| {
+                let mut d = 1;
+                while i != 0 {
+                    i = parents[i] as usize;
+                    d += 1;
+                }
+                d
+            })
+            .max()
+            .unwrap_or(0)
+    }
+
+    fn quads(corners: impl Iterator<Item = Vec3>) -> Vec<Triangle> {
+        corners
+            .flat_map(|c| {
+                let v = |x: f32, y: f32| (c + Vec3::new(x, y, 0.0)).into();
+                [
+                    Triangle { v0: v(0., 0.), v1: v(1., 0.), v2: v(1., 2.) },
+                    Triangle { v0: v(0., 0.), v1: v(1., 2.), v2: v(0., 2.) },
+                ]
+            })
+            .collect()
+    }
+
+    /// A regular array of equal quads and copies at one place (what `xform -a` makes) build trees
+    /// as shallow as irregular geometry's. Without tie-breaking PLOC paired one node per pass and
+    /// the array's tree was a chain thousands of nodes deep (and its build quadratic).
+    #[test]
+    fn regular_arrays_build_balanced_trees() {
+        let n = 20_000;
+        let line = quads((0..n).map(|i| Vec3::new(2.0 * i as f32, 0.0, 0.0)));
+        let stacked = quads((0..n).map(|i| Vec3::new((i % 26) as f32, 0.0, 0.0)));
+        for (name, tris) in [("line", line), ("stacked", stacked)] {
+            let count = tris.len();
+            let blas = Blas::build(tris, vec![0; count]);
+            let d = depth(&blas.bvh);
+            // 40,000 triangles, two per leaf, eight children a node: 5 levels when perfectly balanced.
+            assert!(d <= 24, "{name}: tree {d} nodes deep");
+        }
+    }
 }

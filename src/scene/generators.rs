@@ -8,32 +8,122 @@ use std::path::Path;
 /// C's `printf("%W.Pg", x)`: `precision` significant digits, trailing zeros removed, right-aligned
 /// in `width` characters.
 pub fn c_g(x: f64, width: usize, precision: usize) -> String {
-    let s = c_g_plain(x, precision);
-    if s.len() >= width { s } else { format!("{}{s}", " ".repeat(width - s.len())) }
+    let mut s = String::new();
+    push_c_g(&mut s, x, width, precision);
+    s
 }
 
-fn c_g_plain(x: f64, precision: usize) -> String {
+/// [`c_g`] appended to `out` (generators and xform print millions of numbers: one formatting of
+/// the digits and no allocation per number).
+pub fn push_c_g(out: &mut String, x: f64, width: usize, precision: usize) {
+    use std::fmt::Write;
+    let mut num = StackText::default();
     if x.is_nan() {
-        return if x.is_sign_negative() { "-nan".into() } else { "nan".into() };
-    }
-    if x.is_infinite() {
-        return if x < 0.0 { "-inf".into() } else { "inf".into() };
-    }
-    let p = precision.max(1);
-    if x == 0.0 {
-        return if x.is_sign_negative() { "-0".into() } else { "0".into() };
-    }
-    // The exponent %e would print (after rounding to p significant digits).
-    let e_form = format!("{:.*e}", p - 1, x);
-    let (mantissa, exp) = e_form.split_once('e').unwrap_or((&e_form, "0"));
-    let exp: i32 = exp.parse().unwrap_or(0);
-    if exp < -4 || exp >= p as i32 {
-        let m = strip_zeros(mantissa);
-        let sign = if exp < 0 { '-' } else { '+' };
-        format!("{m}e{sign}{:02}", exp.abs())
+        num.push(if x.is_sign_negative() { "-nan" } else { "nan" });
+    } else if x.is_infinite() {
+        num.push(if x < 0.0 { "-inf" } else { "inf" });
+    } else if x == 0.0 {
+        num.push(if x.is_sign_negative() { "-0" } else { "0" });
     } else {
-        let decimals = (p as i32 - 1 - exp).max(0) as usize;
-        strip_zeros(&format!("{x:.decimals$}")).to_string()
+        let p = precision.clamp(1, 17);
+        // The p significant digits and the exponent that %e prints (after rounding). The shortest
+        // digits that read back as x are those digits when there are at most p of them (x lies
+        // within half an f64 ulp of them, far inside the p-digit rounding interval), and are
+        // much cheaper to find than an exact rounding.
+        let mut e_form = StackText::default();
+        let _ = write!(e_form, "{:e}", x.abs());
+        if e_form.as_str().bytes().filter(u8::is_ascii_digit).count() > p + e_form.exponent_digits() {
+            e_form = StackText::default();
+            let _ = write!(e_form, "{:.*e}", p - 1, x.abs());
+        }
+        let text = e_form.as_str();
+        let (mantissa, exp) = text.split_once('e').unwrap_or((text, "0"));
+        let exp: i32 = exp.parse().unwrap_or(0);
+        if x < 0.0 {
+            num.push("-");
+        }
+        if exp < -4 || exp >= p as i32 {
+            num.push(strip_zeros(mantissa));
+            let _ = write!(num, "e{}{:02}", if exp < 0 { '-' } else { '+' }, exp.unsigned_abs());
+        } else {
+            // %f with p − 1 − exp decimals shows the same p digits, placed by the exponent.
+            let digits: StackText = mantissa.chars().filter(|c| *c != '.').collect();
+            let digits = digits.as_str();
+            let mut fixed = StackText::default();
+            if exp >= 0 {
+                let whole = exp as usize + 1;
+                let (int, frac) = digits.split_at(whole.min(digits.len()));
+                fixed.push(int);
+                for _ in digits.len()..whole {
+                    fixed.push("0");
+                }
+                fixed.push(".");
+                fixed.push(frac);
+            } else {
+                fixed.push("0.");
+                for _ in 0..(-exp - 1) {
+                    fixed.push("0");
+                }
+                fixed.push(digits);
+            }
+            num.push(strip_zeros(fixed.as_str()));
+        }
+    }
+    for _ in num.len..width {
+        out.push(' ');
+    }
+    out.push_str(num.as_str());
+}
+
+/// A short text on the stack (a number's digits), so that formatting one allocates nothing.
+struct StackText {
+    bytes: [u8; 48],
+    len: usize,
+}
+
+impl Default for StackText {
+    fn default() -> Self {
+        StackText { bytes: [0; 48], len: 0 }
+    }
+}
+
+impl StackText {
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+    }
+
+    fn push(&mut self, s: &str) {
+        use std::fmt::Write;
+        let _ = self.write_str(s);
+    }
+
+    /// How many digits the exponent after `e` holds (they are not significant digits).
+    fn exponent_digits(&self) -> usize {
+        let text = self.as_str();
+        text.split_once('e').map_or(0, |(_, e)| e.bytes().filter(u8::is_ascii_digit).count())
+    }
+}
+
+impl std::fmt::Write for StackText {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        if end > self.bytes.len() {
+            return Err(std::fmt::Error);
+        }
+        self.bytes[self.len..end].copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+impl FromIterator<char> for StackText {
+    fn from_iter<I: IntoIterator<Item = char>>(chars: I) -> Self {
+        use std::fmt::Write;
+        let mut t = StackText::default();
+        for c in chars {
+            let _ = t.write_char(c);
+        }
+        t
     }
 }
 
@@ -430,5 +520,36 @@ mod tests {
         assert_eq!(c_g(0.0001, 0, 12), "0.0001");
         assert_eq!(c_g(-1.7320508075688772, 0, 12), "-1.73205080757");
         assert_eq!(c_g(0.5, 0, 6), "0.5");
+    }
+
+    /// The C library's own printf on numbers of every magnitude, sign and rounding case.
+    #[test]
+    fn c_g_equals_the_c_library() {
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for k in 0..20_000 {
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            let exp = (next() % 40) as i32 - 20;
+            let x = match k % 4 {
+                0 => (u - 0.5) * 10f64.powi(exp),
+                // Round numbers and their neighbours (carries such as 9.99999999999 → 10).
+                1 => (u * 1e4).round() / 1e4 * 10f64.powi(exp),
+                2 => 10f64.powi(exp) * (1.0 - 1e-13),
+                _ => f64::from_bits(next()),
+            };
+            for (width, precision) in [(18, 12), (12, 6), (0, 12)] {
+                let mut buf = [0u8; 64];
+                let format = std::ffi::CString::new(format!("%{width}.{precision}g")).unwrap();
+                // SAFETY: buf is large enough for any %g output of these precisions, and NUL-terminated.
+                let n = unsafe { libc::snprintf(buf.as_mut_ptr().cast(), buf.len(), format.as_ptr(), x) };
+                let c = std::str::from_utf8(&buf[..n as usize]).unwrap();
+                assert_eq!(c_g(x, width, precision), c, "{x:e} as %{width}.{precision}g");
+            }
+        }
     }
 }

@@ -550,7 +550,7 @@ impl<'s> RadReader<'s> {
 /// Triangles that curved primitives may tessellate into per file read: a few `!xform -a` copies
 /// of a rounded `!genbox` (thousands of triangles each) reached 6 million, seconds of work for a
 /// 200-byte file (the fuzzer's find). Beyond the budget the chord tolerance grows instead.
-const CURVED_TRIANGLE_BUDGET: usize = 1_000_000;
+pub(super) const CURVED_TRIANGLE_BUDGET: usize = 1_000_000;
 
 /// Triangles `tessellate` makes of a curved shape at chord tolerance `tol` (0 for polygons).
 fn curved_triangles(s: &Shape, tol: f64) -> usize {

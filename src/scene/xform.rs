@@ -8,13 +8,17 @@
 //! Files named by `xform` are found relative to the file that names them (xform changes to a file's
 //! directory before it runs that file's commands). Commands are always expanded (`-c` only changes how
 //! RADIANCE's xform prints them, not the scene). Guards: nesting deeper than [`MAX_DEPTH`], arrays of
-//! more than [`MAX_ARRAY`] copies, more than [`MAX_GENERATED`] primitives generated in one scene, and a
-//! file that includes itself (directly or through others) are refused with a message.
+//! more than [`MAX_ARRAY`] copies, more than [`MAX_GENERATED`] primitives generated in one scene,
+//! curved surfaces that the reader could not tessellate within its triangle budget, and a file
+//! that includes itself (directly or through others) are refused with a message, while the text
+//! is generated. Array copies reuse what the copy before them computed: the parsed input text and
+//! the `-i` products ([`PowerMemo`]), so an array costs what its output costs.
 
-use super::generators::{c_g, genbox, genprism, put_word};
-use super::rad::{Item, Lexer, Primitive, read_primitive};
+use super::generators::{c_g, genbox, genprism, push_c_g, put_word};
+use super::rad::{Item, Lexer, Primitive, Token, read_primitive};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 /// Deepest nesting of commands (a command's output or file running further commands).
 pub const MAX_DEPTH: usize = 64;
@@ -22,6 +26,8 @@ pub const MAX_DEPTH: usize = 64;
 pub const MAX_ARRAY: u64 = 100_000;
 /// Most primitives (and array repetitions) commands may generate while one scene is read.
 pub const MAX_GENERATED: usize = 1_000_000;
+/// The most triangles the reader tessellates curved surfaces into (at its coarsest).
+const MAX_CURVED_TRIANGLES: usize = 4 * super::rad::CURVED_TRIANGLE_BUDGET;
 
 /// A 4×4 transform in RADIANCE's convention (row vectors: p' = p·M) and its scale (negative when mirrored).
 #[derive(Clone, Copy, Debug)]
@@ -67,6 +73,66 @@ fn is_float(s: &str) -> bool {
 
 /// RADIANCE's `xf`: the transform given by the leading options of `av`, and how many words it used.
 pub fn parse_xf(av: &[String]) -> (Xf, usize) {
+    parse_xf_memo(av, &mut PowerMemo::default())
+}
+
+/// Repeated products `ret·X·X·…` that `xf` computed for earlier words, so that copy `i` of an
+/// `xform -a N` array (whose words say `-i i`) extends copy `i − 1`'s product by one factor
+/// instead of multiplying `i` times: the same products in the same order (bit-identical to
+/// xform's), but N multiplications for the array instead of N²/2 (an `-a 100000` took minutes).
+#[derive(Default)]
+pub struct PowerMemo {
+    /// (start, factor, factor's scale) → (factors applied, product): a few segments, most recent last.
+    entries: Vec<(PowerKey, i64, Xf)>,
+}
+
+type PowerKey = ([u64; 16], [u64; 16], u64, u64);
+
+const MEMO_ENTRIES: usize = 8;
+
+fn bits(m: &[[f64; 4]; 4]) -> [u64; 16] {
+    std::array::from_fn(|k| m[k / 4][k % 4].to_bits())
+}
+
+impl PowerMemo {
+    /// `start · factor^count` (each step `mul(ret, factor)`, scale times `sca` each step).
+    fn power(&mut self, start: Xf, factor: &[[f64; 4]; 4], sca: f64, count: i64) -> Xf {
+        let key = (bits(&start.m), bits(factor), start.sca.to_bits(), sca.to_bits());
+        let (mut done, mut ret) = (0, start);
+        if let Some(k) = self.entries.iter().position(|(kk, n, _)| *kk == key && *n <= count) {
+            let (_, n, x) = self.entries.remove(k);
+            (done, ret) = (n, x);
+        }
+        if count - done > MAX_ARRAY as i64 {
+            // A count no array makes (`-i 1000000000` by hand): by squaring, within rounding of xform's.
+            let (mut base, mut left) = ((*factor, sca), count - done);
+            while left > 0 {
+                if left & 1 == 1 {
+                    ret.m = mul(&ret.m, &base.0);
+                    ret.sca *= base.1;
+                }
+                base = (mul(&base.0, &base.0), base.1 * base.1);
+                left >>= 1;
+            }
+            done = count;
+        }
+        while done < count {
+            ret.m = mul(&ret.m, factor);
+            ret.sca *= sca;
+            done += 1;
+        }
+        if count > 1 {
+            if self.entries.len() >= MEMO_ENTRIES {
+                self.entries.remove(0);
+            }
+            self.entries.push((key, count, ret));
+        }
+        ret
+    }
+}
+
+/// [`parse_xf`] with the repeated products of `memo` reused.
+pub fn parse_xf_memo(av: &[String], memo: &mut PowerMemo) -> (Xf, usize) {
     let mut ret = Xf { m: IDENT, sca: 1.0 };
     let mut icnt: i64 = 1;
     let mut xfmat = IDENT;
@@ -153,11 +219,7 @@ pub fn parse_xf(av: &[String]) -> (Xf, usize) {
                 if !ok(i, 2, "i") {
                     break;
                 }
-                while icnt > 0 {
-                    ret.m = mul(&ret.m, &xfmat);
-                    ret.sca *= xfsca;
-                    icnt -= 1;
-                }
+                ret = memo.power(ret, &xfmat, xfsca, icnt);
                 icnt = av[i + 1].parse().unwrap_or(0);
                 i += 2;
                 xfmat = IDENT;
@@ -169,12 +231,7 @@ pub fn parse_xf(av: &[String]) -> (Xf, usize) {
         xfmat = mul(&xfmat, &m4);
         i += 1;
     }
-    while icnt > 0 {
-        ret.m = mul(&ret.m, &xfmat);
-        ret.sca *= xfsca;
-        icnt -= 1;
-    }
-    (ret, i)
+    (memo.power(ret, &xfmat, xfsca, icnt), i)
 }
 
 /// One `xform` invocation's settings (what xform.c keeps in globals).
@@ -309,6 +366,15 @@ fn g18(x: f64) -> String {
     c_g(x, 18, 12)
 }
 
+/// " x y z\n" as xform prints a point or direction.
+fn line3(out: &mut String, v: [f64; 3]) {
+    for x in v {
+        out.push(' ');
+        push_c_g(out, x, 18, 12);
+    }
+    out.push('\n');
+}
+
 fn g12(x: f64) -> String {
     c_g(x, 12, 6)
 }
@@ -355,7 +421,6 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
     let tot = &st.tot;
     let sca = tot.sca;
     let no_strings = p.strings.is_empty();
-    let line3 = |v: [f64; 3]| format!(" {} {} {}\n", g18(v[0]), g18(v[1]), g18(v[2]));
     match kind {
         "alias" => out.push_str(&format!("\t{}\n", p.strings.first().map(String::as_str).unwrap_or(""))),
         "source" => {
@@ -380,7 +445,7 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
             out.push_str(&format!("0\n0\n{n}\n"));
             for i in (0..n).step_by(3) {
                 let at = if st.reverse { n - i - 3 } else { i };
-                out.push_str(&line3(tot.point(v3(r, at))));
+                line3(out, tot.point(v3(r, at)));
             }
         }
         "cone" | "cup" | "cylinder" | "tube" => {
@@ -389,8 +454,8 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
                 return Err(bad());
             }
             out.push_str(if cone { "0\n0\n8\n" } else { "0\n0\n7\n" });
-            out.push_str(&line3(tot.point(v3(r, 0))));
-            out.push_str(&line3(tot.point(v3(r, 3))));
+            line3(out, tot.point(v3(r, 0)));
+            line3(out, tot.point(v3(r, 3)));
             if cone {
                 out.push_str(&format!(" {} {}\n", g18(r[6] * sca), g18(r[7] * sca)));
             } else {
@@ -402,12 +467,12 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
                 return Err(bad());
             }
             out.push_str("0\n0\n8\n");
-            out.push_str(&line3(tot.point(v3(r, 0))));
+            line3(out, tot.point(v3(r, 0)));
             let mut d = tot.vector(v3(r, 3));
             if st.invert {
                 d = [-d[0], -d[1], -d[2]];
             }
-            out.push_str(&line3(d));
+            line3(out, d);
             out.push_str(&format!(" {} {}\n", g18(r[6] * sca), g18(r[7] * sca)));
         }
         "glow" => {
@@ -470,8 +535,8 @@ fn emit(p: &Primitive, st: &XfState, out: &mut String) -> Result<()> {
             out.push_str(&strings_line(&p.strings));
             out.push_str(&format!("0\n{}\n", r.len()));
             let a = tot.point(v3(r, 0));
-            out.push_str(&line3(a));
-            out.push_str(&line3(tot.vector(v3(r, 3))));
+            line3(out, a);
+            line3(out, tot.vector(v3(r, 3)));
             let d = tot.vector(v3(r, 6));
             out.push_str(&format!(" {} {} {}", g18(d[0]), g18(d[1]), g18(d[2])));
             for (i, &x) in r.iter().enumerate().skip(9) {
@@ -514,7 +579,7 @@ fn default_numbers(r: &[f64], out: &mut String) {
     out.push_str(&r.len().to_string());
     for &x in r {
         out.push(' ');
-        out.push_str(&g18(x));
+        push_c_g(out, x, 18, 12);
     }
     out.push('\n');
 }
@@ -584,6 +649,14 @@ pub struct Expander {
     depth: usize,
     files: Vec<PathBuf>,
     generated: usize,
+    /// Products of `-i` counts kept from one array copy to the next.
+    powers: PowerMemo,
+    /// Texts that array copies transform again, parsed once (text, its items).
+    parsed_texts: Vec<(String, Rc<Vec<Parsed>>)>,
+    /// Whether the stage being run is the last of a top-level command (its output is the scene's).
+    final_stage: bool,
+    /// Fewest triangles the curved surfaces generated so far tessellate into (8 segments a circle).
+    curved_triangles: usize,
     /// Whether the error being passed up already names the file:line it happened at.
     located: bool,
 }
@@ -607,8 +680,13 @@ impl Expander {
     /// (xform's standard input).
     pub fn command(&mut self, command: &str, dir: &Path) -> Result<String> {
         let stages = split_pipeline(command)?;
+        let top = self.depth == 0;
+        self.final_stage = top && stages.len() == 1;
         let mut text = self.stage(&stages[0], dir, None)?;
         for (k, words) in stages.iter().enumerate().skip(1) {
+            if top {
+                self.final_stage = k + 1 == stages.len();
+            }
             let what = format!("pipeline stage {} '{}'", k + 1, words.join(" "));
             if program_name(&words[0]) != "xform" {
                 return Err(Error::unsupported(format!(
@@ -665,6 +743,23 @@ impl Expander {
             self.count(text.matches("\n\n").count())?;
         }
         Ok(text)
+    }
+
+    /// Refuses, while it is being generated, a scene whose curved surfaces the reader would refuse
+    /// (`rad.rs`'s budget, at its coarsest tessellation) instead of after seconds of generating it.
+    fn count_triangles(&mut self, kind: &str) -> Result<()> {
+        self.curved_triangles += match kind {
+            "sphere" | "bubble" => 2 * 8 * 4,
+            "cone" | "cup" | "cylinder" | "tube" | "ring" => 2 * 8,
+            _ => return Ok(()),
+        };
+        if self.curved_triangles > MAX_CURVED_TRIANGLES {
+            return Err(Error::unsupported(format!(
+                "commands generate spheres, cones, cylinders and rings that would make more than \
+                 {MAX_CURVED_TRIANGLES} triangles even at 8 segments a circle; refused"
+            )));
+        }
+        Ok(())
     }
 
     fn count(&mut self, n: usize) -> Result<()> {
@@ -755,7 +850,7 @@ impl Expander {
             a += 1;
         }
         let xfa = a;
-        let (mut tot, used) = parse_xf(&av[a..]);
+        let (mut tot, used) = parse_xf_memo(&av[a..], &mut self.powers);
         a += used;
         let mut reverse = tot.sca < 0.0;
         if reverse {
@@ -822,28 +917,72 @@ impl Expander {
         e.at(loc)
     }
 
-    /// xform.c's xform(): every primitive of `text` (and of its commands' output) transformed by `st`.
-    fn transform_text(&mut self, text: &str, name: &str, dir: &Path, st: &XfState, out: &mut String) -> Result<()> {
+    /// `text` read into primitives and commands, once however many array copies transform it.
+    fn parsed(&mut self, text: &str, name: &str) -> Rc<Vec<Parsed>> {
+        if let Some((_, items)) = self.parsed_texts.iter().find(|(t, _)| t.as_str() == text) {
+            return items.clone();
+        }
+        let mut items = Vec::new();
         let mut lex = Lexer::new(text);
         while let Some(item) = lex.next_at_start() {
             match item {
-                Item::Command(cmd) => {
+                Item::Command(cmd) => items.push(Parsed::Command(cmd)),
+                Item::Word(modifier) => match read_primitive(&mut lex, modifier, name) {
+                    Ok(prim) => items.push(Parsed::Primitive(prim)),
+                    Err(e) => {
+                        // Reported when the copy reaches it, after what comes before it.
+                        items.push(Parsed::Error(e));
+                        break;
+                    }
+                },
+            }
+        }
+        let items = Rc::new(items);
+        if self.parsed_texts.len() >= PARSED_TEXTS {
+            self.parsed_texts.remove(0);
+        }
+        self.parsed_texts.push((text.to_string(), items.clone()));
+        items
+    }
+
+    /// xform.c's xform(): every primitive of `text` (and of its commands' output) transformed by `st`.
+    fn transform_text(&mut self, text: &str, name: &str, dir: &Path, st: &XfState, out: &mut String) -> Result<()> {
+        let items = self.parsed(text, name);
+        for item in items.iter() {
+            match item {
+                Parsed::Command(cmd) => {
                     let loc = format!("{name}:{}", cmd.line);
                     let inner = self.command(&cmd.text, dir).map_err(|e| self.locate(e, &loc))?;
                     let program = cmd.text.split_whitespace().next().unwrap_or("").to_string();
                     self.transform_text(&inner, &format!("{loc} (!{program} output)"), dir, st, out)?;
                 }
-                Item::Word(modifier) => {
-                    let prim = read_primitive(&mut lex, modifier, name).inspect_err(|_| self.located = true)?;
-                    let loc = format!("{name}:{}", prim.line);
-                    self.count(1).map_err(|e| self.locate(e, &loc))?;
-                    emit(&prim, st, out).map_err(|e| self.locate(e, &loc))?;
+                Parsed::Primitive(prim) => {
+                    self.count(1).map_err(|e| self.locate(e, &format!("{name}:{}", prim.line)))?;
+                    if self.depth == 1 && self.final_stage {
+                        self.count_triangles(&prim.kind)
+                            .map_err(|e| self.locate(e, &format!("{name}:{}", prim.line)))?;
+                    }
+                    emit(prim, st, out).map_err(|e| self.locate(e, &format!("{name}:{}", prim.line)))?;
+                }
+                Parsed::Error(e) => {
+                    self.located = true;
+                    return Err(e.clone());
                 }
             }
         }
         Ok(())
     }
 }
+
+/// A text's items as [`Expander::parsed`] keeps them.
+enum Parsed {
+    Command(Token),
+    Primitive(Primitive),
+    Error(Error),
+}
+
+/// Texts kept parsed (the inputs of the arrays being expanded, innermost to outermost).
+const PARSED_TEXTS: usize = 8;
 
 #[cfg(test)]
 mod tests {

@@ -71,6 +71,21 @@ USAGE:
       standard input): -m Reinhart subdivision (1 = Tregenza), -O0 visible / -O1 solar radiance,
       -d sun only, -s sky only, -r rotation (degrees), -g ground reflectance, -c sky colour,
       -h no header, -u sun-up steps only, -5 one sun patch with a disc of the given diameter
+  solstice render [settings] SCENE_FILE... VIEW -o OUT.hdr|OUT.exr [-x W] [-y H]
+      a picture of a view (RADIANCE view options -vt? -vp -vd -vu -vh -vv … or -vf FILE) by
+      progressive path tracing, written as a RADIANCE picture or OpenEXR (512² by default)
+      --passes N / --time S  passes to render (default 64) or a time budget
+      --save-passes 1,4,16   also write the picture after these passes (OUT_pN.hdr), printed
+                          as 'checkpoint N SECONDS PATH'
+      --metrics           glare metrics of the finished picture (the evalglare line; with --json,
+                          --task X Y DEG, --region NAME rect|cone …, as for glare below)
+      --tonemap PNG, --falsecolor PNG [--scale MIN MAX] [--linear]  display images
+      --cache FILE|auto   passes read an irradiance cache at their primary surfaces; the cache's
+                          error in the view's Ev is measured and printed; --seed N, --threads N,
+                          --engine E, --honeybee DIR --view NAME, path tracing settings as for sensors
+  solstice glare IMAGE [view options] [--json] [--detailed] [--task X Y DEG] [--region NAME …]
+      evalglare 3.06's metrics of a RADIANCE picture (DGP, DGI, UGR, VCP, CGI, Ev …); evalglare's
+      own options are accepted; view options override the picture's VIEW
   solstice session [settings] SCENE_FILE... VIEW [-x W] [-y H] [--seconds S] [--frames N] [-o OUT.hdr]
       [--png OUT.png] [--display-filter on|off]
       a progressive session as a CAD host runs it: frame 0 (direct and specular light, one path
