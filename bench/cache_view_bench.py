@@ -7,7 +7,7 @@ fixed-size (k-means) cache and RADIANCE's rpict with its own cache (issue 16's v
 
 Solstice: `solstice render` with `--save-passes`; a point's time is the whole command's wall time
 up to that pass (scene, BVH and, for the caches, the cache build and the view's validation
-included): wall time − the render's own time + the checkpoint's time. rpict: one core, a ladder of
+included): wall time − the last checkpoint's time + this checkpoint's time. rpict: one core, a ladder of
 settings (RADIANCE's parallel renderer is rpiece). Every picture goes through evalglare 3.06
 (the same program for all, so only the renders differ). Reference: RADIANCE's converged render of
 the view without its cache, tests/data/render/hq_reference.txt (its evalglare Ev and DGP: the
@@ -55,17 +55,17 @@ def solstice(name, sky, view, res, passes, seed, extra, tag):
     t0 = time.time()
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
     wall = time.time() - t0
-    m = re.search(r'(\d+) passes in ([\d.]+) s', r.stderr)
-    render_s = float(m.group(2))
     stated = re.search(r"error in this view's Ev: ([-+\d.]+) ± ([\d.]+) lux", r.stderr)
     records = re.search(r'(\d+) records', r.stderr)
+    checkpoints = [re.match(r'checkpoint (\d+) ([\d.]+) (\S+)', line) for line in r.stdout.splitlines()]
+    checkpoints = [c for c in checkpoints if c]
+    # Checkpoint times count from the first pass; what came before it (scene, BVH, cache build,
+    # the view's validation) is the command's wall time less the last pass's time.
+    before = wall - float(checkpoints[-1].group(2))
     points = []
-    for line in r.stdout.splitlines():
-        c = re.match(r'checkpoint (\d+) ([\d.]+) (\S+)', line)
-        if c:
-            dgp, ev = evalglare(c.group(3))
-            points.append({'label': f'{c.group(1)}p', 'seconds': wall - render_s + float(c.group(2)),
-                           'dgp': dgp, 'ev': ev})
+    for c in checkpoints:
+        dgp, ev = evalglare(c.group(3))
+        points.append({'label': f'{c.group(1)}p', 'seconds': before + float(c.group(2)), 'dgp': dgp, 'ev': ev})
     extra_info = {'command': ' '.join(cmd[1:]).replace(ROOT + '/', ''), 'wall_s': wall}
     if stated:
         extra_info['stated_ev_bias'] = [float(stated.group(1)), float(stated.group(2))]
