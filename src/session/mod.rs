@@ -221,7 +221,13 @@ struct CacheSlot {
     /// A scene version and the cache that fits it (None: none does).
     resolved: Option<(u64, Option<Arc<IrradianceCache>>)>,
     last_update: Option<UpdateStats>,
+    /// The caches' errors measured in views (view generation, the cache): a shade toggled back
+    /// reads its cache again, and its view's error is known (0.3 s less to the cached frame).
+    view_errors: Vec<(u64, Arc<IrradianceCache>, CacheError)>,
 }
+
+/// View errors kept (a few caches, one view each).
+const MAX_VIEW_ERRORS: usize = 8;
 
 /// A cache with the scene parts it was made for and the scene-frame origin of its records.
 struct CacheEntry {
@@ -592,6 +598,33 @@ impl Inner {
         found
     }
 
+    /// The cache's error in the view of `generation` (measured once per view and cache: the
+    /// same cache is read only by scenes of the content it fits).
+    fn view_error(
+        &self,
+        generation: u64,
+        cache: &Arc<IrradianceCache>,
+        snap: &Snapshot,
+        camera: &Camera,
+    ) -> Result<CacheError> {
+        let known = |slot: &CacheSlot| {
+            slot.view_errors.iter().find(|(g, c, _)| *g == generation && Arc::ptr_eq(c, cache)).map(|e| e.2)
+        };
+        if let Some(e) = known(&self.cache_slot.lock()) {
+            return Ok(e);
+        }
+        let o = &self.options;
+        let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
+        let e =
+            cached::view_cache_error(&snap.prepared, cache, camera, &geom, &o.trace, o.seed, o.cache_validation_pixels);
+        let mut slot = self.cache_slot.lock();
+        if slot.view_errors.len() >= MAX_VIEW_ERRORS {
+            slot.view_errors.remove(0);
+        }
+        slot.view_errors.push((generation, cache.clone(), e));
+        Ok(e)
+    }
+
     /// Render one frame of the current scene version and view. Returns false when the frame
     /// was dropped because the view changed while it rendered.
     fn frame(&self) -> Result<bool> {
@@ -669,18 +702,7 @@ impl Inner {
         let (pixels, engine) = self.render_frame(kind, &snap, generation, camera, &suns, lookup.as_ref());
         // The cache's error in this view, measured once per image with its first cached frame.
         let cache_error = match (kind, &cache) {
-            (FrameKind::Cached(0), Some(cache)) => {
-                let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height)?;
-                Some(cached::view_cache_error(
-                    &snap.prepared,
-                    cache,
-                    &camera,
-                    &geom,
-                    &o.trace,
-                    o.seed,
-                    o.cache_validation_pixels,
-                ))
-            }
+            (FrameKind::Cached(0), Some(cache)) => Some(self.view_error(generation, cache, &snap, &camera)?),
             _ => None,
         };
         // Copied before taking the state lock, which never waits for a frame's render.
