@@ -20,23 +20,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'bench'))
 from svgchart import Series, chart  # noqa: E402
 
-P = os.path.join(ROOT, '.venv/lib/python3.11/site-packages/pyradiance')
-ENV = dict(os.environ, PATH=P + '/bin:' + os.environ['PATH'], RAYPATH='.:' + P + '/lib')
+sys.path.insert(0, os.path.join(ROOT, 'bench/glare'))
+from render_bench import ENV, RPICT as LADDER, S, SOL, evalglare  # noqa: E402
+
 OUT = os.path.join(ROOT, 'bench/out/cache_view')
-S = os.path.join(ROOT, 'samples/office')
-SOL = os.path.join(ROOT, 'target/release/solstice')
 CASES = {'clear_sunlit': ('sky_clear.rad', 'sunlit'), 'overcast_fisheye': ('sky_overcast.rad', 'fisheye')}
-RPICT = {'ab1': '-ab 1 -ad 128 -as 64 -aa 0.3 -ar 64', 'ab2': '-ab 2 -ad 256 -as 128 -aa 0.2 -ar 128',
-         'ab3': '-ab 3 -ad 512 -as 256 -aa 0.15 -ar 256', 'std': '-ab 5 -ad 1024 -as 512 -aa 0.15 -ar 256'}
-
-
-def evalglare(path):
-    out = subprocess.run(['evalglare', '-d', path], env=ENV, capture_output=True, text=True, check=True).stdout
-    for line in out.splitlines():
-        if line.startswith('dgp,av_lum,E_v'):
-            vals = line.split(':')[1].split()
-            return float(vals[0]), float(vals[2])
-    raise RuntimeError('no evalglare -d line for ' + path)
+# render_bench's rpict ladder without its hours-long top setting.
+RPICT = {label: opts for label, opts in LADDER if label != 'hq'}
 
 
 def reference(name):
