@@ -12,10 +12,12 @@ command wall and CPU time, median of --repeats runs; a cache's time includes bui
 
     python3 bench/cache_bench.py [--case clear|overcast|blinds_clear] [--repeats 3]
         [--targets 0.05,0.03,0.02] [--fixed 250,500,1000,2000] [--methods pt,dynamic,fixed]
-        [--rtrace "SETTINGS;SETTINGS..."] [--json OUT.json]
+        [--accuracies 0.15] [--rtrace "SETTINGS;SETTINGS..."] [--json OUT.json]
 
---methods takes pt, dynamic, fixed and rtrace (RADIANCE's rtrace -I with its own irradiance cache at
-each --rtrace setting; RADIANCE on PATH and RAYPATH set).
+--methods takes pt, dynamic (split-sphere radii, the default), hessian (the dynamic cache with the
+geometric Hessian radii, `--radii hessian`), fixed and rtrace (RADIANCE's rtrace -I with its
+own irradiance cache at each --rtrace setting; RADIANCE on PATH and RAYPATH set).
+--accuracies: the dynamic caches' -aa values (each run at every target).
 --fixed: records per level of the fixed-size cache (`--fixed-records`), run at the last target.
 """
 import argparse
@@ -100,6 +102,7 @@ def main():
     ap.add_argument("--targets", default="0.05,0.03,0.02")
     ap.add_argument("--fixed", default="250,500,1000,2000")
     ap.add_argument("--methods", default="pt,dynamic,fixed")
+    ap.add_argument("--accuracies", default="0.15")
     ap.add_argument("--rtrace", default="-ab 5 -ad 2048 -as 512 -aa 0.1 -ar 256 -lw 1e-4",
                     help="rtrace settings, ';'-separated (method rtrace)")
     ap.add_argument("--json")
@@ -116,8 +119,14 @@ def main():
     settings = []
     if "pt" in methods:
         settings += [("path tracing", ["--target-error", t]) for t in targets]
+    accuracies = o.accuracies.split(",")
+    aa = lambda a: [] if a == "0.15" else ["-aa", a]  # noqa: E731 (0.15: the default, left out)
     if "dynamic" in methods:
-        settings += [("dynamic cache", ["--cache", "auto", "--target-error", t]) for t in targets]
+        settings += [("dynamic cache", ["--cache", "auto", *aa(a), "--target-error", t])
+                     for a in accuracies for t in targets]
+    if "hessian" in methods:
+        settings += [("dynamic cache, Hessian radii", ["--cache", "auto", "--radii", "hessian", *aa(a),
+                                                       "--target-error", t]) for a in accuracies for t in targets]
     if "fixed" in methods:
         settings += [("fixed cache", ["--cache", "auto", "--fixed-records", k, "--target-error", targets[-1]])
                      for k in o.fixed.split(",")]

@@ -7,7 +7,7 @@ use solstice::ErrorKind;
 use solstice::cache::fingerprint::scene_fingerprint;
 use solstice::cache::placement::view_rays;
 use solstice::cache::sensors::{cached_sensor_values, compute_sensors_cached};
-use solstice::cache::{CacheOptions, IrradianceCache, build_cache, file};
+use solstice::cache::{CacheOptions, IrradianceCache, RadiusRule, build_cache, file};
 use solstice::image::view::View;
 use solstice::points::parse_points;
 use solstice::scene::Scene;
@@ -225,6 +225,27 @@ fn fixed_figures(files: &[&str], case: &str, k: u32) -> (IrradianceCache, Figure
 #[test]
 fn office_clear_within_issue_tolerances() {
     check_office("clear");
+}
+
+/// The geometric Hessian radii (`--radii hessian`, elliptical records) on the same case: the same
+/// tolerances, with records that are ellipses shortened towards near surfaces. Their figures
+/// against the split sphere's: BENCHMARKS.md §9, "Record radii".
+#[test]
+fn office_clear_with_hessian_radii_within_issue_tolerances() {
+    let (scene, prep, sensors) = office("clear");
+    let o = CacheOptions { radii: RadiusRule::Hessian, ..issue_cache_options() };
+    check_cached("clear, Hessian radii", &scene, &prep, &sensors, &office_reference("clear"), None, &o);
+    let cache = build(&scene, &prep, &sensors, &[], &CacheOptions { bounces: 1, ..o });
+    let elongated = cache.records.iter().filter(|r| r.radii[1] > 1.2 * r.radii[0]).count();
+    // 84 of 1,115 first-level records (seed 7); the split sphere makes none.
+    assert!(
+        elongated * 20 >= cache.records.len(),
+        "{elongated} of {} records are ellipses longer than 1.2:1",
+        cache.records.len()
+    );
+    for r in &cache.records {
+        assert!(r.axis.dot(r.normal).abs() < 1e-3 && r.radii[0] <= r.radii[1], "{r:?}");
+    }
 }
 
 #[test]

@@ -770,12 +770,13 @@ fn cache_file_reader_survives_mutations() {
     let prep = PreparedScene::new(&scene);
     let record = |i: usize, level: u8| {
         let f = i as f32 * 0.37;
+        let p = Vec3::new(0.2 + f % 1.6, 0.2 + (f * 1.7) % 1.6, 0.0);
+        let r = 0.05 + 0.01 * i as f32;
         Record {
-            position: Vec3::new(0.2 + f % 1.6, 0.2 + (f * 1.7) % 1.6, 0.0),
-            normal: Vec3::Z,
-            radius: 0.05 + 0.01 * i as f32,
+            axis: Vec3::new(f.cos(), f.sin(), 0.0),
+            radii: [r, 1.5 * r],
             irradiance: Vec3::splat(1.0 + f),
-            level,
+            ..Record::isotropic(p, Vec3::Z, r, level)
         }
     };
     let seeds: Vec<Vec<u8>> = [(1usize, 1u32), (6, 2), (24, 4)]

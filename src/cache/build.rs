@@ -127,6 +127,7 @@ pub fn build_cache(
                 limits,
                 options.max_records_per_level,
                 seed,
+                options.radii,
             ),
         };
         progress(0.2 * level as f64 / options.bounces as f64);

@@ -3,13 +3,14 @@
 //! ```text
 //! offset size  field
 //!  0      8    magic "SOLCACHE"
-//!  8      4    format version (u32, currently 1)
+//!  8      4    format version (u32, currently 2; version 1 files are read too)
 //! 12      8    scene fingerprint (u64, see cache::fingerprint)
 //! 20      4    accuracy (f32)
 //! 24      4    bounces (u32)
 //! 28      8    build time, nanoseconds (u64)
 //! 36      8    record count N (u64)
-//! 44   44·N    records: position xyz, normal xyz, radius, irradiance rgb (f32 each), level (u32)
+//! 44   60·N    records: position xyz, normal xyz, axis xyz, radii (2), irradiance rgb (f32
+//!              each), level (u32); version 1: 44·N, one radius and no axis (a disc)
 //! end     4    CRC-32 of every byte before it
 //! ```
 //! A file that is shorter than its header says, has another magic or version, a wrong checksum,
@@ -22,9 +23,11 @@ use std::path::Path;
 use std::time::Duration;
 
 pub const MAGIC: &[u8; 8] = b"SOLCACHE";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 44;
-const RECORD: usize = 44;
+const RECORD: usize = 60;
+/// Version 1's record: no axis, one radius (before the Hessian radii).
+const RECORD_V1: usize = 44;
 
 pub fn to_bytes(cache: &IrradianceCache) -> Vec<u8> {
     let mut b = Vec::with_capacity(HEADER + RECORD * cache.records.len() + 4);
@@ -36,12 +39,14 @@ pub fn to_bytes(cache: &IrradianceCache) -> Vec<u8> {
     b.extend_from_slice(&(cache.build_time.as_nanos() as u64).to_le_bytes());
     b.extend_from_slice(&(cache.records.len() as u64).to_le_bytes());
     for r in &cache.records {
-        for v in [r.position, r.normal] {
+        for v in [r.position, r.normal, r.axis] {
             for c in v.to_array() {
                 b.extend_from_slice(&c.to_le_bytes());
             }
         }
-        b.extend_from_slice(&r.radius.to_le_bytes());
+        for c in r.radii {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
         for c in r.irradiance.to_array() {
             b.extend_from_slice(&c.to_le_bytes());
         }
@@ -66,11 +71,17 @@ pub fn from_bytes(b: &[u8], name: &str, fingerprint: Option<u64>) -> Result<Irra
     let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
     let f32_at = |o: usize| f32::from_le_bytes(b[o..o + 4].try_into().unwrap());
     let version = u32_at(8);
-    if version != FORMAT_VERSION {
-        return Err(bad(format!("cache format version {version}; this library reads version {FORMAT_VERSION}")));
-    }
+    let record_size = match version {
+        1 => RECORD_V1,
+        FORMAT_VERSION => RECORD,
+        _ => {
+            return Err(bad(format!(
+                "cache format version {version}; this library reads versions 1 to {FORMAT_VERSION}"
+            )));
+        }
+    };
     let n = u64_at(36);
-    let expected = (n as u128) * RECORD as u128 + HEADER as u128 + 4;
+    let expected = (n as u128) * record_size as u128 + HEADER as u128 + 4;
     if b.len() as u128 != expected {
         return Err(bad(format!("truncated or padded: {} bytes, a cache of {n} records has {expected}", b.len())));
     }
@@ -93,14 +104,20 @@ pub fn from_bytes(b: &[u8], name: &str, fingerprint: Option<u64>) -> Result<Irra
     let build_time = Duration::from_nanos(u64_at(28));
     let mut records = Vec::with_capacity(n as usize);
     for i in 0..n as usize {
-        let o = HEADER + i * RECORD;
+        let o = HEADER + i * record_size;
         let v = |k: usize| Vec3::new(f32_at(o + 4 * k), f32_at(o + 4 * k + 4), f32_at(o + 4 * k + 8));
-        let r = Record {
-            position: v(0),
-            normal: v(3),
-            radius: f32_at(o + 24),
-            irradiance: v(7),
-            level: u32_at(o + 40).min(255) as u8,
+        let r = if version == 1 {
+            let disc = Record::isotropic(v(0), v(3), f32_at(o + 24), u32_at(o + 40).min(255) as u8);
+            Record { irradiance: v(7), ..disc }
+        } else {
+            Record {
+                position: v(0),
+                normal: v(3),
+                axis: v(6),
+                radii: [f32_at(o + 36), f32_at(o + 40)],
+                irradiance: v(11),
+                level: u32_at(o + 56).min(255) as u8,
+            }
         };
         if let Some(what) = implausible(&r, bounces) {
             return Err(bad(format!("record {}: {what}", i + 1)));
@@ -119,8 +136,10 @@ fn implausible(r: &Record, bounces: u32) -> Option<&'static str> {
         Some("position not finite or beyond the scene's extent")
     } else if !(r.normal.is_finite() && (r.normal.length() - 1.0).abs() < 1e-3) {
         Some("normal not of unit length")
-    } else if !(r.radius > 0.0 && r.radius <= extent) {
-        Some("radius not positive or beyond the scene's extent")
+    } else if !(r.axis.is_finite() && (r.axis.length() - 1.0).abs() < 1e-3 && r.axis.dot(r.normal).abs() < 1e-3) {
+        Some("axis not a unit vector in the record's tangent plane")
+    } else if !(r.radii[0] > 0.0 && r.radii[0] <= r.radii[1] && r.radii[1] <= extent) {
+        Some("radii not positive, not in order or beyond the scene's extent")
     } else if !(r.irradiance.is_finite() && r.irradiance.min_element() >= 0.0 && r.irradiance.max_element() <= 1e20) {
         Some("irradiance negative, not finite or over 1e20 W/m2")
     } else if r.level == 0 || r.level as u32 > bounces {
@@ -147,11 +166,10 @@ mod tests {
     fn cache() -> IrradianceCache {
         let records = (0..5)
             .map(|i| Record {
-                position: Vec3::new(i as f32, 1.0, 2.0),
-                normal: Vec3::Z,
-                radius: 0.5,
+                axis: Vec3::new(0.6, 0.8, 0.0),
+                radii: [0.5, 0.5 + 0.1 * i as f32],
                 irradiance: Vec3::new(1.0, 2.0, i as f32),
-                level: 1 + (i % 2) as u8,
+                ..Record::isotropic(Vec3::new(i as f32, 1.0, 2.0), Vec3::Z, 1.0, 1 + (i % 2) as u8)
             })
             .collect();
         IrradianceCache::new(records, 0.15, 2, 0xfeed, Duration::from_millis(12))
@@ -164,6 +182,35 @@ mod tests {
         assert_eq!(back.records, c.records);
         assert_eq!((back.accuracy, back.bounces, back.scene_fingerprint), (0.15, 2, 0xfeed));
         assert_eq!(back.build_time, Duration::from_millis(12));
+    }
+
+    /// A version 1 file (one radius, no axis; written before the Hessian radii) reads as discs.
+    #[test]
+    fn version_1_files_read_as_discs() {
+        let c = cache();
+        let mut b = to_bytes(&c)[..HEADER].to_vec();
+        b[8..12].copy_from_slice(&1u32.to_le_bytes());
+        for r in &c.records {
+            for x in [r.position.to_array(), r.normal.to_array()].concat() {
+                b.extend_from_slice(&x.to_le_bytes());
+            }
+            b.extend_from_slice(&0.25f32.to_le_bytes());
+            for x in r.irradiance.to_array() {
+                b.extend_from_slice(&x.to_le_bytes());
+            }
+            b.extend_from_slice(&(r.level as u32).to_le_bytes());
+        }
+        let crc = crc32fast::hash(&b);
+        b.extend_from_slice(&crc.to_le_bytes());
+        let back = from_bytes(&b, "v1", Some(0xfeed)).unwrap();
+        for (x, r) in back.records.iter().zip(&c.records) {
+            assert_eq!((x.position, x.normal, x.irradiance, x.level), (r.position, r.normal, r.irradiance, r.level));
+            assert_eq!(x.radii, [0.25, 0.25]);
+            assert!(x.axis.dot(x.normal).abs() < 1e-6 && (x.axis.length() - 1.0).abs() < 1e-6);
+        }
+        let mut v3 = b.clone();
+        v3[8..12].copy_from_slice(&3u32.to_le_bytes());
+        assert!(from_bytes(&v3, "v3", None).unwrap_err().message.contains("version 3"));
     }
 
     #[test]

@@ -17,7 +17,8 @@
 //!   the record's cone), up to the scene's r_max / accuracy cap below; a candidate beyond that
 //!   is a miss, answered by path tracing as in the dynamic cache.
 
-use super::placement::{Candidate, Coverage, SEAM_FRACTION, probe};
+use super::RadiusRule;
+use super::placement::{Candidate, Coverage, Probe, SEAM_FRACTION, probe};
 use super::record::{COS_MAX_ANGLE, Record};
 use crate::trace::Tracer;
 use crate::trace::rng::{Pcg32, hash_combine};
@@ -184,24 +185,25 @@ pub fn place_level_fixed(
         }
     }
     let reps: Vec<usize> = (0..k).filter(|&j| rep[j].0 != usize::MAX).collect();
-    let probes: Vec<(f32, Vec<Candidate>, f32)> = reps
+    let probes: Vec<Probe> = reps
         .par_iter()
         .map(|&j| {
             let key = hash_combine(hash_combine(FIXED_RECORD_KEY, level as u32), j as u32);
-            probe(tracer, &candidates[rep[j].0], rays, seed, key, limits)
+            probe(tracer, &candidates[rep[j].0], rays, seed, key, limits, RadiusRule::SplitSphere)
         })
         .collect();
     let mut next = Vec::new();
-    for (&j, (radius, hits, nearest)) in reps.iter().zip(probes) {
+    for (&j, p) in reps.iter().zip(probes) {
         // A seam point sees through the seam (see placement::place_level): no record there.
-        if nearest < SEAM_FRACTION * limits.0 {
+        if p.nearest < SEAM_FRACTION * limits.0 {
             continue;
         }
         let c = &candidates[rep[j].0];
-        // The validity sphere (accuracy × radius) reaches the farthest member, 1 % beyond it.
-        let stretched = radius.max(1.01 * reach[j] / a).min(STRETCH_CAP * limits.1 / a);
-        coverage.insert(Record { position: c.p, normal: c.n, radius: stretched, irradiance: Vec3::ZERO, level });
-        next.extend(hits);
+        // The validity sphere (accuracy × radius) reaches the farthest member, 1 % beyond it,
+        // in every direction (a disc: a k-means cluster has no preferred axis).
+        let stretched = p.radii.radii[1].max(1.01 * reach[j] / a).min(STRETCH_CAP * limits.1 / a);
+        coverage.insert(Record::isotropic(c.p, c.n, stretched, level));
+        next.extend(p.hits);
     }
     next
 }

@@ -31,7 +31,7 @@ impl RecordTree {
         if !records.is_empty() {
             let bounds = |i: u32| {
                 let r = &records[i as usize];
-                let e = Vec3::splat(accuracy * r.radius);
+                let e = Vec3::splat(accuracy * r.max_radius());
                 (r.position - e, r.position + e)
             };
             build_node(&mut nodes, &mut order, 0, &bounds, records);
@@ -118,13 +118,8 @@ mod tests {
         let records: Vec<Record> = (0..200)
             .map(|i| {
                 let t = i as f32;
-                Record {
-                    position: Vec3::new((t * 0.37).sin() * 5.0, (t * 0.11).cos() * 5.0, (t * 0.07) % 3.0),
-                    normal: Vec3::Z,
-                    radius: 0.5 + (i % 7) as f32 * 0.3,
-                    irradiance: Vec3::ONE,
-                    level: 1,
-                }
+                let p = Vec3::new((t * 0.37).sin() * 5.0, (t * 0.11).cos() * 5.0, (t * 0.07) % 3.0);
+                Record { irradiance: Vec3::ONE, ..Record::isotropic(p, Vec3::Z, 0.5 + (i % 7) as f32 * 0.3, 1) }
             })
             .collect();
         let tree = RecordTree::build(&records, 0.5);
@@ -136,7 +131,7 @@ mod tests {
             let brute: Vec<u32> = (0..records.len() as u32)
                 .filter(|&i| {
                     let r = &records[i as usize];
-                    ((x - r.position).abs().max_element()) <= 0.5 * r.radius
+                    ((x - r.position).abs().max_element()) <= 0.5 * r.max_radius()
                 })
                 .collect();
             assert!(brute.iter().all(|i| found.contains(i)), "query {q}: {found:?} misses some of {brute:?}");

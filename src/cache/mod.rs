@@ -28,6 +28,7 @@ pub mod build;
 pub mod file;
 pub mod fingerprint;
 pub mod fixed;
+pub mod hessian;
 pub mod lookup;
 pub mod placement;
 pub mod record;
@@ -71,8 +72,36 @@ pub struct CacheOptions {
     /// k-means (Accelerad's `-ac`) instead of the dynamic cell-based placement. Kept only to
     /// chart where a record count fixed in advance fails; not in the C ABI.
     pub fixed_records: Option<u32>,
+    /// How a record's radii are set from its probe rays.
+    pub radii: RadiusRule,
     /// Path tracing settings for the direct part, the fallback and the deepest level.
     pub trace: TraceSettings,
+}
+
+/// How a record's validity radii follow from its probe rays.
+///
+/// The default is the split sphere: measured on the office (BENCHMARKS.md §9, "Record radii"),
+/// the geometric Hessian bound gives no smaller error at the same record count (it sees
+/// distances, not the sun patches that make most of the cache's error), and at the same `-aa`
+/// it places 1.8× the records for the same RMS error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RadiusRule {
+    /// The Hessian bound of [`hessian`]: an ellipse whose radii follow the curvature that the
+    /// record's probe distances allow.
+    Hessian,
+    /// Ward's split sphere: a disc of the hits' harmonic mean distance (RADIANCE before 5.0).
+    #[default]
+    SplitSphere,
+}
+
+impl RadiusRule {
+    pub fn parse(s: &str) -> crate::Result<RadiusRule> {
+        match s {
+            "hessian" => Ok(RadiusRule::Hessian),
+            "split-sphere" => Ok(RadiusRule::SplitSphere),
+            _ => Err(crate::Error::invalid(format!("radius rule '{s}': expected hessian or split-sphere"))),
+        }
+    }
 }
 
 impl Default for CacheOptions {
@@ -88,6 +117,7 @@ impl Default for CacheOptions {
             view_resolution: 64,
             max_records_per_level: 200_000,
             fixed_records: None,
+            radii: RadiusRule::SplitSphere,
             trace: TraceSettings::default(),
         }
     }

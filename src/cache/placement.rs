@@ -1,10 +1,12 @@
 //! Where records go (coarse geometry sampling and record selection): candidates at the primary
 //! hits of the sensors and views that will read the cache, then down their bounce tree; a
 //! cell-based greedy selection picks records from them, coarse first, then fine records where the
-//! coarse ones leave candidates uncovered. A record's radius is the split-sphere harmonic mean
-//! distance of its hemisphere rays (Ward 1988), clamped to [r_min, r_max]. No irradiance is
-//! sampled here.
+//! coarse ones leave candidates uncovered. A record's radii come from its probe rays: the
+//! split-sphere harmonic mean distance (Ward 1988) by default, or the Hessian bound of
+//! [`super::hessian`], clamped to [r_min, r_max]. No irradiance is sampled here.
 
+use super::RadiusRule;
+use super::hessian::{HessianBound, Radii};
 use super::record::Record;
 use crate::trace::Tracer;
 use crate::trace::rng::{Sampler, hash_combine};
@@ -65,8 +67,21 @@ fn hit_candidate(tracer: &Tracer, origin: Vec3, dir: Vec3, s: &mut Sampler) -> O
     Some((Candidate { p: g.position(), n: g.normal() }, g.first_distance))
 }
 
-/// Geometry rays from a record-to-be: its clamped split-sphere radius, what its hemisphere sees
-/// (the next level's candidates), and the nearest surface it saw.
+/// What a record-to-be's probe rays found: its radii, what its hemisphere sees (the next
+/// level's candidates) and the nearest surface it saw.
+pub(crate) struct Probe {
+    pub radii: Radii,
+    pub hits: Vec<Candidate>,
+    pub nearest: f32,
+}
+
+impl Probe {
+    pub(crate) fn record(&self, c: &Candidate, level: u8) -> Record {
+        Record { axis: self.radii.axis, radii: self.radii.radii, ..Record::isotropic(c.p, c.n, 1.0, level) }
+    }
+}
+
+/// Geometry rays from a record-to-be (cosine-distributed, `rays` of them).
 pub(crate) fn probe(
     tracer: &Tracer,
     c: &Candidate,
@@ -74,16 +89,19 @@ pub(crate) fn probe(
     seed: u32,
     key: u32,
     limits: (f32, f32),
-) -> (f32, Vec<Candidate>, f32) {
+    rule: RadiusRule,
+) -> Probe {
     let origin = c.p + c.n * 1.1e-4;
     let mut nearest = f32::INFINITY;
     let mut inv_sum = 0.0f32;
+    let mut hessian = HessianBound::new(c.n);
     let mut hits = Vec::with_capacity(rays as usize);
     for k in 0..rays {
         let mut s = Sampler::new(seed, key, k);
         let (u1, u2) = s.next_2d();
         let dir = cosine_hemisphere(c.n, u1, u2);
         let (_, g) = tracer.gather_first(origin, dir, &mut s);
+        hessian.add(dir, g.as_ref().map(|g| g.first_distance));
         if let Some(g) = g {
             nearest = nearest.min(g.first_distance);
             inv_sum += 1.0 / g.first_distance.max(1e-6);
@@ -92,8 +110,14 @@ pub(crate) fn probe(
             }
         }
     }
-    let harmonic = if inv_sum > 0.0 { rays as f32 / inv_sum } else { f32::INFINITY };
-    (harmonic.clamp(limits.0, limits.1), hits, nearest)
+    let radii = match rule {
+        RadiusRule::Hessian => hessian.radii(limits),
+        RadiusRule::SplitSphere => {
+            let harmonic = if inv_sum > 0.0 { rays as f32 / inv_sum } else { f32::INFINITY };
+            Radii { axis: c.n.any_orthonormal_vector(), radii: [harmonic.clamp(limits.0, limits.1); 2] }
+        }
+    };
+    Probe { radii, hits, nearest }
 }
 
 /// Records placed so far (all levels), hashed by cell for the coverage test of the greedy pass.
@@ -185,6 +209,7 @@ pub fn place_level(
     limits: (f32, f32),
     max_records: usize,
     seed: u32,
+    rule: RadiusRule,
 ) -> Vec<Candidate> {
     let a = coverage.accuracy;
     let mut next = Vec::new();
@@ -194,23 +219,23 @@ pub fn place_level(
             break;
         }
         let picked = one_per_cell(candidates, h.max(1e-6), coverage);
-        let probes: Vec<(f32, Vec<Candidate>, f32)> = picked
+        let probes: Vec<Probe> = picked
             .par_iter()
             .map(|&i| {
                 let key = hash_combine(hash_combine(RECORD_KEY, level as u32 * 2 + pass), i as u32);
-                probe(tracer, &candidates[i], rays, seed, key, limits)
+                probe(tracer, &candidates[i], rays, seed, key, limits, rule)
             })
             .collect();
-        for (&i, (radius, hits, nearest)) in picked.iter().zip(probes) {
+        for (&i, p) in picked.iter().zip(probes) {
             let c = &candidates[i];
             // A point on a seam (a floor meeting a wall, hit positions rounded to the wrong side)
             // may see through it: no record there, its neighbours or path tracing answer.
-            if placed >= max_records || nearest < SEAM_FRACTION * limits.0 || coverage.covers(c.p, c.n) {
+            if placed >= max_records || p.nearest < SEAM_FRACTION * limits.0 || coverage.covers(c.p, c.n) {
                 continue;
             }
-            coverage.insert(Record { position: c.p, normal: c.n, radius, irradiance: Vec3::ZERO, level });
+            coverage.insert(p.record(c, level));
             placed += 1;
-            next.extend(hits);
+            next.extend(p.hits);
         }
     }
     next

@@ -168,7 +168,7 @@ struct Changed<'a> {
 
 /// Whether record `r` (index `i`) is dropped, re-sampled or kept.
 fn fate(scene: &PreparedScene, r: &Record, i: u32, changed: &Changed, accuracy: f32, seed: u32) -> Fate {
-    let valid = accuracy * r.radius;
+    let valid = accuracy * r.max_radius();
     if changed.boxes.iter().any(|&(lo, hi)| r.position.clamp(lo, hi).distance(r.position) < valid) {
         return Fate::Drop;
     }

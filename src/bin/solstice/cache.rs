@@ -4,7 +4,7 @@
 use crate::args::{Opts, load_scene, set_threads, trace_option};
 use solstice::cache::fingerprint::scene_fingerprint;
 use solstice::cache::placement::view_rays;
-use solstice::cache::{CacheOptions, IrradianceCache, build_cache, file};
+use solstice::cache::{CacheOptions, IrradianceCache, RadiusRule, build_cache, file};
 use solstice::error::{Error, Result};
 use solstice::image::view::View;
 use solstice::points::parse_points;
@@ -26,6 +26,7 @@ pub fn cache_option(o: &mut Opts, c: &mut CacheOptions) -> Result<bool> {
         "--view-resolution" => c.view_resolution = o.number(a, "an integer")?,
         "--cache-seed" => c.seed = o.number(a, "an integer seed")?,
         "--fixed-records" => c.fixed_records = Some(o.number(a, "a record count per level")?),
+        "--radii" => c.radii = RadiusRule::parse(o.value(a)?).map_err(|e| e.at(a))?,
         _ => return Ok(false),
     }
     Ok(true)
