@@ -15,7 +15,7 @@ command wall and CPU time, median of --repeats runs; a cache's time includes bui
         [--accuracies 0.15] [--rtrace "SETTINGS;SETTINGS..."] [--json OUT.json]
 
 --methods takes pt, dynamic (split-sphere radii, the default), hessian (the dynamic cache with the
-geometric Hessian radii, `--radii hessian`), fixed and rtrace (RADIANCE's rtrace -I with its
+geometric Hessian radii, `--radii hessian`), radiometric (`--radii radiometric`), fixed and rtrace (RADIANCE's rtrace -I with its
 own irradiance cache at each --rtrace setting; RADIANCE on PATH and RAYPATH set).
 --accuracies: the dynamic caches' -aa values (each run at every target).
 --fixed: records per level of the fixed-size cache (`--fixed-records`), run at the last target.
@@ -124,9 +124,10 @@ def main():
     if "dynamic" in methods:
         settings += [("dynamic cache", ["--cache", "auto", *aa(a), "--target-error", t])
                      for a in accuracies for t in targets]
-    if "hessian" in methods:
-        settings += [("dynamic cache, Hessian radii", ["--cache", "auto", "--radii", "hessian", *aa(a),
-                                                       "--target-error", t]) for a in accuracies for t in targets]
+    for rule in ("hessian", "radiometric"):
+        if rule in methods:
+            settings += [(f"dynamic cache, {rule} radii", ["--cache", "auto", "--radii", rule, *aa(a),
+                                                           "--target-error", t]) for a in accuracies for t in targets]
     if "fixed" in methods:
         settings += [("fixed cache", ["--cache", "auto", "--fixed-records", k, "--target-error", targets[-1]])
                      for k in o.fixed.split(",")]

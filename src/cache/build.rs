@@ -5,9 +5,10 @@
 //! sample), so the cache is the same on any thread count.
 
 use super::fixed::place_level_fixed;
+use super::hessian::{Radii, RadiometricBound};
 use super::lookup::RecordTree;
 use super::placement::{Candidate, Coverage, place_level, ray_candidates, sensor_candidates};
-use super::{CacheOptions, IrradianceCache, Record, lookup_in};
+use super::{CacheOptions, IrradianceCache, RadiusRule, Record, lookup_in};
 use crate::error::{Error, ErrorKind, Result};
 use crate::trace::rng::{Sampler, hash_combine};
 use crate::trace::sampling::cosine_hemisphere;
@@ -35,7 +36,8 @@ pub(crate) fn direct_settings(trace: &TraceSettings) -> TraceSettings {
 /// One gather sample from `origin` along `dir`: π × the radiance that came back (so that the mean
 /// over cosine-distributed directions is irradiance), the indirect part read from the records of
 /// a level deeper than `above_level` where one covers the surface hit, path-traced otherwise.
-/// Returns the sample and whether it missed the cache.
+/// Returns the sample, whether it missed the cache, and the distance to the surface hit (None:
+/// the ray left the scene).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn gather_sample(
@@ -47,16 +49,17 @@ pub(crate) fn gather_sample(
     dir: Vec3,
     above_level: u8,
     s: &mut Sampler,
-) -> (Vec3, bool) {
+) -> (Vec3, bool, Option<f32>) {
     let (emitted, g) = t.direct.gather_first(origin, dir, s);
-    let Some(g) = g else { return (emitted * PI, false) };
+    let Some(g) = g else { return (emitted * PI, false, None) };
+    let distance = Some(g.first_distance);
     let accel = &t.direct.scene.accel;
     match lookup_in(records, tree, accuracy, accel, g.position(), g.normal(), above_level) {
         Some(e) => {
             let d = t.direct.gather_direct(&g, s);
-            ((emitted + d + g.diffuse_factor() * e) * PI, false)
+            ((emitted + d + g.diffuse_factor() * e) * PI, false, distance)
         }
-        None => ((emitted + t.full.gather_path(g, s)) * PI, true),
+        None => ((emitted + t.full.gather_path(g, s)) * PI, true, distance),
     }
 }
 
@@ -136,12 +139,22 @@ pub fn build_cache(
     let tree = RecordTree::build(&records, a);
 
     // Irradiance in reverse bounce order (the remaining 80 %, by level).
+    let radiometric = options.radii == RadiusRule::RadiometricHessian;
+    let mut tree = tree;
     for level in (1..=options.bounces as u8).rev() {
         cancelled()?;
         let todo: Vec<usize> = (0..records.len()).filter(|&i| records[i].level == level).collect();
-        let values = sample_irradiance(&t, &records, &tree, a, &todo, level, options, seed);
-        for (&i, e) in todo.iter().zip(values) {
+        let values =
+            sample_irradiance(&t, &records, &tree, a, &todo, level, options, seed, radiometric.then_some(limits));
+        for (&i, (e, radii)) in todo.iter().zip(values) {
             records[i].irradiance = e;
+            if let Some(r) = radii {
+                (records[i].axis, records[i].radii) = (r.axis, r.radii);
+            }
+        }
+        if radiometric {
+            // The shallower levels look this level up within its new radii.
+            tree = RecordTree::build(&records, a);
         }
         let done = options.bounces as f64 - level as f64 + 1.0;
         progress(0.2 + 0.8 * done / options.bounces as f64);
@@ -156,7 +169,8 @@ pub(crate) fn gather_samples_at(options: &CacheOptions, level: u8) -> u32 {
 
 /// The indirect irradiance of records `todo` (all of `level`), in parallel: cosine-distributed
 /// gather samples whose hits read the records of deeper levels. Sample k of record i draws from
-/// (seed, level, i, k) only.
+/// (seed, level, i, k) only. With `radiometric_limits`, also each record's radii from the
+/// radiometric Hessian bound of its gather samples ([`RadiometricBound`]), clamped to them.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sample_irradiance(
     t: &Tracers,
@@ -167,7 +181,8 @@ pub(crate) fn sample_irradiance(
     level: u8,
     options: &CacheOptions,
     seed: u32,
-) -> Vec<Vec3> {
+    radiometric_limits: Option<(f32, f32)>,
+) -> Vec<(Vec3, Option<Radii>)> {
     let samples = gather_samples_at(options, level);
     todo.par_iter()
         .map(|&i| {
@@ -175,16 +190,20 @@ pub(crate) fn sample_irradiance(
             let origin = r.position + r.normal * 1.1e-4;
             let key = hash_combine(hash_combine(IRRADIANCE_KEY, level as u32), i as u32);
             let mut sum = Vec3::ZERO;
+            let mut bound = radiometric_limits.map(|_| RadiometricBound::new(r.normal));
             for k in 0..samples {
                 let mut s = Sampler::new(seed, key, k);
                 let (u1, u2) = s.next_2d();
                 let dir = cosine_hemisphere(r.normal, u1, u2);
-                let (e, _) = gather_sample(t, records, tree, accuracy, origin, dir, level, &mut s);
-                if e.is_finite() {
-                    sum += e;
+                let (e, _, distance) = gather_sample(t, records, tree, accuracy, origin, dir, level, &mut s);
+                let e = if e.is_finite() { e } else { Vec3::ZERO };
+                sum += e;
+                if let Some(b) = bound.as_mut() {
+                    b.add(dir, distance, e);
                 }
             }
-            sum / samples as f32
+            let radii = bound.zip(radiometric_limits).map(|(b, limits)| b.radii(limits));
+            (sum / samples as f32, radii)
         })
         .collect()
 }

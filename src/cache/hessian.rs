@@ -60,9 +60,14 @@ impl HessianBound {
 
     /// A probe ray along unit `dir` that met a surface at `distance` (None: it left the scene).
     pub fn add(&mut self, dir: Vec3, distance: Option<f32>) {
+        self.add_weighted(dir, distance, 1.0);
+    }
+
+    /// [`HessianBound::add`] for a patch of relative radiance `weight`.
+    pub fn add_weighted(&mut self, dir: Vec3, distance: Option<f32>, weight: f32) {
         self.samples += 1;
         let Some(r) = distance else { return };
-        let inv_r2 = 1.0 / (r * r).max(1e-12);
+        let inv_r2 = weight / (r * r).max(1e-12);
         let (a, b) = (dir.dot(self.u), dir.dot(self.v));
         let sin2 = a * a + b * b;
         // Unit azimuth ŵ; at the pole any direction will do (both eigenvalues are then 4).
@@ -90,6 +95,46 @@ impl HessianBound {
         let r1 = radius(l2).clamp(r0, (MAX_ELONGATION * r0).min(limits.1).max(r0));
         debug_assert!(axis.dot(self.n).abs() < 1e-3);
         Radii { axis, radii: [r0, r1] }
+    }
+}
+
+/// The radiometric form of the bound (RADIANCE 5's choice of weights, its `doambient`): each
+/// gather sample's patch sends its own radiance, relative to the mean, 0.99 L_k / L̄ + 0.01, so
+/// that a bright patch close by (a sun patch on a wall) shrinks the record and a dark one does
+/// not; where every sample is black the geometric bound is taken. Computed from the gather
+/// samples, so it needs no rays of its own; the radii replace the placement's after sampling.
+pub struct RadiometricBound {
+    weighted: HessianBound,
+    geometric: HessianBound,
+    luminance_sum: f32,
+}
+
+impl RadiometricBound {
+    pub fn new(n: Vec3) -> RadiometricBound {
+        RadiometricBound { weighted: HessianBound::new(n), geometric: HessianBound::new(n), luminance_sum: 0.0 }
+    }
+
+    /// A gather sample along `dir` that met a surface at `distance` and brought `value` back.
+    pub fn add(&mut self, dir: Vec3, distance: Option<f32>, value: Vec3) {
+        let [r, g, b] = crate::color::LUMINANCE_WEIGHTS.map(|w| w as f32);
+        let l = Vec3::new(r, g, b).dot(value).max(0.0);
+        self.luminance_sum += l;
+        self.weighted.add_weighted(dir, distance, l);
+        self.geometric.add(dir, distance);
+    }
+
+    pub fn radii(&self, limits: (f32, f32)) -> Radii {
+        let n = self.geometric.samples.max(1) as f32;
+        let mean = self.luminance_sum / n;
+        if !(mean > 0.0 && mean.is_finite()) {
+            return self.geometric.radii(limits);
+        }
+        let (w, g) = (0.99 / mean, 0.01);
+        let mut h = self.geometric;
+        h.uu = w * self.weighted.uu + g * h.uu;
+        h.uv = w * self.weighted.uv + g * h.uv;
+        h.vv = w * self.weighted.vv + g * h.vv;
+        h.radii(limits)
     }
 }
 
@@ -171,6 +216,36 @@ mod tests {
         assert!(r.axis.x.abs() > 0.95, "short axis {:?} does not point at the wall", r.axis);
         assert!(r.radii[0] < r.radii[1] && r.radii[1] < 5.0, "radii {:?}", r.radii);
         assert!(r.radii[1] <= MAX_ELONGATION * r.radii[0] * 1.0001);
+    }
+
+    /// Equal radiance everywhere: the radiometric bound is the geometric one. A bright patch on
+    /// the near wall (the +x side) shrinks the radius towards it; a black one leaves it long.
+    #[test]
+    fn radiometric_bound_follows_bright_patches() {
+        let run = |wall: f32| {
+            let (mut rad, mut geo) = (RadiometricBound::new(Vec3::Z), HessianBound::new(Vec3::Z));
+            for k in 0..4096 {
+                let mut s = Sampler::new(4, 2, k);
+                let (u1, u2) = s.next_2d();
+                let d = cosine_hemisphere(Vec3::Z, u1, u2);
+                let to_wall = if d.x > 0.0 { 0.3 / d.x } else { f32::INFINITY };
+                let (dist, value) = if to_wall < 4.0 { (to_wall, wall) } else { (4.0, 1.0) };
+                rad.add(d, Some(dist), Vec3::splat(value));
+                geo.add(d, Some(dist));
+            }
+            (rad.radii((1e-3, 100.0)), geo.radii((1e-3, 100.0)))
+        };
+        let (uniform, geometric) = run(1.0);
+        for k in 0..2 {
+            assert!(
+                (uniform.radii[k] - geometric.radii[k]).abs() < 1e-4 * geometric.radii[k],
+                "{uniform:?} {geometric:?}"
+            );
+        }
+        let (bright, _) = run(20.0);
+        let (black, _) = run(0.0);
+        assert!(bright.radii[0] < 0.8 * uniform.radii[0], "bright {bright:?} uniform {uniform:?}");
+        assert!(black.radii[0] > 1.5 * uniform.radii[0], "black {black:?} uniform {uniform:?}");
     }
 
     #[test]

@@ -83,7 +83,7 @@ pub struct CacheOptions {
 /// The default is the split sphere: measured on the office (BENCHMARKS.md §9, "Record radii"),
 /// the geometric Hessian bound gives no smaller error at the same record count (it sees
 /// distances, not the sun patches that make most of the cache's error), and at the same `-aa`
-/// it places 1.8× the records for the same RMS error.
+/// it places 1.8× the records for the same RMS error; the radiometric bound was worse.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum RadiusRule {
     /// The Hessian bound of [`hessian`]: an ellipse whose radii follow the curvature that the
@@ -92,6 +92,9 @@ pub enum RadiusRule {
     /// Ward's split sphere: a disc of the hits' harmonic mean distance (RADIANCE before 5.0).
     #[default]
     SplitSphere,
+    /// Placement by the split sphere; then each level's radii from the radiometric Hessian bound
+    /// of its gather samples ([`hessian::RadiometricBound`]), set before shallower levels read it.
+    RadiometricHessian,
 }
 
 impl RadiusRule {
@@ -99,7 +102,10 @@ impl RadiusRule {
         match s {
             "hessian" => Ok(RadiusRule::Hessian),
             "split-sphere" => Ok(RadiusRule::SplitSphere),
-            _ => Err(crate::Error::invalid(format!("radius rule '{s}': expected hessian or split-sphere"))),
+            "radiometric" => Ok(RadiusRule::RadiometricHessian),
+            _ => {
+                Err(crate::Error::invalid(format!("radius rule '{s}': expected split-sphere, hessian or radiometric")))
+            }
         }
     }
 }

@@ -112,7 +112,7 @@ pub(crate) fn probe(
     }
     let radii = match rule {
         RadiusRule::Hessian => hessian.radii(limits),
-        RadiusRule::SplitSphere => {
+        RadiusRule::SplitSphere | RadiusRule::RadiometricHessian => {
             let harmonic = if inv_sum > 0.0 { rays as f32 / inv_sum } else { f32::INFINITY };
             Radii { axis: c.n.any_orthonormal_vector(), radii: [harmonic.clamp(limits.0, limits.1); 2] }
         }

@@ -140,8 +140,9 @@ pub fn update_cache(
         if todo.is_empty() {
             continue;
         }
-        let values = sample_irradiance(&t, &records, &tree, a, &todo, level, options, seed);
-        for (&i, e) in todo.iter().zip(values) {
+        // Radii stay as built (a radiometric cache's too: the edit's change is in the stated bias).
+        let values = sample_irradiance(&t, &records, &tree, a, &todo, level, options, seed, None);
+        for (&i, (e, _)) in todo.iter().zip(values) {
             records[i].irradiance = e;
         }
     }

@@ -64,8 +64,8 @@ USAGE:
       --placement-rays N, --view-resolution N, --seed N, --threads N, path tracing settings as above;
       --fixed-records N: the fixed-size comparison mode, N records per level by k-means (as
       Accelerad's -ac) instead of the dynamic placement (also with --cache auto);
-      --radii split-sphere|hessian: record radii from Ward's split sphere (default) or the
-      geometric Hessian bound (elliptical records; also with --cache auto)
+      --radii split-sphere|hessian|radiometric: record radii from Ward's split sphere (default),
+      the geometric Hessian bound or the radiometric one (elliptical records; also with --cache auto)
   solstice sky gensky ARGS...       print a gensky-compatible sky (.rad text)
   solstice sky gendaylit ARGS...    print a gendaylit-compatible sky (.rad text)
   solstice skymtx [-m N] [-O0|-O1] [-d|-s] [-r deg] [-g r g b] [-c r g b] [-h] [-u] [-5 deg] WEATHER
