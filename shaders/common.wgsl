@@ -37,6 +37,11 @@ struct Params {
     indirect_portal_fraction: f32,
     sky_total: f32,
     light_total: f32,
+    // Planar mirror planes (virtual sun sources, rtrace -dr 1) and their first vec4 in `tables`.
+    n_mirrors: u32,
+    mirror_off: u32,
+    // Padding to a multiple of 16 bytes.
+    pad: vec2<u32>,
 }
 
 const FLAG_PORTALS: u32 = 1u;
@@ -81,5 +86,7 @@ const M_GLOW: u32 = 6u;
 // Sources: distant sources (3 vec4 each: dir + solid angle; cos_half, is_light, material index, 0 (exact f32 values);
 // sun radiance), the sky's cumulative distribution (4 per vec4), portal triangles (4 vec4:
 // v0, v1, v2 with w = cdf, unit normal) and light triangles (5 vec4: v0, v1, v2, normal + area,
-// radiance + cdf), at the offsets in `params`.
+// radiance + cdf), and mirror planes (3 vec4: unit front normal + offset n·x of the plane's
+// points; bounds' low corner + the aperture test's padding; bounds' high corner + 0), at the
+// offsets in `params`.
 @group(0) @binding(6) var<storage, read> tables: array<vec4<f32>>;

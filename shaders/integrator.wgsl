@@ -3,11 +3,13 @@
 // vertex with a diffuse part (suns by their disc, light surfaces by power, the sky by the
 // mixture of portal and sky-brightness sampling, balanced against the indirect ray), one
 // scattering event chosen by brightness, glass and mirrors followed specularly, RADIANCE's
-// -lw roulette and -lr depth cap. Not carried over yet: the sunlit-patch strategy (its MIS
-// partner weight is then 1, which keeps the estimate unbiased) and pre-traced sun landings.
+// -lw roulette and -lr depth cap, and the suns' virtual images in planar mirrors (rtrace -dr 1).
+// Not carried over yet: the sunlit-patch strategy (its MIS partner weight is then 1, which keeps
+// the estimate unbiased) and pre-traced sun landings.
 //
 // Entry points for the stages: `irradiance_sample` (sensors, daylight coefficients),
-// `radiance_sample` (a primary ray: renders) and `glass_transmittance` (a renderer's sun pixels).
+// `radiance_sample` (a primary ray: renders), `glass_transmittance` and
+// `mirror_sun_transmittance` (a renderer's sun pixels).
 //
 // Light from the sky goes through the CPU engine's SkyResponse, here `sky_radiance` and the
 // stage's `sky_record(dir, contribution, direct)` (every stage defines one; sensors and renders
@@ -222,11 +224,27 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
         }
         let dd = distant_dir(i);
         let l = uniform_cone(dd.xyz, info.x, next_2d(s));
+        let radiance = tables[params.distant_off + 3u * i + 2u].xyz;
         let coef = direct_coef(v.hit, v.n, v.d, l, dd.w);
         if (max3(coef) > 0.0) {
             let tr = transmit_from(v.p, v.n, l, INF);
             if (tr.clear) {
-                sum += tables[params.distant_off + 3u * i + 2u].xyz * coef * tr.t;
+                sum += radiance * coef * tr.t;
+            }
+        }
+        // The sun's images in the mirror planes (virtual sources, RADIANCE's -dr 1): the disc
+        // sample reflected, no draw of its own. Paths that reach the sun by way of a mirror after
+        // the first vertex are indirect and see it black, so nothing is counted twice.
+        for (var k = 0u; k < params.n_mirrors; k++) {
+            let pl = mirror_plane(k);
+            let ln = dot(l, pl.xyz);
+            if (ln <= 0.0 || dot(pl.xyz, v.p) <= pl.w) {
+                continue; // the sun or the vertex behind the mirror
+            }
+            let lv = l - pl.xyz * (2.0 * ln);
+            let cv = direct_coef(v.hit, v.n, v.d, lv, dd.w);
+            if (max3(cv) > 0.0 && mirror_aperture_hit(k, v.p, lv)) {
+                sum += radiance * cv * via_mirror(v, lv, l, k);
             }
         }
     }
@@ -273,6 +291,52 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
     return sum;
 }
 
+// Surfaces a ray may pass on its way (the CPU engine's MAX_CLIP_PASSES).
+const MAX_PASSES: u32 = 1024u;
+
+// Tracer::via_mirror: a shadow ray from vertex `v` toward a sun's image `lv` in mirror plane `k`:
+// through glass and pure-specular trans to a front-facing mirror triangle of that plane, then,
+// reflected there, along `l` to the sun (glass and trans passing). The transmittance including
+// the mirror's reflectance, or zero.
+fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32) -> vec3<f32> {
+    var origin = offset_point(v.p, select(-v.n, v.n, dot(lv, v.n) >= 0.0));
+    var t = vec3<f32>(1.0);
+    for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
+        let hit = closest(origin, lv, INF);
+        if (hit.inst == 0xffffffffu) {
+            return vec3<f32>(0.0);
+        }
+        let p = origin + lv * hit.t;
+        let ng = tri_normal(hit.inst, hit.tri);
+        let cos = dot(ng, lv);
+        let front = cos < 0.0;
+        let n = select(-ng, ng, front);
+        let mesh = tri_mesh(hit.tri);
+        let m = mesh_material(mesh);
+        let kind = materials[m].head.x;
+        if (kind == M_MIRROR && front && mirror_contains(k, ng, p)) {
+            let tr = transmit_from(p, ng, l, INF);
+            if (!tr.clear) {
+                return vec3<f32>(0.0);
+            }
+            return t * materials[m].color.xyz * pattern_at(m, lv) * tr.t;
+        }
+        if (kind == M_GLASS) {
+            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, lv);
+        } else if (kind == M_TRANS) {
+            let h = normal_at_hit(m, pattern_at(m, lv), dot(n, -lv), mesh_flat(mesh));
+            if (!h.pure_spec || h.tspec <= FTINY) {
+                return vec3<f32>(0.0);
+            }
+            t *= h.color * h.tspec;
+        } else {
+            return vec3<f32>(0.0);
+        }
+        origin = offset_point(p, -n);
+    }
+    return vec3<f32>(0.0);
+}
+
 struct Path {
     throughput: vec3<f32>,
     l: vec3<f32>,
@@ -289,8 +353,10 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
     var origin = origin0;
     var dir = dir0;
     var mis = mis0;
-    // Suns stay hidden only until something other than glass transmission turns the path.
+    // Suns stay hidden only until something other than glass transmission, or a first
+    // reflection in a plane mirror (whose sun image a renderer adds exactly), turns the path.
     var straight = hide_straight_suns;
+    var mirrored = false;
     // Likewise the sky stays seen directly from the sensor.
     var direct = from_sensor;
     loop {
@@ -333,9 +399,12 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
                 return false;
             }
             (*path).throughput *= materials[m].color.xyz * pattern;
+            // Tracer::mirror_sun_transmittance's conditions (no antimatter or mirror alternates
+            // on the GPU engine).
+            straight = straight && !mirrored && mirror_plane_of(ng, p) != NO_PLANE;
+            mirrored = true;
             dir = reflect_dir(dir, n);
             mis.on = false;
-            straight = false;
             direct = false;
             origin = offset_point(p, n);
         } else if (kind == M_GLASS) {
@@ -493,6 +562,44 @@ fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr
         return path.l;
     }
     return path.l + from_vertex(v, path.throughput, path.depth, false, false, s);
+}
+
+// Tracer::mirror_sun_transmittance: distant source `sun` seen from `origin` along `dir` as its
+// image in mirror plane `k`: through glass only to a front-facing mirror triangle whose first
+// plane is `k`, reflected there into the sun's disc, then through glass only to the sky. The
+// transmittance times the mirror's reflectance, or zero. It is what `follow` hides after a first
+// plane-mirror reflection, so the two conditions must stay the same.
+fn mirror_sun_transmittance(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> vec3<f32> {
+    var origin = origin0;
+    var t = vec3<f32>(1.0);
+    for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
+        let hit = closest(origin, dir, INF);
+        if (hit.inst == 0xffffffffu) {
+            return vec3<f32>(0.0);
+        }
+        let p = origin + dir * hit.t;
+        let ng = tri_normal(hit.inst, hit.tri);
+        let cos = dot(ng, dir);
+        let n = select(-ng, ng, cos < 0.0);
+        let m = mesh_material(tri_mesh(hit.tri));
+        let kind = materials[m].head.x;
+        if (kind == M_GLASS) {
+            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+        } else if (kind == M_MIRROR) {
+            if (cos >= 0.0 || mirror_plane_of(ng, p) != k) {
+                return vec3<f32>(0.0);
+            }
+            let r = reflect_dir(dir, n);
+            if (!distant_contains(sun, r)) {
+                return vec3<f32>(0.0);
+            }
+            return t * materials[m].color.xyz * pattern_at(m, dir) * glass_transmittance(offset_point(p, n), r);
+        } else {
+            return vec3<f32>(0.0);
+        }
+        origin = offset_point(p, -n);
+    }
+    return vec3<f32>(0.0);
 }
 
 // Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when

@@ -48,8 +48,8 @@ const VIEW_CYLINDRICAL: u32 = 5u;
 
 // Sun pixels' exact sun term, in per-pass order of work (all u32; f32 values bitcast):
 // [0, count): (pixel, first record, records, 0), records of 2 vec4 from `camera.suns.y`:
-// (first direction, directions, 0, 0) and (radiance × coverage, 0); unit directions from
-// `camera.suns.z`.
+// (first direction, directions, mirror plane + 1 or 0 for the sun straight through glass, the
+// sun's distant-source index) and (radiance × coverage, 0); unit directions from `camera.suns.z`.
 @group(0) @binding(7) var<uniform> camera: Camera;
 @group(0) @binding(8) var<uniform> tile: Tile;
 @group(0) @binding(9) var<storage, read_write> pass_rgb: array<vec4<f32>>;
@@ -180,8 +180,9 @@ fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// The suns' straight-through part of each sun pixel: coverage × mean glass transmittance over
-// SUN_RAYS_PER_PASS of its covered sub-pixel directions, chosen as the CPU renderer does.
+// The suns' straight-through part and their images in plane mirrors, of each sun pixel:
+// coverage × mean transmittance over SUN_RAYS_PER_PASS of its covered sub-pixel directions,
+// chosen as the CPU renderer does.
 const SUN_RAYS_PER_PASS: u32 = 4u;
 
 @compute @workgroup_size(64)
@@ -205,7 +206,11 @@ fn render_suns(@builtin(global_invocation_id) gid: vec3<u32>) {
             let a = ((tile.pass_no.x % n) * SUN_RAYS_PER_PASS + k) % n;
             let idx = (a * (7919u % n) + pixel % n) % n;
             let dir = bitcast<vec3<f32>>(suns[camera.suns.z + first + idx].xyz);
-            t += glass_transmittance(origin, dir);
+            if (suns[rec].z == 0u) {
+                t += glass_transmittance(origin, dir);
+            } else {
+                t += mirror_sun_transmittance(origin, dir, suns[rec].w, suns[rec].z - 1u);
+            }
         }
         add += radiance * t / f32(SUN_RAYS_PER_PASS);
     }

@@ -186,3 +186,45 @@ fn light_sample(u1: f32, u2: f32, u3: f32) -> LightSample {
     return LightSample(triangle_point(tables[b].xyz, tables[b + 1u].xyz, tables[b + 2u].xyz, u2, u3), na.xyz,
                        tables[b + 4u].xyz, p_pick / na.w);
 }
+
+// Mirror planes (MirrorPlane): the front side of each sun's virtual image (rtrace -dr 1).
+const NO_PLANE: u32 = 0xffffffffu;
+
+// Unit front normal, w: normal · x for points x of the plane.
+fn mirror_plane(k: u32) -> vec4<f32> {
+    return tables[params.mirror_off + 3u * k];
+}
+
+// MirrorPlane::contains: whether a world triangle with unit normal `n` through `p` lies in plane k.
+fn mirror_contains(k: u32, n: vec3<f32>, p: vec3<f32>) -> bool {
+    let pl = mirror_plane(k);
+    return dot(n, pl.xyz) > 1.0 - 1e-4 && abs(dot(p, pl.xyz) - pl.w) <= 1e-4 * (1.0 + abs(pl.w));
+}
+
+// MirrorPlane::aperture_hit: whether the line from `p` along `dir` meets plane k from the front,
+// ahead and within its mirror triangles' bounds (padded).
+fn mirror_aperture_hit(k: u32, p: vec3<f32>, dir: vec3<f32>) -> bool {
+    let pl = mirror_plane(k);
+    let denom = dot(dir, pl.xyz);
+    if (denom >= -1e-6) {
+        return false;
+    }
+    let t = (pl.w - dot(p, pl.xyz)) / denom;
+    if (t <= 0.0) {
+        return false;
+    }
+    let q = p + dir * t;
+    let lo = tables[params.mirror_off + 3u * k + 1u];
+    let hi = tables[params.mirror_off + 3u * k + 2u].xyz;
+    return all(q >= lo.xyz - vec3<f32>(lo.w)) && all(q <= hi + vec3<f32>(lo.w));
+}
+
+// PreparedScene::mirror_plane_of: the first plane containing the triangle, or NO_PLANE.
+fn mirror_plane_of(n: vec3<f32>, p: vec3<f32>) -> u32 {
+    for (var k = 0u; k < params.n_mirrors; k++) {
+        if (mirror_contains(k, n, p)) {
+            return k;
+        }
+    }
+    return NO_PLANE;
+}

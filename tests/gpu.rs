@@ -62,19 +62,49 @@ fn office(sky: &str) -> (PreparedScene, Vec<solstice::trace::sensors::Sensor>) {
 fn parity(sky: &str, samples: u32) -> (usize, f64, f64, f64) {
     let test = format!("gpu office {sky}");
     let (prep, sensors) = office(sky);
-    let cpu_o = SensorOptions { seed: 17, min_samples: samples, max_samples: samples, ..SensorOptions::default() };
+    let p = parity_of(&test, &prep, &sensors, 17, samples);
+    assert!(p.beyond3 as f64 <= 0.02 * sensors.len() as f64, "{test}: {} sensors beyond 3 combined SE", p.beyond3);
+    assert!(p.worst <= 4.5, "{test}: a sensor {:.2} combined SE from the CPU engine", p.worst);
+    (p.beyond3, p.worst, p.bias, p.bias_se)
+}
+
+/// One scene's sensors on both engines, compared.
+struct Parity {
+    /// Sensors more than 3 combined standard errors √(SE_gpu² + SE_cpu²) apart.
+    beyond3: usize,
+    /// The largest |z| (difference in combined standard errors).
+    worst: f64,
+    /// Mean relative difference (GPU − CPU)/CPU over the sensors above 50 lux, and its SE.
+    bias: f64,
+    bias_se: f64,
+    /// Per sensor: z.
+    z: Vec<f64>,
+    cpu: Vec<solstice::trace::sensors::SensorResult>,
+    gpu: Vec<solstice::trace::sensors::SensorResult>,
+}
+
+/// `sensors` of `prep` on the CPU and the GPU engine, `samples` samples each with `seed`.
+fn parity_of(
+    test: &str,
+    prep: &PreparedScene,
+    sensors: &[solstice::trace::sensors::Sensor],
+    seed: u32,
+    samples: u32,
+) -> Parity {
+    let cpu_o = SensorOptions { seed, min_samples: samples, max_samples: samples, ..SensorOptions::default() };
     let gpu_o = SensorOptions { engine: Engine::Gpu, ..cpu_o.clone() };
     let t0 = Instant::now();
-    let cpu = compute_sensors(&prep, &sensors, &cpu_o).unwrap();
+    let cpu = compute_sensors(prep, sensors, &cpu_o).unwrap();
     let t_cpu = t0.elapsed();
     let t1 = Instant::now();
-    let gpu = compute_sensors(&prep, &sensors, &gpu_o).unwrap_or_else(|e| panic!("{test}: {}", e.message));
+    let gpu = compute_sensors(prep, sensors, &gpu_o).unwrap_or_else(|e| panic!("{test}: {}", e.message));
     let t_gpu = t1.elapsed();
-    let (mut beyond3, mut worst, mut rel, mut rel_var) = (0, 0.0f64, Vec::new(), 0.0);
+    let (mut beyond3, mut worst, mut rel, mut rel_var, mut zs) = (0, 0.0f64, Vec::new(), 0.0, Vec::new());
     for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
         assert_eq!(c.samples, g.samples);
         let se = (c.std_error_lux.powi(2) + g.std_error_lux.powi(2)).sqrt().max(1e-9);
         let z = (g.lux - c.lux) / se;
+        zs.push(z);
         if z.abs() > 3.0 {
             beyond3 += 1;
             println!(
@@ -101,9 +131,7 @@ fn parity(sky: &str, samples: u32) -> (usize, f64, f64, f64) {
         t_cpu.as_secs_f64(),
         t_gpu.as_secs_f64(),
     );
-    assert!(beyond3 as f64 <= 0.02 * sensors.len() as f64, "{test}: {beyond3} sensors beyond 3 combined SE");
-    assert!(worst <= 4.5, "{test}: a sensor {worst:.2} combined SE from the CPU engine");
-    (beyond3, worst, bias, bias_se)
+    Parity { beyond3, worst, bias, bias_se, z: zs, cpu, gpu }
 }
 
 /// Samples per sensor in the parity tests: few enough for lavapipe in CI;
@@ -135,6 +163,110 @@ fn office_clear_matches_cpu() {
     }
     let (_, _, bias, bias_se) = parity("clear", parity_samples(64));
     assert!(bias.abs() <= 0.005 + 3.0 * bias_se, "mean bias {:+.3} % (SE {:.3} %)", bias * 100.0, bias_se * 100.0);
+}
+
+/// A ground plane of dark grey plastic and a 4 × 2 m wall mirror at y = 3 facing −y, under a
+/// uniform sky and a sun (6e6 W/sr/m²) in front of the mirror, whose image the mirror throws onto
+/// the ground and the sensors in front of it. `mirror`: the mirror's material line.
+fn mirror_wall_text(mirror: &str) -> String {
+    format!(
+        "void plastic grey 0 0 5 .2 .2 .2 0 0\n{mirror}\n{}{}{}{}",
+        polygon("grey", "floor", &[[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [5.0, 5.0, 0.0], [-5.0, 5.0, 0.0]]),
+        polygon("silver", "wall", &[[-2.0, 3.0, 0.0], [2.0, 3.0, 0.0], [2.0, 3.0, 2.0], [-2.0, 3.0, 2.0]]),
+        sun(6e6, MIRROR_WALL_SUN),
+        uniform_sky(20.0, 4.0)
+    )
+}
+
+const MIRROR_WALL_SUN: [f64; 3] = [0.3, -0.5, 0.8];
+
+/// The wall mirror's virtual sun on the GPU engine against the CPU engine (no glass, hence no
+/// portals and no sunlit-patch strategy: both engines draw the same sample sequences, so they
+/// agree to rounding and the mean bias must be within 0.5 % outright). Sensors 0–3 face the
+/// mirror (+y) with the sun behind them: they receive sun only by way of the mirror, its image
+/// (0.9 × the sun's irradiance at cos 0.505, about 33,000 lux) two thirds of their light; 4–5 on
+/// the ground in the mirror's sun patch (sun and its image), 6–7 in the sun only, 8 in the
+/// mirror's shadow behind it, 9 behind it in the sun. Without the virtual source on the GPU,
+/// sensors 0–5 read 33,000 lux less there (z in the hundreds).
+#[test]
+fn mirror_virtual_sun_matches_cpu() {
+    if gpu_or_skip("gpu mirror wall").is_none() {
+        return;
+    }
+    let (_, prep) = prepare(&mirror_wall_text("void mirror silver 0 0 3 .9 .9 .9"));
+    assert_eq!(prep.mirrors.len(), 1, "one mirror plane");
+    let (facing, up) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let sensors = vec![
+        sensor([0.0, 2.5, 0.5], facing),
+        sensor([-1.0, 2.6, 0.4], facing),
+        sensor([0.5, 2.2, 0.6], facing),
+        sensor([1.0, 2.5, 0.3], facing),
+        sensor([0.0, 2.5, 0.05], up),
+        sensor([-1.0, 2.2, 0.05], up),
+        sensor([0.0, 0.0, 0.05], up),
+        sensor([3.5, 2.5, 0.05], up),
+        sensor([0.0, 3.5, 0.05], up),
+        sensor([0.0, 5.0, 0.05], up),
+    ];
+    let p = parity_of("gpu mirror wall", &prep, &sensors, 31, parity_samples(1024));
+    for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
+        println!(
+            "gpu mirror wall: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2})",
+            c.lux, c.std_error_lux, g.lux, g.std_error_lux
+        );
+    }
+    // The image's irradiance at the facing sensors: mirror × sun radiance × disc × cos.
+    let l = glam::DVec3::from(MIRROR_WALL_SUN).normalize();
+    let image = 179.0 * 0.9 * 6e6 * disc_solid_angle(0.533) * l.y.abs();
+    for i in 0..4 {
+        assert!(
+            p.cpu[i].lux > image,
+            "sensor {i}: the CPU engine's {:.0} lux lack the image's {image:.0}",
+            p.cpu[i].lux
+        );
+        assert!(p.cpu[i].lux < 1.6 * image, "sensor {i}: {:.0} lux, the image {image:.0}", p.cpu[i].lux);
+    }
+    assert!(p.cpu[8].lux < 0.2 * p.cpu[9].lux, "sensor 8 in the mirror's shadow");
+    assert_eq!(p.beyond3, 0, "sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
+    assert!(p.bias.abs() <= 0.005, "mean bias {:+.3} %", p.bias * 100.0);
+}
+
+/// The sun-image view's light shelf (tests/mirror_shelf.rs: a side-lit room, an exterior light
+/// shelf whose mirror top throws the sun through the upper pane onto the ceiling) on the GPU
+/// engine against the CPU engine. The pane is a portal, so the CPU engine adds its sunlit-patch
+/// strategy and the engines agree statistically: every sensor within 3 combined SE, the mean
+/// bias within 0.5 % plus 3 of its SE. Ceiling sensors 0 and 1 are lit by the reflected sun,
+/// which rtrace -dr 0 (no virtual sources) puts at a fifteenth: checked on the GPU too.
+#[test]
+fn mirror_light_shelf_matches_cpu() {
+    if gpu_or_skip("gpu mirror shelf").is_none() {
+        return;
+    }
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/mirror_shelf");
+    let mut scene = Scene::new();
+    scene.load(&data.join("shelf.rad")).unwrap();
+    scene.load(&data.join("sky.rad")).unwrap();
+    let prep = PreparedScene::new(&scene);
+    assert_eq!(prep.mirrors.len(), 1, "one mirror plane");
+    let sensors = sensor_points(&data.join("sensors.pts"));
+    let without = repeats(&data.join("reference_dr0.txt"));
+    let p = parity_of("gpu mirror shelf", &prep, &sensors, 11, parity_samples(8192));
+    for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
+        println!(
+            "gpu mirror shelf: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2}); rtrace -dr 0 {:.1}",
+            c.lux, c.std_error_lux, g.lux, g.std_error_lux, without[i].0
+        );
+    }
+    for i in [0, 1] {
+        assert!(p.gpu[i].lux > 10.0 * without[i].0, "sensor {i}: the GPU misses the mirror's sun");
+    }
+    assert_eq!(p.beyond3, 0, "sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
+    assert!(
+        p.bias.abs() <= 0.005 + 3.0 * p.bias_se,
+        "mean bias {:+.3} % (SE {:.3} %)",
+        p.bias * 100.0,
+        p.bias_se * 100.0
+    );
 }
 
 /// Uniform sky of radiance L over an open plane: E = π·L exactly, as tight as the CPU test
@@ -347,6 +479,59 @@ fn render_sun_pixels_match_cpu() {
     assert!(pc > 1e6, "no sun pixel in the CPU image (peak {pc} cd/m²)");
     assert!((pg - pc).abs() <= 0.01 * pc, "peak pixel {pg} against {pc} cd/m²");
     assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
+}
+
+/// A camera that sees the sun's image in the light shelf's mirror through the pane
+/// (tests/mirror_shelf.rs' sun-image view, 48², 1.5° across): the image's pixels are the exact
+/// mirror term (coverage × transmittance to the mirror, reflected into the sun's disc, traced on
+/// the device), so the GPU's image total Σ L·ω and its brightest pixel are the CPU engine's
+/// (both within 0.5 %), and the total is rtrace's radiance along the image × the disc (0.5 %, as
+/// on the CPU).
+#[test]
+fn render_sun_image_in_a_mirror_matches_cpu() {
+    if gpu_or_skip("gpu render mirror image").is_none() {
+        return;
+    }
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/mirror_shelf");
+    let mut scene = Scene::new();
+    scene.load(&data.join("shelf.rad")).unwrap();
+    scene.load(&data.join("sky.rad")).unwrap();
+    let prep = PreparedScene::new(&scene);
+    let text = std::fs::read_to_string(data.join("sun_image_view.txt")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let (ray, radiance) = (&rows[0], rows[1][0]);
+    let view = View::parse_header_line(&format!(
+        "-vtv -vp {} {} {} -vd {} {} {} -vu 0 0 1 -vh 1.5 -vv 1.5",
+        ray[0], ray[1], ray[2], ray[3], ray[4], ray[5]
+    ))
+    .unwrap();
+    let camera = Camera::new(&view, 48, 48).unwrap();
+    let (cpu, t_cpu) = render_with(Engine::Cpu, &prep, &camera, 4);
+    let (gpu, t_gpu) = render_with(Engine::Gpu, &prep, &camera, 4);
+    let (w, h) = (camera.width, camera.height);
+    let total = |a: &Accumulation| -> f64 {
+        a.luminance_image()
+            .iter()
+            .enumerate()
+            .map(|(k, &l)| l as f64 / 179.0 * camera.frame.pixel_omega(k % w, k / w, w, h))
+            .sum()
+    };
+    let peak = |a: &Accumulation| a.luminance_image().iter().cloned().fold(0.0f32, f32::max) as f64;
+    let disc = disc_solid_angle(0.533);
+    let (tc, tg, pc, pg) = (total(&cpu), total(&gpu), peak(&cpu), peak(&gpu));
+    println!(
+        "gpu render mirror image 48² × 4 passes: Σ L·ω CPU {tc:.5e}, GPU {tg:.5e}, rtrace × Ω_sun {:.5e}; peak pixel \
+         CPU {pc:.4e}, GPU {pg:.4e} cd/m²; CPU {t_cpu:.2} s, GPU {t_gpu:.2} s",
+        radiance * disc
+    );
+    assert!(pc > 1e8, "the CPU image sees the sun's image (peak {pc:.3e} cd/m²)");
+    assert!((tg / tc - 1.0).abs() <= 5e-3, "Σ L·ω {tg:.5e} against the CPU's {tc:.5e}");
+    assert!((tg / (radiance * disc) - 1.0).abs() <= 5e-3, "Σ L·ω {tg:.5e} against rtrace's");
+    assert!((pg / pc - 1.0).abs() <= 5e-3, "peak pixel {pg:.4e} against {pc:.4e} cd/m²");
 }
 
 /// Every view type the CPU supports makes the same camera rays on the GPU: under the overcast
@@ -592,35 +777,60 @@ fn session_edit_restarts_on_gpu() {
     assert_eq!((next.frames_total, next.scene_version), (2, after.scene_version));
 }
 
-/// A scene the GPU engine refuses (a planar mirror with a sun: its virtual sun images are not on
-/// the GPU engine) in a GPU session: frame 0 renders on the CPU engine, and the session says so.
+/// A scene the GPU engine refuses (a mirror with an alternate material and a sun: the alternate
+/// is not on the GPU engine) in a GPU session: frame 0 renders on the CPU engine, and the session
+/// says so.
 #[test]
 fn session_gpu_error_falls_back_to_cpu() {
     if gpu_or_skip("gpu session fallback").is_none() {
         return;
     }
-    let text = format!(
-        "void plastic grey 0 0 5 .5 .5 .5 0 0\nvoid mirror silver 0 0 3 .9 .9 .9\n{}{}{}",
-        polygon("grey", "floor", &[[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [5.0, 5.0, 0.0], [-5.0, 5.0, 0.0]]),
-        polygon("silver", "wall", &[[-2.0, 3.0, 0.0], [2.0, 3.0, 0.0], [2.0, 3.0, 2.0], [-2.0, 3.0, 2.0]]),
-        sun(1e5, [0.3, -0.5, 0.8])
-    );
-    let path = std::env::temp_dir().join(format!("solstice_gpu_mirror_{}.rad", std::process::id()));
-    std::fs::write(&path, text).unwrap();
+    let s = mirror_wall_session(Engine::Gpu, "void mirror silver 1 grey 0 3 .9 .9 .9");
+    let info = one_frame(&s);
+    println!("gpu session fallback: {:?}", info.fallback);
+    assert_eq!(info.engine, Engine::Cpu);
+    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("alternate material")), "{:?}", info.fallback);
+    assert!(s.glare().unwrap().ev > 0.0);
+    assert_eq!(one_frame(&s).engine, Engine::Cpu, "stays on the CPU engine");
+}
+
+/// A 16² session of the wall mirror's scene (`mirror`: its material line) looking at the mirror.
+fn mirror_wall_session(engine: Engine, mirror: &str) -> Session {
+    let path = std::env::temp_dir().join(format!("solstice_gpu_mirror_{}_{engine:?}.rad", std::process::id()));
+    std::fs::write(&path, mirror_wall_text(mirror)).unwrap();
     let live = Arc::new(LiveScene::new());
     live.load(&path, 0).unwrap();
     let _ = std::fs::remove_file(&path);
     let args: Vec<String> =
         "-vtv -vp 0 -2 1.5 -vd 0 1 -0.2 -vu 0 0 1 -vh 60 -vv 60".split_whitespace().map(String::from).collect();
     let (view, _) = View::parse_args(&args).unwrap();
-    let options = SessionOptions { width: 16, height: 16, engine: Engine::Gpu, ..SessionOptions::default() };
-    let s = Session::new(live, view, options).unwrap();
-    let info = one_frame(&s);
-    println!("gpu session fallback: {:?}", info.fallback);
-    assert_eq!(info.engine, Engine::Cpu);
-    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("planar mirrors")), "{:?}", info.fallback);
-    assert!(s.glare().unwrap().ev > 0.0);
-    assert_eq!(one_frame(&s).engine, Engine::Cpu, "stays on the CPU engine");
+    let options = SessionOptions { width: 16, height: 16, seed: 29, engine, ..SessionOptions::default() };
+    Session::new(live, view, options).unwrap()
+}
+
+/// A planar mirror with a sun no longer sends a GPU session to the CPU: frames 0 and 1 render on
+/// the GPU engine, pixel for pixel the CPU session's to rounding (no portals, so both engines
+/// trace the same paths), and the mirror's sun patch on the ground lights the view.
+#[test]
+fn session_with_a_mirror_and_a_sun_on_gpu() {
+    if gpu_or_skip("gpu session mirror").is_none() {
+        return;
+    }
+    let mirror = "void mirror silver 0 0 3 .9 .9 .9";
+    let (gpu, cpu) = (mirror_wall_session(Engine::Gpu, mirror), mirror_wall_session(Engine::Cpu, mirror));
+    for frame in 0..2 {
+        let g = one_frame(&gpu);
+        one_frame(&cpu);
+        assert_eq!((g.engine, g.fallback.as_deref()), (Engine::Gpu, None), "frame {frame} on the GPU engine");
+        let (close, n, mg, mc) = pixels_agree(&gpu, &cpu);
+        let (eg, ec) = (gpu.glare().unwrap().ev, cpu.glare().unwrap().ev);
+        println!(
+            "gpu session mirror frame {frame}: {close} of {n} pixels within 0.1 %, mean {mg:.4} GPU, {mc:.4} CPU; \
+             Ev GPU {eg:.1}, CPU {ec:.1} lux"
+        );
+        assert!(close as f64 >= 0.95 * n as f64, "frame {frame}: only {close} of {n} pixels agree");
+        assert!((eg - ec).abs() <= 0.01 * ec, "frame {frame}: Ev {eg} against {ec} lux");
+    }
 }
 
 /// `auto` never renders a session on a CPU adapter: where only lavapipe (or nothing) exists the

@@ -5,10 +5,11 @@
 //! the same sampler keys (seed, pixel index, pass), the same jittered point per pixel, RADIANCE's
 //! `viewray` for every view type (-vtv, -vtl, -vth, -vta, -vts, -vtc), the sensor kernel's path
 //! integrator for the radiance along the ray (`radiance_sample` in integrator.wgsl), and the
-//! sun pixels' exact sun term (found by the CPU renderer's scan, once per camera, then traced on
-//! the device every pass with the CPU's choice of sub-pixel directions). Per-pixel sums of
-//! radiance and of luminance² stay on the device, so the image's per-pixel variance (for the
-//! glare standard errors) costs no read-back per pass. [`RenderKernel::preview_image`] is
+//! sun pixels' exact sun term, straight through glass and as the sun's image in a plane mirror
+//! (found by the CPU renderer's scan, once per camera, then traced on the device every pass with
+//! the CPU's choice of sub-pixel directions). Per-pixel sums of radiance and of luminance² stay
+//! on the device, so the image's per-pixel variance (for the glare standard errors) costs no
+//! read-back per pass. [`RenderKernel::preview_image`] is
 //! [`Renderer::pass_in_blocks`] with direct light only (a session's frame 0).
 //!
 //! Three lifetimes, so that a session's edit costs an upload and never a shader compile:
@@ -20,9 +21,9 @@
 //! What the CPU renderer does that this kernel does not (yet):
 //! - the sunlit-patch strategy and its per-pass sun landings (as in the sensor kernel: its MIS
 //!   partner weight is 1, which keeps the estimate unbiased; sunlit floors are noisier per pass);
-//! - scenes the GPU engine refuses as a whole (antimatter, planar mirrors with a sun, patterns it
-//!   lacks: see src/gpu/scene.rs): [`RenderKernel::new`] fails with a GPU or unsupported error,
-//!   on which `--engine auto` renders on the CPU engine instead.
+//! - scenes the GPU engine refuses as a whole (antimatter, illum, mirrors with an alternate
+//!   material and a sun, patterns it lacks: see src/gpu/scene.rs): [`RenderKernel::new`] fails
+//!   with a GPU or unsupported error, on which `--engine auto` renders on the CPU engine instead.
 
 use super::context::Gpu;
 use super::scene::{self, SceneRecords};
@@ -77,9 +78,11 @@ fn view_type_code(t: ViewType) -> u32 {
 }
 
 /// The sun pixels as `render.wgsl`'s `suns` buffer: per distinct pixel (pixel, first record,
-/// records), then per record (first direction, directions) and radiance × coverage, then the
-/// directions. Returns (buffer words, pixel count, record offset, direction offset).
-fn sun_table(suns: &[SunPixel]) -> (Vec<[u32; 4]>, u32, u32, u32) {
+/// records), then per record (first direction, directions, mirror plane + 1 or 0 for the sun seen
+/// straight through glass, the sun's distant-source index) and radiance × coverage, then the
+/// directions. `sun_sources`: each sun's distant-source index, in `Environment::suns` order.
+/// Returns (buffer words, pixel count, record offset, direction offset).
+fn sun_table(suns: &[SunPixel], sun_sources: &[u32]) -> (Vec<[u32; 4]>, u32, u32, u32) {
     let mut order: Vec<usize> = (0..suns.len()).collect();
     order.sort_by_key(|&k| suns[k].pixel);
     let mut groups: Vec<[u32; 4]> = Vec::new();
@@ -92,7 +95,11 @@ fn sun_table(suns: &[SunPixel]) -> (Vec<[u32; 4]>, u32, u32, u32) {
             _ => groups.push([sp.pixel as u32, r as u32, 1, 0]),
         }
         let add = sp.radiance * sp.coverage;
-        records.push([dirs.len() as u32, sp.dirs.len() as u32, 0, 0]);
+        let (plane, sun) = match sp.mirror {
+            Some(m) => (m.plane as u32 + 1, sun_sources[m.sun]),
+            None => (0, 0),
+        };
+        records.push([dirs.len() as u32, sp.dirs.len() as u32, plane, sun]);
         records.push([add.x.to_bits(), add.y.to_bits(), add.z.to_bits(), 0]);
         dirs.extend(sp.dirs.iter().map(|d| [d.x.to_bits(), d.y.to_bits(), d.z.to_bits(), 0]));
     }
@@ -207,6 +214,9 @@ pub struct GpuScene {
     /// World position of the scene frame's origin (`Accel::to_frame`): cameras are placed in
     /// the scene frame.
     center: glam::DVec3,
+    /// Each sun's distant-source index, in `Environment::suns` order (a sun pixel's mirror
+    /// image names its sun in that order).
+    sun_sources: Vec<u32>,
 }
 
 impl GpuScene {
@@ -223,7 +233,9 @@ impl GpuScene {
         let params_direct = uniform(g, "GPU parameters (direct only)", params_size)?;
         g.queue.write_buffer(&params_direct, 0, bytemuck::bytes_of(&direct));
         let buffers = rec.upload_buffers(g)?;
-        Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center }))
+        let sun_sources =
+            scene.env.distant.iter().enumerate().filter(|(_, d)| d.is_light).map(|(i, _)| i as u32).collect();
+        Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center, sun_sources }))
     }
 
     pub fn gpu(&self) -> &Arc<Gpu> {
@@ -293,16 +305,9 @@ impl RenderKernel {
         if (w * h) as u64 >= u32::MAX as u64 {
             return Err(Error::invalid(format!("picture {w}×{h}: too many pixels for the GPU engine")));
         }
-        // A sun's image in a mirror needs the mirror's virtual sources, which the GPU engine
-        // refuses on upload; no such pixel may reach the straight-through sun table.
-        if suns.iter().any(|sp| sp.mirror.is_some()) {
-            return Err(Error::gpu(
-                "planar mirrors with a sun: the sun's image in a mirror is not on the GPU engine yet (use the CPU engine)",
-            ));
-        }
         let g = &*scene.gpu.clone();
         let pipelines = RenderPipelines::of(g)?;
-        let (sun_words, n_sun_pixels, record_off, dir_off) = sun_table(suns);
+        let (sun_words, n_sun_pixels, record_off, dir_off) = sun_table(suns, &scene.sun_sources);
         let sun_buf = g.storage("the sun pixels", bytemuck::cast_slice(&sun_words))?;
         let f = &camera.frame;
         let vp = (f.view.vp - scene.center).as_vec3();

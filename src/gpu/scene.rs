@@ -4,7 +4,7 @@
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
-use crate::material::{Material, NormalKind};
+use crate::material::{Material, MirrorAlternate, NormalKind};
 use crate::scene::Pattern;
 use crate::sky::SkyFunction;
 use crate::sky::skyfunc::{check_perezlum_args, check_skybright_args};
@@ -39,6 +39,12 @@ pub struct Params {
     pub indirect_portal_fraction: f32,
     pub sky_total: f32,
     pub light_total: f32,
+    /// Mirror planes with virtual sun sources (`PreparedScene::mirrors`) and their first vec4 in
+    /// the source tables.
+    pub n_mirrors: u32,
+    pub mirror_off: u32,
+    /// Padding to a multiple of 16 bytes.
+    pub pad: [u32; 2],
 }
 
 pub const FLAG_PORTALS: u32 = 1;
@@ -69,7 +75,7 @@ pub struct MaterialRecord {
     pub pat: [[f32; 4]; 6],
 }
 
-const _: () = assert!(std::mem::size_of::<Params>() == 96);
+const _: () = assert!(std::mem::size_of::<Params>() == 112);
 const _: () = assert!(std::mem::size_of::<InstanceRecord>() == 144);
 const _: () = assert!(std::mem::size_of::<MaterialRecord>() == 144);
 const _: () = assert!(std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>() == 80);
@@ -136,13 +142,10 @@ fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
 }
 
 fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
-    // The CPU engine gives planar mirrors a virtual image of each sun (rtrace -dr 1) and sees the
-    // sun black after a mirror; without those images the GPU would lose the mirrored sunlight.
-    if !scene.mirrors.is_empty() && scene.env.suns().next().is_some() {
-        return Err(Error::gpu(
-            "planar mirrors with a sun: their virtual sources (rtrace -dr 1) are not on the GPU engine yet (use the CPU engine)",
-        ));
-    }
+    // The CPU engine gives planar mirrors a virtual image of each sun (rtrace -dr 1; the GPU's
+    // `via_mirror`), but a mirror's alternate material (what every other ray sees) is not on the
+    // GPU engine: with a sun, its virtual sources would meet a surface the GPU does not model.
+    let has_sun = scene.env.suns().next().is_some();
     let mut out = Vec::with_capacity(scene.materials.len());
     for m in &scene.materials {
         let who = format!("material '{}' ({})", m.name, m.origin);
@@ -163,6 +166,11 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.p = [0.0, 0.0, 0.0, g.index];
             }
             Material::Mirror(mi) => {
+                if has_sun && mi.alternate != MirrorAlternate::None {
+                    return Err(Error::gpu(format!(
+                        "{who}: a mirror with an alternate material and a sun: the alternate is not on the GPU engine yet (use the CPU engine)"
+                    )));
+                }
                 r.head[0] = 4;
                 r.color = v4(mi.color, 0.0);
             }
@@ -326,6 +334,17 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
             p.light_total = c;
         }
     }
+    // Mirror planes (at most MAX_MIRROR_PLANES, as the CPU engine keeps them): the virtual
+    // sources of every sun, in the CPU engine's order.
+    p.mirror_off = rec.tables.len() as u32;
+    p.n_mirrors = scene.mirrors.len() as u32;
+    for m in &scene.mirrors {
+        rec.tables.push(v4(m.normal, m.offset));
+        // MirrorPlane::aperture_hit's padding of the bounds, in f32 as there.
+        let pad = 1e-3 * (1.0 + (m.hi - m.lo).max_element());
+        rec.tables.push(v4(m.lo, pad));
+        rec.tables.push(v4(m.hi, 0.0));
+    }
     // Settings.
     p.max_depth = settings.max_depth;
     p.max_diffuse = settings.max_diffuse_bounces;
@@ -367,5 +386,36 @@ mod tests {
         assert!((rec.params.portal_area - 4.0).abs() < 1e-5);
         // Every triangle's mesh id is a real mesh.
         assert!(rec.tris.chunks(3).all(|t| (t[0][3] as usize) < rec.meshes.len()));
+    }
+
+    #[test]
+    fn mirror_planes_with_a_sun() {
+        let room = |mirror: &str, sun: bool| {
+            let text = format!(
+                "void plastic grey 0 0 5 .5 .5 .5 0 0\n{mirror}\n\
+                 grey polygon floor 0 0 12 -5 -5 0  5 -5 0  5 5 0  -5 5 0\n\
+                 silver polygon wall 0 0 12 -2 3 0  2 3 0  2 3 2  -2 3 2\n{}",
+                if sun { "void light solar 0 0 3 6e6 6e6 6e6\nsolar source sun 0 0 4 .3 -.5 .8 .533\n" } else { "" }
+            );
+            let mut scene = Scene::new();
+            crate::scene::rad::load_rad_text(&mut scene, &text, "mirror.rad").unwrap();
+            let prepared = PreparedScene::new(&scene);
+            build(&prepared, &TraceSettings::default(), 7).map(|rec| (prepared, rec))
+        };
+        let (prepared, rec) = room("void mirror silver 0 0 3 .9 .9 .9", true).unwrap();
+        assert_eq!(rec.params.n_mirrors, 1);
+        let plane = &prepared.mirrors[0];
+        let at = rec.params.mirror_off as usize;
+        assert_eq!(rec.tables.len(), at + 3, "the planes are the tables' last records");
+        assert_eq!(rec.tables[at], [plane.normal.x, plane.normal.y, plane.normal.z, plane.offset]);
+        assert!((rec.tables[at][1] + 1.0).abs() < 1e-6 && (rec.tables[at][3] + 3.0).abs() < 1e-5, "y = 3, facing −y");
+        assert_eq!(rec.tables[at + 1][3], 1e-3 * (1.0 + (plane.hi - plane.lo).max_element()));
+        assert_eq!(rec.tables[at + 2][..3], plane.hi.to_array());
+        // A mirror's alternate material is not on the GPU engine: refused with a sun (a GPU error,
+        // so `auto` falls back), as before without one.
+        let e = room("void mirror silver 1 grey 0 3 .9 .9 .9", true).err().expect("refused");
+        assert_eq!(e.kind, crate::ErrorKind::Gpu);
+        assert!(e.message.contains("alternate material"), "{}", e.message);
+        assert!(room("void mirror silver 1 grey 0 3 .9 .9 .9", false).is_ok());
     }
 }
