@@ -777,8 +777,8 @@ fn session_edit_restarts_on_gpu() {
     assert_eq!((next.frames_total, next.scene_version), (2, after.scene_version));
 }
 
-/// A scene the GPU engine refuses (a mirror with an alternate material and a sun: the alternate
-/// is not on the GPU engine) in a GPU session: frame 0 renders on the CPU engine, and the session
+/// A scene the GPU engine refuses (a mirror with an alternate material: the alternate is not on
+/// the GPU engine) in a GPU session: frame 0 renders on the CPU engine, and the session
 /// says so.
 #[test]
 fn session_gpu_error_falls_back_to_cpu() {

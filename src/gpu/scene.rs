@@ -143,9 +143,8 @@ fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
 
 fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
     // The CPU engine gives planar mirrors a virtual image of each sun (rtrace -dr 1; the GPU's
-    // `via_mirror`), but a mirror's alternate material (what every other ray sees) is not on the
-    // GPU engine: with a sun, its virtual sources would meet a surface the GPU does not model.
-    let has_sun = scene.env.suns().next().is_some();
+    // `via_mirror`), but a mirror's alternate material (what camera rays and rays from the back
+    // see, with or without a sun) is not on the GPU engine: refused, so `auto` takes the CPU.
     let mut out = Vec::with_capacity(scene.materials.len());
     for m in &scene.materials {
         let who = format!("material '{}' ({})", m.name, m.origin);
@@ -166,9 +165,9 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.p = [0.0, 0.0, 0.0, g.index];
             }
             Material::Mirror(mi) => {
-                if has_sun && mi.alternate != MirrorAlternate::None {
+                if mi.alternate != MirrorAlternate::None {
                     return Err(Error::gpu(format!(
-                        "{who}: a mirror with an alternate material and a sun: the alternate is not on the GPU engine yet (use the CPU engine)"
+                        "{who}: a mirror with an alternate material: the alternate is not on the GPU engine yet (use the CPU engine)"
                     )));
                 }
                 r.head[0] = 4;
@@ -411,11 +410,12 @@ mod tests {
         assert!((rec.tables[at][1] + 1.0).abs() < 1e-6 && (rec.tables[at][3] + 3.0).abs() < 1e-5, "y = 3, facing −y");
         assert_eq!(rec.tables[at + 1][3], 1e-3 * (1.0 + (plane.hi - plane.lo).max_element()));
         assert_eq!(rec.tables[at + 2][..3], plane.hi.to_array());
-        // A mirror's alternate material is not on the GPU engine: refused with a sun (a GPU error,
-        // so `auto` falls back), as before without one.
-        let e = room("void mirror silver 1 grey 0 3 .9 .9 .9", true).err().expect("refused");
-        assert_eq!(e.kind, crate::ErrorKind::Gpu);
-        assert!(e.message.contains("alternate material"), "{}", e.message);
-        assert!(room("void mirror silver 1 grey 0 3 .9 .9 .9", false).is_ok());
+        // A mirror's alternate material is not on the GPU engine: refused with or without a sun (a
+        // GPU error, so `auto` falls back; camera rays would see the alternate on the CPU).
+        for sun in [true, false] {
+            let e = room("void mirror silver 1 grey 0 3 .9 .9 .9", sun).err().expect("refused");
+            assert_eq!(e.kind, crate::ErrorKind::Gpu);
+            assert!(e.message.contains("alternate material"), "{}", e.message);
+        }
     }
 }
