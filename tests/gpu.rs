@@ -231,6 +231,21 @@ fn mirror_virtual_sun_matches_cpu() {
     assert!(p.bias.abs() <= 0.005, "mean bias {:+.3} %", p.bias * 100.0);
 }
 
+/// tests/data/mirror_shelf (tests/mirror_shelf.rs' room with its exterior mirror light shelf)
+/// under its sky: the data folder and the prepared scene.
+fn mirror_shelf() -> (PathBuf, PreparedScene) {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/mirror_shelf");
+    let mut scene = Scene::new();
+    scene.load(&data.join("shelf.rad")).unwrap();
+    scene.load(&data.join("sky.rad")).unwrap();
+    (data, PreparedScene::new(&scene))
+}
+
+/// The brightest pixel's luminance (cd/m²).
+fn peak_luminance(a: &Accumulation) -> f64 {
+    a.luminance_image().iter().cloned().fold(0.0f32, f32::max) as f64
+}
+
 /// The sun-image view's light shelf (tests/mirror_shelf.rs: a side-lit room, an exterior light
 /// shelf whose mirror top throws the sun through the upper pane onto the ceiling) on the GPU
 /// engine against the CPU engine. The pane is a portal, so the CPU engine adds its sunlit-patch
@@ -242,11 +257,7 @@ fn mirror_light_shelf_matches_cpu() {
     if gpu_or_skip("gpu mirror shelf").is_none() {
         return;
     }
-    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/mirror_shelf");
-    let mut scene = Scene::new();
-    scene.load(&data.join("shelf.rad")).unwrap();
-    scene.load(&data.join("sky.rad")).unwrap();
-    let prep = PreparedScene::new(&scene);
+    let (data, prep) = mirror_shelf();
     assert_eq!(prep.mirrors.len(), 1, "one mirror plane");
     let sensors = sensor_points(&data.join("sensors.pts"));
     let without = repeats(&data.join("reference_dr0.txt"));
@@ -469,8 +480,7 @@ fn render_sun_pixels_match_cpu() {
     let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
     // The brightest pixel is a sun pixel on both: its luminance to f32 rounding of the same
     // four transmittance rays per pass, plus its small remaining (sky-hidden) part.
-    let peak = |a: &Accumulation| a.luminance_image().iter().cloned().fold(0.0f32, f32::max) as f64;
-    let (pc, pg) = (peak(&cpu), peak(&gpu));
+    let (pc, pg) = (peak_luminance(&cpu), peak_luminance(&gpu));
     println!(
         "gpu render sun: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z_ev:+.2}); peak pixel CPU {pc:.4e}, \
          GPU {pg:.4e} cd/m²",
@@ -492,11 +502,7 @@ fn render_sun_image_in_a_mirror_matches_cpu() {
     if gpu_or_skip("gpu render mirror image").is_none() {
         return;
     }
-    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/mirror_shelf");
-    let mut scene = Scene::new();
-    scene.load(&data.join("shelf.rad")).unwrap();
-    scene.load(&data.join("sky.rad")).unwrap();
-    let prep = PreparedScene::new(&scene);
+    let (data, prep) = mirror_shelf();
     let text = std::fs::read_to_string(data.join("sun_image_view.txt")).unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()
@@ -520,9 +526,8 @@ fn render_sun_image_in_a_mirror_matches_cpu() {
             .map(|(k, &l)| l as f64 / 179.0 * camera.frame.pixel_omega(k % w, k / w, w, h))
             .sum()
     };
-    let peak = |a: &Accumulation| a.luminance_image().iter().cloned().fold(0.0f32, f32::max) as f64;
     let disc = disc_solid_angle(0.533);
-    let (tc, tg, pc, pg) = (total(&cpu), total(&gpu), peak(&cpu), peak(&gpu));
+    let (tc, tg, pc, pg) = (total(&cpu), total(&gpu), peak_luminance(&cpu), peak_luminance(&gpu));
     println!(
         "gpu render mirror image 48² × 4 passes: Σ L·ω CPU {tc:.5e}, GPU {tg:.5e}, rtrace × Ω_sun {:.5e}; peak pixel \
          CPU {pc:.4e}, GPU {pg:.4e} cd/m²; CPU {t_cpu:.2} s, GPU {t_gpu:.2} s",

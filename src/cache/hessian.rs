@@ -184,14 +184,20 @@ mod tests {
         }
     }
 
+    /// `n` cosine-distributed directions about +z from sampler stream (seed, key).
+    fn directions(seed: u32, key: u32, n: u32) -> impl Iterator<Item = Vec3> {
+        (0..n).map(move |k| {
+            let (u1, u2) = Sampler::new(seed, key, k).next_2d();
+            cosine_hemisphere(Vec3::Z, u1, u2)
+        })
+    }
+
     /// Every hit at distance R: both radii R (the calibration), within the sampling noise.
     #[test]
     fn split_sphere_gives_its_radius() {
         let mut h = HessianBound::new(Vec3::Z);
-        for k in 0..20_000 {
-            let mut s = Sampler::new(3, 5, k);
-            let (u1, u2) = s.next_2d();
-            h.add(cosine_hemisphere(Vec3::Z, u1, u2), Some(2.0));
+        for d in directions(3, 5, 20_000) {
+            h.add(d, Some(2.0));
         }
         let r = h.radii((0.01, 100.0));
         for x in r.radii {
@@ -204,10 +210,7 @@ mod tests {
     #[test]
     fn near_wall_shortens_the_radius_towards_it() {
         let mut h = HessianBound::new(Vec3::Z);
-        for k in 0..4096 {
-            let mut s = Sampler::new(9, 1, k);
-            let (u1, u2) = s.next_2d();
-            let d = cosine_hemisphere(Vec3::Z, u1, u2);
+        for d in directions(9, 1, 4096) {
             // The wall x = 0.2 m: distance along d to it, when that is before 5 m.
             let to_wall = if d.x > 0.0 { 0.2 / d.x } else { f32::INFINITY };
             h.add(d, Some(to_wall.min(5.0)));
@@ -224,10 +227,7 @@ mod tests {
     fn radiometric_bound_follows_bright_patches() {
         let run = |wall: f32| {
             let (mut rad, mut geo) = (RadiometricBound::new(Vec3::Z), HessianBound::new(Vec3::Z));
-            for k in 0..4096 {
-                let mut s = Sampler::new(4, 2, k);
-                let (u1, u2) = s.next_2d();
-                let d = cosine_hemisphere(Vec3::Z, u1, u2);
+            for d in directions(4, 2, 4096) {
                 let to_wall = if d.x > 0.0 { 0.3 / d.x } else { f32::INFINITY };
                 let (dist, value) = if to_wall < 4.0 { (to_wall, wall) } else { (4.0, 1.0) };
                 rad.add(d, Some(dist), Vec3::splat(value));

@@ -77,7 +77,8 @@ pub(crate) struct Probe {
 
 impl Probe {
     pub(crate) fn record(&self, c: &Candidate, level: u8) -> Record {
-        Record { axis: self.radii.axis, radii: self.radii.radii, ..Record::isotropic(c.p, c.n, 1.0, level) }
+        let Radii { axis, radii } = self.radii;
+        Record { position: c.p, normal: c.n, axis, radii, irradiance: Vec3::ZERO, level }
     }
 }
 

@@ -61,13 +61,20 @@ impl Record {
         if off_plane < -0.05 * short {
             return None;
         }
-        let along_short = d.dot(self.axis) / short;
-        let along_long = d.dot(self.normal.cross(self.axis)) / long;
-        let q = along_short * along_short + along_long * along_long + (off_plane / short).powi(2);
-        if q >= 1.0 {
-            return None;
-        }
-        let wt = 1.0 - q.sqrt();
+        // δt: the distance in units of the radii (a disc's is the plain distance; the long-radius
+        // test above already refused it beyond the disc).
+        let delta = if self.radii[0] == self.radii[1] {
+            d.length() / short
+        } else {
+            let along_short = d.dot(self.axis) / short;
+            let along_long = d.dot(self.normal.cross(self.axis)) / long;
+            let q = along_short * along_short + along_long * along_long + (off_plane / short).powi(2);
+            if q >= 1.0 {
+                return None;
+            }
+            q.sqrt()
+        };
+        let wt = 1.0 - delta;
         let wa = 1.0 - (1.0 - cos) / (1.0 - COS_MAX_ANGLE);
         Some((wt * wa).max(1e-6))
     }

@@ -233,8 +233,7 @@ impl GpuScene {
         let params_direct = uniform(g, "GPU parameters (direct only)", params_size)?;
         g.queue.write_buffer(&params_direct, 0, bytemuck::bytes_of(&direct));
         let buffers = rec.upload_buffers(g)?;
-        let sun_sources =
-            scene.env.distant.iter().enumerate().filter(|(_, d)| d.is_light).map(|(i, _)| i as u32).collect();
+        let sun_sources = scene.env.sun_indices().map(|i| i as u32).collect();
         Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center, sun_sources }))
     }
 

@@ -94,7 +94,15 @@ impl Environment {
 
     /// The distant `light` sources (suns) for explicit sampling, with their radiance.
     pub fn suns(&self) -> impl Iterator<Item = (&Distant, Vec3)> {
-        self.distant.iter().filter(|d| d.is_light).map(|d| (d, self.emitted(d, d.dir)))
+        self.sun_indices().map(|i| {
+            let d = &self.distant[i];
+            (d, self.emitted(d, d.dir))
+        })
+    }
+
+    /// Each sun's index in `distant`, in [`Environment::suns`] order.
+    pub fn sun_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        self.distant.iter().enumerate().filter(|(_, d)| d.is_light).map(|(i, _)| i)
     }
 
     pub fn has_glow(&self) -> bool {
