@@ -58,9 +58,10 @@ struct Instance {
     info: vec4<u32>,
 }
 
-// kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow.
+// kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow, 7 illum.
 // color: rgb (colour, glass transmissivity, mirror colour or emitted radiance), w = spec.
-// p: rough, trans, tspec, glass index. Patterns: head.y of them (at most 2), kinds in head.z and
+// p: rough, trans, tspec, glass index; for a mirror or an illum: how other rays pass it (x: 0 the
+// mirror itself, 1 nothing (`void`), 2 the material whose index is y, exact f32 values). Patterns: head.y of them (at most 2), kinds in head.z and
 // head.w (1 skybr, 2 perezlum, 3 evaluates to 0), 12 arguments each in pat[3k..3k+3].
 struct Material {
     head: vec4<u32>,
@@ -76,6 +77,24 @@ const M_GLASS: u32 = 3u;
 const M_MIRROR: u32 = 4u;
 const M_LIGHT: u32 = 5u;
 const M_GLOW: u32 = 6u;
+const M_ILLUM: u32 = 7u;
+
+const ALT_NONE: u32 = 0u;
+const ALT_VOID: u32 = 1u;
+const ALT_MATERIAL: u32 = 2u;
+
+fn mat_kind(m: u32) -> u32 {
+    return materials[m].head.x;
+}
+
+// A mirror's or an illum's alternate (ALT_*) and its material.
+fn alt_mode(m: u32) -> u32 {
+    return u32(materials[m].p.x);
+}
+
+fn alt_material(m: u32) -> u32 {
+    return u32(materials[m].p.y);
+}
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> nodes: array<u32>;
@@ -83,10 +102,10 @@ const M_GLOW: u32 = 6u;
 @group(0) @binding(3) var<storage, read> instances: array<Instance>;
 @group(0) @binding(4) var<storage, read> meshes: array<u32>;
 @group(0) @binding(5) var<storage, read> materials: array<Material>;
-// Sources: distant sources (3 vec4 each: dir + solid angle; cos_half, is_light, material index, 0 (exact f32 values);
-// sun radiance), the sky's cumulative distribution (4 per vec4), portal triangles (4 vec4:
-// v0, v1, v2 with w = cdf, unit normal) and light triangles (5 vec4: v0, v1, v2, normal + area,
-// radiance + cdf), and mirror planes (3 vec4: unit front normal + offset n·x of the plane's
-// points; bounds' low corner + the aperture test's padding; bounds' high corner + 0), at the
-// offsets in `params`.
+// Sources: distant sources (3 vec4 each: dir + solid angle; cos_half, is_light, material index,
+// 0 (exact f32 values); sun radiance), the sky's cumulative distribution (4 per vec4), portal
+// triangles (4 vec4: v0, v1, v2 with w = cdf, unit normal), light triangles (5 vec4: v0 +
+// material index, v1 + 1 for an illum (0 for a light), v2, normal + area, radiance + cdf),
+// and mirror planes (3 vec4: unit front normal + offset n·x of the plane's points; bounds' low
+// corner + the aperture test's padding; bounds' high corner + 0), at the offsets in `params`.
 @group(0) @binding(6) var<storage, read> tables: array<vec4<f32>>;

@@ -3,7 +3,8 @@
 // vertex with a diffuse part (suns by their disc, light surfaces by power, the sky by the
 // mixture of portal and sky-brightness sampling, balanced against the indirect ray), one
 // scattering event chosen by brightness, glass and mirrors followed specularly, RADIANCE's
-// -lw roulette and -lr depth cap, and the suns' virtual images in planar mirrors (rtrace -dr 1).
+// -lw roulette and -lr depth cap, the suns' virtual images in planar mirrors (rtrace -dr 1),
+// and mirrors' and illums' alternate materials.
 // Not carried over yet: the sunlit-patch strategy (its MIS partner weight is then 1, which keeps
 // the estimate unbiased) and pre-traced sun landings.
 //
@@ -26,12 +27,20 @@ struct Vertex {
     lobes: Lobes,
 }
 
+// How a shadow ray treats the illums it crosses (the CPU engine's Aim): toward a sun, a light or
+// a sun's mirror image, or a primary ray, every illum passes as its alternate (AIM_SOURCE);
+// toward an illum, or a sky sample standing in for an ambient ray, an illum's front blocks
+// (AIM_ILLUM: illumblock, badcomponent).
+const AIM_SOURCE: u32 = 0u;
+const AIM_ILLUM: u32 = 1u;
+
 struct ShadowState {
     t: vec3<f32>,
     // Only glass passes (Tracer::glass_transmittance): trans surfaces block too.
     glass_only: bool,
     // Nothing but glass was passed (Transmission::only_glass: a trans surface clears it).
     only_glass: bool,
+    aim: u32,
 }
 
 // Tracer::transmit_from's Transmission: `clear` false when something opaque is in the way.
@@ -55,40 +64,143 @@ fn mesh_flat(mesh: u32) -> bool {
     return (meshes[mesh] & 0x40000000u) != 0u;
 }
 
-// The per-surface step of a shadow query (Tracer::transmit_from's visitor): glass and
-// pure-specular trans pass with their transmittance; anything else is opaque (returns true).
+// A pure-specular trans surface of material `m` on a shadow ray along `dir` (geometric normal
+// `ng`): folds its transmittance into `t` and returns false, or returns true (it blocks).
+fn trans_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, t: ptr<function, vec3<f32>>) -> bool {
+    let n = select(-ng, ng, dot(ng, dir) < 0.0);
+    let h = normal_at_hit(m, pattern_at(m, dir), dot(n, -dir), flat);
+    if (!h.pure_spec || h.tspec <= FTINY) {
+        return true;
+    }
+    *t *= h.color * h.tspec;
+    return false;
+}
+
+// Tracer::alternate_blocks: a shadow ray (not aimed at a virtual source) meets mirror `m`, which
+// has an alternate material: `void` passes, a glass alternate transmits, anything else blocks.
+fn alternate_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, t: ptr<function, vec3<f32>>) -> bool {
+    if (alt_mode(m) == ALT_VOID) {
+        return false;
+    }
+    let alt = alt_material(m);
+    if (alt_mode(m) == ALT_MATERIAL && mat_kind(alt) == M_GLASS) {
+        *t *= glass_coefficients(alt, abs(dot(ng, dir))).t * pattern_at(alt, dir);
+        return false;
+    }
+    return true;
+}
+
+// Tracer::illum_blocks: a shadow ray with aim `aim` meets illum `m`: whether it is blocked; if
+// not, `t` takes the alternate's transmittance (glass, or pure-specular trans, which clears
+// `only_glass`) and a `void` alternate passes it unchanged.
+fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: ptr<function, vec3<f32>>,
+                only_glass: ptr<function, bool>) -> bool {
+    let cos = dot(ng, dir);
+    if (cos < 0.0 && aim == AIM_ILLUM) {
+        return true;
+    }
+    if (alt_mode(m) != ALT_MATERIAL) {
+        return false;
+    }
+    let alt = alt_material(m);
+    let kind = mat_kind(alt);
+    if (kind == M_GLASS) {
+        *t *= glass_coefficients(alt, abs(cos)).t * pattern_at(alt, dir);
+        return false;
+    }
+    if (kind == M_TRANS) {
+        if (trans_blocks(alt, ng, dir, flat, t)) {
+            return true;
+        }
+        *only_glass = false;
+        return false;
+    }
+    return true;
+}
+
+// The per-surface step of a shadow query (Tracer::transmit_along's visitor): glass and
+// pure-specular trans pass with their transmittance, mirrors and illums as their alternates
+// (alternate_blocks, illum_blocks: the alternate is resolved first, so that one glass and one
+// trans step serve all three; this body is inlined at every shadow-ray site); anything else is
+// opaque (returns true).
 fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
     let mesh = tri_mesh(tri);
-    let m = mesh_material(mesh);
-    let kind = materials[m].head.x;
+    var m = mesh_material(mesh);
+    var kind = mat_kind(m);
+    let ng = tri_normal(inst, tri);
+    let cos = dot(ng, dir);
+    if (kind == M_ILLUM) {
+        if (cos < 0.0 && (*st).aim == AIM_ILLUM) {
+            return true;
+        }
+        if (alt_mode(m) != ALT_MATERIAL) {
+            return false;
+        }
+        m = alt_material(m);
+        kind = mat_kind(m);
+        // Glass only (Tracer::glass_transmittance): a trans alternate blocks too, as trans does.
+        if (kind != M_GLASS && kind != M_TRANS) {
+            return true;
+        }
+    } else if (kind == M_MIRROR && alt_mode(m) != ALT_NONE) {
+        if (alt_mode(m) == ALT_VOID) {
+            return false;
+        }
+        m = alt_material(m);
+        kind = mat_kind(m);
+        if (kind != M_GLASS) {
+            return true;
+        }
+    }
     if (kind == M_GLASS) {
-        let cos = dot(tri_normal(inst, tri), dir);
         (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
         return false;
     }
     if (kind == M_TRANS && !(*st).glass_only) {
-        let ng = tri_normal(inst, tri);
-        let cos = dot(ng, dir);
-        let n = select(-ng, ng, cos < 0.0);
-        let h = normal_at_hit(m, pattern_at(m, dir), dot(n, -dir), mesh_flat(mesh));
-        if (!h.pure_spec || h.tspec <= FTINY) {
+        var t = (*st).t;
+        if (trans_blocks(m, ng, dir, mesh_flat(mesh), &t)) {
             return true;
         }
-        (*st).t *= h.color * h.tspec;
+        (*st).t = t;
         (*st).only_glass = false;
         return false;
     }
     return true;
 }
 
-// Transmittance from `p` (surface normal `n`, either side) along `dir` up to `tmax`.
-fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32) -> Transmission {
-    let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    var st = ShadowState(vec3<f32>(1.0), false, true);
+fn blocked() -> Transmission {
+    return Transmission(vec3<f32>(0.0), false, false);
+}
+
+// Tracer::transmit_along (without antimatter, which the GPU engine refuses): transmittance from
+// an origin already offset from its surface along `dir` up to `tmax`, for a shadow ray aimed as
+// `aim`.
+fn transmit_along(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32) -> Transmission {
+    var st = ShadowState(vec3<f32>(1.0), false, true, aim);
     if (!unoccluded(origin, dir, tmax, &st) || max3(st.t) <= 0.0) {
-        return Transmission(vec3<f32>(0.0), false, false);
+        return blocked();
     }
     return Transmission(st.t, true, st.only_glass);
+}
+
+// Tracer::transmit_from: transmittance from `p` (surface normal `n`, either side) along `dir`
+// up to `tmax` (measured from `p`).
+fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32) -> Transmission {
+    let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
+    return transmit_along(origin, dir, tmax - max(dot(origin - p, dir), 0.0), aim);
+}
+
+// Tracer::transmit_to: toward a point `goal` (a sample on a light), stopping just short of it;
+// the ray leaves the offset origin aimed at the target itself (aimed from `v.p` it would run
+// parallel to that line and, at grazing incidence, meet the target's own surface early).
+fn transmit_to(v: Vertex, goal: vec3<f32>, aim: u32) -> Transmission {
+    let origin = offset_point(v.p, select(-v.n, v.n, dot(goal - v.p, v.n) >= 0.0));
+    let to = goal - origin;
+    let dist = length(to);
+    if (!(dist > 0.0)) {
+        return blocked();
+    }
+    return transmit_along(origin, to / dist, dist * (1.0 - 1e-4) - 1e-6, aim);
 }
 
 fn tally_on() -> bool {
@@ -191,7 +303,8 @@ fn sky_term(v: Vertex, dir: vec3<f32>, at_sensor: bool, throughput: vec3<f32>) -
     if (!(max3(f) > 0.0)) {
         return vec3<f32>(0.0);
     }
-    let tr = transmit_from(v.p, v.n, dir, INF);
+    // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
+    let tr = transmit_from(v.p, v.n, dir, INF, AIM_ILLUM);
     if (!tr.clear) {
         return vec3<f32>(0.0);
     }
@@ -227,7 +340,7 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
         let radiance = tables[params.distant_off + 3u * i + 2u].xyz;
         let coef = direct_coef(v.hit, v.n, v.d, l, dd.w);
         if (max3(coef) > 0.0) {
-            let tr = transmit_from(v.p, v.n, l, INF);
+            let tr = transmit_from(v.p, v.n, l, INF, AIM_SOURCE);
             if (tr.clear) {
                 sum += radiance * coef * tr.t;
             }
@@ -261,9 +374,11 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
             let omega = cos_l / (dist2 * ls.pdf_area);
             let coef = direct_coef(v.hit, v.n, v.d, l, omega);
             if (max3(coef) > 0.0) {
-                let tr = transmit_from(v.p, v.n, l, dist * (1.0 - 1e-4));
+                let tr = transmit_to(v, ls.point, select(AIM_SOURCE, AIM_ILLUM, ls.illum));
                 if (tr.clear) {
-                    sum += ls.radiance * coef * tr.t;
+                    // The pattern (mkillum's distribution) along the shadow ray, as m_light's
+                    // raytexture evaluates it.
+                    sum += ls.radiance * pattern_at(ls.material, l) * coef * tr.t;
                 }
             }
         }
@@ -313,9 +428,9 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32) -> vec3<f32> {
         let n = select(-ng, ng, front);
         let mesh = tri_mesh(hit.tri);
         let m = mesh_material(mesh);
-        let kind = materials[m].head.x;
+        let kind = mat_kind(m);
         if (kind == M_MIRROR && front && mirror_contains(k, ng, p)) {
-            let tr = transmit_from(p, ng, l, INF);
+            let tr = transmit_from(p, ng, l, INF, AIM_SOURCE);
             if (!tr.clear) {
                 return vec3<f32>(0.0);
             }
@@ -324,11 +439,15 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32) -> vec3<f32> {
         if (kind == M_GLASS) {
             t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, lv);
         } else if (kind == M_TRANS) {
-            let h = normal_at_hit(m, pattern_at(m, lv), dot(n, -lv), mesh_flat(mesh));
-            if (!h.pure_spec || h.tspec <= FTINY) {
+            if (trans_blocks(m, ng, lv, mesh_flat(mesh), &t)) {
                 return vec3<f32>(0.0);
             }
-            t *= h.color * h.tspec;
+        } else if (kind == M_ILLUM) {
+            // A ray toward a virtual source passes an illum as its alternate (passillum).
+            var only_glass = true;
+            if (illum_blocks(m, ng, lv, mesh_flat(mesh), AIM_SOURCE, &t, &only_glass)) {
+                return vec3<f32>(0.0);
+            }
         } else {
             return vec3<f32>(0.0);
         }
@@ -353,6 +472,8 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
     var origin = origin0;
     var dir = dir0;
     var mis = mis0;
+    // Surfaces passed invisibly (void alternates), bounded in case an offset fails to advance.
+    var passes = 0u;
     // Suns stay hidden only until something other than glass transmission, or a first
     // reflection in a plane mirror (whose sun image a renderer adds exactly), turns the path.
     var straight = hide_straight_suns;
@@ -379,9 +500,50 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         let front = cos_in < 0.0;
         let n = select(-ng, ng, front);
         let mesh = tri_mesh(hit.tri);
-        let m = mesh_material(mesh);
-        let kind = materials[m].head.x;
+        let hit_m = mesh_material(mesh);
+        var m = hit_m;
+        // An illum (m_light.c): its light is counted by source sampling, so an indirect ray that
+        // meets its front sees black (badcomponent); every other ray sees its alternate
+        // (passillum).
+        if (mat_kind(m) == M_ILLUM) {
+            if (front && indirect) {
+                return false;
+            }
+            if (alt_mode(m) == ALT_MATERIAL) {
+                m = alt_material(m);
+            } else {
+                passes += 1u;
+                if (passes > MAX_PASSES) {
+                    return false;
+                }
+                origin = offset_point(p, -n);
+                continue;
+            }
+        }
+        // A mirror's alternate (m_mirror): seen from the back and by rays that made no diffuse
+        // or rough event; later rays see it only if it is transparent, else the mirror (so the
+        // sun's image is not counted twice).
+        if (mat_kind(m) == M_MIRROR && alt_mode(m) != ALT_NONE) {
+            let pass_ok = !front || !indirect;
+            if (alt_mode(m) == ALT_MATERIAL) {
+                let alt = alt_material(m);
+                if (pass_ok || mat_kind(alt) == M_GLASS || mat_kind(alt) == M_TRANS) {
+                    m = alt;
+                }
+            } else if (pass_ok) {
+                passes += 1u;
+                if (passes > MAX_PASSES) {
+                    return false;
+                }
+                origin = offset_point(p, -n);
+                continue;
+            }
+        }
+        let kind = mat_kind(m);
         let pattern = pattern_at(m, dir);
+        if (kind == M_ILLUM) {
+            return false;
+        }
         if (kind == M_GLOW) {
             if (front && !tally_on()) {
                 (*path).l += (*path).throughput * materials[m].color.xyz * pattern;
@@ -399,9 +561,9 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
                 return false;
             }
             (*path).throughput *= materials[m].color.xyz * pattern;
-            // Tracer::mirror_sun_transmittance's conditions (no antimatter or mirror alternates
-            // on the GPU engine).
-            straight = straight && !mirrored && mirror_plane_of(ng, p) != NO_PLANE;
+            // Tracer::mirror_sun_transmittance's conditions.
+            straight = straight && !mirrored && alt_mode(m) == ALT_NONE && m == hit_m
+                && mirror_plane_of(ng, p) != NO_PLANE;
             mirrored = true;
             dir = reflect_dir(dir, n);
             mis.on = false;
@@ -582,9 +744,13 @@ fn mirror_sun_transmittance(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32
         let cos = dot(ng, dir);
         let n = select(-ng, ng, cos < 0.0);
         let m = mesh_material(tri_mesh(hit.tri));
-        let kind = materials[m].head.x;
+        let kind = mat_kind(m);
         if (kind == M_GLASS) {
             t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+        } else if (kind == M_MIRROR && alt_mode(m) != ALT_NONE) {
+            if (alternate_blocks(m, ng, dir, &t)) {
+                return vec3<f32>(0.0);
+            }
         } else if (kind == M_MIRROR) {
             if (cos >= 0.0 || mirror_plane_of(ng, p) != k) {
                 return vec3<f32>(0.0);
@@ -605,7 +771,8 @@ fn mirror_sun_transmittance(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32
 // Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when
 // anything else is in the way).
 fn glass_transmittance(origin: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
-    var st = ShadowState(vec3<f32>(1.0), true, true);
+    // A primary ray sees an illum's alternate (passillum).
+    var st = ShadowState(vec3<f32>(1.0), true, true, AIM_SOURCE);
     if (!unoccluded(origin, dir, INF, &st)) {
         return vec3<f32>(0.0);
     }

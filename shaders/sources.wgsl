@@ -173,8 +173,12 @@ fn portal_pdf_along(o: vec3<f32>, d: vec3<f32>) -> f32 {
 struct LightSample {
     point: vec3<f32>,
     normal: vec3<f32>,
+    // The material's radiance before its patterns, which the caller evaluates along its ray.
     radiance: vec3<f32>,
     pdf_area: f32,
+    material: u32,
+    // An illum (mkillum's secondary source): its shadow ray is blocked by other illums' fronts.
+    illum: bool,
 }
 
 fn light_sample(u1: f32, u2: f32, u3: f32) -> LightSample {
@@ -183,8 +187,10 @@ fn light_sample(u1: f32, u2: f32, u3: f32) -> LightSample {
     let lo = select(cdf_at(CDF_LIGHTS, i - 1u), 0.0, i == 0u);
     let p_pick = (cdf_at(CDF_LIGHTS, i) - lo) / params.light_total;
     let na = tables[b + 3u];
-    return LightSample(triangle_point(tables[b].xyz, tables[b + 1u].xyz, tables[b + 2u].xyz, u2, u3), na.xyz,
-                       tables[b + 4u].xyz, p_pick / na.w);
+    let v0 = tables[b];
+    let v1 = tables[b + 1u];
+    return LightSample(triangle_point(v0.xyz, v1.xyz, tables[b + 2u].xyz, u2, u3), na.xyz,
+                       tables[b + 4u].xyz, p_pick / na.w, u32(v0.w), v1.w != 0.0);
 }
 
 // Mirror planes (MirrorPlane): the front side of each sun's virtual image (rtrace -dr 1).

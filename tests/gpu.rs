@@ -30,7 +30,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// The device `--engine gpu` uses, or None (after saying why) when there is no adapter.
-fn gpu_or_skip(test: &str) -> Option<Arc<Gpu>> {
+pub(crate) fn gpu_or_skip(test: &str) -> Option<Arc<Gpu>> {
     match Gpu::open(AdapterChoice::Any) {
         Ok(g) => {
             println!("{test}: on {}", g.describe());
@@ -69,22 +69,22 @@ fn parity(sky: &str, samples: u32) -> (usize, f64, f64, f64) {
 }
 
 /// One scene's sensors on both engines, compared.
-struct Parity {
+pub(crate) struct Parity {
     /// Sensors more than 3 combined standard errors √(SE_gpu² + SE_cpu²) apart.
-    beyond3: usize,
+    pub(crate) beyond3: usize,
     /// The largest |z| (difference in combined standard errors).
-    worst: f64,
+    pub(crate) worst: f64,
     /// Mean relative difference (GPU − CPU)/CPU over the sensors above 50 lux, and its SE.
-    bias: f64,
-    bias_se: f64,
+    pub(crate) bias: f64,
+    pub(crate) bias_se: f64,
     /// Per sensor: z.
-    z: Vec<f64>,
-    cpu: Vec<solstice::trace::sensors::SensorResult>,
-    gpu: Vec<solstice::trace::sensors::SensorResult>,
+    pub(crate) z: Vec<f64>,
+    pub(crate) cpu: Vec<solstice::trace::sensors::SensorResult>,
+    pub(crate) gpu: Vec<solstice::trace::sensors::SensorResult>,
 }
 
 /// `sensors` of `prep` on the CPU and the GPU engine, `samples` samples each with `seed`.
-fn parity_of(
+pub(crate) fn parity_of(
     test: &str,
     prep: &PreparedScene,
     sensors: &[solstice::trace::sensors::Sensor],
@@ -136,7 +136,7 @@ fn parity_of(
 
 /// Samples per sensor in the parity tests: few enough for lavapipe in CI;
 /// `SOLSTICE_GPU_PARITY_SAMPLES` raises it (bench/gpu.sh does, on a real GPU).
-fn parity_samples(default: u32) -> u32 {
+pub(crate) fn parity_samples(default: u32) -> u32 {
     std::env::var("SOLSTICE_GPU_PARITY_SAMPLES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 
@@ -168,7 +168,7 @@ fn office_clear_matches_cpu() {
 /// A ground plane of dark grey plastic and a 4 × 2 m wall mirror at y = 3 facing −y, under a
 /// uniform sky and a sun (6e6 W/sr/m²) in front of the mirror, whose image the mirror throws onto
 /// the ground and the sensors in front of it. `mirror`: the mirror's material line.
-fn mirror_wall_text(mirror: &str) -> String {
+pub(crate) fn mirror_wall_text(mirror: &str) -> String {
     format!(
         "void plastic grey 0 0 5 .2 .2 .2 0 0\n{mirror}\n{}{}{}{}",
         polygon("grey", "floor", &[[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [5.0, 5.0, 0.0], [-5.0, 5.0, 0.0]]),
@@ -178,7 +178,24 @@ fn mirror_wall_text(mirror: &str) -> String {
     )
 }
 
-const MIRROR_WALL_SUN: [f64; 3] = [0.3, -0.5, 0.8];
+pub(crate) const MIRROR_WALL_SUN: [f64; 3] = [0.3, -0.5, 0.8];
+
+/// The wall mirror's sensors (see `mirror_virtual_sun_matches_cpu`).
+pub(crate) fn mirror_wall_sensors() -> Vec<solstice::trace::sensors::Sensor> {
+    let (facing, up) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    vec![
+        sensor([0.0, 2.5, 0.5], facing),
+        sensor([-1.0, 2.6, 0.4], facing),
+        sensor([0.5, 2.2, 0.6], facing),
+        sensor([1.0, 2.5, 0.3], facing),
+        sensor([0.0, 2.5, 0.05], up),
+        sensor([-1.0, 2.2, 0.05], up),
+        sensor([0.0, 0.0, 0.05], up),
+        sensor([3.5, 2.5, 0.05], up),
+        sensor([0.0, 3.5, 0.05], up),
+        sensor([0.0, 5.0, 0.05], up),
+    ]
+}
 
 /// The wall mirror's virtual sun on the GPU engine against the CPU engine (no glass, hence no
 /// portals and no sunlit-patch strategy: both engines draw the same sample sequences, so they
@@ -195,20 +212,7 @@ fn mirror_virtual_sun_matches_cpu() {
     }
     let (_, prep) = prepare(&mirror_wall_text("void mirror silver 0 0 3 .9 .9 .9"));
     assert_eq!(prep.mirrors.len(), 1, "one mirror plane");
-    let (facing, up) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
-    let sensors = vec![
-        sensor([0.0, 2.5, 0.5], facing),
-        sensor([-1.0, 2.6, 0.4], facing),
-        sensor([0.5, 2.2, 0.6], facing),
-        sensor([1.0, 2.5, 0.3], facing),
-        sensor([0.0, 2.5, 0.05], up),
-        sensor([-1.0, 2.2, 0.05], up),
-        sensor([0.0, 0.0, 0.05], up),
-        sensor([3.5, 2.5, 0.05], up),
-        sensor([0.0, 3.5, 0.05], up),
-        sensor([0.0, 5.0, 0.05], up),
-    ];
-    let p = parity_of("gpu mirror wall", &prep, &sensors, 31, parity_samples(1024));
+    let p = parity_of("gpu mirror wall", &prep, &mirror_wall_sensors(), 31, parity_samples(1024));
     for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
         println!(
             "gpu mirror wall: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2})",
@@ -395,7 +399,7 @@ fn office_view(sky: &str, vf: &str, side: usize) -> (PreparedScene, Camera) {
 }
 
 /// `passes` passes of `camera` on `engine` (seed 23), with the engine's time.
-fn render_with(engine: Engine, prep: &PreparedScene, camera: &Camera, passes: u32) -> (Accumulation, f64) {
+pub(crate) fn render_with(engine: Engine, prep: &PreparedScene, camera: &Camera, passes: u32) -> (Accumulation, f64) {
     let t = Instant::now();
     let budget = Budget { passes: Some(passes), time: None };
     let r = render_on(engine, prep, camera, &TraceSettings::default(), 23, budget, |_, _| Ok(()))
@@ -406,7 +410,7 @@ fn render_with(engine: Engine, prep: &PreparedScene, camera: &Camera, passes: u3
 
 /// The session's glare estimate of an accumulated image (Ev, DGP and the image quadrants' mean
 /// luminance, with standard errors from the per-pixel variances).
-fn glare_of(acc: &Accumulation, camera: &Camera) -> GlareEstimate {
+pub(crate) fn glare_of(acc: &Accumulation, camera: &Camera) -> GlareEstimate {
     let geom = PixelGeometry::new(&camera.frame, camera.width, camera.height).unwrap();
     let (w, h) = (camera.width, camera.height);
     let regions: Vec<SessionRegion> = (0..4)
@@ -424,7 +428,7 @@ fn glare_of(acc: &Accumulation, camera: &Camera) -> GlareEstimate {
 }
 
 /// |a − b| in combined standard errors.
-fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
+pub(crate) fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
     (a - b) / (sa * sa + sb * sb).sqrt().max(1e-12)
 }
 
@@ -665,14 +669,14 @@ fn session_on(engine: Engine, live: &Arc<LiveScene>, vf: &str, side: usize) -> S
 }
 
 /// One frame (`step` with a zero budget renders exactly one).
-fn one_frame(s: &Session) -> FrameInfo {
+pub(crate) fn one_frame(s: &Session) -> FrameInfo {
     let info = s.step(Duration::ZERO).unwrap();
     assert_eq!(info.frames_rendered, 1);
     info
 }
 
 /// Pixels (of the current images) within 0.1 % of each other, and the mean luminances.
-fn pixels_agree(a: &Session, b: &Session) -> (usize, usize, f64, f64) {
+pub(crate) fn pixels_agree(a: &Session, b: &Session) -> (usize, usize, f64, f64) {
     let lum = |s: &Session| -> Vec<f32> {
         s.radiance().unwrap().2.iter().map(|&c| solstice::image::display::luminance(c)).collect()
     };
@@ -790,17 +794,22 @@ fn session_gpu_error_falls_back_to_cpu() {
     if gpu_or_skip("gpu session fallback").is_none() {
         return;
     }
-    let s = mirror_wall_session(Engine::Gpu, "void mirror silver 1 grey 0 3 .9 .9 .9");
+    // Three patterns in one modifier chain: the GPU engine's material records hold two.
+    let chain = "void brightfunc p1 2 skybr skybright.cal 0 3 3 1 1\n\
+                 p1 brightfunc p2 2 skybr skybright.cal 0 3 3 1 1\n\
+                 p2 brightfunc p3 2 skybr skybright.cal 0 3 3 1 1\n\
+                 p3 mirror silver 0 0 3 .9 .9 .9";
+    let s = mirror_wall_session(Engine::Gpu, chain);
     let info = one_frame(&s);
     println!("gpu session fallback: {:?}", info.fallback);
     assert_eq!(info.engine, Engine::Cpu);
-    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("alternate material")), "{:?}", info.fallback);
+    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("3 patterns")), "{:?}", info.fallback);
     assert!(s.glare().unwrap().ev > 0.0);
     assert_eq!(one_frame(&s).engine, Engine::Cpu, "stays on the CPU engine");
 }
 
 /// A 16² session of the wall mirror's scene (`mirror`: its material line) looking at the mirror.
-fn mirror_wall_session(engine: Engine, mirror: &str) -> Session {
+pub(crate) fn mirror_wall_session(engine: Engine, mirror: &str) -> Session {
     let path = std::env::temp_dir().join(format!("solstice_gpu_mirror_{}_{engine:?}.rad", std::process::id()));
     std::fs::write(&path, mirror_wall_text(mirror)).unwrap();
     let live = Arc::new(LiveScene::new());

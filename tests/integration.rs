@@ -19,6 +19,7 @@ mod fuzz_inputs;
 mod generators;
 mod glare;
 mod gpu;
+mod gpu_alternates;
 mod header;
 mod honeybee;
 mod illum;

@@ -4,7 +4,7 @@
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
-use crate::material::{Material, MirrorAlternate, NormalKind};
+use crate::material::{IllumAlternate, Material, MirrorAlternate, NormalKind};
 use crate::scene::Pattern;
 use crate::sky::SkyFunction;
 use crate::sky::skyfunc::{check_perezlum_args, check_skybright_args};
@@ -111,6 +111,14 @@ impl SceneRecords {
 /// Mesh ids travel as exact f32 values.
 const MAX_EXACT: usize = 1 << 24;
 
+/// A material index as the exact f32 the kernels read back.
+fn exact(index: u32, who: &str) -> Result<f32> {
+    if index as usize >= MAX_EXACT {
+        return Err(Error::unsupported(format!("{who}: material index {index} is past the GPU engine's {MAX_EXACT}")));
+    }
+    Ok(index as f32)
+}
+
 fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
 }
@@ -141,10 +149,13 @@ fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
     Ok((if ok { kind } else { 3 }, a))
 }
 
+/// How a mirror or an illum passes other rays on (`p.x` of its record; the alternate's material
+/// index in `p.y`): MirrorAlternate / IllumAlternate.
+const ALT_NONE: f32 = 0.0;
+const ALT_VOID: f32 = 1.0;
+const ALT_MATERIAL: f32 = 2.0;
+
 fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
-    // The CPU engine gives planar mirrors a virtual image of each sun (rtrace -dr 1; the GPU's
-    // `via_mirror`), but a mirror's alternate material (what camera rays and rays from the back
-    // see, with or without a sun) is not on the GPU engine: refused, so `auto` takes the CPU.
     let mut out = Vec::with_capacity(scene.materials.len());
     for m in &scene.materials {
         let who = format!("material '{}' ({})", m.name, m.origin);
@@ -165,13 +176,13 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.p = [0.0, 0.0, 0.0, g.index];
             }
             Material::Mirror(mi) => {
-                if mi.alternate != MirrorAlternate::None {
-                    return Err(Error::gpu(format!(
-                        "{who}: a mirror with an alternate material: the alternate is not on the GPU engine yet (use the CPU engine)"
-                    )));
-                }
                 r.head[0] = 4;
                 r.color = v4(mi.color, 0.0);
+                r.p[..2].copy_from_slice(&match mi.alternate {
+                    MirrorAlternate::None => [ALT_NONE, 0.0],
+                    MirrorAlternate::Void => [ALT_VOID, 0.0],
+                    MirrorAlternate::Material(alt) => [ALT_MATERIAL, exact(alt, &who)?],
+                });
             }
             Material::Light(l) => {
                 r.head[0] = 5;
@@ -181,14 +192,19 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.head[0] = 6;
                 r.color = v4(g.radiance, 0.0);
             }
-            // A GPU error, so that `auto` falls back to the CPU engine (which has them).
+            Material::Illum(il) => {
+                r.head[0] = 7;
+                r.color = v4(il.radiance, 0.0);
+                r.p[..2].copy_from_slice(&match il.alternate {
+                    IllumAlternate::Void => [ALT_VOID, 0.0],
+                    IllumAlternate::Material(alt) => [ALT_MATERIAL, exact(alt, &who)?],
+                });
+            }
+            // A GPU error, so that `auto` falls back to the CPU engine (which has it). Its ordered
+            // shadow queries, inlined at every shadow-ray site, made lavapipe's shader compile
+            // take over 18 minutes (branch gpu-antimatter-wip); it needs one shadow call site.
             Material::Antimatter(_) => {
                 return Err(Error::gpu(format!("{who}: antimatter is not on the GPU engine yet (use the CPU engine)")));
-            }
-            Material::Illum(_) => {
-                return Err(Error::gpu(format!(
-                    "{who}: illum (mkillum's secondary sources) is not on the GPU engine yet (use the CPU engine)"
-                )));
             }
         }
         if m.patterns.len() > 2 {
@@ -323,12 +339,13 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
     // Light surfaces.
     p.light_off = rec.tables.len() as u32;
     if let Some(lights) = &scene.lights {
-        for (v, n, area, radiance, c) in lights.triangles() {
-            rec.tables.push(v4(v[0], 0.0));
-            rec.tables.push(v4(v[1], 0.0));
-            rec.tables.push(v4(v[2], 0.0));
-            rec.tables.push(v4(n, area));
-            rec.tables.push(v4(radiance, c));
+        for (t, c) in lights.triangles() {
+            let who = format!("light surface of material '{}'", scene.materials[t.material as usize].name);
+            rec.tables.push(v4(t.v[0], exact(t.material, &who)?));
+            rec.tables.push(v4(t.v[1], t.illum as u32 as f32));
+            rec.tables.push(v4(t.v[2], 0.0));
+            rec.tables.push(v4(t.normal, t.area));
+            rec.tables.push(v4(t.radiance, c));
             p.n_lights += 1;
             p.light_total = c;
         }
@@ -388,6 +405,36 @@ mod tests {
     }
 
     #[test]
+    fn illum_and_light_records() {
+        let text = "void plastic wall 0 0 5 .5 .5 .5 0 0\nvoid glass pane 0 0 3 .9 .9 .9\n\
+                    void illum win 1 pane 0 3 10 20 30\n\
+                    wall polygon floor 0 0 12 0 0 0  4 0 0  4 4 0  0 4 0\n\
+                    win polygon w 0 0 12 0 0 1  0 4 1  0 4 2  0 0 2\n";
+        let mut scene = Scene::new();
+        crate::scene::rad::load_rad_text(&mut scene, text, "illum.rad").unwrap();
+        let prepared = PreparedScene::new(&scene);
+        let rec = build(&prepared, &TraceSettings::default(), 7).unwrap();
+        let id = |name: &str| scene.materials.iter().position(|m| m.name == name).unwrap();
+        let (pane, win) = (id("pane"), id("win"));
+        // The illum: radiance, and its glass alternate.
+        assert_eq!(rec.materials[win].head[0], 7);
+        assert_eq!(rec.materials[win].color[..3], [10.0, 20.0, 30.0]);
+        assert_eq!(rec.materials[win].p[..2], [2.0, pane as f32]);
+        // Its two triangles are light triangles that carry the material and the illum flag.
+        assert_eq!(rec.params.n_lights, 2);
+        let l = rec.params.light_off as usize;
+        assert_eq!((rec.tables[l][3], rec.tables[l + 1][3]), (win as f32, 1.0));
+        // Antimatter is refused (a GPU error, so `auto` falls back).
+        let mut scene = Scene::new();
+        let text =
+            format!("{text}void antimatter hole 1 wall 0 0\nhole polygon h 0 0 12 1 1 -1  2 1 -1  2 2 -1  1 2 -1\n");
+        crate::scene::rad::load_rad_text(&mut scene, &text, "hole.rad").unwrap();
+        let e = build(&PreparedScene::new(&scene), &TraceSettings::default(), 7).err().expect("refused");
+        assert_eq!(e.kind, crate::ErrorKind::Gpu);
+        assert!(e.message.contains("antimatter"), "{}", e.message);
+    }
+
+    #[test]
     fn mirror_planes_with_a_sun() {
         let room = |mirror: &str, sun: bool| {
             let text = format!(
@@ -410,12 +457,10 @@ mod tests {
         assert!((rec.tables[at][1] + 1.0).abs() < 1e-6 && (rec.tables[at][3] + 3.0).abs() < 1e-5, "y = 3, facing −y");
         assert_eq!(rec.tables[at + 1][3], 1e-3 * (1.0 + (plane.hi - plane.lo).max_element()));
         assert_eq!(rec.tables[at + 2][..3], plane.hi.to_array());
-        // A mirror's alternate material is not on the GPU engine: refused with or without a sun (a
-        // GPU error, so `auto` falls back; camera rays would see the alternate on the CPU).
-        for sun in [true, false] {
-            let e = room("void mirror silver 1 grey 0 3 .9 .9 .9", sun).err().expect("refused");
-            assert_eq!(e.kind, crate::ErrorKind::Gpu);
-            assert!(e.message.contains("alternate material"), "{}", e.message);
-        }
+        // A mirror's alternate: how other rays pass it, and the alternate's material index.
+        let (_, rec) = room("void mirror silver 1 grey 0 3 .9 .9 .9", false).unwrap();
+        assert_eq!((rec.materials[1].head[0], rec.materials[1].p[0], rec.materials[1].p[1]), (4, 2.0, 0.0));
+        let (_, rec) = room("void mirror silver 1 void 0 3 .9 .9 .9", false).unwrap();
+        assert_eq!(rec.materials[1].p[0], 1.0);
     }
 }

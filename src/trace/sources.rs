@@ -367,14 +367,17 @@ impl Portals {
 }
 
 /// One emitting triangle of `light` or `illum` geometry.
-struct LightTriangle {
-    v: [Vec3; 3],
-    normal: Vec3,
-    area: f32,
-    radiance: Vec3,
+pub struct LightTriangle {
+    pub v: [Vec3; 3],
+    /// Unit normal: the side it emits to.
+    pub normal: Vec3,
+    pub area: f32,
+    /// The material's radiance, before its patterns.
+    pub radiance: Vec3,
     /// Its scene material, whose patterns (mkillum's distribution) scale the radiance per direction.
-    material: crate::scene::MaterialId,
-    illum: bool,
+    pub material: crate::scene::MaterialId,
+    /// An illum (mkillum's secondary source) rather than a `light`.
+    pub illum: bool,
 }
 
 /// `light` and `illum` surfaces for explicit sampling, chosen by power (area × brightness, the
@@ -434,10 +437,10 @@ impl SurfaceLights {
         Some(SurfaceLights { tris, cdf })
     }
 
-    /// Each emitting triangle in sampling order: vertices, unit normal, area, radiance and
-    /// cumulative power (for the GPU engine's copy).
-    pub fn triangles(&self) -> impl Iterator<Item = ([Vec3; 3], Vec3, f32, Vec3, f32)> + '_ {
-        self.tris.iter().zip(&self.cdf).map(|(t, c)| (t.v, t.normal, t.area, t.radiance, *c))
+    /// Each emitting triangle in sampling order with its cumulative power (for the GPU engine's
+    /// copy).
+    pub fn triangles(&self) -> impl Iterator<Item = (&LightTriangle, f32)> + '_ {
+        self.tris.iter().zip(self.cdf.iter().copied())
     }
 
     #[inline]
