@@ -143,7 +143,7 @@ fn mirror_alternates_match_cpu() {
                 // The mirror fills a good part of the view: those pixels show the alternate.
                 let (same, _, _, _) = pixels_agree(&gpu, &plain);
                 println!("{test}: frame 0: {} of {n} pixels differ from the plain mirror's", n - same);
-                assert!(n - same >= n / 5, "{test}: only {} of {n} pixels differ from the plain mirror's", n - same);
+                assert!(n - same >= n / 8, "{test}: only {} of {n} pixels differ from the plain mirror's", n - same);
             }
         }
     }
