@@ -61,8 +61,9 @@ struct Instance {
 // kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow, 7 illum.
 // color: rgb (colour, glass transmissivity, mirror colour or emitted radiance), w = spec.
 // p: rough, trans, tspec, glass index; for a mirror or an illum: how other rays pass it (x: 0 the
-// mirror itself, 1 nothing (`void`), 2 the material whose index is y, exact f32 values). Patterns: head.y of them (at most 2), kinds in head.z and
-// head.w (1 skybr, 2 perezlum, 3 evaluates to 0), 12 arguments each in pat[3k..3k+3].
+// mirror itself, 1 nothing (`void`), 2 the material whose index is y, exact f32 values).
+// Patterns: head.y of them (at most 2), kinds in head.z and head.w (1 skybr, 2 perezlum,
+// 3 evaluates to 0), 12 arguments each in pat[3k..3k+3].
 struct Material {
     head: vec4<u32>,
     color: vec4<f32>,

@@ -275,10 +275,17 @@ fn mirror_light_shelf_matches_cpu() {
     for i in [0, 1] {
         assert!(p.gpu[i].lux > 10.0 * without[i].0, "sensor {i}: the GPU misses the mirror's sun");
     }
-    assert_eq!(p.beyond3, 0, "sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
+    assert_statistical_parity("gpu mirror shelf", &p);
+}
+
+/// Parity where the engines' estimators differ (a scene with glass: portals, and the CPU engine's
+/// sunlit-patch strategy, which the GPU engine lacks): no sensor beyond 3 combined SE, and the
+/// mean bias within 0.5 % + 3 SE.
+pub(crate) fn assert_statistical_parity(test: &str, p: &Parity) {
+    assert_eq!(p.beyond3, 0, "{test}: sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
     assert!(
         p.bias.abs() <= 0.005 + 3.0 * p.bias_se,
-        "mean bias {:+.3} % (SE {:.3} %)",
+        "{test}: mean bias {:+.3} % (SE {:.3} %)",
         p.bias * 100.0,
         p.bias_se * 100.0
     );

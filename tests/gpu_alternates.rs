@@ -5,8 +5,8 @@
 
 use crate::common::*;
 use crate::gpu::{
-    MIRROR_WALL_SUN, Parity, glare_of, gpu_or_skip, mirror_wall_sensors, mirror_wall_session, mirror_wall_text,
-    one_frame, parity_of, parity_samples, pixels_agree, render_with, z,
+    MIRROR_WALL_SUN, Parity, assert_statistical_parity, glare_of, gpu_or_skip, mirror_wall_sensors,
+    mirror_wall_session, mirror_wall_text, one_frame, parity_of, parity_samples, pixels_agree, render_with, z,
 };
 
 use solstice::gpu::Engine;
@@ -28,9 +28,7 @@ fn load(folder: &str, files: &[&str]) -> PreparedScene {
     PreparedScene::new(&scene)
 }
 
-/// Sensors of a scene with glass (portals, and the CPU engine's sunlit-patch strategy, which the
-/// GPU engine lacks): the engines agree statistically. None beyond 3 combined SE, and the mean
-/// bias within 0.5 % + 3 SE (tests/gpu.rs' mirror-shelf criterion).
+/// Each sensor on both engines, then tests/gpu.rs' statistical parity criterion.
 fn assert_statistical(test: &str, p: &Parity) {
     for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
         println!(
@@ -38,13 +36,7 @@ fn assert_statistical(test: &str, p: &Parity) {
             c.lux, c.std_error_lux, g.lux, g.std_error_lux
         );
     }
-    assert_eq!(p.beyond3, 0, "{test}: sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
-    assert!(
-        p.bias.abs() <= 0.005 + 3.0 * p.bias_se,
-        "{test}: mean bias {:+.3} % (SE {:.3} %)",
-        p.bias * 100.0,
-        p.bias_se * 100.0
-    );
+    assert_statistical_parity(test, p);
 }
 
 /// The illum window (tests/illum.rs: mkillum's uniform illum on the pane, glass alternate) under

@@ -108,16 +108,8 @@ impl SceneRecords {
     }
 }
 
-/// Mesh ids travel as exact f32 values.
+/// Mesh and material ids travel as exact f32 values.
 const MAX_EXACT: usize = 1 << 24;
-
-/// A material index as the exact f32 the kernels read back.
-fn exact(index: u32, who: &str) -> Result<f32> {
-    if index as usize >= MAX_EXACT {
-        return Err(Error::unsupported(format!("{who}: material index {index} is past the GPU engine's {MAX_EXACT}")));
-    }
-    Ok(index as f32)
-}
 
 fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
@@ -181,7 +173,7 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.p[..2].copy_from_slice(&match mi.alternate {
                     MirrorAlternate::None => [ALT_NONE, 0.0],
                     MirrorAlternate::Void => [ALT_VOID, 0.0],
-                    MirrorAlternate::Material(alt) => [ALT_MATERIAL, exact(alt, &who)?],
+                    MirrorAlternate::Material(alt) => [ALT_MATERIAL, alt as f32],
                 });
             }
             Material::Light(l) => {
@@ -197,7 +189,7 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                 r.color = v4(il.radiance, 0.0);
                 r.p[..2].copy_from_slice(&match il.alternate {
                     IllumAlternate::Void => [ALT_VOID, 0.0],
-                    IllumAlternate::Material(alt) => [ALT_MATERIAL, exact(alt, &who)?],
+                    IllumAlternate::Material(alt) => [ALT_MATERIAL, alt as f32],
                 });
             }
             // A GPU error, so that `auto` falls back to the CPU engine (which has it). Its ordered
@@ -275,6 +267,14 @@ fn geometry(accel: &Accel, rec: &mut SceneRecords) -> Result<()> {
 
 /// Flatten `scene` for the kernels, with the tracer settings that the parameters carry.
 pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Result<SceneRecords> {
+    // Material indices travel as exact f32 values (distant sources, lights, alternates) and in
+    // 30 bits of a mesh word.
+    if scene.materials.len() > MAX_EXACT {
+        return Err(Error::unsupported(format!(
+            "{} materials: the GPU engine takes at most {MAX_EXACT}",
+            scene.materials.len()
+        )));
+    }
     let mut rec = SceneRecords {
         params: Params::default(),
         nodes: Vec::new(),
@@ -294,9 +294,6 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
                 | ((portal as u32) << 31)
         })
         .collect();
-    if scene.materials.len() > 0x3fff_ffff {
-        return Err(Error::unsupported("more than 2^30 materials on the GPU engine"));
-    }
     let p = &mut rec.params;
     p.seed = seed;
     // Distant sources.
@@ -340,8 +337,7 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
     p.light_off = rec.tables.len() as u32;
     if let Some(lights) = &scene.lights {
         for (t, c) in lights.triangles() {
-            let who = format!("light surface of material '{}'", scene.materials[t.material as usize].name);
-            rec.tables.push(v4(t.v[0], exact(t.material, &who)?));
+            rec.tables.push(v4(t.v[0], t.material as f32));
             rec.tables.push(v4(t.v[1], t.illum as u32 as f32));
             rec.tables.push(v4(t.v[2], 0.0));
             rec.tables.push(v4(t.normal, t.area));
