@@ -9,8 +9,8 @@
 // the estimate unbiased) and pre-traced sun landings.
 //
 // Entry points for the stages: `irradiance_sample` (sensors, daylight coefficients),
-// `radiance_sample` (a primary ray: renders), `glass_transmittance` and
-// `mirror_sun_transmittance` (a renderer's sun pixels).
+// `radiance_sample` (a primary ray: renders), `glass_transmittance` and `mirror_sun_leg` (a
+// renderer's sun pixels).
 //
 // Light from the sky goes through the CPU engine's SkyResponse, here `sky_radiance` and the
 // stage's `sky_record(dir, contribution, direct)` (every stage defines one; sensors and renders
@@ -183,26 +183,6 @@ fn transmit_along(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32) -> Tra
     return Transmission(st.t, true, st.only_glass);
 }
 
-// Tracer::transmit_from: transmittance from `p` (surface normal `n`, either side) along `dir`
-// up to `tmax` (measured from `p`).
-fn transmit_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32) -> Transmission {
-    let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    return transmit_along(origin, dir, tmax - max(dot(origin - p, dir), 0.0), aim);
-}
-
-// Tracer::transmit_to: toward a point `goal` (a sample on a light), stopping just short of it;
-// the ray leaves the offset origin aimed at the target itself (aimed from `v.p` it would run
-// parallel to that line and, at grazing incidence, meet the target's own surface early).
-fn transmit_to(v: Vertex, goal: vec3<f32>, aim: u32) -> Transmission {
-    let origin = offset_point(v.p, select(-v.n, v.n, dot(goal - v.p, v.n) >= 0.0));
-    let to = goal - origin;
-    let dist = length(to);
-    if (!(dist > 0.0)) {
-        return blocked();
-    }
-    return transmit_along(origin, to / dist, dist * (1.0 - 1e-4) - 1e-6, aim);
-}
-
 fn tally_on() -> bool {
     return (params.flags & FLAG_SKY_TALLY) != 0u;
 }
@@ -295,22 +275,41 @@ fn diffuse_cos(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
     return v.lobes.diffuse_transmit * (-cos / PI);
 }
 
-// Tracer::sky_sample: one explicit sky sample toward `dir`, balanced against the diffuse
-// continuation; recorded with the path's `throughput` (direct when seen from the sensor's own
-// surface through glass only) and returned.
-fn sky_term(v: Vertex, dir: vec3<f32>, at_sensor: bool, throughput: vec3<f32>) -> vec3<f32> {
+// A source sample's one shadow ray (see `direct`): from `origin` along unit `dir` up to `tmax`,
+// aimed as `aim`; what reaches the vertex is `weight` (radiance × the vertex's coefficient ×
+// any mirror leg's transmittance) times the ray's transmittance. `sky`: a sky term, handed to
+// `sky_record` with the path's throughput. `live` false: the sample contributes nothing.
+struct ShadowRequest {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    tmax: f32,
+    aim: u32,
+    weight: vec3<f32>,
+    sky: bool,
+    live: bool,
+}
+
+fn no_request() -> ShadowRequest {
+    return ShadowRequest(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, AIM_SOURCE, vec3<f32>(0.0), false, false);
+}
+
+// Tracer::transmit_from's ray as a request: from `p` (surface normal `n`, either side) along
+// `dir` to infinity.
+fn request_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, aim: u32, weight: vec3<f32>) -> ShadowRequest {
+    let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
+    return ShadowRequest(origin, dir, INF, aim, weight, false, true);
+}
+
+// Tracer::sky_sample's shadow ray: one explicit sky sample toward `dir`, balanced against the
+// diffuse continuation.
+fn sky_request(v: Vertex, dir: vec3<f32>) -> ShadowRequest {
     let f = diffuse_cos(v, dir);
     if (!(max3(f) > 0.0)) {
-        return vec3<f32>(0.0);
-    }
-    // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
-    let tr = transmit_from(v.p, v.n, dir, INF, AIM_ILLUM);
-    if (!tr.clear) {
-        return vec3<f32>(0.0);
+        return no_request();
     }
     let le = sky_radiance(dir, true);
     if (!(max3(le) > 0.0)) {
-        return vec3<f32>(0.0);
+        return no_request();
     }
     let ppdf = portal_pdf(v.p, dir);
     let q = sky_pdf(dir, ppdf);
@@ -319,89 +318,164 @@ fn sky_term(v: Vertex, dir: vec3<f32>, at_sensor: bool, throughput: vec3<f32>) -
         p_b = diffuse_pdf(v, dir, ppdf);
     }
     if (!(q + p_b > 0.0)) {
-        return vec3<f32>(0.0);
+        return no_request();
     }
-    let c = le * tr.t * f / (q + p_b);
-    sky_record(dir, throughput * c, at_sensor && tr.only_glass);
-    return c;
+    // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
+    var rq = request_from(v.p, v.n, dir, AIM_ILLUM, le * f / (q + p_b));
+    rq.sky = true;
+    return rq;
 }
 
+// The sky's explicit sample at a vertex with a diffuse part (its draws, then its request).
+fn sky_sample_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
+    if (tally_on()) {
+        // SkySampling::Portals: one point stratified over the portals' area.
+        if (!portals_on()) {
+            return no_request();
+        }
+        let u = next_2d(s);
+        return sky_request(v, normalize_or_zero(portal_sample_point_2d(u.x, u.y) - v.p));
+    }
+    if ((params.flags & FLAG_SKY_MIXTURE) == 0u) {
+        return no_request();
+    }
+    let u = next_2d(s);
+    let choose = next_1d(s);
+    var dir: vec3<f32>;
+    if (portals_on() && choose < params.portal_fraction) {
+        let u3 = next_1d(s);
+        let q = portal_sample_point(u.x, u.y, u3);
+        dir = normalize_or_zero(q.p - v.p);
+    } else {
+        dir = sky_sample_dir(u).dir;
+    }
+    return sky_request(v, dir);
+}
+
+// The light surfaces' sample (three draws, then Tracer::transmit_to's ray toward the point,
+// stopping just short of it; the ray leaves the offset origin aimed at the point itself: aimed
+// from `v.p` it would run parallel to that line and, at grazing incidence, meet the light's own
+// surface early).
+fn light_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
+    let u = next_2d(s);
+    let u3 = next_1d(s);
+    let ls = light_sample(u.x, u.y, u3);
+    let to = ls.point - v.p;
+    let dist2 = dot(to, to);
+    let dist = sqrt(dist2);
+    let l = to / dist;
+    let cos_l = -dot(ls.normal, l);
+    if (!(cos_l > 0.0 && dist > 0.0)) {
+        return no_request();
+    }
+    let coef = direct_coef(v.hit, v.n, v.d, l, cos_l / (dist2 * ls.pdf_area));
+    if (!(max3(coef) > 0.0)) {
+        return no_request();
+    }
+    let origin = offset_point(v.p, select(-v.n, v.n, dot(ls.point - v.p, v.n) >= 0.0));
+    let aimed = ls.point - origin;
+    let d = length(aimed);
+    if (!(d > 0.0)) {
+        return no_request();
+    }
+    // The pattern (mkillum's distribution) along the shadow ray, as m_light's raytexture
+    // evaluates it.
+    let weight = ls.radiance * pattern_at(ls.material, l) * coef;
+    return ShadowRequest(origin, aimed / d, d * (1.0 - 1e-4) - 1e-6, select(AIM_SOURCE, AIM_ILLUM, ls.illum),
+                         weight, false, true);
+}
+
+// The sun's image in mirror plane `k` for the disc sample `l` (virtual sources, RADIANCE's
+// -dr 1: the sample reflected, no draw of its own): the mirror leg traced here, the leg from the
+// mirror to the sun as the request. Paths that reach the sun by way of a mirror after the first
+// vertex are indirect and see it black, so nothing is counted twice.
+fn image_request(v: Vertex, l: vec3<f32>, radiance: vec3<f32>, omega: f32, k: u32) -> ShadowRequest {
+    let pl = mirror_plane(k);
+    let ln = dot(l, pl.xyz);
+    if (ln <= 0.0 || dot(pl.xyz, v.p) <= pl.w) {
+        return no_request(); // the sun or the vertex behind the mirror
+    }
+    let lv = l - pl.xyz * (2.0 * ln);
+    let cv = direct_coef(v.hit, v.n, v.d, lv, omega);
+    if (!(max3(cv) > 0.0) || !mirror_aperture_hit(k, v.p, lv)) {
+        return no_request();
+    }
+    return via_mirror(v, lv, l, k, radiance * cv);
+}
+
+// Where `direct` stands in its sequence of source samples.
+const DIRECT_SUNS: u32 = 0u;
+const DIRECT_LIGHTS: u32 = 1u;
+const DIRECT_SKY: u32 = 2u;
+const DIRECT_DONE: u32 = 3u;
+
 // Tracer::direct without the sunlit patch (the tally's scene has no distant or light sources:
-// its parameters carry none).
+// its parameters carry none). The samples come in the CPU engine's order (each sun's disc sample
+// and then its images in the mirror planes, the light surfaces, the sky), each one a request
+// for one shadow ray, and the loop traces them all at one call site: Mesa's compiler inlines
+// every call, so each call site of the shadow query costs the traversal's compile time again.
 fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     var sum = vec3<f32>(0.0);
-    for (var i = 0u; i < params.n_distant; i++) {
-        let info = distant_info(i);
-        if (info.y == 0.0) {
+    var phase = DIRECT_SUNS;
+    var sun = 0u;
+    // 0: the sun's disc sample; k + 1: its image in mirror plane k.
+    var image = 0u;
+    var l = vec3<f32>(0.0);
+    var radiance = vec3<f32>(0.0);
+    var omega = 0.0;
+    loop {
+        var rq = no_request();
+        if (phase == DIRECT_SUNS) {
+            if (sun >= params.n_distant) {
+                phase = DIRECT_LIGHTS;
+                continue;
+            }
+            if (image == 0u) {
+                let info = distant_info(sun);
+                if (info.y == 0.0) {
+                    sun += 1u;
+                    continue;
+                }
+                let dd = distant_dir(sun);
+                l = uniform_cone(dd.xyz, info.x, next_2d(s));
+                radiance = tables[params.distant_off + 3u * sun + 2u].xyz;
+                omega = dd.w;
+                let coef = direct_coef(v.hit, v.n, v.d, l, omega);
+                if (max3(coef) > 0.0) {
+                    rq = request_from(v.p, v.n, l, AIM_SOURCE, radiance * coef);
+                }
+            } else {
+                rq = image_request(v, l, radiance, omega, image - 1u);
+            }
+            image += 1u;
+            if (image > params.n_mirrors) {
+                image = 0u;
+                sun += 1u;
+            }
+        } else if (phase == DIRECT_LIGHTS) {
+            phase = DIRECT_SKY;
+            if (params.n_lights > 0u) {
+                rq = light_request(v, s);
+            }
+        } else if (phase == DIRECT_SKY) {
+            phase = DIRECT_DONE;
+            if (ambient && has_diffuse(v.lobes)) {
+                rq = sky_sample_request(v, s);
+            }
+        } else {
+            break;
+        }
+        if (!rq.live) {
             continue;
         }
-        let dd = distant_dir(i);
-        let l = uniform_cone(dd.xyz, info.x, next_2d(s));
-        let radiance = tables[params.distant_off + 3u * i + 2u].xyz;
-        let coef = direct_coef(v.hit, v.n, v.d, l, dd.w);
-        if (max3(coef) > 0.0) {
-            let tr = transmit_from(v.p, v.n, l, INF, AIM_SOURCE);
-            if (tr.clear) {
-                sum += radiance * coef * tr.t;
+        let tr = transmit_along(rq.origin, rq.dir, rq.tmax, rq.aim);
+        if (tr.clear) {
+            let c = rq.weight * tr.t;
+            if (rq.sky) {
+                sky_record(rq.dir, throughput * c, at_sensor && tr.only_glass);
             }
+            sum += c;
         }
-        // The sun's images in the mirror planes (virtual sources, RADIANCE's -dr 1): the disc
-        // sample reflected, no draw of its own. Paths that reach the sun by way of a mirror after
-        // the first vertex are indirect and see it black, so nothing is counted twice.
-        for (var k = 0u; k < params.n_mirrors; k++) {
-            let pl = mirror_plane(k);
-            let ln = dot(l, pl.xyz);
-            if (ln <= 0.0 || dot(pl.xyz, v.p) <= pl.w) {
-                continue; // the sun or the vertex behind the mirror
-            }
-            let lv = l - pl.xyz * (2.0 * ln);
-            let cv = direct_coef(v.hit, v.n, v.d, lv, dd.w);
-            if (max3(cv) > 0.0 && mirror_aperture_hit(k, v.p, lv)) {
-                sum += radiance * cv * via_mirror(v, lv, l, k);
-            }
-        }
-    }
-    if (params.n_lights > 0u) {
-        let u = next_2d(s);
-        let u3 = next_1d(s);
-        let ls = light_sample(u.x, u.y, u3);
-        let to = ls.point - v.p;
-        let dist2 = dot(to, to);
-        let dist = sqrt(dist2);
-        let l = to / dist;
-        let cos_l = -dot(ls.normal, l);
-        if (cos_l > 0.0 && dist > 0.0) {
-            let omega = cos_l / (dist2 * ls.pdf_area);
-            let coef = direct_coef(v.hit, v.n, v.d, l, omega);
-            if (max3(coef) > 0.0) {
-                let tr = transmit_to(v, ls.point, select(AIM_SOURCE, AIM_ILLUM, ls.illum));
-                if (tr.clear) {
-                    // The pattern (mkillum's distribution) along the shadow ray, as m_light's
-                    // raytexture evaluates it.
-                    sum += ls.radiance * pattern_at(ls.material, l) * coef * tr.t;
-                }
-            }
-        }
-    }
-    if (ambient && has_diffuse(v.lobes) && tally_on()) {
-        // SkySampling::Portals: one point stratified over the portals' area.
-        if (portals_on()) {
-            let u = next_2d(s);
-            let dir = normalize_or_zero(portal_sample_point_2d(u.x, u.y) - v.p);
-            sum += sky_term(v, dir, at_sensor, throughput);
-        }
-    } else if (ambient && has_diffuse(v.lobes) && (params.flags & FLAG_SKY_MIXTURE) != 0u) {
-        let u = next_2d(s);
-        let choose = next_1d(s);
-        var dir: vec3<f32>;
-        if (portals_on() && choose < params.portal_fraction) {
-            let u3 = next_1d(s);
-            let q = portal_sample_point(u.x, u.y, u3);
-            dir = normalize_or_zero(q.p - v.p);
-        } else {
-            dir = sky_sample_dir(u).dir;
-        }
-        sum += sky_term(v, dir, at_sensor, throughput);
     }
     return sum;
 }
@@ -411,15 +485,16 @@ const MAX_PASSES: u32 = 1024u;
 
 // Tracer::via_mirror: a shadow ray from vertex `v` toward a sun's image `lv` in mirror plane `k`:
 // through glass and pure-specular trans to a front-facing mirror triangle of that plane, then,
-// reflected there, along `l` to the sun (glass and trans passing). The transmittance including
-// the mirror's reflectance, or zero.
-fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32) -> vec3<f32> {
+// reflected there, along `l` to the sun (glass and trans passing). The first leg is traced here;
+// the second is the request returned, its weight `weight` times the first leg's transmittance
+// and the mirror's reflectance.
+fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>) -> ShadowRequest {
     var origin = offset_point(v.p, select(-v.n, v.n, dot(lv, v.n) >= 0.0));
-    var t = vec3<f32>(1.0);
+    var t = weight;
     for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
         let hit = closest(origin, lv, INF);
         if (hit.inst == 0xffffffffu) {
-            return vec3<f32>(0.0);
+            return no_request();
         }
         let p = origin + lv * hit.t;
         let ng = tri_normal(hit.inst, hit.tri);
@@ -430,30 +505,26 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32) -> vec3<f32> {
         let m = mesh_material(mesh);
         let kind = mat_kind(m);
         if (kind == M_MIRROR && front && mirror_contains(k, ng, p)) {
-            let tr = transmit_from(p, ng, l, INF, AIM_SOURCE);
-            if (!tr.clear) {
-                return vec3<f32>(0.0);
-            }
-            return t * materials[m].color.xyz * pattern_at(m, lv) * tr.t;
+            return request_from(p, ng, l, AIM_SOURCE, t * materials[m].color.xyz * pattern_at(m, lv));
         }
         if (kind == M_GLASS) {
             t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, lv);
         } else if (kind == M_TRANS) {
             if (trans_blocks(m, ng, lv, mesh_flat(mesh), &t)) {
-                return vec3<f32>(0.0);
+                return no_request();
             }
         } else if (kind == M_ILLUM) {
             // A ray toward a virtual source passes an illum as its alternate (passillum).
             var only_glass = true;
             if (illum_blocks(m, ng, lv, mesh_flat(mesh), AIM_SOURCE, &t, &only_glass)) {
-                return vec3<f32>(0.0);
+                return no_request();
             }
         } else {
-            return vec3<f32>(0.0);
+            return no_request();
         }
         origin = offset_point(p, -n);
     }
-    return vec3<f32>(0.0);
+    return no_request();
 }
 
 struct Path {
@@ -726,18 +797,28 @@ fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr
     return path.l + from_vertex(v, path.throughput, path.depth, false, false, s);
 }
 
+// The last leg of a renderer's sun ray, which `glass_transmittance` traces: from `origin` along
+// `dir`, what gets through scaled by `t` (zero: nothing reaches the sun).
+struct SunLeg {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    t: vec3<f32>,
+}
+
 // Tracer::mirror_sun_transmittance: distant source `sun` seen from `origin` along `dir` as its
 // image in mirror plane `k`: through glass only to a front-facing mirror triangle whose first
-// plane is `k`, reflected there into the sun's disc, then through glass only to the sky. The
-// transmittance times the mirror's reflectance, or zero. It is what `follow` hides after a first
-// plane-mirror reflection, so the two conditions must stay the same.
-fn mirror_sun_transmittance(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> vec3<f32> {
+// plane is `k`, reflected there into the sun's disc, then through glass only to the sky (that
+// leg returned, its `t` the first leg's transmittance times the mirror's reflectance). It is
+// what `follow` hides after a first plane-mirror reflection, so the two conditions must stay
+// the same.
+fn mirror_sun_leg(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> SunLeg {
     var origin = origin0;
     var t = vec3<f32>(1.0);
+    let none = SunLeg(origin0, dir, vec3<f32>(0.0));
     for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
         let hit = closest(origin, dir, INF);
         if (hit.inst == 0xffffffffu) {
-            return vec3<f32>(0.0);
+            return none;
         }
         let p = origin + dir * hit.t;
         let ng = tri_normal(hit.inst, hit.tri);
@@ -749,23 +830,23 @@ fn mirror_sun_transmittance(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32
             t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
         } else if (kind == M_MIRROR && alt_mode(m) != ALT_NONE) {
             if (alternate_blocks(m, ng, dir, &t)) {
-                return vec3<f32>(0.0);
+                return none;
             }
         } else if (kind == M_MIRROR) {
             if (cos >= 0.0 || mirror_plane_of(ng, p) != k) {
-                return vec3<f32>(0.0);
+                return none;
             }
             let r = reflect_dir(dir, n);
             if (!distant_contains(sun, r)) {
-                return vec3<f32>(0.0);
+                return none;
             }
-            return t * materials[m].color.xyz * pattern_at(m, dir) * glass_transmittance(offset_point(p, n), r);
+            return SunLeg(offset_point(p, n), r, t * materials[m].color.xyz * pattern_at(m, dir));
         } else {
-            return vec3<f32>(0.0);
+            return none;
         }
         origin = offset_point(p, -n);
     }
-    return vec3<f32>(0.0);
+    return none;
 }
 
 // Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when

@@ -206,10 +206,13 @@ fn render_suns(@builtin(global_invocation_id) gid: vec3<u32>) {
             let a = ((tile.pass_no.x % n) * SUN_RAYS_PER_PASS + k) % n;
             let idx = (a * (7919u % n) + pixel % n) % n;
             let dir = bitcast<vec3<f32>>(suns[camera.suns.z + first + idx].xyz);
-            if (suns[rec].z == 0u) {
-                t += glass_transmittance(origin, dir);
-            } else {
-                t += mirror_sun_transmittance(origin, dir, suns[rec].w, suns[rec].z - 1u);
+            // Seen straight or as its image in a mirror, the last leg traced at one call site.
+            var leg = SunLeg(origin, dir, vec3<f32>(1.0));
+            if (suns[rec].z != 0u) {
+                leg = mirror_sun_leg(origin, dir, suns[rec].w, suns[rec].z - 1u);
+            }
+            if (max3(leg.t) > 0.0) {
+                t += leg.t * glass_transmittance(leg.origin, leg.dir);
             }
         }
         add += radiance * t / f32(SUN_RAYS_PER_PASS);
