@@ -49,6 +49,8 @@ const FLAG_DIRECT_ONLY: u32 = 2u;
 const FLAG_SKY_MIXTURE: u32 = 4u;
 // Daylight coefficients: unit sky everywhere, tallied per patch by the stage (integrator.wgsl).
 const FLAG_SKY_TALLY: u32 = 8u;
+// The scene has antimatter: rays carry clip sets and shadow rays meet surfaces in order (clip.wgsl).
+const FLAG_CLIP: u32 = 16u;
 
 struct Instance {
     to_local: array<vec4<f32>, 3>,
@@ -58,17 +60,21 @@ struct Instance {
     info: vec4<u32>,
 }
 
-// kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow, 7 illum.
+// kind: 0 plastic, 1 metal, 2 trans, 3 glass, 4 mirror, 5 light, 6 glow, 7 illum, 8 antimatter.
 // color: rgb (colour, glass transmissivity, mirror colour or emitted radiance), w = spec.
 // p: rough, trans, tspec, glass index; for a mirror or an illum: how other rays pass it (x: 0 the
 // mirror itself, 1 nothing (`void`), 2 the material whose index is y, exact f32 values).
 // Patterns: head.y of them (at most 2), kinds in head.z and head.w (1 skybr, 2 perezlum,
 // 3 evaluates to 0), 12 arguments each in pat[3k..3k+3].
+// clip (antimatter, clip.wgsl): x the material's clip slot bit (0 when no antimatter lists it);
+// for an antimatter material y the slots it lists and z its cut-face material + 1 (0: `void`,
+// never a cut face).
 struct Material {
     head: vec4<u32>,
     color: vec4<f32>,
     p: vec4<f32>,
     pat: array<vec4<f32>, 6>,
+    clip: vec4<u32>,
 }
 
 const M_PLASTIC: u32 = 0u;
@@ -79,6 +85,7 @@ const M_MIRROR: u32 = 4u;
 const M_LIGHT: u32 = 5u;
 const M_GLOW: u32 = 6u;
 const M_ILLUM: u32 = 7u;
+const M_ANTIMATTER: u32 = 8u;
 
 const ALT_NONE: u32 = 0u;
 const ALT_VOID: u32 = 1u;

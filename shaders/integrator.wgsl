@@ -4,7 +4,8 @@
 // mixture of portal and sky-brightness sampling, balanced against the indirect ray), one
 // scattering event chosen by brightness, glass and mirrors followed specularly, RADIANCE's
 // -lw roulette and -lr depth cap, the suns' virtual images in planar mirrors (rtrace -dr 1),
-// and mirrors' and illums' alternate materials.
+// mirrors' and illums' alternate materials, and antimatter (clip.wgsl: rays carry clip sets and,
+// in a scene with antimatter, shadow rays meet surfaces in order).
 // Not carried over yet: the sunlit-patch strategy (its MIS partner weight is then 1, which keeps
 // the estimate unbiased) and pre-traced sun landings.
 //
@@ -25,6 +26,9 @@ struct Vertex {
     d: vec3<f32>,
     hit: NormalHit,
     lobes: Lobes,
+    // The clip set and crossings of the ray that reached it (antimatter): its reflected and
+    // shadow rays inherit them.
+    clip: ClipState,
 }
 
 // How a shadow ray treats the illums it crosses (the CPU engine's Aim): toward a sun, a light or
@@ -118,16 +122,13 @@ fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: 
     return true;
 }
 
-// The per-surface step of a shadow query (Tracer::transmit_along's visitor): glass and
-// pure-specular trans pass with their transmittance, mirrors and illums as their alternates
-// (alternate_blocks, illum_blocks: the alternate is resolved first, so that one glass and one
-// trans step serve all three; this body is inlined at every shadow-ray site); anything else is
-// opaque (returns true).
-fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
-    let mesh = tri_mesh(tri);
-    var m = mesh_material(mesh);
+// A shadow ray along `dir` meets a surface of material `m` (geometric normal `ng`): glass and
+// pure-specular trans pass with their transmittance folded into `st`, mirrors and illums as
+// their alternates (alternate_blocks, illum_blocks: the alternate is resolved first, so that one
+// glass and one trans step serve all three); anything else is opaque (returns true).
+fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, st: ptr<function, ShadowState>) -> bool {
+    var m = m0;
     var kind = mat_kind(m);
-    let ng = tri_normal(inst, tri);
     let cos = dot(ng, dir);
     if (kind == M_ILLUM) {
         if (cos < 0.0 && (*st).aim == AIM_ILLUM) {
@@ -158,7 +159,7 @@ fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowSta
     }
     if (kind == M_TRANS && !(*st).glass_only) {
         var t = (*st).t;
-        if (trans_blocks(m, ng, dir, mesh_flat(mesh), &t)) {
+        if (trans_blocks(m, ng, dir, flat, &t)) {
             return true;
         }
         (*st).t = t;
@@ -168,19 +169,69 @@ fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowSta
     return true;
 }
 
+// The per-surface step of an unordered shadow query (Tracer::transmit_along's visitor, called
+// from traverse.wgsl).
+fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
+    let mesh = tri_mesh(tri);
+    return shadow_material_blocks(mesh_material(mesh), tri_normal(inst, tri), dir, mesh_flat(mesh), st);
+}
+
 fn blocked() -> Transmission {
     return Transmission(vec3<f32>(0.0), false, false);
 }
 
-// Tracer::transmit_along (without antimatter, which the GPU engine refuses): transmittance from
-// an origin already offset from its surface along `dir` up to `tmax`, for a shadow ray aimed as
-// `aim`.
-fn transmit_along(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32) -> Transmission {
-    var st = ShadowState(vec3<f32>(1.0), false, true, aim);
-    if (!unoccluded(origin, dir, tmax, &st) || max3(st.t) <= 0.0) {
+// Tracer::transmit_along, Tracer::glass_transmittance (`glass_only`: only glass passes) and
+// Tracer::transmit_clipped: transmittance from an origin already offset from its surface along
+// `dir` up to `tmax`, for a shadow ray aimed as `aim` and carrying clip state `clip`. Every
+// shadow ray of a stage comes through here once (see `direct`).
+fn shadow_query(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32, glass_only: bool, clip: ClipState) -> Transmission {
+    var st = ShadowState(vec3<f32>(1.0), glass_only, true, aim);
+    if (clip_on()) {
+        if (!transmit_clipped(origin, dir, tmax, clip, &st)) {
+            return blocked();
+        }
+    } else if (!unoccluded(origin, dir, tmax, &st)) {
+        return blocked();
+    }
+    if (max3(st.t) <= 0.0) {
         return blocked();
     }
     return Transmission(st.t, true, st.only_glass);
+}
+
+// Tracer::transmit_clipped: with antimatter, surfaces are met in order (closest hit after
+// closest hit), each with the ray's clip state, and passed by the shadow rules with the material
+// the clip state gives them. Whether the ray gets through (its transmittance folded into `st`).
+fn transmit_clipped(origin0: vec3<f32>, dir: vec3<f32>, tmax: f32, clip0: ClipState, st: ptr<function, ShadowState>) -> bool {
+    var origin = origin0;
+    var clip = clip0;
+    for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
+        let hit = closest(origin, dir, tmax - max(dot(origin - origin0, dir), 0.0));
+        if (hit.inst == 0xffffffffu) {
+            return true;
+        }
+        let p = origin + dir * hit.t;
+        let ng = tri_normal(hit.inst, hit.tri);
+        let front = dot(ng, dir) < 0.0;
+        let mesh = tri_mesh(hit.tri);
+        var m = mesh_material(mesh);
+        var straight_on = clip;
+        let meet = clip_meet(&clip, m, front);
+        if (meet.kind != CLIP_PASS) {
+            if (meet.kind == CLIP_CUT) {
+                m = meet.shade;
+                straight_on = meet.next;
+            } else {
+                clip_crossed(&straight_on, m, front);
+            }
+            if (shadow_material_blocks(m, ng, dir, mesh_flat(mesh), st)) {
+                return false;
+            }
+            clip = straight_on;
+        }
+        origin = offset_point(p, select(ng, -ng, front));
+    }
+    return false;
 }
 
 fn tally_on() -> bool {
@@ -287,17 +338,18 @@ struct ShadowRequest {
     weight: vec3<f32>,
     sky: bool,
     live: bool,
+    clip: ClipState,
 }
 
 fn no_request() -> ShadowRequest {
-    return ShadowRequest(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, AIM_SOURCE, vec3<f32>(0.0), false, false);
+    return ShadowRequest(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, AIM_SOURCE, vec3<f32>(0.0), false, false, no_clip());
 }
 
 // Tracer::transmit_from's ray as a request: from `p` (surface normal `n`, either side) along
-// `dir` to infinity.
-fn request_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, aim: u32, weight: vec3<f32>) -> ShadowRequest {
+// `dir` to infinity, with clip state `clip`.
+fn request_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, aim: u32, weight: vec3<f32>, clip: ClipState) -> ShadowRequest {
     let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    return ShadowRequest(origin, dir, INF, aim, weight, false, true);
+    return ShadowRequest(origin, dir, INF, aim, weight, false, true, clip);
 }
 
 // Tracer::sky_sample's shadow ray: one explicit sky sample toward `dir`, balanced against the
@@ -321,7 +373,7 @@ fn sky_request(v: Vertex, dir: vec3<f32>) -> ShadowRequest {
         return no_request();
     }
     // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
-    var rq = request_from(v.p, v.n, dir, AIM_ILLUM, le * f / (q + p_b));
+    var rq = request_from(v.p, v.n, dir, AIM_ILLUM, le * f / (q + p_b), v.clip);
     rq.sky = true;
     return rq;
 }
@@ -382,7 +434,7 @@ fn light_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
     // evaluates it.
     let weight = ls.radiance * pattern_at(ls.material, l) * coef;
     return ShadowRequest(origin, aimed / d, d * (1.0 - 1e-4) - 1e-6, select(AIM_SOURCE, AIM_ILLUM, ls.illum),
-                         weight, false, true);
+                         weight, false, true, v.clip);
 }
 
 // The sun's image in mirror plane `k` for the disc sample `l` (virtual sources, RADIANCE's
@@ -442,7 +494,7 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
                 omega = dd.w;
                 let coef = direct_coef(v.hit, v.n, v.d, l, omega);
                 if (max3(coef) > 0.0) {
-                    rq = request_from(v.p, v.n, l, AIM_SOURCE, radiance * coef);
+                    rq = request_from(v.p, v.n, l, AIM_SOURCE, radiance * coef, v.clip);
                 }
             } else {
                 rq = image_request(v, l, radiance, omega, image - 1u);
@@ -468,7 +520,7 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
         if (!rq.live) {
             continue;
         }
-        let tr = transmit_along(rq.origin, rq.dir, rq.tmax, rq.aim);
+        let tr = shadow_query(rq.origin, rq.dir, rq.tmax, rq.aim, false, rq.clip);
         if (tr.clear) {
             let c = rq.weight * tr.t;
             if (rq.sky) {
@@ -491,6 +543,7 @@ const MAX_PASSES: u32 = 1024u;
 fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>) -> ShadowRequest {
     var origin = offset_point(v.p, select(-v.n, v.n, dot(lv, v.n) >= 0.0));
     var t = weight;
+    var clip = v.clip;
     for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
         let hit = closest(origin, lv, INF);
         if (hit.inst == 0xffffffffu) {
@@ -502,10 +555,26 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>)
         let front = cos < 0.0;
         let n = select(-ng, ng, front);
         let mesh = tri_mesh(hit.tri);
-        let m = mesh_material(mesh);
+        let hit_m = mesh_material(mesh);
+        var m = hit_m;
+        var straight_on = clip;
+        if (clip_on()) {
+            let meet = clip_meet(&clip, hit_m, front);
+            if (meet.kind == CLIP_PASS) {
+                origin = offset_point(p, -n);
+                continue;
+            }
+            if (meet.kind == CLIP_CUT) {
+                m = meet.shade;
+                straight_on = meet.next;
+            } else {
+                clip_crossed(&straight_on, m, front);
+            }
+        }
         let kind = mat_kind(m);
-        if (kind == M_MIRROR && front && mirror_contains(k, ng, p)) {
-            return request_from(p, ng, l, AIM_SOURCE, t * materials[m].color.xyz * pattern_at(m, lv));
+        if (kind == M_MIRROR && front && m == hit_m && mirror_contains(k, ng, p)) {
+            // The reflected ray inherits the clip set of the ray that reached the mirror.
+            return request_from(p, ng, l, AIM_SOURCE, t * materials[m].color.xyz * pattern_at(m, lv), clip);
         }
         if (kind == M_GLASS) {
             t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, lv);
@@ -522,6 +591,7 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>)
         } else {
             return no_request();
         }
+        clip = straight_on;
         origin = offset_point(p, -n);
     }
     return no_request();
@@ -538,12 +608,14 @@ struct Path {
 // reached through glass transmission only is left out (a renderer adds it exactly).
 // `from_sensor`: the ray leaves a sensor's surface (sky reached through glass only is direct).
 fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: Mis, indirect: bool,
-          hide_straight_suns: bool, from_sensor: bool, s: ptr<function, Sampler>,
+          hide_straight_suns: bool, from_sensor: bool, clip0: ClipState, s: ptr<function, Sampler>,
           out: ptr<function, Vertex>) -> bool {
     var origin = origin0;
     var dir = dir0;
     var mis = mis0;
-    // Surfaces passed invisibly (void alternates), bounded in case an offset fails to advance.
+    var clip = clip0;
+    // Surfaces passed invisibly (antimatter, void alternates), bounded in case an offset fails
+    // to advance.
     var passes = 0u;
     // Suns stay hidden only until something other than glass transmission, or a first
     // reflection in a plane mirror (whose sun image a renderer adds exactly), turns the path.
@@ -573,6 +645,25 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         let mesh = tri_mesh(hit.tri);
         let hit_m = mesh_material(mesh);
         var m = hit_m;
+        // The state a ray going straight on through this surface continues with.
+        var straight_on = clip;
+        if (clip_on()) {
+            let meet = clip_meet(&clip, hit_m, front);
+            if (meet.kind == CLIP_PASS) {
+                passes += 1u;
+                if (passes > MAX_PASSES) {
+                    return false;
+                }
+                origin = offset_point(p, -n);
+                continue;
+            }
+            if (meet.kind == CLIP_CUT) {
+                m = meet.shade;
+                straight_on = meet.next;
+            } else {
+                clip_crossed(&straight_on, m, front);
+            }
+        }
         // An illum (m_light.c): its light is counted by source sampling, so an indirect ray that
         // meets its front sees black (badcomponent); every other ray sees its alternate
         // (passillum).
@@ -588,6 +679,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
                     return false;
                 }
                 origin = offset_point(p, -n);
+                clip = straight_on;
                 continue;
             }
         }
@@ -612,7 +704,8 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         }
         let kind = mat_kind(m);
         let pattern = pattern_at(m, dir);
-        if (kind == M_ILLUM) {
+        // An illum or antimatter as a cut face's material: nothing to see (as on the CPU).
+        if (kind == M_ILLUM || kind == M_ANTIMATTER) {
             return false;
         }
         if (kind == M_GLOW) {
@@ -633,7 +726,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             }
             (*path).throughput *= materials[m].color.xyz * pattern;
             // Tracer::mirror_sun_transmittance's conditions.
-            straight = straight && !mirrored && alt_mode(m) == ALT_NONE && m == hit_m
+            straight = straight && !mirrored && !clip_on() && alt_mode(m) == ALT_NONE && m == hit_m
                 && mirror_plane_of(ng, p) != NO_PLANE;
             mirrored = true;
             dir = reflect_dir(dir, n);
@@ -651,6 +744,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             if (next_1d(s) * (bt + br) < bt) {
                 (*path).throughput *= t * ((bt + br) / bt);
                 origin = offset_point(p, -n);
+                clip = straight_on;
             } else {
                 (*path).throughput *= g.r * ((bt + br) / br);
                 dir = reflect_dir(dir, n);
@@ -661,7 +755,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             }
         } else {
             let h = normal_at_hit(m, pattern, dot(n, -dir), mesh_flat(mesh));
-            *out = Vertex(p, n, dir, h, lobes_of(h, params.specular_threshold));
+            *out = Vertex(p, n, dir, h, lobes_of(h, params.specular_threshold), clip);
             return true;
         }
         (*path).depth += 1u;
@@ -770,7 +864,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
         path.throughput = tp;
         let origin = offset_point(v.p, select(-v.n, v.n, dot(dir, v.n) >= 0.0));
         var next: Vertex;
-        if (!follow(origin, dir, &path, mis, indirect, false, at_sensor, s, &next)) {
+        if (!follow(origin, dir, &path, mis, indirect, false, at_sensor, v.clip, s, &next)) {
             return path.l;
         }
         v = next;
@@ -782,7 +876,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
 // Tracer::irradiance_sample: rtrace -I's virtual Lambertian surface (colour π) at `p` facing `n`.
 fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
-    let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold));
+    let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold), no_clip());
     return from_vertex(v, vec3<f32>(1.0), 0u, true, true, s);
 }
 
@@ -791,7 +885,7 @@ fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> v
 fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr<function, Sampler>) -> vec3<f32> {
     var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
     var v: Vertex;
-    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, false, s, &v)) {
+    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, false, no_clip(), s, &v)) {
         return path.l;
     }
     return path.l + from_vertex(v, path.throughput, path.depth, false, false, s);
@@ -815,6 +909,10 @@ fn mirror_sun_leg(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> SunLe
     var origin = origin0;
     var t = vec3<f32>(1.0);
     let none = SunLeg(origin0, dir, vec3<f32>(0.0));
+    // Zero with antimatter, where `follow` hides nothing.
+    if (clip_on()) {
+        return none;
+    }
     for (var crossing = 0u; crossing < MAX_PASSES; crossing++) {
         let hit = closest(origin, dir, INF);
         if (hit.inst == 0xffffffffu) {
@@ -850,12 +948,7 @@ fn mirror_sun_leg(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> SunLe
 }
 
 // Tracer::glass_transmittance: what reaches `origin` along `dir` through glass only (0 when
-// anything else is in the way).
+// anything else is in the way). A primary ray sees an illum's alternate (passillum).
 fn glass_transmittance(origin: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
-    // A primary ray sees an illum's alternate (passillum).
-    var st = ShadowState(vec3<f32>(1.0), true, true, AIM_SOURCE);
-    if (!unoccluded(origin, dir, INF, &st)) {
-        return vec3<f32>(0.0);
-    }
-    return st.t;
+    return shadow_query(origin, dir, INF, AIM_SOURCE, true, no_clip()).t;
 }

@@ -20,6 +20,7 @@ mod generators;
 mod glare;
 mod gpu;
 mod gpu_alternates;
+mod gpu_antimatter;
 mod header;
 mod honeybee;
 mod illum;

@@ -62,7 +62,7 @@ impl Engine {
 }
 
 /// Errors on which `--engine auto` runs the job on the CPU engine instead: the GPU failed, or the
-/// GPU engine does not support the scene (antimatter, .cal patterns, …).
+/// GPU engine does not support the scene (.cal patterns, …).
 pub fn auto_falls_back(kind: crate::ErrorKind) -> bool {
     matches!(kind, crate::ErrorKind::Gpu | crate::ErrorKind::Unsupported)
 }

@@ -21,7 +21,7 @@
 //! What the CPU renderer does that this kernel does not (yet):
 //! - the sunlit-patch strategy and its per-pass sun landings (as in the sensor kernel: its MIS
 //!   partner weight is 1, which keeps the estimate unbiased; sunlit floors are noisier per pass);
-//! - scenes the GPU engine refuses as a whole (antimatter, patterns it lacks: see
+//! - scenes the GPU engine refuses as a whole (patterns it lacks: see
 //!   src/gpu/scene.rs): [`RenderKernel::new`] fails
 //!   with a GPU or unsupported error, on which `--engine auto` renders on the CPU engine instead.
 

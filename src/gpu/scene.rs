@@ -52,6 +52,8 @@ pub const FLAG_DIRECT_ONLY: u32 = 2;
 pub const FLAG_SKY_MIXTURE: u32 = 4;
 /// Daylight coefficients: unit sky, sky terms tallied per patch (`FLAG_SKY_TALLY` in common.wgsl).
 pub const FLAG_SKY_TALLY: u32 = 8;
+/// The scene has antimatter: rays carry clip sets, shadow rays meet surfaces in order.
+pub const FLAG_CLIP: u32 = 16;
 
 /// `Instance` in common.wgsl.
 #[repr(C)]
@@ -73,11 +75,14 @@ pub struct MaterialRecord {
     pub color: [f32; 4],
     pub p: [f32; 4],
     pub pat: [[f32; 4]; 6],
+    /// Antimatter (clip.wgsl): the material's clip slot bit; for antimatter, the slots it lists
+    /// and its cut-face material + 1 (0: `void`); 0.
+    pub clip: [u32; 4],
 }
 
 const _: () = assert!(std::mem::size_of::<Params>() == 112);
 const _: () = assert!(std::mem::size_of::<InstanceRecord>() == 144);
-const _: () = assert!(std::mem::size_of::<MaterialRecord>() == 144);
+const _: () = assert!(std::mem::size_of::<MaterialRecord>() == 160);
 const _: () = assert!(std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>() == 80);
 
 /// Everything the kernels read about a scene, ready to upload.
@@ -192,11 +197,15 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
                     IllumAlternate::Material(alt) => [ALT_MATERIAL, alt as f32],
                 });
             }
-            // A GPU error, so that `auto` falls back to the CPU engine (which has it). Its ordered
-            // shadow queries, inlined at every shadow-ray site, made lavapipe's shader compile
-            // take over 18 minutes (branch gpu-antimatter-wip); it needs one shadow call site.
-            Material::Antimatter(_) => {
-                return Err(Error::gpu(format!("{who}: antimatter is not on the GPU engine yet (use the CPU engine)")));
+            // Its rules are the clip table's, written below.
+            Material::Antimatter(_) => r.head[0] = 8,
+        }
+        if let Some(table) = &scene.clip {
+            let id = out.len() as u32;
+            r.clip[0] = table.slot_bit(id) as u32;
+            if let Some((mask, shade)) = table.antimatter(id) {
+                r.clip[1] = mask as u32;
+                r.clip[2] = shade.map_or(0, |m| m + 1);
             }
         }
         if m.patterns.len() > 2 {
@@ -357,6 +366,9 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
         rec.tables.push(v4(m.lo, pad));
         rec.tables.push(v4(m.hi, 0.0));
     }
+    if scene.clip.is_some() {
+        p.flags |= FLAG_CLIP;
+    }
     // Settings.
     p.max_depth = settings.max_depth;
     p.max_diffuse = settings.max_diffuse_bounces;
@@ -401,7 +413,7 @@ mod tests {
     }
 
     #[test]
-    fn illum_and_light_records() {
+    fn illum_light_and_antimatter_records() {
         let text = "void plastic wall 0 0 5 .5 .5 .5 0 0\nvoid glass pane 0 0 3 .9 .9 .9\n\
                     void illum win 1 pane 0 3 10 20 30\n\
                     wall polygon floor 0 0 12 0 0 0  4 0 0  4 4 0  0 4 0\n\
@@ -420,14 +432,20 @@ mod tests {
         assert_eq!(rec.params.n_lights, 2);
         let l = rec.params.light_off as usize;
         assert_eq!((rec.tables[l][3], rec.tables[l + 1][3]), (win as f32, 1.0));
-        // Antimatter is refused (a GPU error, so `auto` falls back).
+        // Antimatter: the clip flag, its kind, the slots it lists and its cut-face material.
         let mut scene = Scene::new();
         let text =
             format!("{text}void antimatter hole 1 wall 0 0\nhole polygon h 0 0 12 1 1 -1  2 1 -1  2 2 -1  1 2 -1\n");
         crate::scene::rad::load_rad_text(&mut scene, &text, "hole.rad").unwrap();
-        let e = build(&PreparedScene::new(&scene), &TraceSettings::default(), 7).err().expect("refused");
-        assert_eq!(e.kind, crate::ErrorKind::Gpu);
-        assert!(e.message.contains("antimatter"), "{}", e.message);
+        let rec = build(&PreparedScene::new(&scene), &TraceSettings::default(), 7).unwrap();
+        assert_eq!(rec.params.flags & FLAG_CLIP, FLAG_CLIP);
+        let (wall, hole) = (id("wall"), scene.materials.iter().position(|m| m.name == "hole").unwrap());
+        assert_eq!(rec.materials[hole].head[0], 8);
+        assert_eq!(rec.materials[wall].clip, [1, 0, 0, 0], "the wall holds slot 0");
+        assert_eq!(rec.materials[hole].clip, [0, 1, wall as u32 + 1, 0], "lists slot 0, cut faces shaded as wall");
+        assert_eq!(rec.materials[pane].clip, [0; 4]);
+        let plain = build(&prepared, &TraceSettings::default(), 7).unwrap();
+        assert_eq!(plain.params.flags & FLAG_CLIP, 0);
     }
 
     #[test]

@@ -9,9 +9,10 @@
 //! 3. `sampling.wgsl`: directions, points, offsets
 //! 4. `traverse.wgsl`: two-level BVH traversal and the triangle test
 //! 5. `materials.wgsl`: material models and sky patterns
-//! 6. `sources.wgsl`: suns, sky, portals, light surfaces
-//! 7. `integrator.wgsl`: the path tracer
-//! 8. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
+//! 6. `clip.wgsl`: antimatter's clip sets
+//! 7. `sources.wgsl`: suns, sky, portals, light surfaces
+//! 8. `integrator.wgsl`: the path tracer
+//! 9. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
 //!    `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
 //!    hook for its sky terms (empty but for daylight coefficients).
 //!
@@ -24,6 +25,7 @@ const RNG: &str = include_str!("../../shaders/rng.wgsl");
 const SAMPLING: &str = include_str!("../../shaders/sampling.wgsl");
 const TRAVERSE: &str = include_str!("../../shaders/traverse.wgsl");
 const MATERIALS: &str = include_str!("../../shaders/materials.wgsl");
+const CLIP: &str = include_str!("../../shaders/clip.wgsl");
 const SOURCES: &str = include_str!("../../shaders/sources.wgsl");
 const INTEGRATOR: &str = include_str!("../../shaders/integrator.wgsl");
 const SENSORS: &str = include_str!("../../shaders/sensors.wgsl");
@@ -50,12 +52,13 @@ pub const RENDER_PREVIEW: &str = "render_preview";
 pub const RENDER_ACCUMULATE: &str = "render_accumulate";
 
 /// The parts every path-tracing stage starts with, in concatenation order.
-const PATH_TRACER: [(&str, &str); 7] = [
+const PATH_TRACER: [(&str, &str); 8] = [
     ("common.wgsl", COMMON),
     ("rng.wgsl", RNG),
     ("sampling.wgsl", SAMPLING),
     ("traverse.wgsl", TRAVERSE),
     ("materials.wgsl", MATERIALS),
+    ("clip.wgsl", CLIP),
     ("sources.wgsl", SOURCES),
     ("integrator.wgsl", INTEGRATOR),
 ];

@@ -74,6 +74,17 @@ impl ClipTable {
         Some(ClipTable { bit, antimatter })
     }
 
+    /// `material`'s slot bit (0 when no antimatter lists it).
+    pub fn slot_bit(&self, material: u32) -> u16 {
+        self.bit[material as usize]
+    }
+
+    /// For an antimatter material: the mask of the slots it lists and its cut-face material
+    /// (None for `void`, which never shades).
+    pub fn antimatter(&self, material: u32) -> Option<(u16, Option<u32>)> {
+        self.antimatter[material as usize]
+    }
+
     /// Whether `material` is invisible to a ray in `state`.
     #[inline]
     pub fn clipped(&self, state: &ClipState, material: u32) -> bool {
