@@ -40,8 +40,10 @@ struct Params {
     // Planar mirror planes (virtual sun sources, rtrace -dr 1) and their first vec4 in `tables`.
     n_mirrors: u32,
     mirror_off: u32,
+    // Last diffuse depth at which the sunlit-patch strategy runs (0 = primary surfaces only).
+    patch_depth: u32,
     // Padding to a multiple of 16 bytes.
-    pad: vec2<u32>,
+    pad: u32,
 }
 
 const FLAG_PORTALS: u32 = 1u;
@@ -51,6 +53,10 @@ const FLAG_SKY_MIXTURE: u32 = 4u;
 const FLAG_SKY_TALLY: u32 = 8u;
 // The scene has antimatter: rays carry clip sets and shadow rays meet surfaces in order (clip.wgsl).
 const FLAG_CLIP: u32 = 16u;
+// The sunlit-patch strategy may run (Tracer::patch_possible, decided on the host: portals the
+// settings use, no antimatter, -ab above 0, not direct-only; a direct-only pass also sets
+// FLAG_DIRECT_ONLY on top).
+const FLAG_SUNLIT_PATCH: u32 = 32u;
 
 struct Instance {
     to_local: array<vec4<f32>, 3>,

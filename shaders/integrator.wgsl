@@ -6,8 +6,8 @@
 // -lw roulette and -lr depth cap, the suns' virtual images in planar mirrors (rtrace -dr 1),
 // mirrors' and illums' alternate materials, and antimatter (clip.wgsl: rays carry clip sets and,
 // in a scene with antimatter, shadow rays meet surfaces in order).
-// Not carried over yet: the sunlit-patch strategy (its MIS partner weight is then 1, which keeps
-// the estimate unbiased) and pre-traced sun landings.
+// The sunlit-patch strategy runs as in the CPU engine's sensors (a landing traced per vertex); a
+// CPU renderer's pre-traced per-pass landings are not carried over.
 //
 // Entry points for the stages: `irradiance_sample` (sensors, daylight coefficients),
 // `radiance_sample` (a primary ray: renders), `glass_transmittance` and `mirror_sun_leg` (a
@@ -29,6 +29,10 @@ struct Vertex {
     // The clip set and crossings of the ray that reached it (antimatter): its reflected and
     // shadow rays inherit them.
     clip: ClipState,
+    // The previous diffuse vertex, if it ran the sunlit patch (the CPU's PrevDiffuse): the pdf of
+    // the direction that led here (0: none) and the distance travelled from it.
+    prev_pdf: f32,
+    prev_dist: f32,
 }
 
 // How a shadow ray treats the illums it crosses (the CPU engine's Aim): toward a sun, a light or
@@ -45,6 +49,8 @@ struct ShadowState {
     // Nothing but glass was passed (Transmission::only_glass: a trans surface clears it).
     only_glass: bool,
     aim: u32,
+    // Σ 1/|cos| over the portal glass crossed (the sunlit patch's density).
+    portal_inv_cos: f32,
 }
 
 // Tracer::transmit_from's Transmission: `clear` false when something opaque is in the way.
@@ -52,12 +58,20 @@ struct Transmission {
     t: vec3<f32>,
     clear: bool,
     only_glass: bool,
+    portal_inv_cos: f32,
 }
 
 struct Mis {
     on: bool,
     bsdf_pdf: f32,
     portal_pdf: f32,
+    // Distance travelled since the diffuse event, and whether its vertex ran the sunlit patch.
+    travelled: f32,
+    sunlit_patch: bool,
+}
+
+fn no_mis() -> Mis {
+    return Mis(false, 0.0, 0.0, 0.0, false);
 }
 
 fn mesh_material(mesh: u32) -> u32 {
@@ -66,6 +80,10 @@ fn mesh_material(mesh: u32) -> u32 {
 
 fn mesh_flat(mesh: u32) -> bool {
     return (meshes[mesh] & 0x40000000u) != 0u;
+}
+
+fn mesh_portal(mesh: u32) -> bool {
+    return (meshes[mesh] & 0x80000000u) != 0u;
 }
 
 // A pure-specular trans surface of material `m` on a shadow ray along `dir` (geometric normal
@@ -122,11 +140,13 @@ fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: 
     return true;
 }
 
-// A shadow ray along `dir` meets a surface of material `m` (geometric normal `ng`): glass and
-// pure-specular trans pass with their transmittance folded into `st`, mirrors and illums as
-// their alternates (alternate_blocks, illum_blocks: the alternate is resolved first, so that one
-// glass and one trans step serve all three); anything else is opaque (returns true).
-fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, st: ptr<function, ShadowState>) -> bool {
+// A shadow ray along `dir` meets a surface of material `m` (geometric normal `ng`; `portal`: the
+// mesh is a portal): glass and pure-specular trans pass with their transmittance folded into
+// `st`, mirrors and illums as their alternates (alternate_blocks, illum_blocks: the alternate is
+// resolved first, so that one glass and one trans step serve all three); anything else is opaque
+// (returns true).
+fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, portal: bool,
+                          st: ptr<function, ShadowState>) -> bool {
     var m = m0;
     var kind = mat_kind(m);
     let cos = dot(ng, dir);
@@ -155,6 +175,10 @@ fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, st
     }
     if (kind == M_GLASS) {
         (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+        // Portal glass itself (not an alternate) counts toward the sunlit patch's density.
+        if (portal && m == m0) {
+            (*st).portal_inv_cos += 1.0 / max(abs(cos), 1e-6);
+        }
         return false;
     }
     if (kind == M_TRANS && !(*st).glass_only) {
@@ -173,11 +197,11 @@ fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, st
 // from traverse.wgsl).
 fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
     let mesh = tri_mesh(tri);
-    return shadow_material_blocks(mesh_material(mesh), tri_normal(inst, tri), dir, mesh_flat(mesh), st);
+    return shadow_material_blocks(mesh_material(mesh), tri_normal(inst, tri), dir, mesh_flat(mesh), mesh_portal(mesh), st);
 }
 
 fn blocked() -> Transmission {
-    return Transmission(vec3<f32>(0.0), false, false);
+    return Transmission(vec3<f32>(0.0), false, false, 0.0);
 }
 
 // Tracer::transmit_along, Tracer::glass_transmittance (`glass_only`: only glass passes) and
@@ -185,7 +209,7 @@ fn blocked() -> Transmission {
 // `dir` up to `tmax`, for a shadow ray aimed as `aim` and carrying clip state `clip`. Every
 // shadow ray of a stage comes through here once (see `direct`).
 fn shadow_query(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32, glass_only: bool, clip: ClipState) -> Transmission {
-    var st = ShadowState(vec3<f32>(1.0), glass_only, true, aim);
+    var st = ShadowState(vec3<f32>(1.0), glass_only, true, aim, 0.0);
     if (clip_on()) {
         if (!transmit_clipped(origin, dir, tmax, clip, &st)) {
             return blocked();
@@ -196,7 +220,7 @@ fn shadow_query(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32, glass_on
     if (max3(st.t) <= 0.0) {
         return blocked();
     }
-    return Transmission(st.t, true, st.only_glass);
+    return Transmission(st.t, true, st.only_glass, st.portal_inv_cos);
 }
 
 // Tracer::transmit_clipped: with antimatter, surfaces are met in order (closest hit after
@@ -224,7 +248,7 @@ fn transmit_clipped(origin0: vec3<f32>, dir: vec3<f32>, tmax: f32, clip0: ClipSt
             } else {
                 clip_crossed(&straight_on, m, front);
             }
-            if (shadow_material_blocks(m, ng, dir, mesh_flat(mesh), st)) {
+            if (shadow_material_blocks(m, ng, dir, mesh_flat(mesh), mesh_portal(mesh), st)) {
                 return false;
             }
             clip = straight_on;
@@ -326,30 +350,52 @@ fn diffuse_cos(v: Vertex, dir: vec3<f32>) -> vec3<f32> {
     return v.lobes.diffuse_transmit * (-cos / PI);
 }
 
+// What `direct` does with a shadow ray's transmittance: add `weight` times it (REQ_PLAIN); the
+// same, balanced against the previous vertex's sunlit patch (REQ_SUN, a sun's disc sample) or
+// handed to `sky_record` too (REQ_SKY); or, for the sunlit patch's ray from its landing to the
+// sun (REQ_LANDING_SUN), make the connection from the vertex to the landing its next request.
+const REQ_PLAIN: u32 = 0u;
+const REQ_SUN: u32 = 1u;
+const REQ_SKY: u32 = 2u;
+const REQ_LANDING_SUN: u32 = 3u;
+
 // A source sample's one shadow ray (see `direct`): from `origin` along unit `dir` up to `tmax`,
-// aimed as `aim`; what reaches the vertex is `weight` (radiance × the vertex's coefficient ×
-// any mirror leg's transmittance) times the ray's transmittance. `sky`: a sky term, handed to
-// `sky_record` with the path's throughput. `live` false: the sample contributes nothing.
+// aimed as `aim`, with clip state `clip`; what reaches the vertex is `weight` (radiance × the
+// vertex's coefficient × any mirror leg's transmittance) times the ray's transmittance, as
+// `kind` says. `live` false: the sample contributes nothing.
 struct ShadowRequest {
     origin: vec3<f32>,
     dir: vec3<f32>,
     tmax: f32,
     aim: u32,
     weight: vec3<f32>,
-    sky: bool,
+    kind: u32,
     live: bool,
     clip: ClipState,
 }
 
 fn no_request() -> ShadowRequest {
-    return ShadowRequest(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, AIM_SOURCE, vec3<f32>(0.0), false, false, no_clip());
+    return ShadowRequest(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, AIM_SOURCE, vec3<f32>(0.0), REQ_PLAIN, false, no_clip());
 }
 
 // Tracer::transmit_from's ray as a request: from `p` (surface normal `n`, either side) along
 // `dir` to infinity, with clip state `clip`.
 fn request_from(p: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, aim: u32, weight: vec3<f32>, clip: ClipState) -> ShadowRequest {
     let origin = offset_point(p, select(-n, n, dot(dir, n) >= 0.0));
-    return ShadowRequest(origin, dir, INF, aim, weight, false, true, clip);
+    return ShadowRequest(origin, dir, INF, aim, weight, REQ_PLAIN, true, clip);
+}
+
+// Tracer::transmit_to's ray as a request: from vertex `v` toward the point `goal`, stopping just
+// short of it; the ray leaves the offset origin aimed at the point itself (aimed from `v.p` it
+// would run parallel to that line and, at grazing incidence, meet the target's own surface early).
+fn request_to(v: Vertex, goal: vec3<f32>, aim: u32, weight: vec3<f32>) -> ShadowRequest {
+    let origin = offset_point(v.p, select(-v.n, v.n, dot(goal - v.p, v.n) >= 0.0));
+    let aimed = goal - origin;
+    let d = length(aimed);
+    if (!(d > 0.0)) {
+        return no_request();
+    }
+    return ShadowRequest(origin, aimed / d, d * (1.0 - 1e-4) - 1e-6, aim, weight, REQ_PLAIN, true, v.clip);
 }
 
 // Tracer::sky_sample's shadow ray: one explicit sky sample toward `dir`, balanced against the
@@ -374,7 +420,7 @@ fn sky_request(v: Vertex, dir: vec3<f32>) -> ShadowRequest {
     }
     // A sky sample stands in for an ambient ray: an illum's front blocks it (badcomponent).
     var rq = request_from(v.p, v.n, dir, AIM_ILLUM, le * f / (q + p_b), v.clip);
-    rq.sky = true;
+    rq.kind = REQ_SKY;
     return rq;
 }
 
@@ -404,10 +450,7 @@ fn sky_sample_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
     return sky_request(v, dir);
 }
 
-// The light surfaces' sample (three draws, then Tracer::transmit_to's ray toward the point,
-// stopping just short of it; the ray leaves the offset origin aimed at the point itself: aimed
-// from `v.p` it would run parallel to that line and, at grazing incidence, meet the light's own
-// surface early).
+// The light surfaces' sample: three draws, then the ray toward the point.
 fn light_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
     let u = next_2d(s);
     let u3 = next_1d(s);
@@ -424,17 +467,10 @@ fn light_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
     if (!(max3(coef) > 0.0)) {
         return no_request();
     }
-    let origin = offset_point(v.p, select(-v.n, v.n, dot(ls.point - v.p, v.n) >= 0.0));
-    let aimed = ls.point - origin;
-    let d = length(aimed);
-    if (!(d > 0.0)) {
-        return no_request();
-    }
     // The pattern (mkillum's distribution) along the shadow ray, as m_light's raytexture
     // evaluates it.
     let weight = ls.radiance * pattern_at(ls.material, l) * coef;
-    return ShadowRequest(origin, aimed / d, d * (1.0 - 1e-4) - 1e-6, select(AIM_SOURCE, AIM_ILLUM, ls.illum),
-                         weight, false, true, v.clip);
+    return request_to(v, ls.point, select(AIM_SOURCE, AIM_ILLUM, ls.illum), weight);
 }
 
 // The sun's image in mirror plane `k` for the disc sample `l` (virtual sources, RADIANCE's
@@ -455,26 +491,134 @@ fn image_request(v: Vertex, l: vec3<f32>, radiance: vec3<f32>, omega: f32, k: u3
     return via_mirror(v, lv, l, k, radiance * cv);
 }
 
+// Tracer::patch_possible: the sunlit patch can run at all (not in a direct-only pass, not at
+// -ab 0, not without portals, not with antimatter, where a landing's clip set would be unknown).
+fn patch_possible() -> bool {
+    return (params.flags & (FLAG_SUNLIT_PATCH | FLAG_DIRECT_ONLY)) == FLAG_SUNLIT_PATCH;
+}
+
+// Tracer::patch_active: it runs at a vertex reached after `diffuse` diffuse events, where sunlit
+// areas dominate the indirect light (the first bounces).
+fn patch_active(v: Vertex, diffuse: u32) -> bool {
+    return diffuse <= params.patch_depth && diffuse < params.max_diffuse && patch_possible() && has_diffuse(v.lobes);
+}
+
+// A sunlit-patch landing met by `landing_request`, and what its connection needs: the point, the
+// connection's weight before the sun's and the connection's transmittance (f × radiance × the
+// landing's coefficient), |cos| of the landing's normal with the sun and with the connection,
+// the squared distance, and the connection's direction.
+struct Landing {
+    p: vec3<f32>,
+    base: vec3<f32>,
+    cos_sun: f32,
+    cos_conn: f32,
+    dist2: f32,
+    d: vec3<f32>,
+}
+
+// Tracer::sunlit_patch's first half for sun `sun` at vertex `v` (Tracer::land, then
+// connect_landing's tests): a point on the portals (five draws: the direction within the disc,
+// the portal point), the sun's ray followed inward through glass to the first normal surface,
+// and that landing's ray back to the sun as the request (it must cross a portal); the landing
+// goes into `landing`.
+fn landing_request(v: Vertex, sun: u32, radiance: vec3<f32>, s: ptr<function, Sampler>,
+                   landing: ptr<function, Landing>) -> ShadowRequest {
+    let u12 = next_2d(s);
+    let u34 = next_2d(s);
+    let u5 = next_1d(s);
+    let dd = distant_dir(sun);
+    let l = uniform_cone(dd.xyz, distant_info(sun).x, u12);
+    let q = portal_sample_point(u34.x, u34.y, u5);
+    var origin = offset_point(q.p, select(q.n, -q.n, dot(q.n, l) > 0.0));
+    for (var k = 0u; k < 8u; k++) {
+        let hit = closest(origin, -l, INF);
+        if (hit.inst == 0xffffffffu) {
+            return no_request();
+        }
+        let p = origin - l * hit.t;
+        let ng = tri_normal(hit.inst, hit.tri);
+        let mesh = tri_mesh(hit.tri);
+        let m = mesh_material(mesh);
+        let kind = mat_kind(m);
+        if (kind == M_GLASS) {
+            origin = offset_point(p, select(ng, -ng, dot(ng, l) > 0.0));
+            continue;
+        }
+        // Only a normal material (plastic, metal, trans) is a landing.
+        if (kind > M_TRANS) {
+            return no_request();
+        }
+        let to = p - v.p;
+        let dist2 = dot(to, to);
+        if (dist2 <= 0.0) {
+            return no_request();
+        }
+        let d = to / sqrt(dist2);
+        let f = diffuse_cos(v, d);
+        if (!(max3(f) > 0.0)) {
+            return no_request();
+        }
+        let ny = select(-ng, ng, dot(ng, d) < 0.0);
+        let h = normal_at_hit(m, pattern_at(m, d), dot(ny, -d), mesh_flat(mesh));
+        let coef = direct_coef(h, ny, d, l, dd.w);
+        if (!(max3(coef) > 0.0)) {
+            return no_request();
+        }
+        *landing = Landing(p, f * radiance * coef, abs(dot(ny, l)), abs(dot(ny, d)), dist2, d);
+        // Tracer::landing_sun: no clip set (the strategy does not run with antimatter).
+        var rq = request_from(p, ng, l, AIM_SOURCE, vec3<f32>(1.0), no_clip());
+        rq.kind = REQ_LANDING_SUN;
+        return rq;
+    }
+    return no_request();
+}
+
+// connect_landing's second half: the landing's sun got through portals (`sun_tr`); the
+// connection from `v` to it stands in for the diffuse ray from `v` (an ambient ray, so an illum's
+// front blocks it), balanced against that ray.
+fn connection_request(v: Vertex, landing: Landing, sun_tr: Transmission) -> ShadowRequest {
+    let p_area = landing.cos_sun * sun_tr.portal_inv_cos / params.portal_area;
+    let p_omega = p_area * landing.dist2 / max(landing.cos_conn, 1e-6);
+    let p_b = diffuse_pdf(v, landing.d, portal_pdf(v.p, landing.d));
+    return request_to(v, landing.p, AIM_ILLUM, landing.base * sun_tr.t / (p_omega + p_b));
+}
+
+// The balance of a sun's disc sample toward `l` against the previous diffuse vertex's sunlit
+// patch, which could have found this vertex (`portal_inv_cos` from the sample's shadow ray).
+fn sun_patch_balance(v: Vertex, l: vec3<f32>, portal_inv_cos: f32) -> f32 {
+    if (!(v.prev_pdf > 0.0) || !portals_on() || !(portal_inv_cos > 0.0)) {
+        return 1.0;
+    }
+    let p_area = abs(dot(v.n, l)) * portal_inv_cos / params.portal_area;
+    let p_patch = p_area * v.prev_dist * v.prev_dist / max(abs(dot(v.n, v.d)), 1e-6);
+    return v.prev_pdf / (v.prev_pdf + p_patch);
+}
+
 // Where `direct` stands in its sequence of source samples.
 const DIRECT_SUNS: u32 = 0u;
 const DIRECT_LIGHTS: u32 = 1u;
 const DIRECT_SKY: u32 = 2u;
 const DIRECT_DONE: u32 = 3u;
 
-// Tracer::direct without the sunlit patch (the tally's scene has no distant or light sources:
-// its parameters carry none). The samples come in the CPU engine's order (each sun's disc sample
-// and then its images in the mirror planes, the light surfaces, the sky), each one a request
-// for one shadow ray, and the loop traces them all at one call site: Mesa's compiler inlines
-// every call, so each call site of the shadow query costs the traversal's compile time again.
-fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
+// Tracer::direct (the tally's scene has no distant or light sources: its parameters carry none).
+// The samples come in the CPU engine's order, with its draws: per sun its disc sample, its images
+// in the mirror planes and (`sunlit_patch`) the sunlit patch's two rays; then the light surfaces; then
+// the sky. Each is a request for one shadow ray, and the loop traces them all at one call site:
+// Mesa's compiler inlines every call, so each call site of the shadow query costs the
+// traversal's compile time again.
+fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, throughput: vec3<f32>,
+          s: ptr<function, Sampler>) -> vec3<f32> {
     var sum = vec3<f32>(0.0);
     var phase = DIRECT_SUNS;
     var sun = 0u;
-    // 0: the sun's disc sample; k + 1: its image in mirror plane k.
-    var image = 0u;
+    // Per sun: 0 its disc sample; k + 1 its image in mirror plane k; then the sunlit patch's
+    // landing-to-sun ray, then its connection (`pending`).
+    var step = 0u;
     var l = vec3<f32>(0.0);
     var radiance = vec3<f32>(0.0);
     var omega = 0.0;
+    var landing: Landing;
+    var pending = no_request();
     loop {
         var rq = no_request();
         if (phase == DIRECT_SUNS) {
@@ -482,7 +626,7 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
                 phase = DIRECT_LIGHTS;
                 continue;
             }
-            if (image == 0u) {
+            if (step == 0u) {
                 let info = distant_info(sun);
                 if (info.y == 0.0) {
                     sun += 1u;
@@ -495,13 +639,21 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
                 let coef = direct_coef(v.hit, v.n, v.d, l, omega);
                 if (max3(coef) > 0.0) {
                     rq = request_from(v.p, v.n, l, AIM_SOURCE, radiance * coef, v.clip);
+                    rq.kind = REQ_SUN;
+                }
+            } else if (step <= params.n_mirrors) {
+                rq = image_request(v, l, radiance, omega, step - 1u);
+            } else if (step == params.n_mirrors + 1u) {
+                if (sunlit_patch) {
+                    rq = landing_request(v, sun, radiance, s, &landing);
                 }
             } else {
-                rq = image_request(v, l, radiance, omega, image - 1u);
+                rq = pending;
+                pending = no_request();
             }
-            image += 1u;
-            if (image > params.n_mirrors) {
-                image = 0u;
+            step += 1u;
+            if (step > params.n_mirrors + 2u) {
+                step = 0u;
                 sun += 1u;
             }
         } else if (phase == DIRECT_LIGHTS) {
@@ -521,13 +673,22 @@ fn direct(v: Vertex, ambient: bool, at_sensor: bool, throughput: vec3<f32>, s: p
             continue;
         }
         let tr = shadow_query(rq.origin, rq.dir, rq.tmax, rq.aim, false, rq.clip);
-        if (tr.clear) {
-            let c = rq.weight * tr.t;
-            if (rq.sky) {
-                sky_record(rq.dir, throughput * c, at_sensor && tr.only_glass);
-            }
-            sum += c;
+        if (!tr.clear) {
+            continue;
         }
+        if (rq.kind == REQ_LANDING_SUN) {
+            if (tr.portal_inv_cos > 0.0) {
+                pending = connection_request(v, landing, tr);
+            }
+            continue;
+        }
+        var c = rq.weight * tr.t;
+        if (rq.kind == REQ_SUN) {
+            c *= sun_patch_balance(v, rq.dir, tr.portal_inv_cos);
+        } else if (rq.kind == REQ_SKY) {
+            sky_record(rq.dir, throughput * c, at_sensor && tr.only_glass);
+        }
+        sum += c;
     }
     return sum;
 }
@@ -642,6 +803,9 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         let cos_in = dot(ng, dir);
         let front = cos_in < 0.0;
         let n = select(-ng, ng, front);
+        if (mis.on) {
+            mis.travelled += hit.t;
+        }
         let mesh = tri_mesh(hit.tri);
         let hit_m = mesh_material(mesh);
         var m = hit_m;
@@ -755,7 +919,8 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             }
         } else {
             let h = normal_at_hit(m, pattern, dot(n, -dir), mesh_flat(mesh));
-            *out = Vertex(p, n, dir, h, lobes_of(h, params.specular_threshold), clip);
+            let prev_pdf = select(0.0, mis.bsdf_pdf, mis.on && mis.sunlit_patch);
+            *out = Vertex(p, n, dir, h, lobes_of(h, params.specular_threshold), clip, prev_pdf, mis.travelled);
             return true;
         }
         (*path).depth += 1u;
@@ -782,7 +947,8 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
     let w0 = max(bright(path.throughput), 1e-30);
     loop {
         let ambient = diffuse < params.max_diffuse;
-        path.l += path.throughput * direct(v, ambient || direct_only, at_sensor, path.throughput, s);
+        let sunlit_patch = patch_active(v, diffuse);
+        path.l += path.throughput * direct(v, ambient || direct_only, sunlit_patch, at_sensor, path.throughput, s);
         let amb_events = ambient && !direct_only;
         let total = event_total(v.lobes, amb_events);
         if (total <= 0.0) {
@@ -796,7 +962,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
         }
         let p_event = event_weight(v.lobes, amb_events, event) / total;
         var u = next_2d(s);
-        var mis = Mis(false, 0.0, 0.0);
+        var mis = no_mis();
         var dir: vec3<f32>;
         if (event <= 1u) {
             let side = select(-v.n, v.n, event == 0u);
@@ -815,7 +981,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
             let pdf = p_event * diffuse_direction_pdf(cos, ppdf);
             let coef = select(v.lobes.diffuse_transmit, v.lobes.diffuse_reflect, event == 0u);
             path.throughput *= coef * (cos / PI / pdf);
-            mis = Mis(true, pdf, ppdf);
+            mis = Mis(true, pdf, ppdf, 0.0, patch_active(v, diffuse));
             diffuse += 1u;
             indirect = true;
         } else if (event == 2u) {
@@ -876,7 +1042,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
 // Tracer::irradiance_sample: rtrace -I's virtual Lambertian surface (colour π) at `p` facing `n`.
 fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
     let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
-    let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold), no_clip());
+    let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold), no_clip(), 0.0, 0.0);
     return from_vertex(v, vec3<f32>(1.0), 0u, true, true, s);
 }
 
@@ -885,7 +1051,7 @@ fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> v
 fn radiance_sample(origin: vec3<f32>, dir: vec3<f32>, visible_suns: bool, s: ptr<function, Sampler>) -> vec3<f32> {
     var path = Path(vec3<f32>(1.0), vec3<f32>(0.0), 0u);
     var v: Vertex;
-    if (!follow(origin, dir, &path, Mis(false, 0.0, 0.0), false, !visible_suns, false, no_clip(), s, &v)) {
+    if (!follow(origin, dir, &path, no_mis(), false, !visible_suns, false, no_clip(), s, &v)) {
         return path.l;
     }
     return path.l + from_vertex(v, path.throughput, path.depth, false, false, s);

@@ -152,17 +152,18 @@ fn office_overcast_matches_cpu() {
     assert!(bias.abs() <= 0.005, "mean bias {:+.3} %", bias * 100.0);
 }
 
-/// Clear sky: the CPU engine's sunlit-patch strategy is not on the GPU yet, so the estimators
-/// differ (both unbiased) and agree only statistically: per sensor as above, and the mean bias
-/// within 0.5 % plus 3 of its standard errors (at CI's sample counts that standard error is
-/// larger than 0.5 %; bench/gpu.sh runs it with enough samples on a real GPU).
+/// Clear sky: sun, sky and the sunlit-patch strategy (the pane is a portal), which the GPU
+/// engine runs as the CPU engine's sensors do (a landing traced per vertex, the same draws), so
+/// the engines trace the same paths and the mean bias must be within 0.5 % outright. Before the
+/// strategy was on the GPU the estimators differed and agreed only statistically.
 #[test]
 fn office_clear_matches_cpu() {
     if gpu_or_skip("gpu office clear").is_none() {
         return;
     }
-    let (_, _, bias, bias_se) = parity("clear", parity_samples(64));
-    assert!(bias.abs() <= 0.005 + 3.0 * bias_se, "mean bias {:+.3} % (SE {:.3} %)", bias * 100.0, bias_se * 100.0);
+    let (_, worst, bias, _) = parity("clear", parity_samples(64));
+    assert!(bias.abs() <= 0.005, "mean bias {:+.3} %", bias * 100.0);
+    assert!(worst <= 1.0, "a sensor {worst:.2} combined SE from the CPU engine");
 }
 
 /// A ground plane of dark grey plastic and a 4 × 2 m wall mirror at y = 3 facing −y, under a
@@ -252,9 +253,8 @@ fn peak_luminance(a: &Accumulation) -> f64 {
 
 /// The sun-image view's light shelf (tests/mirror_shelf.rs: a side-lit room, an exterior light
 /// shelf whose mirror top throws the sun through the upper pane onto the ceiling) on the GPU
-/// engine against the CPU engine. The pane is a portal, so the CPU engine adds its sunlit-patch
-/// strategy and the engines agree statistically: every sensor within 3 combined SE, the mean
-/// bias within 0.5 % plus 3 of its SE. Ceiling sensors 0 and 1 are lit by the reflected sun,
+/// engine against the CPU engine. The pane is a portal, so both engines add the sunlit-patch
+/// strategy and trace the same paths (`assert_parity`). Ceiling sensors 0 and 1 are lit by the reflected sun,
 /// which rtrace -dr 0 (no virtual sources) puts at a fifteenth: checked on the GPU too.
 #[test]
 fn mirror_light_shelf_matches_cpu() {
@@ -275,20 +275,21 @@ fn mirror_light_shelf_matches_cpu() {
     for i in [0, 1] {
         assert!(p.gpu[i].lux > 10.0 * without[i].0, "sensor {i}: the GPU misses the mirror's sun");
     }
-    assert_statistical_parity("gpu mirror shelf", &p);
+    assert_parity("gpu mirror shelf", &p);
 }
 
-/// Parity where the engines' estimators differ (a scene with glass: portals, and the CPU engine's
-/// sunlit-patch strategy, which the GPU engine lacks): no sensor beyond 3 combined SE, and the
-/// mean bias within 0.5 % + 3 SE.
-pub(crate) fn assert_statistical_parity(test: &str, p: &Parity) {
+/// Sensor parity where both engines run the same strategies on the same sample sequences (every
+/// sensor scene since the sunlit patch is on the GPU): they differ by rounding only, so no sensor
+/// beyond 3 combined SE and the mean bias within 0.5 % outright.
+pub(crate) fn assert_parity(test: &str, p: &Parity) {
+    for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
+        println!(
+            "{test}: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2})",
+            c.lux, c.std_error_lux, g.lux, g.std_error_lux
+        );
+    }
     assert_eq!(p.beyond3, 0, "{test}: sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
-    assert!(
-        p.bias.abs() <= 0.005 + 3.0 * p.bias_se,
-        "{test}: mean bias {:+.3} % (SE {:.3} %)",
-        p.bias * 100.0,
-        p.bias_se * 100.0
-    );
+    assert!(p.bias.abs() <= 0.005, "{test}: mean bias {:+.3} %", p.bias * 100.0);
 }
 
 /// Uniform sky of radiance L over an open plane: E = π·L exactly, as tight as the CPU test
@@ -442,8 +443,9 @@ pub(crate) fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
 /// A 256² render of the office's sunlit view (angular fisheye, clear sky: sun, sky, the sunlit
 /// patch on the floor) on both engines: Ev, DGP and each quadrant's mean luminance within 3
 /// combined standard errors (the session's glare estimate on both images, its standard errors
-/// from the per-pixel variance of 4 passes). The engines' estimators differ (the CPU engine's
-/// sunlit-patch strategy is not on the GPU), so they agree only statistically.
+/// from the per-pixel variance of 4 passes). The engines' estimators differ (the CPU renderer
+/// draws its sunlit-patch landings from a set traced per pass, the GPU traces one per vertex as
+/// sensors do), so they agree only statistically.
 #[test]
 fn render_matches_cpu() {
     if gpu_or_skip("gpu render").is_none() {
@@ -696,9 +698,9 @@ pub(crate) fn pixels_agree(a: &Session, b: &Session) -> (usize, usize, f64, f64)
 /// 128² sessions of the office on the GPU engine against the same sessions on the CPU engine
 /// (seed 29), clear sky. The fisheye sees the sun through the window: frame 0 exists on the GPU
 /// and is the CPU's direct-only 2×2-block preview, whose Ev the sun pixels' exact term dominates
-/// (the same to rounding on both). The sunlit view (the sun patch on the floor, which only the
-/// CPU engine samples with its sunlit-patch strategy): after three path-traced frames Ev and DGP
-/// are within 3 combined standard errors.
+/// (the same to rounding on both). The sunlit view (the sun patch on the floor, which the CPU
+/// renderer's per-pass landings and the GPU's per-vertex ones sample differently): after three
+/// path-traced frames Ev and DGP are within 3 combined standard errors.
 #[test]
 fn session_on_gpu_matches_cpu() {
     if gpu_or_skip("gpu session").is_none() {

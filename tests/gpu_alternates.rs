@@ -1,12 +1,12 @@
 //! The GPU engine on the materials that hand rays on to another material (issue 17): mirrors with
 //! an alternate material and illum (mkillum's secondary sources), against the CPU engine with the
-//! same seeds (tests/gpu.rs' parity criterion), on the CPU engine's own test scenes (tests/data/
+//! same seeds (tests/gpu.rs' `assert_parity`), on the CPU engine's own test scenes (tests/data/
 //! illum, whose rtrace references tests/illum.rs holds). Before, the GPU engine refused both.
 
 use crate::common::*;
 use crate::gpu::{
-    MIRROR_WALL_SUN, Parity, assert_statistical_parity, glare_of, gpu_or_skip, mirror_wall_sensors,
-    mirror_wall_session, mirror_wall_text, one_frame, parity_of, parity_samples, pixels_agree, render_with, z,
+    MIRROR_WALL_SUN, assert_parity, glare_of, gpu_or_skip, mirror_wall_sensors, mirror_wall_session, mirror_wall_text,
+    one_frame, parity_of, parity_samples, pixels_agree, render_with, z,
 };
 
 use solstice::gpu::Engine;
@@ -28,17 +28,6 @@ fn load(folder: &str, files: &[&str]) -> PreparedScene {
     PreparedScene::new(&scene)
 }
 
-/// Each sensor on both engines, then tests/gpu.rs' statistical parity criterion.
-fn assert_statistical(test: &str, p: &Parity) {
-    for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
-        println!(
-            "{test}: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2})",
-            c.lux, c.std_error_lux, g.lux, g.std_error_lux
-        );
-    }
-    assert_statistical_parity(test, p);
-}
-
 /// The illum window (tests/illum.rs: mkillum's uniform illum on the pane, glass alternate) under
 /// the sun and under an overcast sky. The room's light comes in through the illum's source
 /// sampling only (indirect rays see its front black), the sun through its alternate glass; the
@@ -55,7 +44,7 @@ fn illum_window_matches_cpu() {
         assert!(prep.lights.is_some(), "the illum is a sampled source");
         let sensors = sensor_points(&data("illum").join("sensors.pts"));
         let p = parity_of(&test, &prep, &sensors, 13, parity_samples(2048));
-        assert_statistical(&test, &p);
+        assert_parity(&test, &p);
         assert!(p.gpu.iter().all(|r| r.lux > 10.0), "{test}: the illum lights every sensor");
     }
 }
@@ -117,8 +106,7 @@ fn mirror_alternates_match_cpu() {
         let (_, prep) = prepare(&mirror_wall_text(mirror));
         assert_eq!(prep.mirrors.len(), 1, "the mirror is still a virtual source");
         let p = parity_of(&test, &prep, &mirror_wall_sensors(), 31, parity_samples(1024));
-        assert_eq!(p.beyond3, 0, "{test}: sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
-        assert!(p.bias.abs() <= 0.005, "{test}: mean bias {:+.3} %", p.bias * 100.0);
+        assert_parity(&test, &p);
         // The facing sensors still receive the sun's image (0.9 × the sun's irradiance there).
         let l = glam::DVec3::from(MIRROR_WALL_SUN).normalize();
         let image = 179.0 * 0.9 * 6e6 * disc_solid_angle(0.533) * l.y.abs();

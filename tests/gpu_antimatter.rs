@@ -3,12 +3,12 @@
 //! opening, its cut faces shaded with the wall's material), whose rtrace references
 //! tests/antimatter.rs holds for the CPU engine. Before, the GPU engine refused antimatter.
 //!
-//! With antimatter neither engine uses the sunlit-patch strategy (a landing's clip set would be
-//! unknown), so both trace the same paths on the same sample sequences and agree to rounding:
-//! no sensor beyond 3 combined SE and the mean bias within 0.5 % outright.
+//! Both engines trace the same paths on the same sample sequences (with antimatter neither runs
+//! the sunlit-patch strategy: a landing's clip set would be unknown), so sensors agree to
+//! rounding (tests/gpu.rs' `assert_parity`).
 
 use crate::common::*;
-use crate::gpu::{Parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with, z};
+use crate::gpu::{assert_parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with, z};
 
 use solstice::gpu::Engine;
 use solstice::image::View;
@@ -35,17 +35,6 @@ fn window(void_cut: bool) -> PreparedScene {
     prep
 }
 
-fn assert_rounding_parity(test: &str, p: &Parity) {
-    for (i, ((c, g), z)) in p.cpu.iter().zip(&p.gpu).zip(&p.z).enumerate() {
-        println!(
-            "{test}: sensor {i}: CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z:+.2})",
-            c.lux, c.std_error_lux, g.lux, g.std_error_lux
-        );
-    }
-    assert_eq!(p.beyond3, 0, "{test}: sensors beyond 3 combined SE (worst |z| {:.2})", p.worst);
-    assert!(p.bias.abs() <= 0.005, "{test}: mean bias {:+.3} %", p.bias * 100.0);
-}
-
 /// The window's 11 sensors on both engines, with cut faces and without.
 #[test]
 fn antimatter_window_matches_cpu() {
@@ -57,7 +46,7 @@ fn antimatter_window_matches_cpu() {
     for void_cut in [false, true] {
         let test = format!("gpu antimatter (first modifier {})", if void_cut { "void" } else { "wall_mat" });
         let p = parity_of(&test, &window(void_cut), &sensors, 7, parity_samples(1024));
-        assert_rounding_parity(&test, &p);
+        assert_parity(&test, &p);
         gpu.push(p.gpu);
     }
     // The cut faces show: without them the reveals are gone and the room is darker (the

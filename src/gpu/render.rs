@@ -19,8 +19,9 @@
 //! - [`RenderKernel`]: one camera of a scene: camera, sun pixels, pass image, sums, bind groups.
 //!
 //! What the CPU renderer does that this kernel does not (yet):
-//! - the sunlit-patch strategy and its per-pass sun landings (as in the sensor kernel: its MIS
-//!   partner weight is 1, which keeps the estimate unbiased; sunlit floors are noisier per pass);
+//! - the per-pass set of pre-traced sun landings: the kernel runs the sunlit-patch strategy as
+//!   the sensors do, tracing a landing at each vertex (unbiased both ways, but not the CPU
+//!   renderer's sample sequence, so renders agree statistically);
 //! - scenes the GPU engine refuses as a whole (patterns it lacks: see
 //!   src/gpu/scene.rs): [`RenderKernel::new`] fails
 //!   with a GPU or unsupported error, on which `--engine auto` renders on the CPU engine instead.

@@ -43,8 +43,10 @@ pub struct Params {
     /// the source tables.
     pub n_mirrors: u32,
     pub mirror_off: u32,
+    /// Last diffuse depth at which the sunlit-patch strategy runs (`TraceSettings::sunlit_patch_depth`).
+    pub patch_depth: u32,
     /// Padding to a multiple of 16 bytes.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 
 pub const FLAG_PORTALS: u32 = 1;
@@ -54,6 +56,8 @@ pub const FLAG_SKY_MIXTURE: u32 = 4;
 pub const FLAG_SKY_TALLY: u32 = 8;
 /// The scene has antimatter: rays carry clip sets, shadow rays meet surfaces in order.
 pub const FLAG_CLIP: u32 = 16;
+/// The sunlit-patch strategy may run (`Tracer::patch_possible`; a direct-only pass turns it off).
+pub const FLAG_SUNLIT_PATCH: u32 = 32;
 
 /// `Instance` in common.wgsl.
 #[repr(C)]
@@ -369,6 +373,14 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
     if scene.clip.is_some() {
         p.flags |= FLAG_CLIP;
     }
+    // Tracer::patch_possible. It samples the portals' table, which is uploaded only when the
+    // settings use portals; the CPU engine also runs the strategy on portals it does not sample
+    // the sky through (`use_portals` off), which the GPU engine then leaves out (its MIS partner
+    // weight is then 1, so both stay unbiased).
+    if portals.is_some() && scene.clip.is_none() && !settings.direct_only && settings.max_diffuse_bounces > 0 {
+        p.flags |= FLAG_SUNLIT_PATCH;
+    }
+    p.patch_depth = settings.sunlit_patch_depth;
     // Settings.
     p.max_depth = settings.max_depth;
     p.max_diffuse = settings.max_diffuse_bounces;
@@ -410,6 +422,16 @@ mod tests {
         assert!((rec.params.portal_area - 4.0).abs() < 1e-5);
         // Every triangle's mesh id is a real mesh.
         assert!(rec.tris.chunks(3).all(|t| (t[0][3] as usize) < rec.meshes.len()));
+        // The sunlit patch may run (portals), to the settings' depth; not where the CPU's would not.
+        assert_eq!(rec.params.flags & FLAG_SUNLIT_PATCH, FLAG_SUNLIT_PATCH);
+        assert_eq!(rec.params.patch_depth, TraceSettings::default().sunlit_patch_depth);
+        for settings in [
+            TraceSettings { direct_only: true, ..TraceSettings::default() },
+            TraceSettings { max_diffuse_bounces: 0, ..TraceSettings::default() },
+            TraceSettings { use_portals: false, ..TraceSettings::default() },
+        ] {
+            assert_eq!(build(&prepared, &settings, 7).unwrap().params.flags & FLAG_SUNLIT_PATCH, 0, "{settings:?}");
+        }
     }
 
     #[test]
