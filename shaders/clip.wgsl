@@ -84,3 +84,23 @@ fn clip_meet(c: ptr<function, ClipState>, m: u32, front: bool) -> ClipMeet {
     *c = next;
     return ClipMeet(CLIP_PASS, 0u, next);
 }
+
+// Returned by `clip_surface` for a surface the ray passes invisibly.
+const CLIP_PASSES: u32 = 0xffffffffu;
+
+// A walk along a ray (state `c`) meets a surface of material `m`: the material to treat it as
+// (`m`, or a cut face's shading material), or CLIP_PASSES to go straight on; `straight_on` gets
+// the state a ray that goes on through the surface continues with.
+fn clip_surface(c: ptr<function, ClipState>, m: u32, front: bool, straight_on: ptr<function, ClipState>) -> u32 {
+    *straight_on = *c;
+    let meet = clip_meet(c, m, front);
+    if (meet.kind == CLIP_PASS) {
+        return CLIP_PASSES;
+    }
+    if (meet.kind == CLIP_CUT) {
+        *straight_on = meet.next;
+        return meet.shade;
+    }
+    clip_crossed(straight_on, m, front);
+    return m;
+}

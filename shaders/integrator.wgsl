@@ -238,16 +238,9 @@ fn transmit_clipped(origin0: vec3<f32>, dir: vec3<f32>, tmax: f32, clip0: ClipSt
         let ng = tri_normal(hit.inst, hit.tri);
         let front = dot(ng, dir) < 0.0;
         let mesh = tri_mesh(hit.tri);
-        var m = mesh_material(mesh);
         var straight_on = clip;
-        let meet = clip_meet(&clip, m, front);
-        if (meet.kind != CLIP_PASS) {
-            if (meet.kind == CLIP_CUT) {
-                m = meet.shade;
-                straight_on = meet.next;
-            } else {
-                clip_crossed(&straight_on, m, front);
-            }
+        let m = clip_surface(&clip, mesh_material(mesh), front, &straight_on);
+        if (m != CLIP_PASSES) {
             if (shadow_material_blocks(m, ng, dir, mesh_flat(mesh), mesh_portal(mesh), st)) {
                 return false;
             }
@@ -720,16 +713,10 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>)
         var m = hit_m;
         var straight_on = clip;
         if (clip_on()) {
-            let meet = clip_meet(&clip, hit_m, front);
-            if (meet.kind == CLIP_PASS) {
+            m = clip_surface(&clip, hit_m, front, &straight_on);
+            if (m == CLIP_PASSES) {
                 origin = offset_point(p, -n);
                 continue;
-            }
-            if (meet.kind == CLIP_CUT) {
-                m = meet.shade;
-                straight_on = meet.next;
-            } else {
-                clip_crossed(&straight_on, m, front);
             }
         }
         let kind = mat_kind(m);
@@ -812,20 +799,14 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
         // The state a ray going straight on through this surface continues with.
         var straight_on = clip;
         if (clip_on()) {
-            let meet = clip_meet(&clip, hit_m, front);
-            if (meet.kind == CLIP_PASS) {
+            m = clip_surface(&clip, hit_m, front, &straight_on);
+            if (m == CLIP_PASSES) {
                 passes += 1u;
                 if (passes > MAX_PASSES) {
                     return false;
                 }
                 origin = offset_point(p, -n);
                 continue;
-            }
-            if (meet.kind == CLIP_CUT) {
-                m = meet.shade;
-                straight_on = meet.next;
-            } else {
-                clip_crossed(&straight_on, m, front);
             }
         }
         // An illum (m_light.c): its light is counted by source sampling, so an indirect ray that

@@ -440,6 +440,22 @@ pub(crate) fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
     (a - b) / (sa * sa + sb * sb).sqrt().max(1e-12)
 }
 
+/// One view's glare estimates on the CPU (`c`) and GPU (`g`) engine: Ev and each quadrant's
+/// mean luminance within 3 combined standard errors.
+pub(crate) fn assert_view_parity(test: &str, c: &GlareEstimate, g: &GlareEstimate) {
+    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
+    println!("{test}: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z_ev:+.2})", c.ev, c.ev_se, g.ev, g.ev_se);
+    assert!(z_ev.abs() <= 3.0, "{test}: Ev {z_ev:+.2} combined SE apart");
+    for (rc, rg) in c.regions.iter().zip(&g.regions) {
+        let zr = z(rg.tal, rg.tal_se, rc.tal, rc.tal_se);
+        println!(
+            "{test} {}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} cd/m² (z {zr:+.2})",
+            rc.name, rc.tal, rc.tal_se, rg.tal, rg.tal_se
+        );
+        assert!(zr.abs() <= 3.0, "{test}: {}: {zr:+.2} combined SE apart", rc.name);
+    }
+}
+
 /// A 256² render of the office's sunlit view (angular fisheye, clear sky: sun, sky, the sunlit
 /// patch on the floor) on both engines: Ev, DGP and each quadrant's mean luminance within 3
 /// combined standard errors (the session's glare estimate on both images, its standard errors
@@ -463,18 +479,11 @@ fn render_matches_cpu() {
         camera.width, camera.height, c.ev, c.ev_se, g.ev, g.ev_se, c.dgp, c.dgp_se, g.dgp, g.dgp_se
     );
     assert!(c.ev > 100.0 && c.dgp > 0.1, "a view with light in it (Ev {}, DGP {})", c.ev, c.dgp);
-    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
     let z_dgp = z(g.dgp, g.dgp_se, c.dgp, c.dgp_se);
-    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
     assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
-    for (rc, rg) in c.regions.iter().zip(&g.regions) {
-        let zr = z(rg.tal, rg.tal_se, rc.tal, rc.tal_se);
-        println!(
-            "gpu render {}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} cd/m² (z {zr:+.2})",
-            rc.name, rc.tal, rc.tal_se, rg.tal, rg.tal_se
-        );
+    assert_view_parity("gpu render", &c, &g);
+    for rc in &c.regions {
         assert!(rc.tal > 0.0 && rc.tal_se > 0.0, "{}: no light or no spread", rc.name);
-        assert!(zr.abs() <= 3.0, "{}: {zr:+.2} combined SE apart", rc.name);
     }
 }
 

@@ -5,8 +5,8 @@
 
 use crate::common::*;
 use crate::gpu::{
-    MIRROR_WALL_SUN, assert_parity, glare_of, gpu_or_skip, mirror_wall_sensors, mirror_wall_session, mirror_wall_text,
-    one_frame, parity_of, parity_samples, pixels_agree, render_with, z,
+    MIRROR_WALL_SUN, assert_parity, assert_view_parity, glare_of, gpu_or_skip, mirror_wall_sensors,
+    mirror_wall_session, mirror_wall_text, one_frame, parity_of, parity_samples, pixels_agree, render_with,
 };
 
 use solstice::gpu::Engine;
@@ -66,20 +66,7 @@ fn view_through_an_illum_matches_cpu() {
     let (cpu, _) = render_with(Engine::Cpu, &prep, &camera, 8);
     let (gpu, _) = render_with(Engine::Gpu, &prep, &camera, 8);
     let (c, g) = (glare_of(&cpu, &camera), glare_of(&gpu, &camera));
-    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
-    println!(
-        "gpu illum view: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z_ev:+.2})",
-        c.ev, c.ev_se, g.ev, g.ev_se
-    );
-    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
-    for (rc, rg) in c.regions.iter().zip(&g.regions) {
-        let zr = z(rg.tal, rg.tal_se, rc.tal, rc.tal_se);
-        println!(
-            "gpu illum view {}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} cd/m² (z {zr:+.2})",
-            rc.name, rc.tal, rc.tal_se, rg.tal, rg.tal_se
-        );
-        assert!(zr.abs() <= 3.0, "{}: {zr:+.2} combined SE apart", rc.name);
-    }
+    assert_view_parity("gpu illum view", &c, &g);
     // A pixel just above the window's centre sees the sky through the glass (RADIANCE's sky, far from the
     // illum's 179 × 20.1 = 3,600 cd/m²).
     let (centre, centre_cpu) = (gpu.mean_luminance(26 * 64 + 32), cpu.mean_luminance(26 * 64 + 32));

@@ -8,7 +8,7 @@
 //! rounding (tests/gpu.rs' `assert_parity`).
 
 use crate::common::*;
-use crate::gpu::{assert_parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with, z};
+use crate::gpu::{assert_parity, assert_view_parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with, z};
 
 use solstice::gpu::Engine;
 use solstice::image::View;
@@ -78,20 +78,7 @@ fn view_of_the_cut_opening_matches_cpu() {
     let (cpu, _) = render_with(Engine::Cpu, &prep, &camera, 8);
     let (gpu, _) = render_with(Engine::Gpu, &prep, &camera, 8);
     let (c, g) = (glare_of(&cpu, &camera), glare_of(&gpu, &camera));
-    let z_ev = z(g.ev, g.ev_se, c.ev, c.ev_se);
-    println!(
-        "gpu antimatter view: Ev CPU {:.1} ± {:.1}, GPU {:.1} ± {:.1} lux (z {z_ev:+.2})",
-        c.ev, c.ev_se, g.ev, g.ev_se
-    );
-    assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
-    for (rc, rg) in c.regions.iter().zip(&g.regions) {
-        let zr = z(rg.tal, rg.tal_se, rc.tal, rc.tal_se);
-        println!(
-            "gpu antimatter view {}: CPU {:.2} ± {:.2}, GPU {:.2} ± {:.2} cd/m² (z {zr:+.2})",
-            rc.name, rc.tal, rc.tal_se, rg.tal, rg.tal_se
-        );
-        assert!(zr.abs() <= 3.0, "{}: {zr:+.2} combined SE apart", rc.name);
-    }
+    assert_view_parity("gpu antimatter view", &c, &g);
     // Without cut faces the view differs (the reveals vanish).
     let (void_gpu, _) = render_with(Engine::Gpu, &window(true), &camera, 8);
     let v = glare_of(&void_gpu, &camera);
