@@ -111,3 +111,12 @@ fn daylight_coefficients(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_in
         atomicOr(&acc[0], 1u);
     }
 }
+
+// No per-pass set of sun landings here: the sunlit patch traces a landing per vertex.
+fn pass_landings_on() -> bool {
+    return false;
+}
+
+fn landing_record(i: u32) -> vec4<f32> {
+    return vec4<f32>(0.0);
+}

@@ -6,8 +6,8 @@
 // -lw roulette and -lr depth cap, the suns' virtual images in planar mirrors (rtrace -dr 1),
 // mirrors' and illums' alternate materials, and antimatter (clip.wgsl: rays carry clip sets and,
 // in a scene with antimatter, shadow rays meet surfaces in order).
-// The sunlit-patch strategy runs as in the CPU engine's sensors (a landing traced per vertex); a
-// CPU renderer's pre-traced per-pass landings are not carried over.
+// The sunlit-patch strategy runs as in the CPU engine: a landing traced per vertex (sensors), or
+// drawn from a pass's set traced on the host (renders: the stage's `landing_record`).
 //
 // Entry points for the stages: `irradiance_sample` (sensors, daylight coefficients),
 // `radiance_sample` (a primary ray: renders), `glass_transmittance` and `mirror_sun_leg` (a
@@ -509,6 +509,31 @@ struct Landing {
     d: vec3<f32>,
 }
 
+// connect_landing's tests for a landing at `p` (geometric normal `ng`, material `m`) of a sun
+// sample toward `l` (radiance `radiance`, solid angle `omega`), seen from vertex `v`: false when
+// it sends nothing to `v`; else `landing` holds what its connection needs.
+fn landing_reaches(v: Vertex, p: vec3<f32>, ng: vec3<f32>, m: u32, flat: bool, l: vec3<f32>, radiance: vec3<f32>,
+                   omega: f32, landing: ptr<function, Landing>) -> bool {
+    let to = p - v.p;
+    let dist2 = dot(to, to);
+    if (dist2 <= 0.0) {
+        return false;
+    }
+    let d = to / sqrt(dist2);
+    let f = diffuse_cos(v, d);
+    if (!(max3(f) > 0.0)) {
+        return false;
+    }
+    let ny = select(-ng, ng, dot(ng, d) < 0.0);
+    let h = normal_at_hit(m, pattern_at(m, d), dot(ny, -d), flat);
+    let coef = direct_coef(h, ny, d, l, omega);
+    if (!(max3(coef) > 0.0)) {
+        return false;
+    }
+    *landing = Landing(p, f * radiance * coef, abs(dot(ny, l)), abs(dot(ny, d)), dist2, d);
+    return true;
+}
+
 // Tracer::sunlit_patch's first half for sun `sun` at vertex `v` (Tracer::land, then
 // connect_landing's tests): a point on the portals (five draws: the direction within the disc,
 // the portal point), the sun's ray followed inward through glass to the first normal surface,
@@ -538,26 +563,9 @@ fn landing_request(v: Vertex, sun: u32, radiance: vec3<f32>, s: ptr<function, Sa
             continue;
         }
         // Only a normal material (plastic, metal, trans) is a landing.
-        if (kind > M_TRANS) {
+        if (kind > M_TRANS || !landing_reaches(v, p, ng, m, mesh_flat(mesh), l, radiance, dd.w, landing)) {
             return no_request();
         }
-        let to = p - v.p;
-        let dist2 = dot(to, to);
-        if (dist2 <= 0.0) {
-            return no_request();
-        }
-        let d = to / sqrt(dist2);
-        let f = diffuse_cos(v, d);
-        if (!(max3(f) > 0.0)) {
-            return no_request();
-        }
-        let ny = select(-ng, ng, dot(ng, d) < 0.0);
-        let h = normal_at_hit(m, pattern_at(m, d), dot(ny, -d), mesh_flat(mesh));
-        let coef = direct_coef(h, ny, d, l, dd.w);
-        if (!(max3(coef) > 0.0)) {
-            return no_request();
-        }
-        *landing = Landing(p, f * radiance * coef, abs(dot(ny, l)), abs(dot(ny, d)), dist2, d);
         // Tracer::landing_sun: no clip set (the strategy does not run with antimatter).
         var rq = request_from(p, ng, l, AIM_SOURCE, vec3<f32>(1.0), no_clip());
         rq.kind = REQ_LANDING_SUN;
@@ -566,14 +574,43 @@ fn landing_request(v: Vertex, sun: u32, radiance: vec3<f32>, s: ptr<function, Sa
     return no_request();
 }
 
-// connect_landing's second half: the landing's sun got through portals (`sun_tr`); the
-// connection from `v` to it stands in for the diffuse ray from `v` (an ambient ray, so an illum's
-// front blocks it), balanced against that ray.
-fn connection_request(v: Vertex, landing: Landing, sun_tr: Transmission) -> ShadowRequest {
-    let p_area = landing.cos_sun * sun_tr.portal_inv_cos / params.portal_area;
+// The landing a pass's set gives sun `ordinal` (in the suns' order) for the draw `u`
+// (SunLandings::index and get): its index among the set's landings, or NO_LANDING for a portal
+// point that found no sunlit surface.
+const NO_LANDING: u32 = 0xffffffffu;
+
+fn pass_landing_index(ordinal: u32, u: f32) -> u32 {
+    let head = landing_record(ordinal);
+    let k = min(u32(u * head.z), u32(head.z) - 1u);
+    if (k >= u32(head.y)) {
+        return NO_LANDING;
+    }
+    return u32(head.x) + k;
+}
+
+// The sunlit patch from a pass's set: landing `k` (its sun's transmittance traced with the set)
+// connected to vertex `v`, for a sun of radiance `radiance` and solid angle `omega`.
+fn set_landing_request(v: Vertex, k: u32, radiance: vec3<f32>, omega: f32) -> ShadowRequest {
+    let base = u32(landing_record(0u).w) + 4u * k;
+    let pm = landing_record(base);
+    let ngf = landing_record(base + 1u);
+    let lp = landing_record(base + 2u);
+    let sun_t = landing_record(base + 3u).xyz;
+    var landing: Landing;
+    if (!landing_reaches(v, pm.xyz, ngf.xyz, u32(pm.w), ngf.w != 0.0, lp.xyz, radiance, omega, &landing)) {
+        return no_request();
+    }
+    return connection_request(v, landing, sun_t, lp.w);
+}
+
+// connect_landing's second half: the landing's sun got through portals (transmittance `sun_t`,
+// Σ 1/|cos| over the portals `portal_inv_cos`); the connection from `v` to it stands in for the
+// diffuse ray from `v` (an ambient ray, so an illum's front blocks it), balanced against that ray.
+fn connection_request(v: Vertex, landing: Landing, sun_t: vec3<f32>, portal_inv_cos: f32) -> ShadowRequest {
+    let p_area = landing.cos_sun * portal_inv_cos / params.portal_area;
     let p_omega = p_area * landing.dist2 / max(landing.cos_conn, 1e-6);
     let p_b = diffuse_pdf(v, landing.d, portal_pdf(v.p, landing.d));
-    return request_to(v, landing.p, AIM_ILLUM, landing.base * sun_tr.t / (p_omega + p_b));
+    return request_to(v, landing.p, AIM_ILLUM, landing.base * sun_t / (p_omega + p_b));
 }
 
 // The balance of a sun's disc sample toward `l` against the previous diffuse vertex's sunlit
@@ -612,6 +649,10 @@ fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, through
     var omega = 0.0;
     var landing: Landing;
     var pending = no_request();
+    // The sun's place among the suns (a pass's landing set is in that order), and the landing
+    // its set gives this vertex.
+    var ordinal = 0u;
+    var set_landing = NO_LANDING;
     loop {
         var rq = no_request();
         if (phase == DIRECT_SUNS) {
@@ -629,6 +670,11 @@ fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, through
                 l = uniform_cone(dd.xyz, info.x, next_2d(s));
                 radiance = tables[params.distant_off + 3u * sun + 2u].xyz;
                 omega = dd.w;
+                // With a pass's landing set the sunlit patch draws its landing now (the CPU's
+                // order).
+                if (sunlit_patch && pass_landings_on()) {
+                    set_landing = pass_landing_index(ordinal, next_1d(s));
+                }
                 let coef = direct_coef(v.hit, v.n, v.d, l, omega);
                 if (max3(coef) > 0.0) {
                     rq = request_from(v.p, v.n, l, AIM_SOURCE, radiance * coef, v.clip);
@@ -637,7 +683,11 @@ fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, through
             } else if (step <= params.n_mirrors) {
                 rq = image_request(v, l, radiance, omega, step - 1u);
             } else if (step == params.n_mirrors + 1u) {
-                if (sunlit_patch) {
+                if (sunlit_patch && pass_landings_on()) {
+                    if (set_landing != NO_LANDING) {
+                        rq = set_landing_request(v, set_landing, radiance, omega);
+                    }
+                } else if (sunlit_patch) {
                     rq = landing_request(v, sun, radiance, s, &landing);
                 }
             } else {
@@ -648,6 +698,7 @@ fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, through
             if (step > params.n_mirrors + 2u) {
                 step = 0u;
                 sun += 1u;
+                ordinal += 1u;
             }
         } else if (phase == DIRECT_LIGHTS) {
             phase = DIRECT_SKY;
@@ -671,7 +722,7 @@ fn direct(v: Vertex, ambient: bool, sunlit_patch: bool, at_sensor: bool, through
         }
         if (rq.kind == REQ_LANDING_SUN) {
             if (tr.portal_inv_cos > 0.0) {
-                pending = connection_request(v, landing, tr);
+                pending = connection_request(v, landing, tr.t, tr.portal_inv_cos);
             }
             continue;
         }

@@ -56,6 +56,9 @@ const VIEW_CYLINDRICAL: u32 = 5u;
 @group(0) @binding(10) var<storage, read_write> sums: array<vec4<f32>>;
 @group(0) @binding(11) var<storage, read> suns: array<vec4<u32>>;
 @group(0) @binding(12) var<storage, read_write> overflows: atomic<u32>;
+// The pass's sun landings for the sunlit patch (SunLandings::gpu_records; render_sample and
+// render_preview only), present when tile.pass_no.z is 1.
+@group(0) @binding(13) var<storage, read> landings: array<vec4<f32>>;
 
 struct CameraRay {
     o: vec3<f32>,
@@ -246,3 +249,12 @@ fn render_accumulate(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // The integrator's sky terms are already in the path's sum: nothing to tally here.
 fn sky_record(dir: vec3<f32>, contribution: vec3<f32>, direct: bool) {}
+
+// The integrator's hooks for a pass's set of sun landings (see `landings`).
+fn pass_landings_on() -> bool {
+    return tile.pass_no.z != 0u;
+}
+
+fn landing_record(i: u32) -> vec4<f32> {
+    return landings[i];
+}

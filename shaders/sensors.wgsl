@@ -52,3 +52,12 @@ fn sensor_irradiance(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invoca
 
 // The integrator's sky terms are already in the path's sum: nothing to tally here.
 fn sky_record(dir: vec3<f32>, contribution: vec3<f32>, direct: bool) {}
+
+// No per-pass set of sun landings here: the sunlit patch traces a landing per vertex.
+fn pass_landings_on() -> bool {
+    return false;
+}
+
+fn landing_record(i: u32) -> vec4<f32> {
+    return vec4<f32>(0.0);
+}

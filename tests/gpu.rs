@@ -459,9 +459,10 @@ pub(crate) fn assert_view_parity(test: &str, c: &GlareEstimate, g: &GlareEstimat
 /// A 256² render of the office's sunlit view (angular fisheye, clear sky: sun, sky, the sunlit
 /// patch on the floor) on both engines: Ev, DGP and each quadrant's mean luminance within 3
 /// combined standard errors (the session's glare estimate on both images, its standard errors
-/// from the per-pixel variance of 4 passes). The engines' estimators differ (the CPU renderer
-/// draws its sunlit-patch landings from a set traced per pass, the GPU traces one per vertex as
-/// sensors do), so they agree only statistically.
+/// from the per-pixel variance of 4 passes). Both engines draw each pass's sunlit-patch landings
+/// from the same set (traced on the host), so they trace the same paths: at least 95 % of the
+/// pixels' mean luminance within 0.1 % of the CPU's (an independent estimator of this noise
+/// would match almost none).
 #[test]
 fn render_matches_cpu() {
     if gpu_or_skip("gpu render").is_none() {
@@ -482,6 +483,15 @@ fn render_matches_cpu() {
     let z_dgp = z(g.dgp, g.dgp_se, c.dgp, c.dgp_se);
     assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
     assert_view_parity("gpu render", &c, &g);
+    let n = camera.width * camera.height;
+    let close = (0..n)
+        .filter(|&i| {
+            let (a, b) = (gpu.mean_luminance(i), cpu.mean_luminance(i));
+            (a - b).abs() <= 1e-3 * b.abs().max(1e-3)
+        })
+        .count();
+    println!("gpu render: {close} of {n} pixels within 0.1 % of the CPU's");
+    assert!(close as f64 >= 0.95 * n as f64, "only {close} of {n} pixels agree");
     for rc in &c.regions {
         assert!(rc.tal > 0.0 && rc.tal_se > 0.0, "{}: no light or no spread", rc.name);
     }
@@ -707,9 +717,9 @@ pub(crate) fn pixels_agree(a: &Session, b: &Session) -> (usize, usize, f64, f64)
 /// 128² sessions of the office on the GPU engine against the same sessions on the CPU engine
 /// (seed 29), clear sky. The fisheye sees the sun through the window: frame 0 exists on the GPU
 /// and is the CPU's direct-only 2×2-block preview, whose Ev the sun pixels' exact term dominates
-/// (the same to rounding on both). The sunlit view (the sun patch on the floor, which the CPU
-/// renderer's per-pass landings and the GPU's per-vertex ones sample differently): after three
-/// path-traced frames Ev and DGP are within 3 combined standard errors.
+/// (the same to rounding on both). The sunlit view (the sun patch on the floor, sampled from the
+/// same per-pass landing sets on both): after three path-traced frames Ev and DGP within 3
+/// combined standard errors and 95 % of the pixels within 0.1 % (the same paths).
 #[test]
 fn session_on_gpu_matches_cpu() {
     if gpu_or_skip("gpu session").is_none() {
@@ -754,6 +764,9 @@ fn session_on_gpu_matches_cpu() {
     assert!(g.ev_se > 0.0 && c.ev_se > 0.0 && g.dgp_se > 0.0 && c.dgp_se > 0.0, "standard errors from 3 frames");
     assert!(z_ev.abs() <= 3.0, "Ev {z_ev:+.2} combined SE apart");
     assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
+    let (close, n, _, _) = pixels_agree(&gpu, &cpu);
+    println!("gpu session sunlit: {close} of {n} pixels within 0.1 % of the CPU's");
+    assert!(close as f64 >= 0.95 * n as f64, "only {close} of {n} pixels agree");
 }
 
 /// An edit on a GPU session (the exterior blinds hidden, overcast sky: no CPU-only strategy, so

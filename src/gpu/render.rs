@@ -18,10 +18,11 @@
 //! - [`GpuScene`]: one scene snapshot's records on the device (one per edit);
 //! - [`RenderKernel`]: one camera of a scene: camera, sun pixels, pass image, sums, bind groups.
 //!
+//! Each pass's sunlit patch draws from the CPU renderer's set of sun landings for that pass,
+//! traced on the host ([`crate::render::renderer::pass_landings`]) and uploaded (binding 13),
+//! so both engines trace the same paths.
+//!
 //! What the CPU renderer does that this kernel does not (yet):
-//! - the per-pass set of pre-traced sun landings: the kernel runs the sunlit-patch strategy as
-//!   the sensors do, tracing a landing at each vertex (unbiased both ways, but not the CPU
-//!   renderer's sample sequence, so renders agree statistically);
 //! - scenes the GPU engine refuses as a whole (patterns it lacks: see
 //!   src/gpu/scene.rs): [`RenderKernel::new`] fails
 //!   with a GPU or unsupported error, on which `--engine auto` renders on the CPU engine instead.
@@ -32,10 +33,10 @@ use super::sensors::{entry, entry_pipeline, read_back, shader_module, uniform};
 use super::shaders::{RENDER_ACCUMULATE, RENDER_PREVIEW, RENDER_SAMPLE, RENDER_SUNS, Stage};
 use crate::error::{Error, Result};
 use crate::image::ViewType;
-use crate::render::renderer::SunPixel;
+use crate::render::renderer::{SUN_LANDINGS_PER_PASS, SunPixel};
 use crate::render::{Accumulation, Camera, Renderer};
 use crate::trace::PreparedScene;
-use crate::trace::integrator::TraceSettings;
+use crate::trace::integrator::{SunLandings, TraceSettings};
 use std::sync::Arc;
 
 /// Side of the square tiles one dispatch traces. 256² = 65,536 paths, the sensor kernel's
@@ -59,7 +60,8 @@ struct CameraRecord {
     suns: [u32; 4],
 }
 
-/// One dispatch's tile and pass (`render.wgsl`'s `Tile`).
+/// One dispatch's tile and pass (`render.wgsl`'s `Tile`): pass number, pixels per invocation
+/// along each side, whether the pass has a set of sun landings (1) or traces them per vertex (0).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct TileRecord {
@@ -140,7 +142,7 @@ enum Binding {
 /// within WebGPU's default of 8 storage buffers per stage (all of render.wgsl's bindings
 /// together are 10); `render_sample` and `render_preview` share one.
 pub struct RenderPipelines {
-    /// Bindings 0–9: the scene, the camera, the tile, the pass image.
+    /// Bindings 0–9 and 13: the scene, the camera, the tile, the pass image, the sun landings.
     sample_layout: wgpu::BindGroupLayout,
     /// Bindings 0–9 and 11 (the sun pixels).
     suns_layout: wgpu::BindGroupLayout,
@@ -157,6 +159,9 @@ const SCENE_BINDINGS: [(u32, Binding); 7] =
     [(0, Uniform), (1, Read), (2, Read), (3, Read), (4, Read), (5, Read), (6, Read)];
 const FRAME_BINDINGS: [(u32, Binding); 3] = [(7, Uniform), (8, Uniform), (9, ReadWrite)];
 const SUN_BINDING: (u32, Binding) = (11, Read);
+/// The pass's sun landings: `render_sample` and `render_preview` only (with the sun pixels
+/// `render_suns` would exceed the 8 storage buffers).
+const LANDING_BINDING: (u32, Binding) = (13, Read);
 const ACCUMULATE_BINDINGS: [(u32, Binding); 5] =
     [(7, Uniform), (8, Uniform), (9, ReadWrite), (10, ReadWrite), (12, ReadWrite)];
 
@@ -184,8 +189,10 @@ impl RenderPipelines {
                 (bgl, pl)
             })
         };
-        let sample_list: Vec<_> = SCENE_BINDINGS.iter().chain(&FRAME_BINDINGS).copied().collect();
-        let mut suns_list = sample_list.clone();
+        let frame_list: Vec<_> = SCENE_BINDINGS.iter().chain(&FRAME_BINDINGS).copied().collect();
+        let mut sample_list = frame_list.clone();
+        sample_list.push(LANDING_BINDING);
+        let mut suns_list = frame_list;
         suns_list.push(SUN_BINDING);
         let (sample_layout, sample_pl) = layout(RENDER_SAMPLE, &sample_list)?;
         let (suns_layout, suns_pl) = layout(RENDER_SUNS, &suns_list)?;
@@ -267,6 +274,8 @@ pub struct RenderKernel {
     pass_rgb: wgpu::Buffer,
     sums: wgpu::Buffer,
     overflows: wgpu::Buffer,
+    /// A pass's sun landings (`SunLandings::gpu_records`), room for every sun's full set.
+    landings: wgpu::Buffer,
     passes: u32,
 }
 
@@ -340,6 +349,13 @@ impl RenderKernel {
         let pass_rgb = device_buffer("the pass image", pixels * 16, rw)?;
         let sums = device_buffer("the per-pixel sums", pixels * 32, rw)?;
         let overflows = device_buffer("the overflow count", 16, rw)?;
+        let suns_n = scene.sun_sources.len() as u64;
+        let landing_bytes = 16 * (suns_n + 4 * suns_n * SUN_LANDINGS_PER_PASS as u64).max(1);
+        let landings = device_buffer(
+            "the sun landings",
+            landing_bytes,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        )?;
 
         let group = |name: &str, layout: &wgpu::BindGroupLayout, list: &[(u32, &wgpu::Buffer)]| {
             g.scoped(&format!("GPU stage {name}'s bindings"), || {
@@ -356,8 +372,13 @@ impl RenderKernel {
             list.extend(frame);
             list
         };
-        let sample = group(RENDER_SAMPLE, &pipelines.sample_layout, &with_frame(false))?;
-        let preview = group(RENDER_PREVIEW, &pipelines.sample_layout, &with_frame(true))?;
+        let with_landings = |direct_only: bool| {
+            let mut list = with_frame(direct_only);
+            list.push((13, &landings));
+            list
+        };
+        let sample = group(RENDER_SAMPLE, &pipelines.sample_layout, &with_landings(false))?;
+        let preview = group(RENDER_PREVIEW, &pipelines.sample_layout, &with_landings(true))?;
         let suns_group = if n_sun_pixels > 0 {
             let mut list = with_frame(false);
             list.push((11, &sun_buf));
@@ -383,6 +404,7 @@ impl RenderKernel {
             pass_rgb,
             sums,
             overflows,
+            landings,
             passes: 0,
         };
         kernel.clear()?;
@@ -439,7 +461,7 @@ impl RenderKernel {
     /// One dispatch of `pipeline` with `group` per tile (or one of `groups` workgroups when
     /// `groups` is given), each in its own submission so that no dispatch runs longer than one
     /// tile's paths. `per_invocation`: pixels per invocation along each axis (the preview's
-    /// block side; 1 otherwise).
+    /// block side; 1 otherwise). `landings`: the pass has a set of sun landings uploaded.
     fn dispatch(
         &self,
         pipeline: &wgpu::ComputePipeline,
@@ -447,6 +469,7 @@ impl RenderKernel {
         pass: u32,
         groups: Option<u32>,
         per_invocation: u32,
+        landings: bool,
     ) {
         let g = &*self.scene.gpu;
         let areas = match groups {
@@ -455,7 +478,7 @@ impl RenderKernel {
         };
         let side = 8 * per_invocation;
         for area in areas {
-            let rec = TileRecord { area, pass_no: [pass, per_invocation, 0, 0] };
+            let rec = TileRecord { area, pass_no: [pass, per_invocation, landings as u32, 0] };
             g.queue.write_buffer(&self.tile, 0, bytemuck::bytes_of(&rec));
             let mut enc = g.device.create_command_encoder(&Default::default());
             {
@@ -475,15 +498,21 @@ impl RenderKernel {
         }
     }
 
-    /// Trace pass number `pass` into the device's pass image (samples and sun pixels).
-    fn trace(&self, pass: u32) {
-        self.dispatch(&self.pipelines.sample, &self.sample, pass, None, 1);
+    /// Trace pass number `pass` into the device's pass image (samples and sun pixels), its
+    /// sunlit patch drawing from `landings` (the CPU renderer's set for this pass,
+    /// [`crate::render::renderer::pass_landings`]) or, without a set, tracing a landing per vertex.
+    fn trace(&self, pass: u32, landings: Option<&SunLandings>) {
+        let records = landings.map(SunLandings::gpu_records).filter(|r| !r.is_empty());
+        if let Some(r) = &records {
+            self.scene.gpu.queue.write_buffer(&self.landings, 0, bytemuck::cast_slice(r));
+        }
+        self.dispatch(&self.pipelines.sample, &self.sample, pass, None, 1, records.is_some());
         self.trace_suns(pass);
     }
 
     fn trace_suns(&self, pass: u32) {
         if let Some(suns) = &self.suns {
-            self.dispatch(&self.pipelines.suns, suns, pass, Some(self.n_sun_pixels.div_ceil(64)), 1);
+            self.dispatch(&self.pipelines.suns, suns, pass, Some(self.n_sun_pixels.div_ceil(64)), 1, false);
         }
     }
 
@@ -496,13 +525,14 @@ impl RenderKernel {
         g.check(what)
     }
 
-    /// Trace the next pass (number [`RenderKernel::passes`]) and add it to the sums on the
-    /// device; returns when the device has finished it (so that time budgets hold).
-    pub fn pass(&mut self) -> Result<()> {
+    /// Trace the next pass (number [`RenderKernel::passes`], its sun landings `landings`) and
+    /// add it to the sums on the device; returns when the device has finished it (so that time
+    /// budgets hold).
+    pub fn pass(&mut self, landings: Option<&SunLandings>) -> Result<()> {
         let pass = self.passes;
         self.gpu().scoped("the render kernel", || {
-            self.trace(pass);
-            self.dispatch(&self.pipelines.accumulate, &self.accumulate, pass, None, 1);
+            self.trace(pass, landings);
+            self.dispatch(&self.pipelines.accumulate, &self.accumulate, pass, None, 1, false);
         })?;
         self.wait("the render kernel")?;
         self.passes += 1;
@@ -512,8 +542,8 @@ impl RenderKernel {
     /// Trace pass number `pass` alone and read it back: one radiance sample (W/sr/m² RGB) per
     /// pixel, rows from the top, as [`Renderer::pass`] returns it (the same sampler keys).
     /// Nothing is accumulated (for a caller that accumulates on the host, as a session does).
-    pub fn pass_image(&self, pass: u32) -> Result<Vec<[f32; 3]>> {
-        self.gpu().scoped("the render kernel", || self.trace(pass))?;
+    pub fn pass_image(&self, pass: u32, landings: Option<&SunLandings>) -> Result<Vec<[f32; 3]>> {
+        self.gpu().scoped("the render kernel", || self.trace(pass, landings))?;
         self.read_pass("the render kernel's pass image")
     }
 
@@ -527,7 +557,7 @@ impl RenderKernel {
             return Err(Error::invalid(format!("preview block {block}: must divide the GPU tile side {TILE}")));
         }
         self.gpu().scoped("the render kernel's preview", || {
-            self.dispatch(&self.pipelines.preview, &self.preview, pass, None, block as u32);
+            self.dispatch(&self.pipelines.preview, &self.preview, pass, None, block as u32, false);
             self.trace_suns(pass);
         })?;
         self.read_pass("the render kernel's preview image")

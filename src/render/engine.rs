@@ -14,7 +14,7 @@
 //! sample sequence keyed (seed, p, k) on either.
 
 use super::accumulation::Accumulation;
-use super::renderer::{Budget, Camera, Renderer};
+use super::renderer::{Budget, Camera, Renderer, pass_landings};
 use crate::error::{ErrorKind, Result};
 use crate::gpu::render::RenderKernel;
 use crate::gpu::{AdapterChoice, Engine, Gpu};
@@ -23,10 +23,11 @@ use crate::trace::integrator::{IndirectLookup, TraceSettings};
 use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
-/// A render in progress on one engine.
+/// A render in progress on one engine. On the GPU the host still traces each pass's sun
+/// landings (as the CPU renderer does, the same set), so it keeps the scene and settings.
 pub enum Passes<'a> {
     Cpu { renderer: Box<Renderer<'a>>, acc: Accumulation },
-    Gpu(Box<RenderKernel>),
+    Gpu { kernel: Box<RenderKernel>, scene: &'a PreparedScene, trace: Box<TraceSettings>, seed: u32 },
 }
 
 impl<'a> Passes<'a> {
@@ -61,7 +62,8 @@ impl<'a> Passes<'a> {
     ) -> Result<(Passes<'a>, Option<String>)> {
         let on_gpu = |choice| -> Result<Passes<'a>> {
             let gpu = Gpu::open(choice)?;
-            Ok(Passes::Gpu(Box::new(RenderKernel::new(gpu, scene, camera, trace, seed)?)))
+            let kernel = Box::new(RenderKernel::new(gpu, scene, camera, trace, seed)?);
+            Ok(Passes::Gpu { kernel, scene, trace: Box::new(trace.clone()), seed })
         };
         match engine {
             Engine::Cpu => Ok((Passes::cpu(scene, camera, trace, seed), None)),
@@ -80,7 +82,7 @@ impl<'a> Passes<'a> {
     pub fn engine(&self) -> (Engine, String) {
         match self {
             Passes::Cpu { .. } => (Engine::Cpu, "cpu".to_string()),
-            Passes::Gpu(k) => (Engine::Gpu, format!("gpu, {}", k.gpu().describe())),
+            Passes::Gpu { kernel, .. } => (Engine::Gpu, format!("gpu, {}", kernel.gpu().describe())),
         }
     }
 
@@ -88,7 +90,7 @@ impl<'a> Passes<'a> {
     pub fn passes(&self) -> u32 {
         match self {
             Passes::Cpu { acc, .. } => acc.passes,
-            Passes::Gpu(k) => k.passes(),
+            Passes::Gpu { kernel, .. } => kernel.passes(),
         }
     }
 
@@ -100,7 +102,10 @@ impl<'a> Passes<'a> {
                 acc.add_pass(&pass);
                 Ok(())
             }
-            Passes::Gpu(k) => k.pass(),
+            Passes::Gpu { kernel, scene, trace, seed } => {
+                let landings = pass_landings(scene, trace, *seed, kernel.passes());
+                kernel.pass(landings.as_ref())
+            }
         }
     }
 
@@ -108,7 +113,7 @@ impl<'a> Passes<'a> {
     pub fn accumulation(&self) -> Result<Cow<'_, Accumulation>> {
         match self {
             Passes::Cpu { acc, .. } => Ok(Cow::Borrowed(acc)),
-            Passes::Gpu(k) => Ok(Cow::Owned(k.accumulation()?)),
+            Passes::Gpu { kernel, .. } => Ok(Cow::Owned(kernel.accumulation()?)),
         }
     }
 }
@@ -169,7 +174,7 @@ pub fn render_on_with_cache<'a>(
     loop {
         if let Err(e) = passes.step() {
             // Only `auto` recovers: the CPU engine starts again from pass 0.
-            if engine == Engine::Auto && crate::gpu::auto_falls_back(e.kind) && matches!(passes, Passes::Gpu(_)) {
+            if engine == Engine::Auto && crate::gpu::auto_falls_back(e.kind) && matches!(passes, Passes::Gpu { .. }) {
                 fallback = Some(e.message);
                 passes = Passes::cpu_with_cache(scene, camera, trace, seed, cache);
                 continue;

@@ -11,7 +11,7 @@
 use super::accumulation::Accumulation;
 use crate::error::{Error, Result};
 use crate::image::{View, ViewFrame};
-use crate::trace::integrator::{IndirectLookup, PreparedScene, TraceSettings, Tracer};
+use crate::trace::integrator::{IndirectLookup, PreparedScene, SunLandings, TraceSettings, Tracer};
 use crate::trace::rng::Sampler;
 use crate::trace::sources::Distant;
 use glam::{DVec3, Vec3};
@@ -57,7 +57,14 @@ impl Camera {
 /// Fewer make the pixels of a pass share more of their error: at 8192 the frame-to-frame
 /// variance of Ev on the sample office was still that of independent pixels (17.3 ± 3.6
 /// against 16.8 lx²), so this leaves a factor of two to spare; 131072 cost 15 % more time.
-const SUN_LANDINGS_PER_PASS: usize = 16384;
+pub const SUN_LANDINGS_PER_PASS: usize = 16384;
+
+/// The sun landings that pass `pass` of a render of `scene` traces for the sunlit-patch
+/// strategy (None when the strategy cannot run or there is no sun). The GPU engine's renders
+/// draw from the same set, so that both engines trace the same paths.
+pub fn pass_landings(scene: &PreparedScene, trace: &TraceSettings, seed: u32, pass: u32) -> Option<SunLandings> {
+    Tracer::new(scene, trace).trace_sun_landings(SUN_LANDINGS_PER_PASS, seed, pass)
+}
 
 /// Sub-pixel grid side for measuring how much of a pixel a sun covers.
 const COVERAGE_GRID: usize = 128;
@@ -153,8 +160,7 @@ impl<'a> Renderer<'a> {
     pub fn pass_in_blocks(&self, pass: u32, block: usize) -> Vec<[f32; 3]> {
         let block = block.max(1);
         let tracer = Tracer::new(self.scene, &self.trace);
-        let landings =
-            self.landings.then(|| tracer.trace_sun_landings(SUN_LANDINGS_PER_PASS, self.seed, pass)).flatten();
+        let landings = self.landings.then(|| pass_landings(self.scene, &self.trace, self.seed, pass)).flatten();
         let tracer = tracer.with_sun_landings(landings.as_ref());
         let tracer = tracer.with_cache_at_primary(self.cache);
         let camera = &self.camera;

@@ -24,7 +24,7 @@
 use crate::error::Result;
 use crate::gpu::render::{GpuScene, RenderKernel};
 use crate::gpu::{AdapterChoice, Engine, Gpu};
-use crate::render::renderer::{Camera, SunPixel};
+use crate::render::renderer::{Camera, SunPixel, pass_landings};
 use crate::trace::PreparedScene;
 use crate::trace::integrator::TraceSettings;
 use std::sync::Arc;
@@ -114,7 +114,8 @@ impl SessionEngine {
         let kernel = &self.kernel.as_ref().expect("made above").2;
         match frame {
             GpuFrame::Preview { pass, block } => kernel.preview_image(pass, block),
-            GpuFrame::Pass(n) => kernel.pass_image(n),
+            // The pass's sun landings, traced on the host as the CPU renderer traces them.
+            GpuFrame::Pass(n) => kernel.pass_image(n, pass_landings(prepared, trace, seed, n).as_ref()),
         }
     }
 }

@@ -335,6 +335,32 @@ impl SunLandings {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// The set as the GPU engine's render stage reads it (render.wgsl `landings`), exact f32
+    /// values where they are counts or indices: per sun (in `Environment::suns` order) a header
+    /// (its first landing's index among all the set's landings, landings found, portal points
+    /// drawn, the number of suns), then per landing four vec4: the point and its material, the
+    /// geometric normal and the flat flag, the direction to the sun and Σ 1/|cos| over the
+    /// portals its sun crossed, the sun's transmittance.
+    pub fn gpu_records(&self) -> Vec<[f32; 4]> {
+        let suns = self.per_sun.len() as f32;
+        let mut out = Vec::with_capacity(self.per_sun.len() + 4 * self.len());
+        let mut first = 0;
+        for set in &self.per_sun {
+            out.push([first as f32, set.len() as f32, self.drawn as f32, suns]);
+            first += set.len();
+        }
+        for landing in self.per_sun.iter().flatten() {
+            // Every landing of a set carries its sun (Tracer::trace_sun_landings keeps no other).
+            let sun = landing.sun.unwrap_or(Transmission { t: Vec3::ZERO, portal_inv_cos: 0.0, only_glass: true });
+            let (p, ng, l) = (landing.p, landing.ng, landing.l);
+            out.push([p.x, p.y, p.z, landing.material as f32]);
+            out.push([ng.x, ng.y, ng.z, landing.flat as u32 as f32]);
+            out.push([l.x, l.y, l.z, sun.portal_inv_cos]);
+            out.push([sun.t.x, sun.t.y, sun.t.z, 0.0]);
+        }
+        out
+    }
 }
 
 /// Sampler key salt of the landing sets (kept apart from pixel keys).
