@@ -298,8 +298,10 @@ fn roulette(throughput: ptr<function, vec3<f32>>, w0: f32, limit: f32, s: ptr<fu
     return true;
 }
 
+// Sky and indirect rays sample through the portals (the settings' `use_portals`; the sunlit
+// patch samples the portals' table whenever the scene has one).
 fn portals_on() -> bool {
-    return params.n_portals > 0u;
+    return (params.flags & FLAG_PORTALS) != 0u;
 }
 
 fn portal_pdf(p: vec3<f32>, dir: vec3<f32>) -> f32 {
@@ -616,7 +618,7 @@ fn connection_request(v: Vertex, landing: Landing, sun_t: vec3<f32>, portal_inv_
 // The balance of a sun's disc sample toward `l` against the previous diffuse vertex's sunlit
 // patch, which could have found this vertex (`portal_inv_cos` from the sample's shadow ray).
 fn sun_patch_balance(v: Vertex, l: vec3<f32>, portal_inv_cos: f32) -> f32 {
-    if (!(v.prev_pdf > 0.0) || !portals_on() || !(portal_inv_cos > 0.0)) {
+    if (!(v.prev_pdf > 0.0) || params.n_portals == 0u || !(portal_inv_cos > 0.0)) {
         return 1.0;
     }
     let p_area = abs(dot(v.n, l)) * portal_inv_cos / params.portal_area;

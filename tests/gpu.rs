@@ -91,7 +91,25 @@ pub(crate) fn parity_of(
     seed: u32,
     samples: u32,
 ) -> Parity {
-    let cpu_o = SensorOptions { seed, min_samples: samples, max_samples: samples, ..SensorOptions::default() };
+    parity_with(test, prep, sensors, &TraceSettings::default(), seed, samples)
+}
+
+/// [`parity_of`] with trace settings `trace` on both engines.
+pub(crate) fn parity_with(
+    test: &str,
+    prep: &PreparedScene,
+    sensors: &[solstice::trace::sensors::Sensor],
+    trace: &TraceSettings,
+    seed: u32,
+    samples: u32,
+) -> Parity {
+    let cpu_o = SensorOptions {
+        seed,
+        min_samples: samples,
+        max_samples: samples,
+        trace: trace.clone(),
+        ..SensorOptions::default()
+    };
     let gpu_o = SensorOptions { engine: Engine::Gpu, ..cpu_o.clone() };
     let t0 = Instant::now();
     let cpu = compute_sensors(prep, sensors, &cpu_o).unwrap();
@@ -164,6 +182,24 @@ fn office_clear_matches_cpu() {
     let (_, worst, bias, _) = parity("clear", parity_samples(64));
     assert!(bias.abs() <= 0.005, "mean bias {:+.3} %", bias * 100.0);
     assert!(worst <= 1.0, "a sensor {worst:.2} combined SE from the CPU engine");
+}
+
+/// Without `use_portals` (the C ABI's `use_portals = 0`) neither engine samples the sky or the
+/// indirect rays through the pane, yet both run the sunlit patch on it (the CPU engine's portals
+/// stay known): the same paths again. Before the GPU kept the portals' table for the patch it
+/// left the strategy out here, a different estimator that agrees only statistically (so no
+/// worst |z| within 1 over 40 sensors).
+#[test]
+fn office_clear_without_portal_sampling_matches_cpu() {
+    if gpu_or_skip("gpu office clear, use_portals off").is_none() {
+        return;
+    }
+    let (prep, sensors) = office("clear");
+    let trace = TraceSettings { use_portals: false, ..TraceSettings::default() };
+    let test = "gpu office clear, use_portals off";
+    let p = parity_with(test, &prep, &sensors[..40], &trace, 17, parity_samples(64));
+    assert_parity(test, &p);
+    assert!(p.worst <= 1.0, "{test}: a sensor {:.2} combined SE from the CPU engine", p.worst);
 }
 
 /// A ground plane of dark grey plastic and a 4 × 2 m wall mirror at y = 3 facing −y, under a

@@ -298,7 +298,7 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
         tables: Vec::new(),
     };
     geometry(&scene.accel, &mut rec)?;
-    let portals = scene.portals.as_ref().filter(|_| settings.use_portals);
+    let portals = scene.portals.as_ref();
     rec.meshes = (0..scene.accel.mesh_material.len())
         .map(|i| {
             let portal = scene.portals.as_ref().is_some_and(|p| p.is_portal[i]);
@@ -331,7 +331,9 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
             rec.tables.push(v);
         }
     }
-    // Portals (only when the settings use them: the CPU engine's fractions are 0 otherwise).
+    // Portals: the table whenever the scene has them (the sunlit patch samples it); sky and
+    // indirect sampling through them (FLAG_PORTALS, the CPU engine's fractions) only when the
+    // settings use them.
     p.portal_off = rec.tables.len() as u32;
     if let Some(portals) = portals {
         for (t, n, c) in portals.triangles() {
@@ -342,9 +344,11 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
             p.n_portals += 1;
         }
         p.portal_area = portals.total_area;
-        p.portal_fraction = 0.6;
-        p.indirect_portal_fraction = 0.1;
-        p.flags |= FLAG_PORTALS;
+        if settings.use_portals {
+            p.portal_fraction = 0.6;
+            p.indirect_portal_fraction = 0.1;
+            p.flags |= FLAG_PORTALS;
+        }
     }
     // Light surfaces.
     p.light_off = rec.tables.len() as u32;
@@ -373,10 +377,7 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
     if scene.clip.is_some() {
         p.flags |= FLAG_CLIP;
     }
-    // Tracer::patch_possible. It samples the portals' table, which is uploaded only when the
-    // settings use portals; the CPU engine also runs the strategy on portals it does not sample
-    // the sky through (`use_portals` off), which the GPU engine then leaves out (its MIS partner
-    // weight is then 1, so both stay unbiased).
+    // Tracer::patch_possible (with or without `use_portals`, as on the CPU).
     if portals.is_some() && scene.clip.is_none() && !settings.direct_only && settings.max_diffuse_bounces > 0 {
         p.flags |= FLAG_SUNLIT_PATCH;
     }
@@ -425,10 +426,14 @@ mod tests {
         // The sunlit patch may run (portals), to the settings' depth; not where the CPU's would not.
         assert_eq!(rec.params.flags & FLAG_SUNLIT_PATCH, FLAG_SUNLIT_PATCH);
         assert_eq!(rec.params.patch_depth, TraceSettings::default().sunlit_patch_depth);
+        // Without `use_portals`: no sampling through them, but the table stays for the patch.
+        let no_portals =
+            build(&prepared, &TraceSettings { use_portals: false, ..TraceSettings::default() }, 7).unwrap();
+        assert_eq!(no_portals.params.flags & (FLAG_PORTALS | FLAG_SUNLIT_PATCH), FLAG_SUNLIT_PATCH);
+        assert_eq!((no_portals.params.n_portals, no_portals.params.portal_fraction), (2, 0.0));
         for settings in [
             TraceSettings { direct_only: true, ..TraceSettings::default() },
             TraceSettings { max_diffuse_bounces: 0, ..TraceSettings::default() },
-            TraceSettings { use_portals: false, ..TraceSettings::default() },
         ] {
             assert_eq!(build(&prepared, &settings, 7).unwrap().params.flags & FLAG_SUNLIT_PATCH, 0, "{settings:?}");
         }
