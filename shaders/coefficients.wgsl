@@ -98,6 +98,7 @@ fn sky_record(dir: vec3<f32>, contribution: vec3<f32>, direct: bool) {
 
 @compute @workgroup_size(64)
 fn daylight_coefficients(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    pattern_lane(li);
     let item = chunks.items[wg.x];
     if (li >= item.z) {
         return;

@@ -51,6 +51,8 @@ struct ShadowState {
     aim: u32,
     // Σ 1/|cos| over the portal glass crossed (the sunlit patch's density).
     portal_inv_cos: f32,
+    // Where the query starts (the patterns' hit points).
+    origin: vec3<f32>,
 }
 
 // Tracer::transmit_from's Transmission: `clear` false when something opaque is in the way.
@@ -86,11 +88,12 @@ fn mesh_portal(mesh: u32) -> bool {
     return (meshes[mesh] & 0x80000000u) != 0u;
 }
 
-// A pure-specular trans surface of material `m` on a shadow ray along `dir` (geometric normal
-// `ng`): folds its transmittance into `t` and returns false, or returns true (it blocks).
-fn trans_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, t: ptr<function, vec3<f32>>) -> bool {
-    let n = select(-ng, ng, dot(ng, dir) < 0.0);
-    let h = normal_at_hit(m, pattern_at(m, dir), dot(n, -dir), flat);
+// A pure-specular trans surface of material `m` on a shadow ray `r` (its direction and the
+// surface's geometric normal in `r`): folds its transmittance into `t` and returns false, or
+// returns true (it blocks).
+fn trans_blocks(m: u32, r: PatternRay, flat: bool, t: ptr<function, vec3<f32>>) -> bool {
+    let n = select(-r.ng, r.ng, dot(r.ng, r.dir) < 0.0);
+    let h = normal_at_hit(m, pattern_at(m, r), dot(n, -r.dir), flat);
     if (!h.pure_spec || h.tspec <= FTINY) {
         return true;
     }
@@ -100,13 +103,13 @@ fn trans_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, t: ptr<functi
 
 // Tracer::alternate_blocks: a shadow ray (not aimed at a virtual source) meets mirror `m`, which
 // has an alternate material: `void` passes, a glass alternate transmits, anything else blocks.
-fn alternate_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, t: ptr<function, vec3<f32>>) -> bool {
+fn alternate_blocks(m: u32, r: PatternRay, t: ptr<function, vec3<f32>>) -> bool {
     if (alt_mode(m) == ALT_VOID) {
         return false;
     }
     let alt = alt_material(m);
     if (alt_mode(m) == ALT_MATERIAL && mat_kind(alt) == M_GLASS) {
-        *t *= glass_coefficients(alt, abs(dot(ng, dir))).t * pattern_at(alt, dir);
+        *t *= glass_coefficients(alt, abs(dot(r.ng, r.dir))).t * pattern_at(alt, r);
         return false;
     }
     return true;
@@ -115,9 +118,9 @@ fn alternate_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, t: ptr<function, vec3
 // Tracer::illum_blocks: a shadow ray with aim `aim` meets illum `m`: whether it is blocked; if
 // not, `t` takes the alternate's transmittance (glass, or pure-specular trans, which clears
 // `only_glass`) and a `void` alternate passes it unchanged.
-fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: ptr<function, vec3<f32>>,
+fn illum_blocks(m: u32, r: PatternRay, flat: bool, aim: u32, t: ptr<function, vec3<f32>>,
                 only_glass: ptr<function, bool>) -> bool {
-    let cos = dot(ng, dir);
+    let cos = dot(r.ng, r.dir);
     if (cos < 0.0 && aim == AIM_ILLUM) {
         return true;
     }
@@ -127,11 +130,11 @@ fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: 
     let alt = alt_material(m);
     let kind = mat_kind(alt);
     if (kind == M_GLASS) {
-        *t *= glass_coefficients(alt, abs(cos)).t * pattern_at(alt, dir);
+        *t *= glass_coefficients(alt, abs(cos)).t * pattern_at(alt, r);
         return false;
     }
     if (kind == M_TRANS) {
-        if (trans_blocks(alt, ng, dir, flat, t)) {
+        if (trans_blocks(alt, r, flat, t)) {
             return true;
         }
         *only_glass = false;
@@ -140,16 +143,14 @@ fn illum_blocks(m: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, aim: u32, t: 
     return true;
 }
 
-// A shadow ray along `dir` meets a surface of material `m` (geometric normal `ng`; `portal`: the
-// mesh is a portal): glass and pure-specular trans pass with their transmittance folded into
+// A shadow ray `r` meets a surface of material `m` (`portal`: the mesh is a portal): glass and pure-specular trans pass with their transmittance folded into
 // `st`, mirrors and illums as their alternates (alternate_blocks, illum_blocks: the alternate is
 // resolved first, so that one glass and one trans step serve all three); anything else is opaque
 // (returns true).
-fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, portal: bool,
-                          st: ptr<function, ShadowState>) -> bool {
+fn shadow_material_blocks(m0: u32, r: PatternRay, flat: bool, portal: bool, st: ptr<function, ShadowState>) -> bool {
     var m = m0;
     var kind = mat_kind(m);
-    let cos = dot(ng, dir);
+    let cos = dot(r.ng, r.dir);
     if (kind == M_ILLUM) {
         if (cos < 0.0 && (*st).aim == AIM_ILLUM) {
             return true;
@@ -174,7 +175,7 @@ fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, po
         }
     }
     if (kind == M_GLASS) {
-        (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+        (*st).t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, r);
         // Portal glass itself (not an alternate) counts toward the sunlit patch's density.
         if (portal && m == m0) {
             (*st).portal_inv_cos += 1.0 / max(abs(cos), 1e-6);
@@ -183,7 +184,7 @@ fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, po
     }
     if (kind == M_TRANS && !(*st).glass_only) {
         var t = (*st).t;
-        if (trans_blocks(m, ng, dir, flat, &t)) {
+        if (trans_blocks(m, r, flat, &t)) {
             return true;
         }
         (*st).t = t;
@@ -194,10 +195,11 @@ fn shadow_material_blocks(m0: u32, ng: vec3<f32>, dir: vec3<f32>, flat: bool, po
 }
 
 // The per-surface step of an unordered shadow query (Tracer::transmit_along's visitor, called
-// from traverse.wgsl).
-fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, st: ptr<function, ShadowState>) -> bool {
+// from traverse.wgsl) for a surface met after `t`.
+fn shadow_visit(inst: u32, tri: u32, dir: vec3<f32>, t: f32, st: ptr<function, ShadowState>) -> bool {
     let mesh = tri_mesh(tri);
-    return shadow_material_blocks(mesh_material(mesh), tri_normal(inst, tri), dir, mesh_flat(mesh), mesh_portal(mesh), st);
+    let r = pattern_ray(dir, (*st).origin + dir * t, tri_normal(inst, tri), t);
+    return shadow_material_blocks(mesh_material(mesh), r, mesh_flat(mesh), mesh_portal(mesh), st);
 }
 
 fn blocked() -> Transmission {
@@ -209,7 +211,7 @@ fn blocked() -> Transmission {
 // `dir` up to `tmax`, for a shadow ray aimed as `aim` and carrying clip state `clip`. Every
 // shadow ray of a stage comes through here once (see `direct`).
 fn shadow_query(origin: vec3<f32>, dir: vec3<f32>, tmax: f32, aim: u32, glass_only: bool, clip: ClipState) -> Transmission {
-    var st = ShadowState(vec3<f32>(1.0), glass_only, true, aim, 0.0);
+    var st = ShadowState(vec3<f32>(1.0), glass_only, true, aim, 0.0, origin);
     if (clip_on()) {
         if (!transmit_clipped(origin, dir, tmax, clip, &st)) {
             return blocked();
@@ -241,7 +243,7 @@ fn transmit_clipped(origin0: vec3<f32>, dir: vec3<f32>, tmax: f32, clip0: ClipSt
         var straight_on = clip;
         let m = clip_surface(&clip, mesh_material(mesh), front, &straight_on);
         if (m != CLIP_PASSES) {
-            if (shadow_material_blocks(m, ng, dir, mesh_flat(mesh), mesh_portal(mesh), st)) {
+            if (shadow_material_blocks(m, pattern_ray(dir, p, ng, hit.t), mesh_flat(mesh), mesh_portal(mesh), st)) {
                 return false;
             }
             clip = straight_on;
@@ -464,7 +466,7 @@ fn light_request(v: Vertex, s: ptr<function, Sampler>) -> ShadowRequest {
     }
     // The pattern (mkillum's distribution) along the shadow ray, as m_light's raytexture
     // evaluates it.
-    let weight = ls.radiance * pattern_at(ls.material, l) * coef;
+    let weight = ls.radiance * pattern_at(ls.material, pattern_ray(l, ls.point, ls.normal, dist)) * coef;
     return request_to(v, ls.point, select(AIM_SOURCE, AIM_ILLUM, ls.illum), weight);
 }
 
@@ -521,13 +523,14 @@ fn landing_reaches(v: Vertex, p: vec3<f32>, ng: vec3<f32>, m: u32, flat: bool, l
     if (dist2 <= 0.0) {
         return false;
     }
-    let d = to / sqrt(dist2);
+    let dist = sqrt(dist2);
+    let d = to / dist;
     let f = diffuse_cos(v, d);
     if (!(max3(f) > 0.0)) {
         return false;
     }
     let ny = select(-ng, ng, dot(ng, d) < 0.0);
-    let h = normal_at_hit(m, pattern_at(m, d), dot(ny, -d), flat);
+    let h = normal_at_hit(m, pattern_at(m, pattern_ray(d, p, ng, dist)), dot(ny, -d), flat);
     let coef = direct_coef(h, ny, d, l, omega);
     if (!(max3(coef) > 0.0)) {
         return false;
@@ -773,20 +776,21 @@ fn via_mirror(v: Vertex, lv: vec3<f32>, l: vec3<f32>, k: u32, weight: vec3<f32>)
             }
         }
         let kind = mat_kind(m);
+        let r = pattern_ray(lv, p, ng, hit.t);
         if (kind == M_MIRROR && front && m == hit_m && mirror_contains(k, ng, p)) {
             // The reflected ray inherits the clip set of the ray that reached the mirror.
-            return request_from(p, ng, l, AIM_SOURCE, t * materials[m].color.xyz * pattern_at(m, lv), clip);
+            return request_from(p, ng, l, AIM_SOURCE, t * materials[m].color.xyz * pattern_at(m, r), clip);
         }
         if (kind == M_GLASS) {
-            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, lv);
+            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, r);
         } else if (kind == M_TRANS) {
-            if (trans_blocks(m, ng, lv, mesh_flat(mesh), &t)) {
+            if (trans_blocks(m, r, mesh_flat(mesh), &t)) {
                 return no_request();
             }
         } else if (kind == M_ILLUM) {
             // A ray toward a virtual source passes an illum as its alternate (passillum).
             var only_glass = true;
-            if (illum_blocks(m, ng, lv, mesh_flat(mesh), AIM_SOURCE, &t, &only_glass)) {
+            if (illum_blocks(m, r, mesh_flat(mesh), AIM_SOURCE, &t, &only_glass)) {
                 return no_request();
             }
         } else {
@@ -901,7 +905,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, path: ptr<function, Path>, mis0: 
             }
         }
         let kind = mat_kind(m);
-        let pattern = pattern_at(m, dir);
+        let pattern = pattern_at(m, pattern_ray(dir, p, ng, hit.t));
         // An illum or antimatter as a cut face's material: nothing to see (as on the CPU).
         if (kind == M_ILLUM || kind == M_ANTIMATTER) {
             return false;
@@ -1075,7 +1079,7 @@ fn from_vertex(v0: Vertex, throughput0: vec3<f32>, depth0: u32, indirect0: bool,
 
 // Tracer::irradiance_sample: rtrace -I's virtual Lambertian surface (colour π) at `p` facing `n`.
 fn irradiance_sample(p: vec3<f32>, n: vec3<f32>, s: ptr<function, Sampler>) -> vec3<f32> {
-    let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, false);
+    let h = normal_hit_of(M_PLASTIC, vec3<f32>(PI), 0.0, 0.0, 0.0, 0.0, vec3<f32>(1.0), 1.0, false);
     let v = Vertex(p + n * 1.1e-4, n, -n, h, lobes_of(h, params.specular_threshold), no_clip(), 0.0, 0.0);
     return from_vertex(v, vec3<f32>(1.0), 0u, true, true, s);
 }
@@ -1124,21 +1128,22 @@ fn mirror_sun_leg(origin0: vec3<f32>, dir: vec3<f32>, sun: u32, k: u32) -> SunLe
         let n = select(-ng, ng, cos < 0.0);
         let m = mesh_material(tri_mesh(hit.tri));
         let kind = mat_kind(m);
+        let r = pattern_ray(dir, p, ng, hit.t);
         if (kind == M_GLASS) {
-            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, dir);
+            t *= glass_coefficients(m, abs(cos)).t * pattern_at(m, r);
         } else if (kind == M_MIRROR && alt_mode(m) != ALT_NONE) {
-            if (alternate_blocks(m, ng, dir, &t)) {
+            if (alternate_blocks(m, r, &t)) {
                 return none;
             }
         } else if (kind == M_MIRROR) {
             if (cos >= 0.0 || mirror_plane_of(ng, p) != k) {
                 return none;
             }
-            let r = reflect_dir(dir, n);
-            if (!distant_contains(sun, r)) {
+            let refl = reflect_dir(dir, n);
+            if (!distant_contains(sun, refl)) {
                 return none;
             }
-            return SunLeg(offset_point(p, n), r, t * materials[m].color.xyz * pattern_at(m, dir));
+            return SunLeg(offset_point(p, n), refl, t * materials[m].color.xyz * pattern_at(m, r));
         } else {
             return none;
         }

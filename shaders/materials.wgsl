@@ -34,12 +34,12 @@ struct Lobes {
 }
 
 // Normal::at_hit for material `m` (plastic, metal or trans).
-fn normal_at_hit(m: u32, pattern: f32, pdot_in: f32, flat: bool) -> NormalHit {
+fn normal_at_hit(m: u32, pattern: vec3<f32>, pdot_in: f32, flat: bool) -> NormalHit {
     let mat = materials[m];
     return normal_hit_of(mat.head.x, mat.color.xyz, mat.color.w, mat.p.x, mat.p.y, mat.p.z, pattern, pdot_in, flat);
 }
 
-fn normal_hit_of(kind: u32, base: vec3<f32>, spec: f32, rough: f32, trans_in: f32, tspec_in: f32, pattern: f32,
+fn normal_hit_of(kind: u32, base: vec3<f32>, spec: f32, rough: f32, trans_in: f32, tspec_in: f32, pattern: vec3<f32>,
                  pdot_in: f32, flat: bool) -> NormalHit {
     var h: NormalHit;
     h.alpha2 = rough * rough;
@@ -277,15 +277,39 @@ fn eval_pattern(m: u32, k: u32, kind: u32, dir: vec3<f32>) -> f32 {
     return 0.0;
 }
 
-// SceneMaterial::pattern_at: the product of the material's patterns along `dir`.
-fn pattern_at(m: u32, dir: vec3<f32>) -> f32 {
+// PatternContext: the ray a pattern is evaluated for, travelling along `dir`, that met a surface
+// of normal `ng` (as the surface defines it: not turned toward the ray) at `p` after `dist`.
+struct PatternRay {
+    dir: vec3<f32>,
+    p: vec3<f32>,
+    ng: vec3<f32>,
+    dist: f32,
+}
+
+fn pattern_ray(dir: vec3<f32>, p: vec3<f32>, ng: vec3<f32>, dist: f32) -> PatternRay {
+    return PatternRay(dir, p, ng, dist);
+}
+
+// PatternContext::distant: a ray reaching a distant source, met far away and facing the ray.
+fn distant_ray(dir: vec3<f32>) -> PatternRay {
+    return PatternRay(dir, dir * 1e10, -dir, 1e10);
+}
+
+// A material record's pattern kinds (src/gpu/scene.rs).
+const PATTERN_CAL: u32 = 4u;
+
+// SceneMaterial::pattern_at: the product of the material's patterns (at most two) for ray `r`.
+// One loop body, so that the interpreter of .cal patterns is inlined once per call site.
+fn pattern_at(m: u32, r: PatternRay) -> vec3<f32> {
     let head = materials[m].head;
-    var f = 1.0;
-    if (head.y > 0u) {
-        f *= eval_pattern(m, 0u, head.z, dir);
-    }
-    if (head.y > 1u) {
-        f *= eval_pattern(m, 1u, head.w, dir);
+    var f = vec3<f32>(1.0);
+    for (var k = 0u; k < min(head.y, 2u); k++) {
+        let kind = select(head.z, head.w, k == 1u);
+        if (CAL_PATTERNS && kind == PATTERN_CAL) {
+            f *= cal_pattern(u32(pattern_arg(m, k, 0u)), r.dir, r.p, r.ng, r.dist);
+        } else {
+            f *= eval_pattern(m, k, kind, r.dir);
+        }
     }
     return f;
 }

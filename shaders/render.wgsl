@@ -121,7 +121,8 @@ fn camera_ray(x0: f32, y0: f32) -> CameraRay {
 }
 
 @compute @workgroup_size(8, 8)
-fn render_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn render_sample(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    pattern_lane(li);
     let i = tile.area.x + gid.x;
     let j = tile.area.y + gid.y;
     if (i >= tile.area.z || j >= tile.area.w) {
@@ -159,7 +160,8 @@ fn trace_image_point(x: f32, y: f32, s: ptr<function, Sampler>) -> vec3<f32> {
 // copies the sample to the block's pixels. Blocks divide the tile side, so none straddles two
 // tiles.
 @compute @workgroup_size(8, 8)
-fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    pattern_lane(li);
     let block = tile.pass_no.y;
     let i0 = tile.area.x + gid.x * block;
     let j0 = tile.area.y + gid.y * block;
@@ -189,7 +191,8 @@ fn render_preview(@builtin(global_invocation_id) gid: vec3<u32>) {
 const SUN_RAYS_PER_PASS: u32 = 4u;
 
 @compute @workgroup_size(64)
-fn render_suns(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn render_suns(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    pattern_lane(li);
     if (gid.x >= camera.suns.x) {
         return;
     }

@@ -19,6 +19,7 @@ var<workgroup> part_sq: array<vec2<f32>, 64>;
 
 @compute @workgroup_size(64)
 fn sensor_irradiance(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    pattern_lane(li);
     let item = chunks.items[wg.x];
     var e = vec3<f32>(0.0);
     var lux = 0.0;

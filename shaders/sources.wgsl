@@ -58,7 +58,7 @@ fn distant_contains(i: u32, dir: vec3<f32>) -> bool {
 
 fn emitted(i: u32, dir: vec3<f32>) -> vec3<f32> {
     let m = u32(distant_info(i).z);
-    return materials[m].color.xyz * pattern_at(m, dir);
+    return materials[m].color.xyz * pattern_at(m, distant_ray(dir));
 }
 
 // Environment::escaped: radiance seen by a ray leaving the scene.

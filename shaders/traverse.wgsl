@@ -247,7 +247,7 @@ fn blas_clear(inst: u32, o: vec3<f32>, d: vec3<f32>, tmax: f32, st: ptr<function
                     if ((cm & (32u << i)) != 0u) {
                         let tri = info.y + first + i;
                         let t = intersect_tri(tri, r.o, r.d, tmax);
-                        if (t < INF && shadow_visit(inst, tri, d, st)) {
+                        if (t < INF && shadow_visit(inst, tri, d, t, st)) {
                             return false;
                         }
                     }

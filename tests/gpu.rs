@@ -383,7 +383,8 @@ fn sampler_matches_cpu() {
 fn broken_shader_is_an_error() {
     let Some(gpu) = gpu_or_skip("gpu broken shader") else { return };
     let source = Stage::SamplerCheck.source().replace("fn sampler_check(", "fn sampler_check(broken ");
-    let e = solstice::gpu::sensors::pipeline(&gpu, Stage::SamplerCheck, &source).expect_err("a broken shader compiled");
+    let e = solstice::gpu::sensors::pipeline(&gpu, Stage::SamplerCheck, &source, &[])
+        .expect_err("a broken shader compiled");
     println!("broken shader: {}", e.message);
     assert_eq!(e.kind, solstice::ErrorKind::Gpu);
     assert!(e.message.contains("shader error"), "{}", e.message);

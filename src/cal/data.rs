@@ -152,6 +152,16 @@ impl DataArray {
         self.dims.len()
     }
 
+    /// Each dimension as (first point, span, number of points, the points if uneven).
+    pub fn dims(&self) -> impl Iterator<Item = (f64, f64, usize, Option<&[f64]>)> {
+        self.dims.iter().map(|d| (d.org, d.siz, d.ne, d.points.as_deref()))
+    }
+
+    /// The values, the last dimension changing fastest.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
     /// The interpolated value at `pt` (one coordinate per dimension).
     pub fn value(&self, pt: &[f64]) -> f64 {
         debug_assert_eq!(pt.len(), self.dims.len());

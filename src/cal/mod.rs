@@ -2,12 +2,14 @@
 //! them (`brightfunc`, `colorfunc`, `brightdata`, `colordata`):
 //! - [`parse`]: the language's text (calexpr.c, caldefn.c)
 //! - [`program`]: linking a modifier's expressions and evaluating them per ray
+//! - [`flat`]: a linked program as straight-line code, for the GPU engine
 //! - [`library`]: native functions, ray variables, the standard definitions, illum.cal's fallback
 //! - [`data`]: data files and their interpolation (data.c)
 //!
 //! Files are found as RADIANCE finds them, with the scene file's folder first: see [`find_file`].
 
 pub mod data;
+pub mod flat;
 pub mod library;
 pub mod parse;
 pub mod program;

@@ -126,7 +126,7 @@ impl Frame {
 
 /// A linked expression node.
 #[derive(Clone, Debug)]
-enum Node {
+pub(super) enum Node {
     Num(f64),
     Chan(u8),
     Param(u16),
@@ -143,10 +143,10 @@ enum Node {
 }
 
 #[derive(Clone, Debug)]
-struct Body {
-    node: Node,
+pub(super) struct Body {
+    pub(super) node: Node,
     /// Tree depth of `node`, charged against the stack budget when it is entered.
-    depth: u32,
+    pub(super) depth: u32,
 }
 
 /// One expression to link: `expr`, whose names `params` are the evaluation's parameters (the
@@ -175,11 +175,11 @@ impl Root {
 /// A modifier's linked expressions, ready to evaluate per ray.
 #[derive(Clone, Debug)]
 pub struct Program {
-    bodies: Vec<Body>,
-    roots: Vec<Body>,
+    pub(super) bodies: Vec<Body>,
+    pub(super) roots: Vec<Body>,
     /// How many parameters each root takes.
     root_params: Vec<usize>,
-    args: Vec<f64>,
+    pub(super) args: Vec<f64>,
     pub frame: Frame,
 }
 
@@ -210,7 +210,7 @@ fn depth_of(n: &Node) -> u32 {
     }
 }
 
-fn binop(op: BinOp, a: f64, b: f64) -> std::result::Result<f64, Fault> {
+pub(super) fn binop(op: BinOp, a: f64, b: f64) -> std::result::Result<f64, Fault> {
     let v = match op {
         BinOp::Add => a + b,
         BinOp::Sub => a - b,
@@ -405,13 +405,13 @@ impl<'a> Linker<'a> {
 }
 
 /// select's index rounded as calcomp rounds it: 0 asks for the count.
-fn select_index(n: f64, nargs: usize) -> std::result::Result<usize, Fault> {
+pub(super) fn select_index(n: f64, nargs: usize) -> std::result::Result<usize, Fault> {
     let k = (n + 0.5).floor();
     if n < -0.5 || k >= nargs as f64 { Err(Fault::Domain) } else { Ok(k as usize) }
 }
 
 /// arg(n) rounded as rt/func.c rounds it: below 1 the count.
-fn arg_value(args: &[f64], n: f64) -> std::result::Result<f64, Fault> {
+pub(super) fn arg_value(args: &[f64], n: f64) -> std::result::Result<f64, Fault> {
     let k = (n + 0.5).floor();
     if k < 1.0 {
         return Ok(args.len() as f64);
@@ -442,6 +442,11 @@ impl Program {
         let bodies = l.bodies.into_iter().map(|b| b.expect("every linked body is finished")).collect();
         let root_params = roots.iter().map(|r| r.params.len()).collect();
         Ok(Program { bodies, roots: linked, root_params, args: args.to_vec(), frame })
+    }
+
+    /// The modifier's real arguments.
+    pub fn args(&self) -> &[f64] {
+        &self.args
     }
 
     pub fn root_count(&self) -> usize {

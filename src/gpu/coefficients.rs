@@ -80,7 +80,12 @@ pub fn daylight_coefficients_on(
     let acc_bytes = header + block as u64 * row_bytes;
     gpu.check_buffer("the daylight-coefficient rows", acc_bytes)?;
 
-    let pipeline = pipeline(gpu, Stage::DaylightCoefficients, &Stage::DaylightCoefficients.source())?;
+    let pipeline = pipeline(
+        gpu,
+        Stage::DaylightCoefficients,
+        &Stage::DaylightCoefficients.source(),
+        rec.specialization().constants(),
+    )?;
     let params = uniform(gpu, "GPU parameters", std::mem::size_of::<scene::Params>() as u64)?;
     gpu.queue.write_buffer(&params, 0, bytemuck::bytes_of(&rec.params));
     let [nodes, tris, instances, meshes, materials, tables] = rec.upload_buffers(gpu)?;

@@ -20,6 +20,7 @@
 
 pub mod coefficients;
 pub mod context;
+pub mod pattern;
 pub mod render;
 pub mod scene;
 pub mod sensors;

@@ -30,7 +30,7 @@
 use super::context::Gpu;
 use super::scene::{self, SceneRecords};
 use super::sensors::{entry, entry_pipeline, read_back, shader_module, uniform};
-use super::shaders::{RENDER_ACCUMULATE, RENDER_PREVIEW, RENDER_SAMPLE, RENDER_SUNS, Stage};
+use super::shaders::{RENDER_ACCUMULATE, RENDER_PREVIEW, RENDER_SAMPLE, RENDER_SUNS, Specialization, Stage};
 use crate::error::{Error, Result};
 use crate::image::ViewType;
 use crate::render::renderer::{SUN_LANDINGS_PER_PASS, SunPixel};
@@ -166,13 +166,16 @@ const ACCUMULATE_BINDINGS: [(u32, Binding); 5] =
     [(7, Uniform), (8, Uniform), (9, ReadWrite), (10, ReadWrite), (12, ReadWrite)];
 
 impl RenderPipelines {
-    /// The render stage of `gpu`, compiled on the first call on this device and shared after it.
-    pub fn of(gpu: &Gpu) -> Result<Arc<RenderPipelines>> {
-        gpu.compiled("render", RenderPipelines::compile)
+    /// The render stage of `gpu` specialized as `spec`, compiled on the first call on this device
+    /// and shared after it.
+    pub fn of(gpu: &Gpu, spec: Specialization) -> Result<Arc<RenderPipelines>> {
+        let key = if spec.cal_patterns { "render (.cal patterns)" } else { "render" };
+        gpu.compiled(key, |g| RenderPipelines::compile(g, spec))
     }
 
     /// Compile the render stage for `g` (what [`RenderPipelines::of`] does once per device).
-    pub fn compile(g: &Gpu) -> Result<RenderPipelines> {
+    pub fn compile(g: &Gpu, spec: Specialization) -> Result<RenderPipelines> {
+        let constants = spec.constants();
         let module = shader_module(g, Stage::Render, &Stage::Render.source())?;
         let layout = |name: &str, list: &[(u32, Binding)]| {
             g.scoped(&format!("GPU stage {name}'s bindings"), || {
@@ -198,10 +201,10 @@ impl RenderPipelines {
         let (suns_layout, suns_pl) = layout(RENDER_SUNS, &suns_list)?;
         let (accumulate_layout, accumulate_pl) = layout(RENDER_ACCUMULATE, &ACCUMULATE_BINDINGS)?;
         Ok(RenderPipelines {
-            sample: entry_pipeline(g, &module, RENDER_SAMPLE, Some(&sample_pl))?,
-            preview: entry_pipeline(g, &module, RENDER_PREVIEW, Some(&sample_pl))?,
-            suns: entry_pipeline(g, &module, RENDER_SUNS, Some(&suns_pl))?,
-            accumulate: entry_pipeline(g, &module, RENDER_ACCUMULATE, Some(&accumulate_pl))?,
+            sample: entry_pipeline(g, &module, RENDER_SAMPLE, Some(&sample_pl), constants)?,
+            preview: entry_pipeline(g, &module, RENDER_PREVIEW, Some(&sample_pl), constants)?,
+            suns: entry_pipeline(g, &module, RENDER_SUNS, Some(&suns_pl), constants)?,
+            accumulate: entry_pipeline(g, &module, RENDER_ACCUMULATE, Some(&accumulate_pl), constants)?,
             sample_layout,
             suns_layout,
             accumulate_layout,
@@ -225,6 +228,8 @@ pub struct GpuScene {
     /// Each sun's distant-source index, in `Environment::suns` order (a sun pixel's mirror
     /// image names its sun in that order).
     sun_sources: Vec<u32>,
+    /// The render stage's variant for this scene.
+    pub specialization: Specialization,
 }
 
 impl GpuScene {
@@ -242,7 +247,15 @@ impl GpuScene {
         g.queue.write_buffer(&params_direct, 0, bytemuck::bytes_of(&direct));
         let buffers = rec.upload_buffers(g)?;
         let sun_sources = scene.env.sun_indices().map(|i| i as u32).collect();
-        Ok(Arc::new(GpuScene { gpu, params, params_direct, buffers, center: scene.accel.center, sun_sources }))
+        Ok(Arc::new(GpuScene {
+            gpu,
+            params,
+            params_direct,
+            buffers,
+            center: scene.accel.center,
+            sun_sources,
+            specialization: rec.specialization(),
+        }))
     }
 
     pub fn gpu(&self) -> &Arc<Gpu> {
@@ -315,7 +328,7 @@ impl RenderKernel {
             return Err(Error::invalid(format!("picture {w}×{h}: too many pixels for the GPU engine")));
         }
         let g = &*scene.gpu.clone();
-        let pipelines = RenderPipelines::of(g)?;
+        let pipelines = RenderPipelines::of(g, scene.specialization)?;
         let (sun_words, n_sun_pixels, record_off, dir_off) = sun_table(suns, &scene.sun_sources);
         let sun_buf = g.storage("the sun pixels", bytemuck::cast_slice(&sun_words))?;
         let f = &camera.frame;

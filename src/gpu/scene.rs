@@ -2,6 +2,7 @@
 //! `shaders/common.wgsl`; these structs are its authority). Building the records needs no GPU,
 //! so their layout is unit-tested on any machine.
 
+use super::pattern::PatternTables;
 use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::material::{IllumAlternate, Material, MirrorAlternate, NormalKind};
@@ -103,6 +104,17 @@ pub struct SceneRecords {
 }
 
 impl SceneRecords {
+    /// The path-tracing stages' variant these records need.
+    pub fn specialization(&self) -> super::shaders::Specialization {
+        let cal = |kind: u32| kind == PATTERN_CAL;
+        super::shaders::Specialization {
+            cal_patterns: self
+                .materials
+                .iter()
+                .any(|m| (m.head[1] > 0 && cal(m.head[2])) || (m.head[1] > 1 && cal(m.head[3]))),
+        }
+    }
+
     /// The storage buffers every stage binds at 1–6: BVH nodes, triangles, instances, meshes,
     /// materials, source tables (binding 0 holds the parameters, which stages adjust).
     pub fn upload_buffers(&self, gpu: &super::context::Gpu) -> Result<[wgpu::Buffer; 6]> {
@@ -124,20 +136,31 @@ fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
 }
 
-fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
+/// Pattern kinds in a material record (`eval_pattern` in materials.wgsl).
+const PATTERN_SKYBRIGHT: u32 = 1;
+const PATTERN_PEREZLUM: u32 = 2;
+const PATTERN_ZERO: u32 = 3;
+/// A `.cal` or data pattern: its base in the source tables in the first argument.
+const PATTERN_CAL: u32 = 4;
+
+fn pattern_record(
+    p: &Pattern,
+    who: &str,
+    tables: &mut Vec<[f32; 4]>,
+    cal: &mut PatternTables,
+) -> Result<(u32, [f32; 12])> {
     let f = match p {
         Pattern::Sky(f) => f,
-        // A GPU error, so that `auto` falls back to the CPU engine (which evaluates them).
         Pattern::Cal(c) => {
-            return Err(Error::gpu(format!(
-                "{who}: a {} pattern (a .cal expression or data file) is not on the GPU engine (use the CPU engine)",
-                c.kind.type_name()
-            )));
+            let base = cal.push(c, tables, who)?;
+            let mut a = [0.0f32; 12];
+            a[0] = base as f32;
+            return Ok((PATTERN_CAL, a));
         }
     };
     let (kind, args, ok) = match f {
-        SkyFunction::SkyBright { args } => (1, args, check_skybright_args(args).is_ok()),
-        SkyFunction::PerezLum { args } => (2, args, check_perezlum_args(args).is_ok()),
+        SkyFunction::SkyBright { args } => (PATTERN_SKYBRIGHT, args, check_skybright_args(args).is_ok()),
+        SkyFunction::PerezLum { args } => (PATTERN_PEREZLUM, args, check_perezlum_args(args).is_ok()),
     };
     if args.len() > 12 {
         return Err(Error::unsupported(format!("{who}: a pattern with {} arguments on the GPU engine", args.len())));
@@ -147,7 +170,7 @@ fn pattern_record(p: &Pattern, who: &str) -> Result<(u32, [f32; 12])> {
         a[k] = *v as f32;
     }
     // A function with bad arguments evaluates to 0, as on the CPU.
-    Ok((if ok { kind } else { 3 }, a))
+    Ok((if ok { kind } else { PATTERN_ZERO }, a))
 }
 
 /// How a mirror or an illum passes other rays on (`p.x` of its record; the alternate's material
@@ -156,8 +179,10 @@ const ALT_NONE: f32 = 0.0;
 const ALT_VOID: f32 = 1.0;
 const ALT_MATERIAL: f32 = 2.0;
 
-fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
+/// The material records; `.cal` and data patterns are written into `tables`.
+fn material_records(scene: &PreparedScene, tables: &mut Vec<[f32; 4]>) -> Result<Vec<MaterialRecord>> {
     let mut out = Vec::with_capacity(scene.materials.len());
+    let mut cal = PatternTables::default();
     for m in &scene.materials {
         let who = format!("material '{}' ({})", m.name, m.origin);
         let mut r = MaterialRecord::default();
@@ -220,7 +245,7 @@ fn material_records(scene: &PreparedScene) -> Result<Vec<MaterialRecord>> {
         }
         r.head[1] = m.patterns.len() as u32;
         for (k, p) in m.patterns.iter().enumerate() {
-            let (kind, args) = pattern_record(p, &who)?;
+            let (kind, args) = pattern_record(p, &who, tables, &mut cal)?;
             r.head[2 + k] = kind;
             for j in 0..3 {
                 r.pat[3 * k + j] = [args[4 * j], args[4 * j + 1], args[4 * j + 2], args[4 * j + 3]];
@@ -294,9 +319,10 @@ pub fn build(scene: &PreparedScene, settings: &TraceSettings, seed: u32) -> Resu
         tris: Vec::new(),
         instances: Vec::new(),
         meshes: Vec::new(),
-        materials: material_records(scene)?,
+        materials: Vec::new(),
         tables: Vec::new(),
     };
+    rec.materials = material_records(scene, &mut rec.tables)?;
     geometry(&scene.accel, &mut rec)?;
     let portals = scene.portals.as_ref();
     rec.meshes = (0..scene.accel.mesh_material.len())

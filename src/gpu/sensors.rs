@@ -32,11 +32,12 @@ pub struct SensorKernel<'g> {
     readback: wgpu::Buffer,
 }
 
-/// Build a compute pipeline for `stage` from `source` (the stage's own, or a test's), turning
-/// shader errors into messages that name the file and line (`traverse.wgsl:12:5: ...`).
-pub fn pipeline(gpu: &Gpu, stage: Stage, source: &str) -> Result<wgpu::ComputePipeline> {
+/// Build a compute pipeline for `stage` from `source` (the stage's own, or a test's) with the
+/// overridable `constants` (a path-tracing stage's [`Specialization::constants`], else none),
+/// turning shader errors into messages that name the file and line (`traverse.wgsl:12:5: ...`).
+pub fn pipeline(gpu: &Gpu, stage: Stage, source: &str, constants: &[(&str, f64)]) -> Result<wgpu::ComputePipeline> {
     let module = shader_module(gpu, stage, source)?;
-    entry_pipeline(gpu, &module, stage.entry_point(), None)
+    entry_pipeline(gpu, &module, stage.entry_point(), None, constants)
 }
 
 /// Compile `source` for `stage` (see [`pipeline`] for the errors).
@@ -79,6 +80,7 @@ pub fn entry_pipeline(
     module: &wgpu::ShaderModule,
     entry: &str,
     layout: Option<&wgpu::PipelineLayout>,
+    constants: &[(&str, f64)],
 ) -> Result<wgpu::ComputePipeline> {
     gpu.scoped(&format!("GPU stage {entry}"), || {
         gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -86,7 +88,7 @@ pub fn entry_pipeline(
             layout,
             module,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
             cache: None,
         })
     })
@@ -116,7 +118,12 @@ impl<'g> SensorKernel<'g> {
         options: &SensorOptions,
     ) -> Result<SensorKernel<'g>> {
         let rec: SceneRecords = scene::build(scene, &options.trace, options.seed)?;
-        let pipeline = pipeline(gpu, Stage::SensorIrradiance, &Stage::SensorIrradiance.source())?;
+        let pipeline = pipeline(
+            gpu,
+            Stage::SensorIrradiance,
+            &Stage::SensorIrradiance.source(),
+            rec.specialization().constants(),
+        )?;
         let params = uniform(gpu, "GPU parameters", std::mem::size_of::<scene::Params>() as u64)?;
         gpu.queue.write_buffer(&params, 0, bytemuck::bytes_of(&rec.params));
         let [nodes, tris, instances, meshes, materials, tables] = rec.upload_buffers(gpu)?;
@@ -226,7 +233,7 @@ impl<'g> SensorKernel<'g> {
 /// the `sampler_check` stage: two vec4 per key, (2D pair, 1D, 1D) then, after twelve more pairs,
 /// (2D pair, 1D, 0). For tests comparing the kernels' sequences with the CPU engine's.
 pub fn sampler_check(gpu: &Gpu, keys: &[[u32; 4]]) -> Result<Vec<[f32; 4]>> {
-    let pipeline = pipeline(gpu, Stage::SamplerCheck, &Stage::SamplerCheck.source())?;
+    let pipeline = pipeline(gpu, Stage::SamplerCheck, &Stage::SamplerCheck.source(), &[])?;
     let keys_buf = gpu.storage("sampler keys", bytemuck::cast_slice(keys))?;
     let bytes = (keys.len().max(1) * 32) as u64;
     let make = |usage| {

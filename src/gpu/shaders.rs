@@ -9,10 +9,11 @@
 //! 3. `sampling.wgsl`: directions, points, offsets
 //! 4. `traverse.wgsl`: two-level BVH traversal and the triangle test
 //! 5. `materials.wgsl`: material models and sky patterns
-//! 6. `clip.wgsl`: antimatter's clip sets
-//! 7. `sources.wgsl`: suns, sky, portals, light surfaces
-//! 8. `integrator.wgsl`: the path tracer
-//! 9. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
+//! 6. `pattern.wgsl`: `.cal` and data patterns (the interpreter of src/gpu/pattern.rs' code)
+//! 7. `clip.wgsl`: antimatter's clip sets
+//! 8. `sources.wgsl`: suns, sky, portals, light surfaces
+//! 9. `integrator.wgsl`: the path tracer
+//! 10. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
 //!    `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
 //!    hook for its sky terms (empty but for daylight coefficients).
 //!
@@ -25,6 +26,7 @@ const RNG: &str = include_str!("../../shaders/rng.wgsl");
 const SAMPLING: &str = include_str!("../../shaders/sampling.wgsl");
 const TRAVERSE: &str = include_str!("../../shaders/traverse.wgsl");
 const MATERIALS: &str = include_str!("../../shaders/materials.wgsl");
+const PATTERN: &str = include_str!("../../shaders/pattern.wgsl");
 const CLIP: &str = include_str!("../../shaders/clip.wgsl");
 const SOURCES: &str = include_str!("../../shaders/sources.wgsl");
 const INTEGRATOR: &str = include_str!("../../shaders/integrator.wgsl");
@@ -32,6 +34,22 @@ const SENSORS: &str = include_str!("../../shaders/sensors.wgsl");
 const RENDER: &str = include_str!("../../shaders/render.wgsl");
 const COEFFICIENTS: &str = include_str!("../../shaders/coefficients.wgsl");
 const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
+
+/// The pipeline-overridable constants (`override` in WGSL) of the path-tracing stages, chosen per
+/// scene: lavapipe inlines the `.cal` interpreter at every pattern site, which triples a stage's
+/// compile time, so scenes without such patterns compile without it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Specialization {
+    /// `CAL_PATTERNS` in pattern.wgsl: the scene has `.cal` or data patterns.
+    pub cal_patterns: bool,
+}
+
+impl Specialization {
+    /// The values for `PipelineCompilationOptions::constants`.
+    pub fn constants(self) -> &'static [(&'static str, f64)] {
+        if self.cal_patterns { &[("CAL_PATTERNS", 1.0)] } else { &[("CAL_PATTERNS", 0.0)] }
+    }
+}
 
 /// A compute stage: its entry point and the files it is made of, in order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,12 +70,13 @@ pub const RENDER_PREVIEW: &str = "render_preview";
 pub const RENDER_ACCUMULATE: &str = "render_accumulate";
 
 /// The parts every path-tracing stage starts with, in concatenation order.
-const PATH_TRACER: [(&str, &str); 8] = [
+const PATH_TRACER: [(&str, &str); 9] = [
     ("common.wgsl", COMMON),
     ("rng.wgsl", RNG),
     ("sampling.wgsl", SAMPLING),
     ("traverse.wgsl", TRAVERSE),
     ("materials.wgsl", MATERIALS),
+    ("pattern.wgsl", PATTERN),
     ("clip.wgsl", CLIP),
     ("sources.wgsl", SOURCES),
     ("integrator.wgsl", INTEGRATOR),

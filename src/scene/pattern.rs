@@ -7,6 +7,7 @@
 //! and the distance travelled. A computation error (sqrt of a negative, division by zero, runaway
 //! recursion) leaves the colour unchanged for that ray, as RADIANCE's "compute error" does.
 
+use crate::cal::flat::{FlatCode, FlatError, Flattener};
 use crate::cal::{self, CalFile, DataArray, Frame, Program, Root};
 use crate::error::{Error, Result};
 use crate::sky::SkyFunction;
@@ -144,13 +145,75 @@ impl fmt::Debug for CalPattern {
 impl CalPattern {
     /// The factor for each channel; 1 where the computation fails (RADIANCE's compute error).
     pub fn eval(&self, ctx: &PatternContext) -> DVec3 {
-        let ch = self.program.frame.channels(
+        self.eval_channels(&self.channels(ctx)).unwrap_or(DVec3::ONE)
+    }
+
+    /// The pattern's coordinate frame.
+    pub fn frame(&self) -> &Frame {
+        &self.program.frame
+    }
+
+    /// The modifier's real arguments.
+    pub fn args(&self) -> &[f64] {
+        self.program.args()
+    }
+
+    /// Its data arrays (none for function patterns; 1, or 3 for colordata).
+    pub fn data(&self) -> &[Arc<DataArray>] {
+        &self.data
+    }
+
+    /// The pattern as straight-line code (`cal::flat`) computing what [`CalPattern::eval`] does,
+    /// laid out as `eval_channels` evaluates: the data coordinates, the interpolated values,
+    /// then the functions.
+    pub fn flatten(&self) -> std::result::Result<FlatCode, FlatError> {
+        let p = &self.program;
+        let mut f = Flattener::new(p);
+        match self.kind {
+            CalKind::BrightFunc => {
+                let out = f.reserve(1)?;
+                f.root(0, out, &[])?;
+                Ok(f.finish([out; 3]))
+            }
+            CalKind::ColorFunc => {
+                let out = f.reserve(3)?;
+                for i in 0..3 {
+                    f.root(i, out + i as u16, &[])?;
+                }
+                Ok(f.finish([out, out + 1, out + 2]))
+            }
+            CalKind::BrightData | CalKind::ColorData => {
+                let coords = f.reserve(self.ndim)?;
+                for i in 0..self.ndim {
+                    f.root(i, coords + i as u16, &[])?;
+                }
+                let n = self.data.len();
+                let values = f.reserve(n)?;
+                for a in 0..n {
+                    f.data(values + a as u16, a as u8, coords)?;
+                }
+                let out = f.reserve(n)?;
+                for i in 0..n {
+                    let params: Vec<u16> = if n == 1 || p.param_count(self.ndim + i) == 1 {
+                        vec![values + i as u16]
+                    } else {
+                        (values..values + 3).collect()
+                    };
+                    f.root(self.ndim + i, out + i as u16, &params)?;
+                }
+                Ok(f.finish(if n == 1 { [out; 3] } else { [out, out + 1, out + 2] }))
+            }
+        }
+    }
+
+    /// The channels a ray gives this pattern.
+    pub fn channels(&self, ctx: &PatternContext) -> [f64; cal::program::NCHAN] {
+        self.program.frame.channels(
             ctx.dir.as_dvec3().to_array(),
             ctx.normal.as_dvec3().to_array(),
             ctx.point.as_dvec3().to_array(),
             ctx.dist as f64,
-        );
-        self.eval_channels(&ch).unwrap_or(DVec3::ONE)
+        )
     }
 
     fn eval_channels(&self, ch: &[f64; cal::program::NCHAN]) -> std::result::Result<DVec3, cal::Fault> {
@@ -384,4 +447,101 @@ fn probe(p: &CalPattern, what: &str) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pattern(kind: &str, strings: &str, reals: &[f64], dir: &str) -> CalPattern {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+        let strings: Vec<String> = strings.split_whitespace().map(String::from).collect();
+        let kind = CalKind::from_type(kind).unwrap();
+        cal_pattern(kind, "test", &strings, reals, Some(&dir), &mut PatternFiles::default(), &mut Vec::new()).unwrap()
+    }
+
+    /// Directions, points and normals spread over the sphere (fixed sequence).
+    fn rays() -> Vec<PatternContext> {
+        let mut out = Vec::new();
+        let mut u = 0.123_f64;
+        let mut next = || {
+            u = (u * 7919.0 + 0.618).fract();
+            u as f32
+        };
+        for _ in 0..400 {
+            let mut v = || glam::Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, next() * 2.0 - 1.0);
+            let (d, p, n) = (v().normalize_or(Vec3::Z), v() * 4.0, v().normalize_or(Vec3::X));
+            out.push(PatternContext::hit(d, p, n, 1.0 + 3.0 * next()));
+        }
+        out
+    }
+
+    /// The flattened code gives exactly the tree walk's values and faults (both in f64).
+    fn same_as_tree(p: &CalPattern) -> usize {
+        let code = p.flatten().unwrap();
+        let data: Vec<&DataArray> = p.data.iter().map(|d| d.as_ref()).collect();
+        let mut faults = 0;
+        for ctx in rays() {
+            let ch = p.channels(&ctx);
+            let tree = p.eval_channels(&ch);
+            let flat = code.eval(&ch, p.args(), &data).map(DVec3::from_array);
+            assert_eq!(tree, flat, "{p:?} at {ctx:?}");
+            faults += tree.is_err() as usize;
+        }
+        faults
+    }
+
+    #[test]
+    fn flattened_patterns_match_the_tree_walk() {
+        // Data with an uneven dimension, a transform and a file function of the real arguments.
+        same_as_tree(&pattern(
+            "brightdata",
+            "boost lamp.dat lamp.cal lamp_alt lamp_azi -rz 90",
+            &[1.5],
+            "tests/data/cal",
+        ));
+        // mkillum's distribution through the built-in illum.cal.
+        same_as_tree(&pattern(
+            "brightdata",
+            "noneg illum_sun_dist.dat illum.cal il_alth il_azih",
+            &[1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0],
+            "tests/data/illum",
+        ));
+        same_as_tree(&pattern(
+            "brightfunc",
+            "if(Dz-.75,1,.5+.5*cos(40*(acos(Dz)-acos(.75)))) .",
+            &[],
+            "tests/data/cal",
+        ));
+        // Three channels: select with a ray-dependent index, min/max folds, atan2, a ray-dependent
+        // arg(n), sqrt's domain faults on some rays.
+        let faults = same_as_tree(&pattern(
+            "colorfunc",
+            "select(floor(1+3*abs(Dx)),A1,A2,A3,A4)+sqrt(Px) max(Dx,Dy,Dz,-1)*arg(1+floor(2*abs(Nz))) atan2(Py,Px)+min(T,2,Rdot)+Ts . -s 2 -t 1 0 0",
+            &[0.5, 2.0, 3.0, 4.0],
+            "tests/data/cal",
+        ));
+        assert!(faults > 50 && faults < 350, "sqrt(Px) faults on about half the rays: {faults}");
+        // colordata: three arrays, the red function of all three values.
+        same_as_tree(&pattern(
+            "colordata",
+            "boost boost boost lamp.dat lamp.dat lamp.dat lamp.cal lamp_alt lamp_azi",
+            &[2.0],
+            "tests/data/cal",
+        ));
+    }
+
+    #[test]
+    fn recursion_is_not_flattened() {
+        let dir = std::env::temp_dir().join(format!("solstice-flat-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("fact.cal"), "fact(n) = if(n - 1.5, n*fact(n-1), 1);\nv = fact(3+floor(2*abs(Dz)));\n")
+            .unwrap();
+        let p = pattern("brightfunc", "v fact.cal", &[], dir.to_str().unwrap());
+        assert_eq!(p.flatten(), Err(FlatError::Recursive));
+        // The CPU engine still evaluates it: 5! straight up.
+        let v = p.eval(&PatternContext::hit(Vec3::Z, Vec3::ZERO, -Vec3::Z, 1.0)).x;
+        assert_eq!(v, 120.0);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

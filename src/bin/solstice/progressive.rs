@@ -390,13 +390,14 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
                 solstice::gpu::Engine::Auto => solstice::gpu::AdapterChoice::Hardware,
                 _ => solstice::gpu::AdapterChoice::Any,
             })?;
-            let t = Instant::now();
-            solstice::gpu::render::RenderPipelines::compile(&gpu)?;
-            let compile = t.elapsed().as_secs_f64() * 1e3;
             let snap = live.snapshot();
             let t = Instant::now();
-            solstice::gpu::render::GpuScene::upload(gpu.clone(), &snap.prepared, &session.options().trace, 1)?;
+            let scene =
+                solstice::gpu::render::GpuScene::upload(gpu.clone(), &snap.prepared, &session.options().trace, 1)?;
             let upload = t.elapsed().as_secs_f64() * 1e3;
+            let t = Instant::now();
+            solstice::gpu::render::RenderPipelines::compile(&gpu, scene.specialization)?;
+            let compile = t.elapsed().as_secs_f64() * 1e3;
             let m = line.as_object_mut().expect("an object");
             m.insert("gpu_compile_ms".into(), round(compile, 1).into());
             m.insert("gpu_scene_upload_ms".into(), round(upload, 1).into());

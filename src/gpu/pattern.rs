@@ -1,0 +1,209 @@
+//! `.cal` and data patterns (`brightfunc`, `colorfunc`, `brightdata`, `colordata`) for the GPU
+//! engine: each pattern's flattened code ([`crate::cal::flat`]) and data arrays written into the
+//! source tables, where `shaders/pattern.wgsl` interprets them.
+//!
+//! Layout, in vec4s from a pattern's base (its material record holds the base):
+//! ```text
+//! base+0      n_instr, out_r, out_g, out_b      (slots holding the result)
+//! base+1..3   frame row k: m[0][k] m[1][k] m[2][k] m[3][k]   (world to pattern space)
+//! base+4      sca, n_args, args (vec4 index), 0
+//! base+5..    instructions: op, then three operands (see OP_* below and pattern.wgsl)
+//! args        the real arguments, four to a vec4
+//! ```
+//! A data array, shared by the patterns that read it, is addressed in scalars (vec4 index × 4 +
+//! lane) from its own base: `ndim, values`, then per dimension `org, siz, ne, points` (points
+//! −1 for even spacing), then the uneven points and the values.
+//!
+//! Every number is an f32 here (the CPU engine computes in f64): a value past f32's range faults
+//! where the CPU's would not, and `rand`'s hash of a coordinate differs (its fraction of 1e5/x
+//! keeps about three digits). Indices and counts travel as exact f32 values.
+
+use crate::cal::DataArray;
+use crate::cal::flat::Instr;
+use crate::cal::library::Builtin;
+use crate::cal::parse::BinOp;
+use crate::error::{Error, Result};
+use crate::scene::pattern::CalPattern;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+// Opcodes: keep in step with pattern.wgsl.
+const OP_CONST: f32 = 0.0;
+const OP_CHAN: f32 = 1.0;
+const OP_COPY: f32 = 2.0;
+const OP_NEG: f32 = 3.0;
+const OP_BIN: f32 = 4.0; // + BinOp: 4 add, 5 sub, 6 mul, 7 div, 8 pow
+const OP_LIB1: f32 = 10.0; // + function: see `lib1_code`
+const OP_MIN: f32 = 30.0;
+const OP_MAX: f32 = 31.0;
+const OP_ATAN2: f32 = 32.0;
+const OP_ARG: f32 = 40.0;
+const OP_SELECT_INDEX: f32 = 41.0;
+const OP_JUMP_UNLESS_POSITIVE: f32 = 42.0;
+const OP_JUMP_UNLESS_EQUAL: f32 = 43.0;
+const OP_JUMP: f32 = 44.0;
+const OP_DATA: f32 = 45.0;
+const OP_FAULT: f32 = 46.0;
+
+/// Header vec4s before the instructions.
+const HEADER: usize = 5;
+/// Offsets travel as exact f32 values (scalar offsets into data arrays included).
+const MAX_EXACT: usize = 1 << 24;
+
+fn lib1_code(f: Builtin) -> f32 {
+    let k = match f {
+        Builtin::Sqrt => 0,
+        Builtin::Sin => 1,
+        Builtin::Cos => 2,
+        Builtin::Tan => 3,
+        Builtin::Asin => 4,
+        Builtin::Acos => 5,
+        Builtin::Atan => 6,
+        Builtin::Exp => 7,
+        Builtin::Log => 8,
+        Builtin::Log10 => 9,
+        Builtin::Floor => 10,
+        Builtin::Ceil => 11,
+        Builtin::Rand => 12,
+        Builtin::Erf => 13,
+        Builtin::Erfc => 14,
+        other => unreachable!("{other:?} is not a strict one-argument function"),
+    };
+    OP_LIB1 + k as f32
+}
+
+fn bin_code(op: BinOp) -> f32 {
+    OP_BIN
+        + match op {
+            BinOp::Add => 0.0,
+            BinOp::Sub => 1.0,
+            BinOp::Mul => 2.0,
+            BinOp::Div => 3.0,
+            BinOp::Pow => 4.0,
+        }
+}
+
+/// A ray variable's lane in the shader's channel array: 0–10, `Ts` (24) at 11.
+fn chan_lane(c: u8) -> f32 {
+    if c == 24 { 11.0 } else { c as f32 }
+}
+
+/// An f64 as the f32 the shader computes with, refused past f32's range.
+fn single(v: f64, who: &str, what: &str) -> Result<f32> {
+    let s = v as f32;
+    if s.is_finite() {
+        Ok(s)
+    } else {
+        Err(Error::gpu(format!("{who}: {what} {v} is beyond single precision, which the GPU engine computes in")))
+    }
+}
+
+fn exact(v: usize, who: &str, what: &str) -> Result<f32> {
+    if v >= MAX_EXACT {
+        return Err(Error::gpu(format!("{who}: {what} ({v}) is too large for the GPU engine's pattern tables")));
+    }
+    Ok(v as f32)
+}
+
+/// The patterns' records as they are written into the source tables.
+#[derive(Default)]
+pub struct PatternTables {
+    /// Data arrays already written (by address): their base vec4.
+    arrays: HashMap<*const DataArray, usize>,
+}
+
+impl PatternTables {
+    /// Write `p` into `tables`; its base vec4. `who` names the material in messages. Errors are
+    /// GPU errors, so that `auto` falls back to the CPU engine.
+    pub fn push(&mut self, p: &CalPattern, tables: &mut Vec<[f32; 4]>, who: &str) -> Result<usize> {
+        let who = format!("{who}: its {} pattern", p.kind.type_name());
+        let code =
+            p.flatten().map_err(|e| Error::gpu(format!("{who} is not on the GPU engine: {e} (use the CPU engine)")))?;
+        let arrays: Vec<usize> = p.data().iter().map(|d| self.array(d, tables, &who)).collect::<Result<_>>()?;
+        let base = tables.len();
+        exact(base, &who, "the tables' size")?;
+        let f = p.frame();
+        let args_at = base + HEADER + code.code.len();
+        tables.push([code.code.len() as f32, code.out[0] as f32, code.out[1] as f32, code.out[2] as f32]);
+        for k in 0..3 {
+            tables.push([f.m[0][k] as f32, f.m[1][k] as f32, f.m[2][k] as f32, f.m[3][k] as f32]);
+        }
+        tables.push([f.sca as f32, p.args().len() as f32, exact(args_at, &who, "the tables' size")?, 0.0]);
+        for i in &code.code {
+            tables.push(instruction(i, &arrays, &who)?);
+        }
+        let args: Vec<f32> = p.args().iter().map(|&a| single(a, &who, "real argument")).collect::<Result<_>>()?;
+        for c in args.chunks(4) {
+            let mut v = [0.0; 4];
+            v[..c.len()].copy_from_slice(c);
+            tables.push(v);
+        }
+        Ok(base)
+    }
+
+    fn array(&mut self, d: &Arc<DataArray>, tables: &mut Vec<[f32; 4]>, who: &str) -> Result<usize> {
+        if let Some(&at) = self.arrays.get(&Arc::as_ptr(d)) {
+            return Ok(at);
+        }
+        let base = tables.len();
+        let nd = d.dimensions();
+        // Scalars: header 2, 4 per dimension, the points, the values.
+        let mut s: Vec<f32> = vec![nd as f32, 0.0];
+        let mut points = Vec::new();
+        let first_points = 2 + 4 * nd;
+        for (org, siz, ne, pts) in d.dims() {
+            let at = match pts {
+                Some(p) => {
+                    let at = first_points + points.len();
+                    for &x in p {
+                        points.push(single(x, who, "data point")?);
+                    }
+                    exact(base * 4 + at, who, "a data array's offset")?
+                }
+                None => -1.0,
+            };
+            s.extend([single(org, who, "data point")?, single(siz, who, "data span")?, exact(ne, who, "points")?, at]);
+        }
+        s.extend(points);
+        s[1] = exact(base * 4 + s.len(), who, "a data array's offset")?;
+        for &v in d.values() {
+            s.push(single(v, who, "data value")?);
+        }
+        exact(base * 4 + s.len(), who, "a data array's size")?;
+        for c in s.chunks(4) {
+            let mut v = [0.0; 4];
+            v[..c.len()].copy_from_slice(c);
+            tables.push(v);
+        }
+        self.arrays.insert(Arc::as_ptr(d), base);
+        Ok(base)
+    }
+}
+
+fn instruction(i: &Instr, arrays: &[usize], who: &str) -> Result<[f32; 4]> {
+    let s = |x: u16| x as f32;
+    Ok(match *i {
+        Instr::Const { dst, v } => [OP_CONST, s(dst), single(v, who, "constant")?, 0.0],
+        Instr::Chan { dst, chan } => [OP_CHAN, s(dst), chan_lane(chan), 0.0],
+        Instr::Copy { dst, src } => [OP_COPY, s(dst), s(src), 0.0],
+        Instr::Neg { dst } => [OP_NEG, s(dst), 0.0, 0.0],
+        Instr::Bin { op, dst, b } => [bin_code(op), s(dst), s(b), 0.0],
+        Instr::Lib1 { f, dst } => [lib1_code(f), s(dst), 0.0, 0.0],
+        Instr::Pair { f, dst, b } => {
+            let op = match f {
+                Builtin::Min => OP_MIN,
+                Builtin::Max => OP_MAX,
+                Builtin::Atan2 => OP_ATAN2,
+                other => unreachable!("{other:?} is not a pair function"),
+            };
+            [op, s(dst), s(b), 0.0]
+        }
+        Instr::Arg { dst } => [OP_ARG, s(dst), 0.0, 0.0],
+        Instr::SelectIndex { dst, n } => [OP_SELECT_INDEX, s(dst), s(n), 0.0],
+        Instr::JumpUnlessPositive { cond, to } => [OP_JUMP_UNLESS_POSITIVE, to as f32, s(cond), 0.0],
+        Instr::JumpUnlessEqual { a, k, to } => [OP_JUMP_UNLESS_EQUAL, to as f32, s(a), s(k)],
+        Instr::Jump { to } => [OP_JUMP, to as f32, 0.0, 0.0],
+        Instr::Data { dst, array, coords } => [OP_DATA, s(dst), s(coords), arrays[array as usize] as f32],
+        Instr::Fault => [OP_FAULT, 0.0, 0.0, 0.0],
+    })
+}
