@@ -207,3 +207,57 @@ fn instruction(i: &Instr, arrays: &[usize], who: &str) -> Result<[f32; 4]> {
         Instr::Fault => [OP_FAULT, 0.0, 0.0, 0.0],
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::pattern::{CalKind, PatternFiles, cal_pattern};
+    use std::path::Path;
+
+    fn pattern(kind: &str, strings: &str, reals: &[f64]) -> CalPattern {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cal");
+        let strings: Vec<String> = strings.split_whitespace().map(String::from).collect();
+        let kind = CalKind::from_type(kind).unwrap();
+        cal_pattern(kind, "test", &strings, reals, Some(&dir), &mut PatternFiles::default(), &mut Vec::new()).unwrap()
+    }
+
+    /// The layout pattern.wgsl reads: header, frame rows, instructions, arguments; data arrays
+    /// once each, addressed in scalars.
+    #[test]
+    fn records_follow_the_documented_layout() {
+        let mut tables = vec![[9.0; 4]; 3];
+        let mut pt = PatternTables::default();
+        let p = pattern("colordata", "boost boost boost lamp.dat lamp.dat lamp.dat lamp.cal lamp_alt lamp_azi", &[2.0]);
+        let base = pt.push(&p, &mut tables, "material 'm'").unwrap();
+        // The one array (read three times) comes first, at vec4 3.
+        let array = 3;
+        assert_eq!(tables[array][0], 2.0, "two dimensions");
+        let s = |i: usize| tables[i / 4][i % 4];
+        // Dimension 1 is even (0 to 1, 5 points), dimension 2 uneven (5 points listed).
+        assert_eq!([s(array * 4 + 2), s(array * 4 + 3), s(array * 4 + 4), s(array * 4 + 5)], [0.0, 1.0, 5.0, -1.0]);
+        let points = s(array * 4 + 9) as usize;
+        assert_eq!((s(points), s(points + 4)), (0.0, 6.28319));
+        let values = s(array * 4 + 1) as usize;
+        assert_eq!((s(values), s(values + 24)), (0.1, 2.5), "lamp.dat's first and last value");
+        let code = p.flatten().unwrap();
+        assert_eq!(tables[base][0] as usize, code.code.len());
+        assert_eq!(tables[base + 4][..2], [1.0, 1.0], "scale 1, one real argument");
+        let data_ops: Vec<[f32; 4]> = tables[base + HEADER..base + HEADER + code.code.len()]
+            .iter()
+            .copied()
+            .filter(|i| i[0] == OP_DATA)
+            .collect();
+        assert_eq!(data_ops.len(), 3);
+        assert!(data_ops.iter().all(|i| i[3] == array as f32), "all three read the one array");
+        let args_at = tables[base + 4][2] as usize;
+        assert_eq!((args_at, tables[args_at][0]), (base + HEADER + code.code.len(), 2.0));
+        assert_eq!(tables.len(), args_at + 1);
+    }
+
+    #[test]
+    fn values_past_single_precision_are_refused() {
+        let p = pattern("brightfunc", "Dz*1e300 .", &[]);
+        let e = PatternTables::default().push(&p, &mut Vec::new(), "material 'm'").unwrap_err();
+        assert!(e.message.contains("material 'm'") && e.message.contains("single precision"), "{}", e.message);
+    }
+}
