@@ -88,7 +88,14 @@ pub fn entry_pipeline(
             layout,
             module,
             entry_point: Some(entry),
-            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            // Every stage writes its workgroup memory before reading it (the sensors' partial
+            // sums, the pattern interpreter's slots), so wgpu's zeroing pass at each dispatch's
+            // start would only cost time (and keep pattern.wgsl's slots alive where
+            // CAL_PATTERNS compiles the interpreter away).
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                zero_initialize_workgroup_memory: false,
+            },
             cache: None,
         })
     })
