@@ -30,8 +30,8 @@ if [ -z "$card" ] || echo "$card" | grep -q "no GPU adapter"; then
 fi
 
 # Parity first: numbers that disagree with the CPU engine are not worth timing.
-SOLSTICE_REQUIRE_GPU=1 timeout 300 cargo test --release --test integration gpu:: -- --nocapture --test-threads=1 \
-  2>&1 | grep -E "^test |gpu office|gpu uniform|test result" || { echo "bench/gpu.sh: GPU parity tests failed" >&2; exit 1; }
+SOLSTICE_REQUIRE_GPU=1 timeout 300 cargo test --release --test integration -- gpu:: gpu_patterns:: --nocapture \
+  --test-threads=1 2>&1 | grep -E "^test |gpu office|gpu uniform|gpu pattern interpreter|test result" || { echo "bench/gpu.sh: GPU parity tests failed" >&2; exit 1; }
 
 pts=$(mktemp)
 trap 'rm -f "$pts"' EXIT

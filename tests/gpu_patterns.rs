@@ -12,9 +12,12 @@ use crate::common::*;
 use crate::gpu::{assert_parity, assert_view_parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with};
 
 use solstice::gpu::Engine;
+use solstice::gpu::pattern::{PatternProbe, PatternTables, pattern_check};
 use solstice::image::View;
 use solstice::render::Camera;
 use solstice::scene::Scene;
+use solstice::scene::pattern::{CalKind, PatternFiles, cal_pattern};
+use solstice::scene::{CalPattern, PatternContext};
 use solstice::trace::PreparedScene;
 use solstice::trace::sensors::{SensorOptions, compute_sensors};
 use std::path::PathBuf;
@@ -161,4 +164,108 @@ fn recursive_pattern_is_refused_naming_it() {
     let cpu = compute_sensors(&prep, &sensors, &o).unwrap();
     assert!((cpu[0].lux / (179.0 * std::f64::consts::PI) - 1.0).abs() < 0.01, "{} lux", cpu[0].lux);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// One pattern for the interpreter check: (type, string arguments, real arguments, folder).
+const CHECKED: [(&str, &str, &[f64], &str); 19] = [
+    ("brightfunc", "Dx^3+Py^2 .", &[], "cal"),
+    // A negative base needs a whole exponent; a zero base a positive one.
+    ("brightfunc", "Px^0.5+Dz^0 .", &[], "cal"),
+    ("brightfunc", "0^Dz+2 .", &[], "cal"),
+    ("brightfunc", "log(Px)+log10(Py+2)+exp(3*Dx)+sqrt(Pz) .", &[], "cal"),
+    ("brightfunc", "asin(Dx*1.2)+acos(Dy)+atan(Px*3)+atan2(Py,Px) .", &[], "cal"),
+    ("brightfunc", "sin(7*Px)+cos(5*Py)+tan(Dz) .", &[], "cal"),
+    ("brightfunc", "erf(Px)+erfc(Py)+erf(.1*Dx)+erfc(-3*Dz) .", &[], "cal"),
+    ("brightfunc", "floor(2*Px)+ceil(3*Py)+floor(-.5) .", &[], "cal"),
+    // select: an index by the ray (out of range faults, 0 is the count); arg past the last faults.
+    ("brightfunc", "select(1+floor(3*abs(Dx)),10,20,30)+select(Dy*4,1,2) .", &[], "cal"),
+    ("brightfunc", "arg(1+floor(6*abs(Nx*Ny)))+arg(0) .", &[0.25, 4.0], "cal"),
+    ("brightfunc", "min(Px,Py,Pz)-max(Dx,Dy) .", &[], "cal"),
+    ("brightfunc", "if(Dx,1/Dy,Dz/.5)+1/floor(Px) .", &[], "cal"),
+    ("brightfunc", "Rdot*T+Ts+S .", &[], "cal"),
+    // Three channels in a scaled, turned and moved frame.
+    ("colorfunc", "Nx+Px Ny*Py Nz-Pz+Dx . -rz 30 -s 2 -t 1 2 3", &[], "cal"),
+    // A file's functions of real arguments, and data: even and uneven dimensions, extrapolated
+    // below the lamp's first point; mkillum's distribution through the built-in illum.cal.
+    ("brightdata", "boost lamp.dat lamp.cal lamp_alt lamp_azi -rz 90", &[1.5], "cal"),
+    ("colordata", "boost boost boost lamp.dat lamp.dat lamp.dat lamp.cal lamp_alt lamp_azi", &[2.0], "cal"),
+    (
+        "brightdata",
+        "noneg illum_sun_dist.dat illum.cal il_alth il_azih",
+        &[1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0],
+        "illum",
+    ),
+    ("brightfunc", "noneg(Dx)+sq(Dy)+bound(-.2,Dz,.3)+Acos(2*Dx)+Exp(50*Dy) .", &[], "cal"),
+    ("brightfunc", "rand(Px*10)+rand(Py) .", &[], "cal"),
+];
+
+/// The interpreter (shaders/pattern.wgsl, single precision) against the CPU engine's evaluation
+/// (double precision) for 19 patterns × 256 rays: every operation, fault and data path. A fault
+/// gives 1 on both; values agree to 5e-5 relative (5.4e-6 at worst on lavapipe when measured;
+/// `rand`'s f32 hash is checked for its range only).
+#[test]
+fn interpreter_matches_the_cpu_evaluation() {
+    let Some(gpu) = gpu_or_skip("gpu pattern interpreter") else { return };
+    let mut tables = Vec::new();
+    let mut pt = PatternTables::default();
+    let mut patterns: Vec<(CalPattern, usize)> = Vec::new();
+    for (kind, strings, reals, dir) in CHECKED {
+        let args: Vec<String> = strings.split_whitespace().map(String::from).collect();
+        let p = cal_pattern(
+            CalKind::from_type(kind).unwrap(),
+            strings,
+            &args,
+            reals,
+            Some(&data(dir)),
+            &mut PatternFiles::default(),
+            &mut Vec::new(),
+        )
+        .unwrap_or_else(|e| panic!("{strings}: {}", e.message));
+        let base = pt.push(&p, &mut tables, strings).unwrap_or_else(|e| panic!("{}", e.message));
+        patterns.push((p, base));
+    }
+    let mut u = 0.377_f64;
+    let mut next = || {
+        u = (u * 997.0 + 0.1234).fract();
+        u as f32 * 2.0 - 1.0
+    };
+    let mut probes = Vec::new();
+    let mut expected = Vec::new();
+    for (k, (p, base)) in patterns.iter().enumerate() {
+        for _ in 0..256 {
+            let mut v = || glam::Vec3::new(next(), next(), next());
+            let (dir, point, normal) = (v().normalize_or(glam::Vec3::Z), v() * 2.5, v().normalize_or(glam::Vec3::X));
+            let dist = 0.5 + 2.0 * next().abs();
+            probes.push(PatternProbe { base: *base, dir, point, normal, dist });
+            expected.push((k, p.eval(&PatternContext::hit(dir, point, normal, dist))));
+        }
+    }
+    let got = pattern_check(&gpu, &tables, &probes).unwrap_or_else(|e| panic!("{}", e.message));
+    let mut worst = vec![0.0f64; CHECKED.len()];
+    let mut faults = vec![0usize; CHECKED.len()];
+    for ((k, want), g) in expected.iter().zip(&got) {
+        let name = CHECKED[*k].1;
+        faults[*k] += (want.x == 1.0 && want.y == 1.0 && want.z == 1.0) as usize;
+        for c in 0..3 {
+            let (w, g) = (want[c], g[c] as f64);
+            if name.starts_with("rand") {
+                assert!((0.0..2.0).contains(&g), "{name}: {g} (two draws in [0, 1))");
+                continue;
+            }
+            let err = (g - w).abs() / w.abs().max(1.0);
+            worst[*k] = worst[*k].max(err);
+            assert!(err <= 5e-5, "{name}: GPU {g} against CPU {w} (channel {c})");
+        }
+    }
+    for (k, (_, strings, _, _)) in CHECKED.iter().enumerate() {
+        println!(
+            "gpu pattern interpreter: {strings}: worst relative error {:.1e}, {} of 256 rays fault",
+            worst[k], faults[k]
+        );
+    }
+    // The fault paths are exercised: sqrt and x^0.5 of negative coordinates, 1/floor(Px) = 1/0,
+    // select and arg out of range.
+    for k in [1, 2, 3, 8, 9, 11] {
+        assert!(faults[k] > 10, "{}: only {} faults", CHECKED[k].1, faults[k]);
+    }
 }

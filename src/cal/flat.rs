@@ -343,3 +343,111 @@ impl FlatCode {
         Ok(self.out.map(|o| s[o as usize]))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cal::{CalFile, Frame, Root};
+
+    /// Definitions the random expressions call: functions of one, two and three parameters
+    /// (one lazy through `if`, one through `select`), and a variable of the ray.
+    const DEFS: &str = "f(a, b) = a*b - sin(a);\n\
+                        g(x) = if(x, f(x, 2), -x);\n\
+                        h = g(Dx) + Py;\n\
+                        k(x, y, z) = select(1 + floor(3*abs(x)), y, z, x*y);\n";
+
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            // SplitMix64: a fixed, portable sequence.
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A random expression `depth` levels deep over every construct the flattener handles.
+    fn expr(r: &mut Rng, depth: u32) -> String {
+        const LEAVES: [&str; 14] = ["Dx", "Dy", "Dz", "Nx", "Px", "Py", "Pz", "T", "Rdot", "Ts", "A1", "A2", "h", "S"];
+        const FN1: [&str; 15] = [
+            "sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "exp", "log", "log10", "floor", "ceil", "rand", "erf",
+            "erfc",
+        ];
+        if depth == 0 || r.below(5) == 0 {
+            return match r.below(3) {
+                0 => format!("({:.3})", r.unit() * 4.0 - 2.0),
+                _ => LEAVES[r.below(LEAVES.len() as u64) as usize].to_string(),
+            };
+        }
+        let pick = r.below(14);
+        let mut e = || expr(r, depth - 1);
+        let (a, b) = (e(), e());
+        match pick {
+            0 => format!("({a} + {b})"),
+            1 => format!("({a} - {b})"),
+            2 => format!("({a} * {b})"),
+            3 => format!("({a} / {b})"),
+            4 => format!("({a} ^ {b})"),
+            5 => format!("(-{a})"),
+            6 => format!("{}({a})", FN1[(a.len() + b.len()) % FN1.len()]),
+            7 => format!("if({a}, {b}, {})", e()),
+            8 => format!("select({a}, {b}, {}, {})", e(), e()),
+            9 => format!("min({a}, {b}, {})", e()),
+            10 => format!("max({a}, {b})"),
+            11 => format!("atan2({a}, {b})"),
+            12 => format!("arg({a})"),
+            _ => match (a.len() + b.len()) % 3 {
+                0 => format!("f({a}, {b})"),
+                1 => format!("g({a})"),
+                _ => format!("k({a}, {b}, {})", e()),
+            },
+        }
+    }
+
+    /// 2,000 random expressions × 8 rays: the flattened code's value (or fault) is the tree
+    /// walk's, exactly.
+    #[test]
+    fn random_expressions_flatten_to_the_tree_walk() {
+        let file = CalFile::parse(DEFS, "defs.cal").unwrap();
+        let mut r = Rng(2026);
+        let (mut compared, mut faults, mut refused) = (0, 0, 0);
+        for n in 0..2000 {
+            let text = expr(&mut r, 4);
+            let root = Root::expression(&text, "random").unwrap();
+            // A constant part without a finite value is refused when linking, as it should be.
+            let Ok(prog) = Program::link(Some(&file), &[root], &[0.7, -1.3], Frame::IDENTITY) else { continue };
+            let mut f = Flattener::new(&prog);
+            let out = f.reserve(1).unwrap();
+            match f.root(0, out, &[]) {
+                Ok(()) => {}
+                Err(FlatError::TooManySlots | FlatError::TooLong) => {
+                    refused += 1;
+                    continue;
+                }
+                Err(e) => panic!("{text}: {e}"),
+            }
+            let code = f.finish([out; 3]);
+            for _ in 0..8 {
+                let mut v = || r.unit() * 2.0 - 1.0;
+                let (d, nrm, p) = ([v(), v(), v()], [v(), v(), v()], [3.0 * v(), 3.0 * v(), 3.0 * v()]);
+                let ch = Frame::IDENTITY.channels(d, nrm, p, 1.0 + v().abs());
+                let tree = prog.eval(0, &ch, &[]);
+                let flat = code.eval(&ch, prog.args(), &[]).map(|c| c[0]);
+                assert_eq!(tree.map(f64::to_bits), flat.map(f64::to_bits), "expression {n}: {text}");
+                compared += 1;
+                faults += tree.is_err() as usize;
+            }
+        }
+        println!("{compared} evaluations, {faults} faults, {refused} expressions past the bounds");
+        assert!(compared > 10_000 && faults > 500 && faults < compared / 2, "{compared} compared, {faults} faults");
+    }
+}

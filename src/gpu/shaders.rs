@@ -17,7 +17,8 @@
 //!    `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
 //!    hook for its sky terms (empty but for daylight coefficients).
 //!
-//! `sampler_check.wgsl` (tests) needs only `rng.wgsl`. WGSL declarations are order-independent
+//! `sampler_check.wgsl` (tests) needs only `rng.wgsl`; `pattern_check.wgsl` (tests) `common.wgsl`
+//! and `pattern.wgsl`. WGSL declarations are order-independent
 //! within a module, so the order only keeps line numbers in error messages predictable: a
 //! message's line is found in [`stage_file_at`].
 
@@ -34,6 +35,7 @@ const SENSORS: &str = include_str!("../../shaders/sensors.wgsl");
 const RENDER: &str = include_str!("../../shaders/render.wgsl");
 const COEFFICIENTS: &str = include_str!("../../shaders/coefficients.wgsl");
 const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
+const PATTERN_CHECK: &str = include_str!("../../shaders/pattern_check.wgsl");
 
 /// The pipeline-overridable constants (`override` in WGSL) of the path-tracing stages, chosen per
 /// scene: lavapipe inlines the `.cal` interpreter at every pattern site, which triples a stage's
@@ -59,6 +61,8 @@ pub enum Stage {
     /// and [`RENDER_ACCUMULATE`] share one module.
     Render,
     SamplerCheck,
+    /// `pattern_check.wgsl` (tests): the `.cal` interpreter alone.
+    PatternCheck,
     /// `coefficients.wgsl`: daylight coefficients (sensor × sky patch).
     DaylightCoefficients,
 }
@@ -88,6 +92,7 @@ impl Stage {
             Stage::SensorIrradiance => "sensor_irradiance",
             Stage::Render => RENDER_SAMPLE,
             Stage::SamplerCheck => "sampler_check",
+            Stage::PatternCheck => "pattern_check",
             Stage::DaylightCoefficients => "daylight_coefficients",
         }
     }
@@ -99,6 +104,9 @@ impl Stage {
             Stage::Render => [&PATH_TRACER[..], &[("render.wgsl", RENDER)]].concat(),
             Stage::DaylightCoefficients => [&PATH_TRACER[..], &[("coefficients.wgsl", COEFFICIENTS)]].concat(),
             Stage::SamplerCheck => vec![("rng.wgsl", RNG), ("sampler_check.wgsl", SAMPLER_CHECK)],
+            Stage::PatternCheck => {
+                vec![("common.wgsl", COMMON), ("pattern.wgsl", PATTERN), ("pattern_check.wgsl", PATTERN_CHECK)]
+            }
         }
     }
 
