@@ -14,13 +14,13 @@
 //! 8. `sources.wgsl`: suns, sky, portals, light surfaces
 //! 9. `integrator.wgsl`: the path tracer
 //! 10. the stage: `sensors.wgsl` (bindings 7–9), `render.wgsl` (bindings 7–12) or
-//!    `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
-//!    hook for its sky terms (empty but for daylight coefficients).
+//!     `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
+//!     hook for its sky terms (empty but for daylight coefficients).
 //!
 //! `sampler_check.wgsl` (tests) needs only `rng.wgsl`; `pattern_check.wgsl` (tests) `common.wgsl`
-//! and `pattern.wgsl`. WGSL declarations are order-independent
-//! within a module, so the order only keeps line numbers in error messages predictable: a
-//! message's line is found in [`stage_file_at`].
+//! and `pattern.wgsl`. WGSL declarations are order-independent within a module, so the order only
+//! keeps line numbers in error messages predictable: a message's line is found in
+//! [`stage_file_at`].
 
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const RNG: &str = include_str!("../../shaders/rng.wgsl");
