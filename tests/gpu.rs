@@ -472,6 +472,21 @@ pub(crate) fn glare_of(acc: &Accumulation, camera: &Camera) -> GlareEstimate {
     estimate(&lum, &var, acc.passes, &geom, &GlareOptions::default(), &regions).unwrap()
 }
 
+/// Two renders of one camera that trace the same paths (the same seed and strategies): at least
+/// 95 % of the pixels' mean luminance within 0.1 % of the CPU's, which an independent estimator
+/// of the noise would not meet.
+pub(crate) fn assert_pixels_agree(test: &str, cpu: &Accumulation, gpu: &Accumulation) {
+    let n = cpu.width * cpu.height;
+    let close = (0..n)
+        .filter(|&i| {
+            let (a, b) = (gpu.mean_luminance(i), cpu.mean_luminance(i));
+            (a - b).abs() <= 1e-3 * b.abs().max(1e-3)
+        })
+        .count();
+    println!("{test}: {close} of {n} pixels within 0.1 % of the CPU's");
+    assert!(close as f64 >= 0.95 * n as f64, "{test}: only {close} of {n} pixels agree");
+}
+
 /// |a − b| in combined standard errors.
 pub(crate) fn z(a: f64, sa: f64, b: f64, sb: f64) -> f64 {
     (a - b) / (sa * sa + sb * sb).sqrt().max(1e-12)
@@ -520,15 +535,7 @@ fn render_matches_cpu() {
     let z_dgp = z(g.dgp, g.dgp_se, c.dgp, c.dgp_se);
     assert!(z_dgp.abs() <= 3.0, "DGP {z_dgp:+.2} combined SE apart");
     assert_view_parity("gpu render", &c, &g);
-    let n = camera.width * camera.height;
-    let close = (0..n)
-        .filter(|&i| {
-            let (a, b) = (gpu.mean_luminance(i), cpu.mean_luminance(i));
-            (a - b).abs() <= 1e-3 * b.abs().max(1e-3)
-        })
-        .count();
-    println!("gpu render: {close} of {n} pixels within 0.1 % of the CPU's");
-    assert!(close as f64 >= 0.95 * n as f64, "only {close} of {n} pixels agree");
+    assert_pixels_agree("gpu render", &cpu, &gpu);
     for rc in &c.regions {
         assert!(rc.tal > 0.0 && rc.tal_se > 0.0, "{}: no light or no spread", rc.name);
     }

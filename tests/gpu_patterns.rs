@@ -9,7 +9,10 @@
 //! `assert_parity`) and most pixels of a view within 0.1 %.
 
 use crate::common::*;
-use crate::gpu::{assert_parity, assert_view_parity, glare_of, gpu_or_skip, parity_of, parity_samples, render_with};
+use crate::gpu::{
+    assert_parity, assert_pixels_agree, assert_view_parity, glare_of, gpu_or_skip, parity_of, parity_samples,
+    render_with,
+};
 
 use solstice::gpu::Engine;
 use solstice::gpu::pattern::{PatternProbe, PatternTables, pattern_check};
@@ -117,20 +120,14 @@ fn colorfunc_floor_view_matches_cpu() {
     let (gpu, _) = render_with(Engine::Gpu, &prep, &camera, 4);
     let (c, g) = (glare_of(&cpu, &camera), glare_of(&gpu, &camera));
     assert_view_parity("gpu colorfunc view", &c, &g);
+    assert_pixels_agree("gpu colorfunc view", &cpu, &gpu);
     let n = camera.width * camera.height;
-    let close = (0..n)
-        .filter(|&i| {
-            let (a, b) = (gpu.mean_luminance(i), cpu.mean_luminance(i));
-            (a - b).abs() <= 1e-3 * b.abs().max(1e-3)
-        })
-        .count();
     // The checks show: the brightest and darkest pixels differ by more than the pattern's
     // channels' weights allow for an unpatterned floor.
     let lum: Vec<f64> = (0..n).map(|i| gpu.mean_luminance(i)).collect();
     let (lo, hi) = lum.iter().fold((f64::MAX, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    println!("gpu colorfunc view: {close} of {n} pixels within 0.1 % of the CPU's; luminance {lo:.3} to {hi:.3}");
+    println!("gpu colorfunc view: luminance {lo:.3} to {hi:.3}");
     assert!(hi > 2.0 * lo, "no checks in the picture ({lo:.3} to {hi:.3})");
-    assert!(close as f64 >= 0.95 * n as f64, "only {close} of {n} pixels agree");
 }
 
 /// A pattern the GPU engine cannot flatten (a definition that calls itself) is refused with a

@@ -223,7 +223,7 @@ pub struct PatternProbe {
 /// For tests: the interpreter's colour for each probe, patterns already written into `tables`
 /// ([`PatternTables::push`]), run by the `pattern_check` stage.
 pub fn pattern_check(gpu: &Gpu, tables: &[[f32; 4]], probes: &[PatternProbe]) -> Result<Vec<[f32; 3]>> {
-    use super::sensors::{entry, pipeline, read_back};
+    use super::sensors::{pipeline, run_check};
     use super::shaders::Stage;
     let pipeline = pipeline(gpu, Stage::PatternCheck, &Stage::PatternCheck.source(), &[])?;
     let rays: Vec<[f32; 4]> = probes
@@ -235,37 +235,8 @@ pub fn pattern_check(gpu: &Gpu, tables: &[[f32; 4]], probes: &[PatternProbe]) ->
         .collect();
     let table_buf = gpu.storage("the pattern tables", bytemuck::cast_slice(tables))?;
     let ray_buf = gpu.storage("the pattern probes", bytemuck::cast_slice(&rays))?;
-    let bytes = (probes.len().max(1) * 16) as u64;
-    let make = |usage| {
-        gpu.scoped("pattern values", || {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size: bytes,
-                usage,
-                mapped_at_creation: false,
-            })
-        })
-    };
-    let out = make(wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC)?;
-    let readback = make(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)?;
-    let layout = pipeline.get_bind_group_layout(0);
-    gpu.scoped("the pattern check", || {
-        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &layout,
-            entries: &[entry(6, &table_buf), entry(7, &ray_buf), entry(8, &out)],
-        });
-        let mut enc = gpu.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups((probes.len() as u32).div_ceil(64).max(1), 1, 1);
-        }
-        enc.copy_buffer_to_buffer(&out, 0, &readback, 0, bytes);
-        gpu.queue.submit([enc.finish()]);
-    })?;
-    let values = read_back(gpu, &readback, bytes, "the pattern check")?;
+    let inputs = [(6, &table_buf), (7, &ray_buf)];
+    let values = run_check(gpu, &pipeline, &inputs, 8, probes.len(), 1, "the pattern check")?;
     Ok(values[..probes.len()].iter().map(|v| [v[0], v[1], v[2]]).collect())
 }
 

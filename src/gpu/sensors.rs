@@ -242,9 +242,24 @@ impl<'g> SensorKernel<'g> {
 pub fn sampler_check(gpu: &Gpu, keys: &[[u32; 4]]) -> Result<Vec<[f32; 4]>> {
     let pipeline = pipeline(gpu, Stage::SamplerCheck, &Stage::SamplerCheck.source(), &[])?;
     let keys_buf = gpu.storage("sampler keys", bytemuck::cast_slice(keys))?;
-    let bytes = (keys.len().max(1) * 32) as u64;
+    let values = run_check(gpu, &pipeline, &[(0, &keys_buf)], 1, keys.len(), 2, "the sampler check")?;
+    Ok(values[..keys.len() * 2].to_vec())
+}
+
+/// One dispatch of a test stage's `pipeline` over `n` items (64 a workgroup): `inputs` bound at
+/// their bindings, an output of `per_item` vec4s an item at binding `out`, which is read back.
+pub(crate) fn run_check(
+    gpu: &Gpu,
+    pipeline: &wgpu::ComputePipeline,
+    inputs: &[(u32, &wgpu::Buffer)],
+    out: u32,
+    n: usize,
+    per_item: usize,
+    what: &str,
+) -> Result<Vec<[f32; 4]>> {
+    let bytes = (n.max(1) * per_item * 16) as u64;
     let make = |usage| {
-        gpu.scoped("sampler draws", || {
+        gpu.scoped(what, || {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: None,
                 size: bytes,
@@ -253,27 +268,28 @@ pub fn sampler_check(gpu: &Gpu, keys: &[[u32; 4]]) -> Result<Vec<[f32; 4]>> {
             })
         })
     };
-    let draws = make(wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC)?;
+    let results = make(wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC)?;
     let readback = make(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)?;
     let layout = pipeline.get_bind_group_layout(0);
-    gpu.scoped("the sampler check", || {
+    gpu.scoped(what, || {
+        let mut entries: Vec<wgpu::BindGroupEntry> = inputs.iter().map(|&(b, buf)| entry(b, buf)).collect();
+        entries.push(entry(out, &results));
         let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &layout,
-            entries: &[entry(0, &keys_buf), entry(1, &draws)],
+            entries: &entries,
         });
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups((keys.len() as u32).div_ceil(64).max(1), 1, 1);
+            pass.dispatch_workgroups((n as u32).div_ceil(64).max(1), 1, 1);
         }
-        enc.copy_buffer_to_buffer(&draws, 0, &readback, 0, bytes);
+        enc.copy_buffer_to_buffer(&results, 0, &readback, 0, bytes);
         gpu.queue.submit([enc.finish()]);
     })?;
-    let values = read_back(gpu, &readback, bytes, "the sampler check")?;
-    Ok(values[..keys.len() * 2].to_vec())
+    read_back(gpu, &readback, bytes, what)
 }
 
 /// Map `buffer`'s first `bytes` and copy them out as vec4s.
