@@ -205,7 +205,7 @@ fn interpreter_matches_the_cpu_evaluation() {
     let Some(gpu) = gpu_or_skip("gpu pattern interpreter") else { return };
     let mut tables = Vec::new();
     let mut pt = PatternTables::default();
-    let mut patterns: Vec<(CalPattern, usize)> = Vec::new();
+    let mut patterns: Vec<(std::sync::Arc<CalPattern>, usize)> = Vec::new();
     for (kind, strings, reals, dir) in CHECKED {
         let args: Vec<String> = strings.split_whitespace().map(String::from).collect();
         let p = cal_pattern(
@@ -218,6 +218,7 @@ fn interpreter_matches_the_cpu_evaluation() {
             &mut Vec::new(),
         )
         .unwrap_or_else(|e| panic!("{strings}: {}", e.message));
+        let p = std::sync::Arc::new(p);
         let base = pt.push(&p, &mut tables, strings).unwrap_or_else(|e| panic!("{}", e.message));
         patterns.push((p, base));
     }

@@ -109,14 +109,20 @@ fn exact(v: usize, who: &str, what: &str) -> Result<f32> {
 /// The patterns' records as they are written into the source tables.
 #[derive(Default)]
 pub struct PatternTables {
-    /// Data arrays already written (by address): their base vec4.
-    arrays: HashMap<*const DataArray, usize>,
+    /// Data arrays already written (by address; the Arc held so the address stays theirs):
+    /// their base vec4.
+    arrays: HashMap<*const DataArray, (Arc<DataArray>, usize)>,
+    /// Patterns already written (a modifier shared by several materials), likewise.
+    patterns: HashMap<*const CalPattern, (Arc<CalPattern>, usize)>,
 }
 
 impl PatternTables {
     /// Write `p` into `tables`; its base vec4. `who` names the material in messages. Errors are
     /// GPU errors, so that `auto` falls back to the CPU engine.
-    pub fn push(&mut self, p: &CalPattern, tables: &mut Vec<[f32; 4]>, who: &str) -> Result<usize> {
+    pub fn push(&mut self, p: &Arc<CalPattern>, tables: &mut Vec<[f32; 4]>, who: &str) -> Result<usize> {
+        if let Some((_, base)) = self.patterns.get(&Arc::as_ptr(p)) {
+            return Ok(*base);
+        }
         let who = format!("{who}: its {} pattern", p.kind.type_name());
         let code =
             p.flatten().map_err(|e| Error::gpu(format!("{who} is not on the GPU engine: {e} (use the CPU engine)")))?;
@@ -139,12 +145,13 @@ impl PatternTables {
             v[..c.len()].copy_from_slice(c);
             tables.push(v);
         }
+        self.patterns.insert(Arc::as_ptr(p), (p.clone(), base));
         Ok(base)
     }
 
     fn array(&mut self, d: &Arc<DataArray>, tables: &mut Vec<[f32; 4]>, who: &str) -> Result<usize> {
-        if let Some(&at) = self.arrays.get(&Arc::as_ptr(d)) {
-            return Ok(at);
+        if let Some((_, at)) = self.arrays.get(&Arc::as_ptr(d)) {
+            return Ok(*at);
         }
         let base = tables.len();
         let nd = d.dimensions();
@@ -176,7 +183,7 @@ impl PatternTables {
             v[..c.len()].copy_from_slice(c);
             tables.push(v);
         }
-        self.arrays.insert(Arc::as_ptr(d), base);
+        self.arrays.insert(Arc::as_ptr(d), (d.clone(), base));
         Ok(base)
     }
 }
@@ -259,7 +266,11 @@ mod tests {
     fn records_follow_the_documented_layout() {
         let mut tables = vec![[9.0; 4]; 3];
         let mut pt = PatternTables::default();
-        let p = pattern("colordata", "boost boost boost lamp.dat lamp.dat lamp.dat lamp.cal lamp_alt lamp_azi", &[2.0]);
+        let p = Arc::new(pattern(
+            "colordata",
+            "boost boost boost lamp.dat lamp.dat lamp.dat lamp.cal lamp_alt lamp_azi",
+            &[2.0],
+        ));
         let base = pt.push(&p, &mut tables, "material 'm'").unwrap();
         // The one array (read three times) comes first, at vec4 3.
         let array = 3;
@@ -285,11 +296,14 @@ mod tests {
         let args_at = tables[base + 4][2] as usize;
         assert_eq!((args_at, tables[args_at][0]), (base + HEADER + code.code.len(), 2.0));
         assert_eq!(tables.len(), args_at + 1);
+        // The same pattern again (a modifier of several materials) is written once.
+        assert_eq!(pt.push(&p, &mut tables, "material 'n'").unwrap(), base);
+        assert_eq!(tables.len(), args_at + 1);
     }
 
     #[test]
     fn values_past_single_precision_are_refused() {
-        let p = pattern("brightfunc", "Dz*1e300 .", &[]);
+        let p = Arc::new(pattern("brightfunc", "Dz*1e300 .", &[]));
         let e = PatternTables::default().push(&p, &mut Vec::new(), "material 'm'").unwrap_err();
         assert!(e.message.contains("material 'm'") && e.message.contains("single precision"), "{}", e.message);
     }
