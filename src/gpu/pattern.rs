@@ -140,11 +140,7 @@ impl PatternTables {
             tables.push(instruction(i, &arrays, &who)?);
         }
         let args: Vec<f32> = p.args().iter().map(|&a| single(a, &who, "real argument")).collect::<Result<_>>()?;
-        for c in args.chunks(4) {
-            let mut v = [0.0; 4];
-            v[..c.len()].copy_from_slice(c);
-            tables.push(v);
-        }
+        push_scalars(tables, &args);
         self.patterns.insert(Arc::as_ptr(p), (p.clone(), base));
         Ok(base)
     }
@@ -178,13 +174,18 @@ impl PatternTables {
             s.push(single(v, who, "data value")?);
         }
         exact(base * 4 + s.len(), who, "a data array's size")?;
-        for c in s.chunks(4) {
-            let mut v = [0.0; 4];
-            v[..c.len()].copy_from_slice(c);
-            tables.push(v);
-        }
+        push_scalars(tables, &s);
         self.arrays.insert(Arc::as_ptr(d), (d.clone(), base));
         Ok(base)
+    }
+}
+
+/// `values` four to a vec4, the last padded with zeros.
+fn push_scalars(tables: &mut Vec<[f32; 4]>, values: &[f32]) {
+    for c in values.chunks(4) {
+        let mut v = [0.0; 4];
+        v[..c.len()].copy_from_slice(c);
+        tables.push(v);
     }
 }
 
@@ -250,14 +251,9 @@ pub fn pattern_check(gpu: &Gpu, tables: &[[f32; 4]], probes: &[PatternProbe]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::pattern::{CalKind, PatternFiles, cal_pattern};
-    use std::path::Path;
 
     fn pattern(kind: &str, strings: &str, reals: &[f64]) -> CalPattern {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cal");
-        let strings: Vec<String> = strings.split_whitespace().map(String::from).collect();
-        let kind = CalKind::from_type(kind).unwrap();
-        cal_pattern(kind, "test", &strings, reals, Some(&dir), &mut PatternFiles::default(), &mut Vec::new()).unwrap()
+        crate::scene::pattern::tests::pattern(kind, strings, reals, "tests/data/cal")
     }
 
     /// The layout pattern.wgsl reads: header, frame rows, instructions, arguments; data arrays

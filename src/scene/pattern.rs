@@ -450,10 +450,12 @@ fn probe(p: &CalPattern, what: &str) -> Result<()> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn pattern(kind: &str, strings: &str, reals: &[f64], dir: &str) -> CalPattern {
+    /// A pattern as a scene file's primitive would make it, its files found in `dir` (relative
+    /// to the crate).
+    pub(crate) fn pattern(kind: &str, strings: &str, reals: &[f64], dir: &str) -> CalPattern {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
         let strings: Vec<String> = strings.split_whitespace().map(String::from).collect();
         let kind = CalKind::from_type(kind).unwrap();
