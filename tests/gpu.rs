@@ -435,7 +435,7 @@ fn auto_without_a_hardware_gpu_is_the_cpu_engine() {
 }
 
 /// The sample office's view `vf` (views/VF.vf) under `sky`, with its camera at `side`².
-fn office_view(sky: &str, vf: &str, side: usize) -> (PreparedScene, Camera) {
+pub(crate) fn office_view(sky: &str, vf: &str, side: usize) -> (PreparedScene, Camera) {
     let (prep, _) = office(sky);
     let mut view = View::default();
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("samples/office/views/{vf}.vf"));

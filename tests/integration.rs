@@ -21,6 +21,7 @@ mod glare;
 mod gpu;
 mod gpu_alternates;
 mod gpu_antimatter;
+mod gpu_display;
 mod gpu_patterns;
 mod header;
 mod honeybee;

@@ -20,6 +20,7 @@
 
 pub mod coefficients;
 pub mod context;
+pub mod display;
 pub mod pattern;
 pub mod render;
 pub mod scene;

@@ -28,6 +28,7 @@
 //!   with a GPU or unsupported error, on which `--engine auto` renders on the CPU engine instead.
 
 use super::context::Gpu;
+use super::display::{DisplayKernel, DisplayMap};
 use super::scene::{self, SceneRecords};
 use super::sensors::{entry, entry_pipeline, read_back, shader_module, uniform};
 use super::shaders::{RENDER_ACCUMULATE, RENDER_PREVIEW, RENDER_SAMPLE, RENDER_SUNS, Specialization, Stage};
@@ -290,6 +291,8 @@ pub struct RenderKernel {
     /// A pass's sun landings (`SunLandings::gpu_records`), room for every sun's full set.
     landings: wgpu::Buffer,
     passes: u32,
+    /// The display made from the sums (made at the first display call).
+    display: parking_lot::Mutex<Option<Arc<DisplayKernel>>>,
 }
 
 impl RenderKernel {
@@ -419,6 +422,7 @@ impl RenderKernel {
             overflows,
             landings,
             passes: 0,
+            display: parking_lot::Mutex::new(None),
         };
         kernel.clear()?;
         Ok(kernel)
@@ -542,7 +546,12 @@ impl RenderKernel {
     /// add it to the sums on the device; returns when the device has finished it (so that time
     /// budgets hold).
     pub fn pass(&mut self, landings: Option<&SunLandings>) -> Result<()> {
-        let pass = self.passes;
+        self.accumulate_pass(self.passes, landings)
+    }
+
+    /// [`RenderKernel::pass`] with the sampler's pass number `pass` given (a session's frame
+    /// n ≥ 1 is pass n − 1; a session's frames are the CPU renderer's passes of those numbers).
+    pub fn accumulate_pass(&mut self, pass: u32, landings: Option<&SunLandings>) -> Result<()> {
         self.gpu().scoped("the render kernel", || {
             self.trace(pass, landings);
             self.dispatch(&self.pipelines.accumulate, &self.accumulate, pass, None, 1, false);
@@ -550,6 +559,31 @@ impl RenderKernel {
         self.wait("the render kernel")?;
         self.passes += 1;
         Ok(())
+    }
+
+    /// The kernel's display (made on the first call: its working images and bind group).
+    fn display(&self) -> Result<Arc<DisplayKernel>> {
+        let mut slot = self.display.lock();
+        if let Some(d) = &*slot {
+            return Ok(d.clone());
+        }
+        let (w, h) = (self.camera.width, self.camera.height);
+        let d = Arc::new(DisplayKernel::new(self.gpu().clone(), w, h, &self.sums, &self.pass_rgb, &self.overflows)?);
+        *slot = Some(d.clone());
+        Ok(d)
+    }
+
+    /// The display bytes (RGBA8, rows from the top) of the passes so far, or with none of the
+    /// pass image (a preview traced by [`RenderKernel::preview`]), mapped by `map`, through the
+    /// display filter if `filter`: [`crate::session::Session::rgba8`] made on the device.
+    pub fn display_rgba8(&self, map: DisplayMap, filter: bool) -> Result<Vec<u8>> {
+        self.display()?.rgba8(self.passes, map, filter)
+    }
+
+    /// The mean radiance of the passes so far (with none, the pass image) and the per-pixel
+    /// variance of its mean luminance, made on the device ([`DisplayKernel::mean_and_variance`]).
+    pub fn mean_and_variance(&self) -> Result<(Vec<[f32; 3]>, Vec<f32>)> {
+        self.display()?.mean_and_variance(self.passes)
     }
 
     /// Trace pass number `pass` alone and read it back: one radiance sample (W/sr/m² RGB) per
@@ -566,6 +600,13 @@ impl RenderKernel {
     /// its pixels, sun pixels exact per pixel. A session's frame-0 preview. `block` must divide
     /// the tile side ([`TILE`]) so that no block straddles two dispatches.
     pub fn preview_image(&self, pass: u32, block: usize) -> Result<Vec<[f32; 3]>> {
+        self.preview(pass, block)?;
+        self.read_pass("the render kernel's preview image")
+    }
+
+    /// [`RenderKernel::preview_image`] left on the device, in the pass image (for
+    /// [`RenderKernel::display_rgba8`] and [`RenderKernel::mean_and_variance`] before any pass).
+    pub fn preview(&self, pass: u32, block: usize) -> Result<()> {
         if block == 0 || !TILE.is_multiple_of(block) {
             return Err(Error::invalid(format!("preview block {block}: must divide the GPU tile side {TILE}")));
         }
@@ -573,7 +614,7 @@ impl RenderKernel {
             self.dispatch(&self.pipelines.preview, &self.preview, pass, None, block as u32, false);
             self.trace_suns(pass);
         })?;
-        self.read_pass("the render kernel's preview image")
+        self.wait("the render kernel's preview")
     }
 
     fn read_pass(&self, what: &str) -> Result<Vec<[f32; 3]>> {

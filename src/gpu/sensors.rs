@@ -294,6 +294,11 @@ pub(crate) fn run_check(
 
 /// Map `buffer`'s first `bytes` and copy them out as vec4s.
 pub(crate) fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<[f32; 4]>> {
+    Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&read_back_bytes(gpu, buffer, bytes, what)?).to_vec())
+}
+
+/// Map the first `bytes` of a mappable `buffer` (its copies submitted) and copy them out.
+pub(crate) fn read_back_bytes(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<u8>> {
     let slice = buffer.slice(0..bytes);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -310,7 +315,7 @@ pub(crate) fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64, what: &str
     }
     let values = {
         let view = slice.get_mapped_range().map_err(|e| Error::gpu(format!("{what}: reading results failed: {e}")))?;
-        bytemuck::cast_slice::<u8, [f32; 4]>(&view).to_vec()
+        view.to_vec()
     };
     buffer.unmap();
     Ok(values)

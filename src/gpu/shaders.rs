@@ -17,7 +17,8 @@
 //!     `coefficients.wgsl` (bindings 7–10). Each stage defines `sky_record`, the integrator's
 //!     hook for its sky terms (empty but for daylight coefficients).
 //!
-//! `sampler_check.wgsl` (tests) needs only `rng.wgsl`; `pattern_check.wgsl` (tests) `common.wgsl`
+//! `display.wgsl` (a render's display image) stands alone; `sampler_check.wgsl` (tests) needs
+//! only `rng.wgsl`; `pattern_check.wgsl` (tests) `common.wgsl`
 //! and `pattern.wgsl`. WGSL declarations are order-independent within a module, so the order only
 //! keeps line numbers in error messages predictable: a message's line is found in
 //! [`stage_file_at`].
@@ -36,6 +37,7 @@ const RENDER: &str = include_str!("../../shaders/render.wgsl");
 const COEFFICIENTS: &str = include_str!("../../shaders/coefficients.wgsl");
 const SAMPLER_CHECK: &str = include_str!("../../shaders/sampler_check.wgsl");
 const PATTERN_CHECK: &str = include_str!("../../shaders/pattern_check.wgsl");
+const DISPLAY: &str = include_str!("../../shaders/display.wgsl");
 
 /// The pipeline-overridable constants (`override` in WGSL) of the path-tracing stages, chosen per
 /// scene: lavapipe inlines the `.cal` interpreter at every pattern site, which triples a stage's
@@ -65,6 +67,8 @@ pub enum Stage {
     PatternCheck,
     /// `coefficients.wgsl`: daylight coefficients (sensor × sky patch).
     DaylightCoefficients,
+    /// `display.wgsl` (standalone): a render's display image, from its sums.
+    Display,
 }
 
 /// The render stage's entry points (see `render.wgsl`).
@@ -94,6 +98,7 @@ impl Stage {
             Stage::SamplerCheck => "sampler_check",
             Stage::PatternCheck => "pattern_check",
             Stage::DaylightCoefficients => "daylight_coefficients",
+            Stage::Display => "display_moments",
         }
     }
 
@@ -104,6 +109,7 @@ impl Stage {
             Stage::Render => [&PATH_TRACER[..], &[("render.wgsl", RENDER)]].concat(),
             Stage::DaylightCoefficients => [&PATH_TRACER[..], &[("coefficients.wgsl", COEFFICIENTS)]].concat(),
             Stage::SamplerCheck => vec![("rng.wgsl", RNG), ("sampler_check.wgsl", SAMPLER_CHECK)],
+            Stage::Display => vec![("display.wgsl", DISPLAY)],
             Stage::PatternCheck => {
                 vec![("common.wgsl", COMMON), ("pattern.wgsl", PATTERN), ("pattern_check.wgsl", PATTERN_CHECK)]
             }

@@ -1,0 +1,118 @@
+//! The display made on the device (src/gpu/display.rs, shaders/display.wgsl) against the CPU's
+//! functions it follows, on one set of sums: the render kernel's passes read back as an
+//! `Accumulation` are the CPU's input, the same sums on the device the GPU's. So the comparison
+//! measures the display code alone, not the noise of two renders: the mean image to rounding, the
+//! variance of the mean to the precision of f32 sums, the display bytes (filtered and not, tone
+//! mapped and in false colour) to a level in nearly every channel.
+
+use crate::gpu::{gpu_or_skip, office_view};
+use solstice::gpu::display::DisplayMap;
+use solstice::gpu::render::RenderKernel;
+use solstice::image::denoise::filter_display;
+use solstice::image::display::{FalseColorScale, falsecolor_rgba8, luminance, tonemap_rgba8};
+use solstice::render::Accumulation;
+use solstice::trace::integrator::TraceSettings;
+
+/// Channels (R, G, B of every pixel) whose bytes differ by more than one level, and the largest
+/// difference; alpha must be 255 in both.
+fn byte_differences(test: &str, cpu: &[u8], gpu: &[u8]) -> (f64, u8) {
+    assert_eq!(cpu.len(), gpu.len(), "{test}: sizes");
+    let (mut over, mut worst) = (0usize, 0u8);
+    for (c, g) in cpu.chunks(4).zip(gpu.chunks(4)) {
+        assert_eq!((c[3], g[3]), (255, 255), "{test}: alpha");
+        for k in 0..3 {
+            let d = c[k].abs_diff(g[k]);
+            worst = worst.max(d);
+            over += (d > 1) as usize;
+        }
+    }
+    let frac = over as f64 / (3 * cpu.len() / 4) as f64;
+    println!("{test}: {:.3} % of channels more than 1 level apart, largest difference {worst}", 100.0 * frac);
+    (frac, worst)
+}
+
+/// The CPU session's display of an accumulation (Session::rgba8_with_filter).
+fn cpu_display(acc: &Accumulation, map: DisplayMap, filter: bool) -> Vec<u8> {
+    let n = acc.width * acc.height;
+    let mean: Vec<[f32; 3]> = (0..n).map(|i| acc.mean(i)).collect();
+    let shown =
+        if filter { filter_display(acc.width, acc.height, &mean, &acc.variance_image(), acc.passes) } else { mean };
+    match map {
+        DisplayMap::Tonemap => tonemap_rgba8(&shown),
+        DisplayMap::FalseColour(s) => {
+            falsecolor_rgba8(&shown.iter().map(|&c| luminance(c)).collect::<Vec<_>>(), None, &s)
+        }
+    }
+}
+
+/// The office's sunlit view (the floor's sun patch, sky, sun pixels) at 96², 3 passes on the
+/// device: the mean within 1e-6 of the CPU's and the variance of the mean within 0.1 % plus
+/// 2e-7 L² (the f32 rounding of a sample's L²); the four displays with at most 0.1 % of channels
+/// more than a level apart (the filter's f32 box sums and exp2, the tone map's f32 log average)
+/// and none more than 3 levels apart. Measured on lavapipe: no channel more than 1 level apart.
+#[test]
+fn display_matches_cpu() {
+    let Some(gpu) = gpu_or_skip("gpu display") else { return };
+    let (prep, camera) = office_view("clear", "sunlit", 96);
+    let mut kernel = RenderKernel::new(gpu, &prep, &camera, &TraceSettings::default(), 41).unwrap();
+    for _ in 0..3 {
+        kernel.pass(None).unwrap();
+    }
+    let acc = kernel.accumulation().unwrap();
+    let (mean, var) = kernel.mean_and_variance().unwrap();
+    let cpu_var = acc.variance_image();
+    // The variance's error budget: 0.1 % of it, plus the f32 rounding of L and L² (the device
+    // weighs the mean's luminance in f32, the CPU in f64: 6e-8 L² apart; each sample's L² was
+    // rounded to f32 when it was added, up to 6e-8 L² more), 2e-7 L². Measured on lavapipe:
+    // 0.46 of this budget.
+    let (mut worst_mean, mut worst_var, mut with_variance) = (0.0f64, 0.0f64, 0usize);
+    for i in 0..mean.len() {
+        let m = acc.mean(i);
+        for k in 0..3 {
+            worst_mean = worst_mean.max(((mean[i][k] - m[k]).abs() / m[k].abs().max(1e-6)) as f64);
+        }
+        let l = acc.mean_luminance(i);
+        let budget = 1e-3 * cpu_var[i] as f64 + 2e-7 * l * l;
+        worst_var = worst_var.max((var[i] - cpu_var[i]).abs() as f64 / budget.max(1e-30));
+        with_variance += (cpu_var[i] as f64 > 1e-4 * l * l) as usize;
+    }
+    println!(
+        "gpu display: mean within {worst_mean:.2e} (relative), variance within {worst_var:.2} of its budget \
+         ({with_variance} pixels with a variance above 1e-4 L²)"
+    );
+    assert!(worst_mean <= 1e-6, "mean {worst_mean:.2e} from the CPU's");
+    assert!(worst_var <= 1.0, "variance {worst_var:.2} × its error budget from the CPU's");
+    assert!(with_variance > mean.len() / 2, "too few pixels with a variance to compare: {with_variance}");
+
+    let fc = DisplayMap::FalseColour(FalseColorScale::default());
+    for (name, map, filter) in [
+        ("tone map, filtered", DisplayMap::Tonemap, true),
+        ("tone map, unfiltered", DisplayMap::Tonemap, false),
+        ("false colour, filtered", fc, true),
+        ("false colour, unfiltered", fc, false),
+    ] {
+        let test = format!("gpu display {name}");
+        let g = kernel.display_rgba8(map, filter).unwrap();
+        let c = cpu_display(&acc, map, filter);
+        let (frac, worst) = byte_differences(&test, &c, &g);
+        assert!(frac <= 0.001, "{test}: {:.3} % of channels apart", 100.0 * frac);
+        assert!(worst <= 3, "{test}: a channel {worst} levels apart");
+    }
+}
+
+/// A session's frame 0 (the direct-only block preview, no pass averaged) shown from the pass
+/// image as it is: the same bytes as the CPU's tone map of the preview read back, to a level.
+#[test]
+fn preview_display_matches_cpu() {
+    let Some(gpu) = gpu_or_skip("gpu preview display") else { return };
+    let (prep, camera) = office_view("clear", "fisheye", 64);
+    let trace = TraceSettings { direct_only: true, ..TraceSettings::default() };
+    let kernel = RenderKernel::new(gpu, &prep, &camera, &trace, 5).unwrap();
+    let preview = kernel.preview_image(0x8000_0000, 2).unwrap();
+    let g = kernel.display_rgba8(DisplayMap::Tonemap, true).unwrap();
+    let (frac, worst) = byte_differences("gpu preview display", &tonemap_rgba8(&preview), &g);
+    assert!(frac <= 0.001 && worst <= 2, "preview display: {:.3} %, worst {worst}", 100.0 * frac);
+    let (mean, var) = kernel.mean_and_variance().unwrap();
+    assert_eq!(mean, preview, "the preview is shown as it is");
+    assert!(var.iter().all(|&v| v == 0.0), "a preview has no variance");
+}
