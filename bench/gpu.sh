@@ -30,8 +30,8 @@ if [ -z "$card" ] || echo "$card" | grep -q "no GPU adapter"; then
 fi
 
 # Parity first: numbers that disagree with the CPU engine are not worth timing.
-SOLSTICE_REQUIRE_GPU=1 timeout 300 cargo test --release --test integration -- gpu:: gpu_patterns:: --nocapture \
-  --test-threads=1 2>&1 | grep -E "^test |gpu office|gpu uniform|gpu pattern interpreter|test result" || { echo "bench/gpu.sh: GPU parity tests failed" >&2; exit 1; }
+SOLSTICE_REQUIRE_GPU=1 timeout 300 cargo test --release --test integration -- gpu:: gpu_patterns:: gpu_display:: --nocapture \
+  --test-threads=1 2>&1 | grep -E "^test |gpu office|gpu uniform|gpu pattern interpreter|gpu display|test result" || { echo "bench/gpu.sh: GPU parity tests failed" >&2; exit 1; }
 
 pts=$(mktemp)
 trap 'rm -f "$pts"' EXIT
@@ -84,7 +84,7 @@ for engine in gpu cpu; do
 done
 # 512² session frames: one run per engine, 16 frames after frame 0, then 5 layer toggles and 5
 # transforms, each followed by the next frame (a CPU frame is ~0.2 s on 16 cores: ~10 s in all).
-declare -A sframe stoggle smove sfirst
+declare -A sframe stoggle smove sfirst sdisplay sglare
 for engine in gpu cpu; do
   line=$(timeout 90 $bin bench session --engine "$engine" --size 512 --views fisheye --frames 16 2>/dev/null | tail -1) \
     || { echo "bench/gpu.sh: the $engine session failed" >&2; exit 1; }
@@ -94,6 +94,8 @@ for engine in gpu cpu; do
   sframe[$engine]=$(field frame_ms_median)
   stoggle[$engine]=$(field toggle_to_frame0_ms_median)
   smove[$engine]=$(field transform_to_frame0_ms_median)
+  sdisplay[$engine]=$(field display_rgba8_ms)
+  sglare[$engine]=$(field glare_ms_median)
   if [ "$engine" = gpu ] && ! echo "$line" | grep -q '"engine":"gpu"'; then
     echo "bench/gpu.sh: the GPU session did not render on the GPU: $line" >&2; exit 1
   fi
@@ -134,8 +136,8 @@ cat > "$out" <<JSON
   },
   "session_512": {
     "scene": "samples/office, views/fisheye.vf, clear sky, 512x512, seed 1, 16 frames (bench session)",
-    "gpu": { "frame0_ms": ${sfirst[gpu]}, "frame_ms_median": ${sframe[gpu]}, "toggle_to_frame_ms": ${stoggle[gpu]}, "transform_to_frame_ms": ${smove[gpu]} },
-    "cpu": { "frame0_ms": ${sfirst[cpu]}, "frame_ms_median": ${sframe[cpu]}, "toggle_to_frame_ms": ${stoggle[cpu]}, "transform_to_frame_ms": ${smove[cpu]} },
+    "gpu": { "frame0_ms": ${sfirst[gpu]}, "frame_ms_median": ${sframe[gpu]}, "display_rgba8_ms": ${sdisplay[gpu]}, "glare_ms_median": ${sglare[gpu]}, "toggle_to_frame_ms": ${stoggle[gpu]}, "transform_to_frame_ms": ${smove[gpu]} },
+    "cpu": { "frame0_ms": ${sfirst[cpu]}, "frame_ms_median": ${sframe[cpu]}, "display_rgba8_ms": ${sdisplay[cpu]}, "glare_ms_median": ${sglare[cpu]}, "toggle_to_frame_ms": ${stoggle[cpu]}, "transform_to_frame_ms": ${smove[cpu]} },
     "speedup_per_frame": $session_speedup
   },
   "daylight_coefficients": {
@@ -171,12 +173,14 @@ one run each; per pass: (time to pass 33 − time to pass 1) / 32.
 Render speed-up per pass: $(printf %.1f "$render_speedup")×.
 
 \`solstice bench session --engine gpu|cpu --size 512 --views fisheye --frames 16\`, clear sky, one run each
-(frame 0 includes the GPU's shader compile and scene upload; edits: median of 5, to the next frame).
+(frame 0 includes the GPU's shader compile and scene upload; edits: median of 5, to the next frame;
+display: \`rgba8\` with the display filter, median of 5 calls, on the GPU made on the device; glare:
+\`glare()\` after each frame, median).
 
-| engine | frame 0 (ms) | frame, median (ms) | layer toggle → frame (ms) | transform → frame (ms) |
-|---|---|---|---|---|
-| GPU | ${sfirst[gpu]} | ${sframe[gpu]} | ${stoggle[gpu]} | ${smove[gpu]} |
-| CPU | ${sfirst[cpu]} | ${sframe[cpu]} | ${stoggle[cpu]} | ${smove[cpu]} |
+| engine | frame 0 (ms) | frame, median (ms) | display (ms) | glare (ms) | layer toggle → frame (ms) | transform → frame (ms) |
+|---|---|---|---|---|---|---|
+| GPU | ${sfirst[gpu]} | ${sframe[gpu]} | ${sdisplay[gpu]} | ${sglare[gpu]} | ${stoggle[gpu]} | ${smove[gpu]} |
+| CPU | ${sfirst[cpu]} | ${sframe[cpu]} | ${sdisplay[cpu]} | ${sglare[cpu]} | ${stoggle[cpu]} | ${smove[cpu]} |
 
 Session speed-up per frame: $(printf %.1f "$session_speedup")×.
 

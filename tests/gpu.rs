@@ -713,7 +713,7 @@ use std::time::Duration;
 
 /// The sample office under `sky` as a live scene, the exterior blinds on layer 1 (`blinds`
 /// visible or not).
-fn live_office(sky: &str, blinds: bool) -> Arc<LiveScene> {
+pub(crate) fn live_office(sky: &str, blinds: bool) -> Arc<LiveScene> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/office");
     let live = Arc::new(LiveScene::new());
     for f in ["materials.rad", "office.rad", &format!("sky_{sky}.rad")] {
@@ -735,7 +735,7 @@ fn office_view_file(vf: &str) -> View {
     view
 }
 
-fn session_on(engine: Engine, live: &Arc<LiveScene>, vf: &str, side: usize) -> Session {
+pub(crate) fn session_on(engine: Engine, live: &Arc<LiveScene>, vf: &str, side: usize) -> Session {
     let options = SessionOptions { width: side, height: side, seed: 29, engine, ..SessionOptions::default() };
     Session::new(live.clone(), office_view_file(vf), options).unwrap_or_else(|e| panic!("{engine:?}: {}", e.message))
 }

@@ -64,7 +64,7 @@ fn display_matches_cpu() {
     // The variance's error budget: 0.1 % of it, plus the f32 rounding of L and L² (the device
     // weighs the mean's luminance in f32, the CPU in f64: 6e-8 L² apart; each sample's L² was
     // rounded to f32 when it was added, up to 6e-8 L² more), 2e-7 L². Measured on lavapipe:
-    // 0.46 of this budget.
+    // 0.59 of this budget.
     let (mut worst_mean, mut worst_var, mut with_variance) = (0.0f64, 0.0f64, 0usize);
     for i in 0..mean.len() {
         let m = acc.mean(i);
@@ -115,4 +115,69 @@ fn preview_display_matches_cpu() {
     let (mean, var) = kernel.mean_and_variance().unwrap();
     assert_eq!(mean, preview, "the preview is shown as it is");
     assert!(var.iter().all(|&v| v == 0.0), "a preview has no variance");
+}
+
+/// 128² sessions of the office's desk view under the overcast sky with the blinds (no CPU-only
+/// strategy: both engines trace the same paths), frame 0 and two full frames each. The GPU
+/// session's image stays on the device and its display is made there; the CPU session's on the
+/// host. The bytes a host shows — tone mapped and false colour, through the display filter and
+/// not — agree to 2 levels in at least 99 % of channels, and the filter changes the GPU's
+/// display (it runs).
+#[test]
+fn session_display_on_gpu_matches_cpu() {
+    use crate::gpu::{live_office, one_frame, session_on};
+    use solstice::gpu::Engine;
+    if gpu_or_skip("gpu session display").is_none() {
+        return;
+    }
+    let live = live_office("overcast", true);
+    let gpu = session_on(Engine::Gpu, &live, "desk", 128);
+    let cpu = session_on(Engine::Cpu, &live, "desk", 128);
+    for _ in 0..3 {
+        assert_eq!(one_frame(&gpu).engine, Engine::Gpu);
+        one_frame(&cpu);
+    }
+    for (name, false_colour, filter) in
+        [("tone map", false, true), ("tone map unfiltered", false, false), ("false colour", true, true)]
+    {
+        let test = format!("gpu session display {name}");
+        let (_, _, g) = gpu.rgba8_with_filter(false_colour, filter).unwrap();
+        let (_, _, c) = cpu.rgba8_with_filter(false_colour, filter).unwrap();
+        let within_2 = c.chunks(4).zip(g.chunks(4)).flat_map(|(a, b)| (0..3).map(move |k| a[k].abs_diff(b[k]) <= 2));
+        let frac = within_2.filter(|&ok| ok).count() as f64 / (3 * c.len() / 4) as f64;
+        byte_differences(&test, &c, &g);
+        println!("{test}: {:.2} % of channels within 2 levels", 100.0 * frac);
+        assert!(frac >= 0.99, "{test}: only {:.2} % of channels within 2 levels", 100.0 * frac);
+    }
+    let filtered = gpu.rgba8_with_filter(false, true).unwrap().2;
+    let raw = gpu.rgba8_with_filter(false, false).unwrap().2;
+    let changed = filtered.iter().zip(&raw).filter(|(a, b)| a != b).count();
+    println!("gpu session display: the filter changes {changed} bytes");
+    assert!(changed > raw.len() / 20, "the display filter changed only {changed} bytes");
+}
+
+/// A GPU failure at a frame of an image kept on the device (simulated: the session's device is
+/// the process's): its sums cannot be trusted, so the session moves to the CPU engine, says why,
+/// and the image starts again at frame 0 there, in the same step; later frames add to it on the
+/// CPU, and what the host reads comes from the CPU's image.
+#[test]
+fn session_gpu_failure_mid_image_restarts_on_cpu() {
+    use crate::gpu::{live_office, one_frame, session_on};
+    use solstice::gpu::Engine;
+    if gpu_or_skip("gpu session failure").is_none() {
+        return;
+    }
+    let live = live_office("overcast", true);
+    let s = session_on(Engine::Gpu, &live, "desk", 32);
+    one_frame(&s);
+    assert_eq!(one_frame(&s).frames_total, 2);
+    assert!(s.simulate_gpu_failure(), "the image is on the device");
+    let info = one_frame(&s);
+    println!("gpu session failure: {:?}", info.fallback);
+    assert_eq!((info.engine, info.frames_total), (Engine::Cpu, 1), "frame 0 again, on the CPU");
+    assert!(info.fallback.as_deref().is_some_and(|w| w.contains("simulated GPU failure")), "{:?}", info.fallback);
+    let next = one_frame(&s);
+    assert_eq!((next.engine, next.frames_total), (Engine::Cpu, 2));
+    assert!(!s.simulate_gpu_failure(), "the image is on the host now");
+    assert!(s.glare().unwrap().ev > 0.0 && s.rgba8(false).is_some());
 }

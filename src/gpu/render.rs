@@ -293,6 +293,8 @@ pub struct RenderKernel {
     passes: u32,
     /// The display made from the sums (made at the first display call).
     display: parking_lot::Mutex<Option<Arc<DisplayKernel>>>,
+    /// Set by [`RenderKernel::fail_next_pass`] (tests of what a GPU failure mid-image does).
+    fail_next: std::sync::atomic::AtomicBool,
 }
 
 impl RenderKernel {
@@ -423,6 +425,7 @@ impl RenderKernel {
             landings,
             passes: 0,
             display: parking_lot::Mutex::new(None),
+            fail_next: std::sync::atomic::AtomicBool::new(false),
         };
         kernel.clear()?;
         Ok(kernel)
@@ -552,6 +555,9 @@ impl RenderKernel {
     /// [`RenderKernel::pass`] with the sampler's pass number `pass` given (a session's frame
     /// n ≥ 1 is pass n − 1; a session's frames are the CPU renderer's passes of those numbers).
     pub fn accumulate_pass(&mut self, pass: u32, landings: Option<&SunLandings>) -> Result<()> {
+        if self.fail_next.swap(false, std::sync::atomic::Ordering::Relaxed) {
+            return Err(Error::gpu(format!("the render kernel: a simulated GPU failure on {}", self.gpu().describe())));
+        }
         self.gpu().scoped("the render kernel", || {
             self.trace(pass, landings);
             self.dispatch(&self.pipelines.accumulate, &self.accumulate, pass, None, 1, false);
@@ -559,6 +565,13 @@ impl RenderKernel {
         self.wait("the render kernel")?;
         self.passes += 1;
         Ok(())
+    }
+
+    /// Make the next [`RenderKernel::accumulate_pass`] fail as a lost device would (for tests of
+    /// what callers do then; sharing the process's device, they cannot destroy it).
+    #[doc(hidden)]
+    pub fn fail_next_pass(&self) {
+        self.fail_next.store(true, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// The kernel's display (made on the first call: its working images and bind group).

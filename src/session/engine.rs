@@ -9,17 +9,27 @@
 //!
 //! On the GPU, the render stage is compiled once per device ([`RenderPipelines`], kept by the
 //! [`Gpu`]); each scene snapshot (scene version) is uploaded once ([`GpuScene`]) and reused by
-//! every frame of that version; each (version, view) gets a [`RenderKernel`] (camera, sun pixels,
-//! pass image: no compile, no scene upload). An edit therefore costs one upload before its
-//! frame 0. Frames are the CPU renderer's passes (the same sampler keys), read back and added to
-//! the session's host-side [`Accumulation`](crate::render::Accumulation) exactly as CPU frames
-//! are, so every session behaviour (frame 0, restarts after edits, glare and its standard errors
-//! per frame, stop rules) is the engine-independent code in `session/mod.rs`.
+//! every frame of that version. An edit therefore costs one upload before its frame 0.
+//!
+//! An image of unbiased frames on the GPU stays on the device: its frame 0 makes a
+//! [`RenderKernel`] (camera, sun pixels, sums: no compile, no scene upload), which the session's
+//! image holds ([`DeviceImage`]); each later frame adds its pass to the kernel's sums, and
+//! nothing is read back per frame. What the host asks for is made there and read back on demand:
+//! the display bytes ([`RenderKernel::display_rgba8`]: mean, display filter, tone map or false
+//! colour, 4 bytes a pixel) and the mean with its per-pixel variance for glare, the radiance and
+//! pictures ([`RenderKernel::mean_and_variance`]). The frames are the CPU renderer's passes (the
+//! same sampler keys), so every session behaviour (frame 0, restarts after edits, glare and its
+//! standard errors per frame, stop rules) is the engine-independent code in `session/mod.rs`.
+//!
+//! Cache mode's images stay on the host: their cached frames read an irradiance cache on the CPU
+//! engine (the GPU engine reads no caches), and their unbiased refinement frames are traced on
+//! the GPU, read back and accumulated on the host beside them.
 //!
 //! A GPU error at any frame (validation, out of memory, device loss, a scene the GPU engine
 //! refuses) moves the session to the CPU engine for good: that frame and every later one render
-//! on the CPU, and [`super::FrameInfo::fallback`] says why. Frames read through an irradiance
-//! cache (cache mode's cached frames) always render on the CPU: the GPU engine reads no caches.
+//! on the CPU, and [`super::FrameInfo::fallback`] says why. An image on the device goes on on the
+//! CPU from its sums read back; where they cannot be read (a lost device), the image restarts
+//! at frame 0.
 
 use crate::error::Result;
 use crate::gpu::render::{GpuScene, RenderKernel};
@@ -27,6 +37,7 @@ use crate::gpu::{AdapterChoice, Engine, Gpu};
 use crate::render::renderer::{Camera, SunPixel, pass_landings};
 use crate::trace::PreparedScene;
 use crate::trace::integrator::TraceSettings;
+use parking_lot::Mutex;
 use std::sync::Arc;
 
 /// The engine a session renders on now, with its GPU state.
@@ -47,6 +58,10 @@ pub(crate) enum GpuFrame {
     Preview { pass: u32, block: usize },
     Pass(u32),
 }
+
+/// A session image kept on the device: the kernel whose sums hold its frames (its pass image
+/// holds frame 0 until frame 1). Locked by the frame that adds to it and by each read.
+pub(crate) type DeviceImage = Arc<Mutex<RenderKernel>>;
 
 impl SessionEngine {
     /// The engine for `engine`: `Gpu` without any adapter is an error naming what is missing;
@@ -80,9 +95,32 @@ impl SessionEngine {
         self.kernel = None;
     }
 
-    /// Render `frame` of scene `version` (`prepared`) and view `generation` on the device,
-    /// uploading the snapshot and making the camera's kernel only when they are new. Errors:
-    /// the GPU's (the caller falls back to the CPU engine).
+    /// The snapshot of scene `version` on the device (uploaded when it is new; a new one drops
+    /// the kernel of the old).
+    fn scene(
+        &mut self,
+        version: u64,
+        prepared: &PreparedScene,
+        trace: &TraceSettings,
+        seed: u32,
+    ) -> Result<Arc<GpuScene>> {
+        let gpu = self.gpu.clone().expect("the GPU engine only");
+        if let Some((v, s)) = &self.scene
+            && *v == version
+        {
+            return Ok(s.clone());
+        }
+        self.kernel = None;
+        self.scene = None;
+        let s = GpuScene::upload(gpu, prepared, trace, seed)?;
+        self.scene = Some((version, s.clone()));
+        Ok(s)
+    }
+
+    /// Render `frame` of scene `version` (`prepared`) and view `generation` on the device and
+    /// read it back (a cache-mode image, accumulated on the host), uploading the snapshot and
+    /// making the camera's kernel only when they are new. Errors: the GPU's (the caller falls
+    /// back to the CPU engine).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn gpu_frame(
         &mut self,
@@ -95,17 +133,7 @@ impl SessionEngine {
         trace: &TraceSettings,
         seed: u32,
     ) -> Result<Vec<[f32; 3]>> {
-        let gpu = self.gpu.clone().expect("gpu_frame on the GPU engine only");
-        let scene = match &self.scene {
-            Some((v, s)) if *v == version => s.clone(),
-            _ => {
-                self.kernel = None;
-                self.scene = None;
-                let s = GpuScene::upload(gpu, prepared, trace, seed)?;
-                self.scene = Some((version, s.clone()));
-                s
-            }
-        };
+        let scene = self.scene(version, prepared, trace, seed)?;
         let fresh = !matches!(&self.kernel, Some((v, g, _)) if *v == version && *g == generation);
         if fresh {
             self.kernel = None;
@@ -117,5 +145,46 @@ impl SessionEngine {
             // The pass's sun landings, traced on the host as the CPU renderer traces them.
             GpuFrame::Pass(n) => kernel.pass_image(n, pass_landings(prepared, trace, seed, n).as_ref()),
         }
+    }
+
+    /// Frame 0 of a new image kept on the device: a kernel for `camera` of scene `version`
+    /// with the direct-only block preview of sampler pass `pass` in its pass image.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn device_preview(
+        &mut self,
+        pass: u32,
+        block: usize,
+        version: u64,
+        prepared: &PreparedScene,
+        camera: &Camera,
+        suns: &[SunPixel],
+        trace: &TraceSettings,
+        seed: u32,
+    ) -> Result<DeviceImage> {
+        let scene = self.scene(version, prepared, trace, seed)?;
+        let kernel = RenderKernel::for_scene(scene, camera, suns)?;
+        kernel.preview(pass, block)?;
+        Ok(Arc::new(Mutex::new(kernel)))
+    }
+
+    /// Add sampler pass `pass` (the pass's sun landings traced on the host, as the CPU renderer
+    /// traces them) to an image kept on the device, which holds `expected` passes before it.
+    pub(crate) fn device_pass(
+        &mut self,
+        image: &DeviceImage,
+        pass: u32,
+        expected: u32,
+        prepared: &PreparedScene,
+        trace: &TraceSettings,
+        seed: u32,
+    ) -> Result<()> {
+        let mut kernel = image.lock();
+        if kernel.passes() != expected {
+            return Err(crate::error::Error::gpu(format!(
+                "the session's image on the device holds {} passes where {expected} were expected",
+                kernel.passes()
+            )));
+        }
+        kernel.accumulate_pass(pass, pass_landings(prepared, trace, seed, pass).as_ref())
     }
 }

@@ -13,7 +13,8 @@
 //!   the background (`start`/`stop`) while the host edits the scene.
 //! - A stop rule ends refinement when a chosen metric's standard error is below a target.
 //! - Frames render on the CPU or the GPU engine (`SessionOptions::engine`, see [`engine`]): the
-//!   same frames, accumulated here either way.
+//!   same frames, accumulated here or, for an image on the GPU, in the device's sums (what the
+//!   host reads is then made on the device: [`engine::DeviceImage`]).
 
 pub mod cached;
 pub mod engine;
@@ -28,15 +29,16 @@ use crate::cache::update::{UpdateStats, update_cache};
 use crate::cache::{CacheLookup, CacheOptions, IrradianceCache};
 use crate::error::{Error, Result};
 use crate::gpu::Engine;
+use crate::gpu::display::DisplayMap;
 use crate::image::denoise::filter_display;
-use crate::image::display::{FalseColorScale, falsecolor_rgba8, tonemap_rgba8};
+use crate::image::display::{FalseColorScale, falsecolor_rgba8, luminance, tonemap_rgba8};
 use crate::image::{Picture, View};
 use crate::metrics::{GlareOptions, PixelGeometry};
 use crate::render::accumulation::Accumulation;
 use crate::render::renderer::{Camera, Renderer, SunPixel};
 use crate::trace::integrator::TraceSettings;
 use cached::{CacheError, CachedImage};
-use engine::{GpuFrame, SessionEngine};
+use engine::{DeviceImage, GpuFrame, SessionEngine};
 use parking_lot::Mutex;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -170,6 +172,34 @@ struct Image {
     cached: Option<CachedImage>,
     /// The engine that rendered the latest frame.
     engine: Engine,
+    /// The image kept on the device (GPU engine, no cache): its frames are in the kernel's sums,
+    /// and `preview` and `acc` stay empty.
+    device: Option<DeviceImage>,
+}
+
+/// A session image as the host reads it: the mean radiance (frame 0's preview before frame 1)
+/// and the per-pixel variance of its mean luminance (0 for a preview), rows from the top.
+struct ShownImage {
+    width: usize,
+    height: usize,
+    rgb: Vec<[f32; 3]>,
+    /// The mean luminance (cd/m²) and its variance, when asked for (else empty).
+    luminance: Vec<f32>,
+    variance: Vec<f32>,
+    passes: u32,
+    frames: u32,
+    version: u64,
+}
+
+/// How a frame's pixels came back from [`Inner::render_frame`].
+enum FramePixels {
+    /// Pixels for the host's preview or accumulation.
+    Host(Vec<[f32; 3]>),
+    /// The frame is in the image's sums on the device; a preview comes with the new image's kernel.
+    Device(Option<DeviceImage>),
+    /// The GPU failed on an image kept on the device, whose sums cannot be trusted: the image
+    /// restarts at frame 0 (on the CPU engine).
+    Restart,
 }
 
 impl Image {
@@ -427,11 +457,11 @@ impl Session {
         self.inner.info(0, Duration::ZERO)
     }
 
-    /// The current image's radiance (W/sr/m² RGB), rows from the top; None before frame 0.
+    /// The current image's radiance (W/sr/m² RGB), rows from the top; None before frame 0 (and
+    /// when an image on the GPU cannot be read).
     pub fn radiance(&self) -> Option<(usize, usize, Vec<[f32; 3]>)> {
-        let st = self.inner.state.lock();
-        let img = st.image.as_ref()?;
-        Some((img.camera.width, img.camera.height, image_radiance(img)))
+        let img = self.inner.shown_image(false).ok()??;
+        Some((img.width, img.height, img.rgb))
     }
 
     /// Tone-mapped (`false_colour` false) or false-colour RGBA8 of the current image, through
@@ -441,38 +471,53 @@ impl Session {
     }
 
     /// [`Session::rgba8`] with the display filter on or off for this call, whatever the
-    /// options say (the C ABI's `SOL_DISPLAY_UNFILTERED`).
+    /// options say (the C ABI's `SOL_DISPLAY_UNFILTERED`). Frame 0's preview, which has no
+    /// variance, is shown as it is. An image on the GPU is displayed there (the same functions,
+    /// src/gpu/display.rs), and only its bytes are read back.
     pub fn rgba8_with_filter(&self, false_colour: bool, filter: bool) -> Option<(usize, usize, Vec<u8>)> {
-        let (w, h, rgb) = self.display_radiance(filter)?;
+        let scale = self.inner.options.falsecolor;
+        let device = {
+            let st = self.inner.state.lock();
+            let img = st.image.as_ref()?;
+            img.device.clone().map(|d| (d, img.camera.width, img.camera.height))
+        };
+        if let Some((d, w, h)) = device {
+            let map = if false_colour { DisplayMap::FalseColour(scale) } else { DisplayMap::Tonemap };
+            return d.lock().display_rgba8(map, filter).ok().map(|bytes| (w, h, bytes));
+        }
+        let img = self.inner.shown_image(filter).ok()??;
+        let rgb = if filter && img.passes > 0 {
+            filter_display(img.width, img.height, &img.rgb, &img.variance, img.passes)
+        } else {
+            img.rgb
+        };
         let bytes = if false_colour {
-            let lum: Vec<f32> = rgb.iter().map(|&c| crate::image::display::luminance(c)).collect();
-            falsecolor_rgba8(&lum, None, &self.inner.options.falsecolor)
+            let lum: Vec<f32> = rgb.iter().map(|&c| luminance(c)).collect();
+            falsecolor_rgba8(&lum, None, &scale)
         } else {
             tonemap_rgba8(&rgb)
         };
-        Some((w, h, bytes))
+        Some((img.width, img.height, bytes))
+    }
+
+    /// Make the next frame of an image kept on the GPU fail as a lost device would; false when
+    /// the current image is not on the device. For tests of the fallback (the session's device
+    /// is the process's, so they cannot destroy it).
+    #[doc(hidden)]
+    pub fn simulate_gpu_failure(&self) -> bool {
+        let st = self.inner.state.lock();
+        match st.image.as_ref().and_then(|i| i.device.as_ref()) {
+            Some(d) => {
+                d.lock().fail_next_pass();
+                true
+            }
+            None => false,
+        }
     }
 
     /// What the last derivation of the cache for an edited scene did (cache mode).
     pub fn cache_update(&self) -> Option<UpdateStats> {
         self.inner.cache_slot.lock().last_update
-    }
-
-    /// The radiance `rgba8` maps: the current image, filtered for display if `filter` (frame
-    /// 0's preview, which has no variance, as it is). The filter runs after the lock is released.
-    fn display_radiance(&self, filter: bool) -> Option<(usize, usize, Vec<[f32; 3]>)> {
-        let (w, h, rgb, variance, passes) = {
-            let st = self.inner.state.lock();
-            let img = st.image.as_ref()?;
-            let acc = img.shown();
-            let filter = filter && acc.passes > 0;
-            let variance = if filter { acc.variance_image() } else { Vec::new() };
-            (img.camera.width, img.camera.height, image_radiance(img), variance, acc.passes)
-        };
-        if variance.is_empty() {
-            return Some((w, h, rgb));
-        }
-        Some((w, h, filter_display(w, h, &rgb, &variance, passes)))
     }
 
     /// Glare figures of the current image (computed once per frame, on demand).
@@ -482,13 +527,13 @@ impl Session {
 
     /// The current image as a RADIANCE picture with its view and frame count.
     pub fn picture(&self) -> Result<Picture> {
-        let st = self.inner.state.lock();
-        let Some(img) = st.image.as_ref() else {
+        let view = self.inner.state.lock().view.to_options_string();
+        let Some(img) = self.inner.shown_image(false)? else {
             return Err(Error::invalid("no frame has been rendered yet"));
         };
-        let mut pic = Picture::new(img.camera.width, img.camera.height);
-        pic.pixels = image_radiance(img);
-        pic.view = Some(st.view.to_options_string());
+        let mut pic = Picture::new(img.width, img.height);
+        pic.pixels = img.rgb;
+        pic.view = Some(view);
         pic.header = vec![format!("FRAMES={}", img.frames), format!("SCENE_VERSION={}", img.version)];
         Ok(pic)
     }
@@ -519,6 +564,47 @@ enum FrameKind {
 }
 
 impl Inner {
+    /// The current image as the host reads it (None before frame 0), its variance only if
+    /// `with_variance` (else empty). An image on the device is read from it outside the state
+    /// lock (its kernel's lock waits for a frame in progress).
+    fn shown_image(&self, with_variance: bool) -> Result<Option<ShownImage>> {
+        let device = {
+            let st = self.state.lock();
+            let Some(img) = st.image.as_ref() else { return Ok(None) };
+            let (width, height) = (img.camera.width, img.camera.height);
+            match &img.device {
+                Some(d) => (d.clone(), width, height, img.frames, img.version),
+                None => {
+                    let acc = img.shown();
+                    let rgb = image_radiance(img);
+                    let (luminance, variance) = match (with_variance, acc.passes) {
+                        (false, _) => (Vec::new(), Vec::new()),
+                        (true, 0) => (rgb.iter().map(|&c| luminance(c)).collect(), vec![0.0; width * height]),
+                        (true, _) => (acc.luminance_image(), acc.variance_image()),
+                    };
+                    return Ok(Some(ShownImage {
+                        width,
+                        height,
+                        rgb,
+                        luminance,
+                        variance,
+                        passes: acc.passes,
+                        frames: img.frames,
+                        version: img.version,
+                    }));
+                }
+            }
+        };
+        let (d, width, height, frames, version) = device;
+        let kernel = d.lock();
+        let (rgb, variance) = kernel.mean_and_variance()?;
+        let (luminance, variance) = match with_variance {
+            true => (rgb.iter().map(|&c| luminance(c)).collect(), variance),
+            false => (Vec::new(), Vec::new()),
+        };
+        Ok(Some(ShownImage { width, height, rgb, luminance, variance, passes: kernel.passes(), frames, version }))
+    }
+
     fn converged_for_current(&self) -> bool {
         let st = self.state.lock();
         match &st.image {
@@ -635,7 +721,7 @@ impl Inner {
         // the frame needs.
         // A new image (after an edit or a view change) is installed only once its frame 0
         // exists, so the previous one stays on show (and readable) until then.
-        let (generation, frame_no, mut kind, camera, suns, fresh, use_cache) = {
+        let (generation, frame_no, mut kind, camera, suns, fresh, use_cache, device) = {
             let mut st = self.state.lock();
             let stale = st.image.as_ref().is_none_or(|i| i.version != snap.version || i.generation != st.generation);
             if stale {
@@ -655,7 +741,7 @@ impl Inner {
                 // Whether a cache fits this version is settled at its first cached frame
                 // (deriving one after an edit takes a while; frame 0 does not wait for it).
                 let use_cache = o.cache.is_some();
-                (st.generation, 0, FrameKind::Preview, camera, suns, true, use_cache)
+                (st.generation, 0, FrameKind::Preview, camera, suns, true, use_cache, None)
             } else {
                 let img = st.image.as_ref().expect("not stale");
                 let kind = match &img.cached {
@@ -674,7 +760,8 @@ impl Inner {
                         }
                     }
                 };
-                (img.generation, img.frames, kind, img.camera, img.suns.clone(), false, img.cached.is_some())
+                let device = img.device.clone();
+                (img.generation, img.frames, kind, img.camera, img.suns.clone(), false, img.cached.is_some(), device)
             }
         };
         let cache = if let FrameKind::Cached(pass) = kind {
@@ -699,7 +786,8 @@ impl Inner {
             None
         };
         let lookup = cache.as_deref().map(|c| CacheLookup { cache: c, accel: &snap.prepared.accel });
-        let (pixels, engine) = self.render_frame(kind, &snap, generation, camera, &suns, lookup.as_ref());
+        let (pixels, engine) =
+            self.render_frame(kind, &snap, generation, camera, &suns, lookup.as_ref(), !use_cache, device.as_ref());
         // The cache's error in this view, measured once per image with its first cached frame.
         let cache_error = match (kind, &cache) {
             (FrameKind::Cached(0), Some(cache)) => Some(self.view_error(generation, cache, &snap, &camera)?),
@@ -715,6 +803,16 @@ impl Inner {
         if st.generation != generation {
             return Ok(false);
         }
+        let pixels = match pixels {
+            FramePixels::Restart => {
+                // The image starts again, from frame 0 on the CPU engine, now.
+                st.image = None;
+                drop(st);
+                return self.frame();
+            }
+            FramePixels::Host(px) => Ok(px),
+            FramePixels::Device(d) => Err(d),
+        };
         if fresh {
             if st.image.as_ref().is_some_and(|old| old.generation == generation && old.version >= snap.version) {
                 return Ok(false);
@@ -735,6 +833,7 @@ impl Inner {
                     showing_refine: false,
                 }),
                 engine,
+                device: None,
             });
         }
         let geometry = st.geometry.as_ref().map(|(_, g)| g.clone());
@@ -743,7 +842,19 @@ impl Inner {
             return Ok(false);
         }
         img.engine = engine;
+        let pixels = match pixels {
+            Ok(px) => px,
+            Err(device) => {
+                // On the device: frame 0 brings the image's kernel, later frames are in its sums.
+                if let Some(d) = device {
+                    img.device = Some(d);
+                }
+                img.preview = Vec::new();
+                Vec::new()
+            }
+        };
         match kind {
+            _ if img.device.is_some() => {}
             FrameKind::Preview => img.preview = pixels,
             FrameKind::Cached(_) => {
                 img.acc.add_pass(&pixels);
@@ -805,9 +916,12 @@ impl Inner {
 
     /// Render `kind` of `snap` (view `generation`) on the session's engine; returns the pixels
     /// and the engine that rendered them. Preview and path-traced frames go to the GPU when the
-    /// session is on it (a GPU error moves the session to the CPU engine, which renders this
-    /// frame: passes depend only on the seed, so the image goes on); cached frames read the
-    /// irradiance cache (`lookup`) on the CPU engine.
+    /// session is on it: a new image's preview stays there when `resident` (no cache: the image
+    /// is kept on the device, [`DeviceImage`]), and a frame of an image kept there (`device`)
+    /// adds to its sums. A GPU error moves the session to the CPU engine, which renders this
+    /// frame (passes depend only on the seed, so a host image goes on; an image on the device
+    /// restarts). Cached frames read the irradiance cache (`lookup`) on the CPU engine.
+    #[allow(clippy::too_many_arguments)]
     fn render_frame(
         &self,
         kind: FrameKind,
@@ -816,7 +930,9 @@ impl Inner {
         camera: Camera,
         suns: &Arc<Vec<SunPixel>>,
         lookup: Option<&CacheLookup>,
-    ) -> (Vec<[f32; 3]>, Engine) {
+        resident: bool,
+        device: Option<&DeviceImage>,
+    ) -> (FramePixels, Engine) {
         let o = &self.options;
         let on_gpu = match kind {
             FrameKind::Preview => Some(GpuFrame::Preview { pass: PREVIEW_PASS, block: PREVIEW_BLOCK }),
@@ -826,12 +942,29 @@ impl Inner {
         if let Some(frame) = on_gpu {
             let mut engine = self.engine.lock();
             if engine.current() == Engine::Gpu {
-                let px =
-                    engine.gpu_frame(frame, snap.version, generation, &snap.prepared, &camera, suns, &o.trace, o.seed);
-                match px {
+                let (p, t, seed) = (&snap.prepared, &o.trace, o.seed);
+                let done = match (frame, device) {
+                    (GpuFrame::Pass(n), Some(d)) => {
+                        engine.device_pass(d, n, n, p, t, seed).map(|_| FramePixels::Device(None))
+                    }
+                    (GpuFrame::Preview { pass, block }, _) if resident => engine
+                        .device_preview(pass, block, snap.version, p, &camera, suns, t, seed)
+                        .map(|d| FramePixels::Device(Some(d))),
+                    _ => engine
+                        .gpu_frame(frame, snap.version, generation, p, &camera, suns, t, seed)
+                        .map(FramePixels::Host),
+                };
+                match done {
                     Ok(px) => return (px, Engine::Gpu),
-                    Err(e) => engine.fall_back(&e.message),
+                    Err(e) => {
+                        engine.fall_back(&e.message);
+                        if device.is_some() {
+                            return (FramePixels::Restart, Engine::Cpu);
+                        }
+                    }
                 }
+            } else if device.is_some() {
+                return (FramePixels::Restart, Engine::Cpu);
             }
         }
         let renderer =
@@ -846,11 +979,11 @@ impl Inner {
                 .with_cache(lookup.map(|l| l as &dyn crate::trace::integrator::IndirectLookup))
                 .pass(pass),
         };
-        (pixels, Engine::Cpu)
+        (FramePixels::Host(pixels), Engine::Cpu)
     }
 
     fn glare(&self) -> Result<GlareEstimate> {
-        let (lum, var, frames, passes, cache_error, geom, regions) = {
+        let (cache_error, geom, regions) = {
             let st = self.state.lock();
             let Some(img) = st.image.as_ref() else {
                 return Err(Error::invalid("no frame has been rendered yet"));
@@ -860,18 +993,14 @@ impl Inner {
             }
             let Some((_, geom)) = st.geometry.clone() else { return Err(Error::invalid("no view")) };
             let shown = img.shown();
-            let (lum, var) = if shown.passes == 0 {
-                (
-                    img.preview.iter().map(|&c| crate::image::display::luminance(c)).collect(),
-                    vec![0.0; img.preview.len()],
-                )
-            } else {
-                (shown.luminance_image(), shown.variance_image())
-            };
             // The cache's error counts while cached frames are shown.
             let cache_error = img.cached.as_ref().filter(|c| !c.showing_refine && shown.passes > 0).map(|c| c.error);
-            (lum, var, img.frames, shown.passes, cache_error, geom, st.regions.clone())
+            (cache_error, geom, st.regions.clone())
         };
+        let Some(img) = self.shown_image(true)? else {
+            return Err(Error::invalid("no frame has been rendered yet"));
+        };
+        let (lum, var, passes, frames, version) = (img.luminance, img.variance, img.passes, img.frames, img.version);
         let est = glare::estimate(&lum, &var, passes.max(1), &geom, &self.options.glare, &regions)?;
         let mut est = GlareEstimate { frames, passes, ..est };
         if let Some(e) = cache_error {
@@ -884,6 +1013,7 @@ impl Inner {
         let mut st = self.state.lock();
         if let Some(img) = st.image.as_mut()
             && img.frames == frames
+            && img.version == version
         {
             img.glare = Some(est.clone());
         }

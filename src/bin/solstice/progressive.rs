@@ -237,6 +237,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
         let mut dgp_2s = None;
         let mut first_cached: Option<solstice::session::GlareEstimate> = None;
         let mut cached_ms = Vec::new();
+        // The glare figures after each frame (on the GPU engine: the mean and variance made on
+        // the device and read back, then the host's glare-source search).
+        let mut glare_ms = Vec::new();
         for _ in 0..frames {
             #[cfg(feature = "count-rays")]
             let rays0 = solstice::accel::ray_counts();
@@ -259,7 +262,9 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
                     (shadow - rays0.1) as f64 / px
                 );
             }
+            let t = Instant::now();
             let g = session.glare()?;
+            glare_ms.push(t.elapsed().as_secs_f64() * 1e3);
             if elapsed <= 2000.0 {
                 dgp_2s = Some(g.dgp);
             }
@@ -379,6 +384,7 @@ pub fn cmd_bench_session(args: &[String]) -> Result<()> {
             "transform_to_frame0_ms_median": round(median(moved), 1),
             "engine": engine_words(&info),
             "display_rgba8_ms": round(display_ms, 1),
+            "glare_ms_median": if glare_ms.is_empty() { None } else { Some(round(median(glare_ms), 1)) },
             "display_unfiltered_ms": round(unfiltered_ms, 1),
         });
         let mut line = line;
