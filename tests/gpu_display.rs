@@ -45,8 +45,8 @@ fn cpu_display(acc: &Accumulation, map: DisplayMap, filter: bool) -> Vec<u8> {
     }
 }
 
-/// The office's sunlit view (the floor's sun patch, sky, sun pixels) at 96², 3 passes on the
-/// device: the mean within 1e-6 of the CPU's and the variance of the mean within 0.1 % plus
+/// The office's sunlit view (the floor's sun patch, sky, sun pixels) at 96² on the device: after
+/// 1 pass the filtered tone map (its guide the spatial variance) as below; after 3 passes the mean within 1e-6 of the CPU's and the variance of the mean within 0.1 % plus
 /// 2e-7 L² (the f32 rounding of a sample's L²); the four displays with at most 0.1 % of channels
 /// more than a level apart (the filter's f32 box sums and exp2, the tone map's f32 log average)
 /// and none more than 3 levels apart. Measured on lavapipe: no channel more than 1 level apart.
@@ -55,7 +55,13 @@ fn display_matches_cpu() {
     let Some(gpu) = gpu_or_skip("gpu display") else { return };
     let (prep, camera) = office_view("clear", "sunlit", 96);
     let mut kernel = RenderKernel::new(gpu, &prep, &camera, &TraceSettings::default(), 41).unwrap();
-    for _ in 0..3 {
+    // One pass: no per-pixel variance yet, the filter's guide is the 5×5 spatial variance.
+    kernel.pass(None).unwrap();
+    let one = kernel.accumulation().unwrap();
+    let g = kernel.display_rgba8(DisplayMap::Tonemap, true).unwrap();
+    let (frac, worst) = byte_differences("gpu display after 1 pass", &cpu_display(&one, DisplayMap::Tonemap, true), &g);
+    assert!(frac <= 0.001 && worst <= 3, "after 1 pass: {:.3} % of channels apart, worst {worst}", 100.0 * frac);
+    for _ in 0..2 {
         kernel.pass(None).unwrap();
     }
     let acc = kernel.accumulation().unwrap();
