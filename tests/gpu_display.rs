@@ -53,6 +53,9 @@ fn cpu_display(acc: &Accumulation, map: DisplayMap, filter: bool) -> Vec<u8> {
 #[test]
 fn display_matches_cpu() {
     let Some(gpu) = gpu_or_skip("gpu display") else { return };
+    let t = std::time::Instant::now();
+    solstice::gpu::display::DisplayPipelines::compile(&gpu).unwrap();
+    println!("gpu display: the display stage compiles in {:.2} s", t.elapsed().as_secs_f64());
     let (prep, camera) = office_view("clear", "sunlit", 96);
     let mut kernel = RenderKernel::new(gpu, &prep, &camera, &TraceSettings::default(), 41).unwrap();
     // One pass: no per-pixel variance yet, the filter's guide is the 5×5 spatial variance.
@@ -186,4 +189,35 @@ fn session_gpu_failure_mid_image_restarts_on_cpu() {
     assert_eq!((next.engine, next.frames_total), (Engine::Cpu, 2));
     assert!(!s.simulate_gpu_failure(), "the image is on the host now");
     assert!(s.glare().unwrap().ev > 0.0 && s.rgba8(false).is_some());
+}
+
+/// A picture with nothing lit (inside a grey sphere, no source): the tone map shows black with
+/// alpha 255 on both (the CPU's `lit.is_empty()` case: no log average, no percentile), and false
+/// colour the scale's bottom colour.
+#[test]
+fn dark_display_matches_cpu() {
+    use solstice::image::View;
+    use solstice::render::Camera;
+    use solstice::scene::Scene;
+    use solstice::trace::PreparedScene;
+    let Some(gpu) = gpu_or_skip("gpu dark display") else { return };
+    let path = std::env::temp_dir().join(format!("solstice_gpu_dark_{}.rad", std::process::id()));
+    std::fs::write(&path, "void plastic grey 0 0 5 .5 .5 .5 0 0\ngrey sphere ball 0 0 4 0 0 0 1\n").unwrap();
+    let mut scene = Scene::new();
+    scene.load(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let prep = PreparedScene::new(&scene);
+    let camera = Camera::new(&View::default(), 16, 16).unwrap();
+    let mut kernel = RenderKernel::new(gpu, &prep, &camera, &TraceSettings::default(), 3).unwrap();
+    kernel.pass(None).unwrap();
+    kernel.pass(None).unwrap();
+    let acc = kernel.accumulation().unwrap();
+    assert!((0..256).all(|i| acc.mean(i) == [0.0; 3]), "nothing is lit");
+    for map in [DisplayMap::Tonemap, DisplayMap::FalseColour(FalseColorScale::default())] {
+        let g = kernel.display_rgba8(map, true).unwrap();
+        assert_eq!(g, cpu_display(&acc, map, true), "{map:?}");
+        if map == DisplayMap::Tonemap {
+            assert!(g.chunks(4).all(|p| p == [0, 0, 0, 255]), "black, opaque");
+        }
+    }
 }

@@ -78,7 +78,8 @@ impl DisplayPipelines {
         gpu.compiled("display", DisplayPipelines::compile)
     }
 
-    fn compile(g: &Gpu) -> Result<DisplayPipelines> {
+    /// Compile the display stage for `g` (what [`DisplayPipelines::of`] does once per device).
+    pub fn compile(g: &Gpu) -> Result<DisplayPipelines> {
         let module = shader_module(g, Stage::Display, &Stage::Display.source())?;
         let buffer = |binding: u32, ty: wgpu::BufferBindingType, dynamic: bool| wgpu::BindGroupLayoutEntry {
             binding,
