@@ -460,6 +460,30 @@ fn linear_pixel(wid: vec3<u32>, nwg: vec3<u32>, li: u32) -> u32 {
 var<workgroup> wg_count: array<u32, 256>;
 var<workgroup> wg_sum: array<f32, 256>;
 
+// Lit pixels and their Σ ln(1e−4 + L).
+struct Tally {
+    count: u32,
+    sum: f32,
+}
+
+// The sum over a 256-invocation workgroup of each invocation's tally (a tree in workgroup
+// memory), returned to all; called in uniform control flow.
+fn workgroup_total(li: u32, own: Tally) -> Tally {
+    wg_count[li] = own.count;
+    wg_sum[li] = own.sum;
+    workgroupBarrier();
+    for (var half = 128u; half > 0u; half = half / 2u) {
+        if (li < half) {
+            wg_count[li] += wg_count[li + half];
+            wg_sum[li] += wg_sum[li + half];
+        }
+        workgroupBarrier();
+    }
+    let total = Tally(wg_count[0], wg_sum[0]);
+    workgroupBarrier();
+    return total;
+}
+
 @compute @workgroup_size(256)
 fn display_lit(
     @builtin(workgroup_id) wid: vec3<u32>,
@@ -478,21 +502,12 @@ fn display_lit(
             atomicAdd(&hist[bits >> 16u], 1u);
         }
     }
-    wg_count[li] = count;
-    wg_sum[li] = s;
-    workgroupBarrier();
-    for (var half = 128u; half > 0u; half = half / 2u) {
-        if (li < half) {
-            wg_count[li] += wg_count[li + half];
-            wg_sum[li] += wg_sum[li + half];
-        }
-        workgroupBarrier();
-    }
+    let total = workgroup_total(li, Tally(count, s));
     let g = wid.y * nwg.x + wid.x;
     // (A 2-D dispatch's last row may hold workgroups past the picture.)
     if (li == 0u && g < display.linear.x) {
-        atomicStore(&hist[PARTIALS + 2u * g], wg_count[0]);
-        atomicStore(&hist[PARTIALS + 2u * g + 1u], bitcast<u32>(wg_sum[0]));
+        atomicStore(&hist[PARTIALS + 2u * g], total.count);
+        atomicStore(&hist[PARTIALS + 2u * g + 1u], bitcast<u32>(total.sum));
     }
 }
 
@@ -546,19 +561,9 @@ fn display_select_high(@builtin(local_invocation_index) li: u32) {
         comp = (t - s) - y;
         s = t;
     }
-    wg_count[li] = count;
-    wg_sum[li] = s;
-    workgroupBarrier();
-    for (var half = 128u; half > 0u; half = half / 2u) {
-        if (li < half) {
-            wg_count[li] += wg_count[li + half];
-            wg_sum[li] += wg_sum[li + half];
-        }
-        workgroupBarrier();
-    }
-    let n = wg_count[0];
-    let log_sum = wg_sum[0];
-    workgroupBarrier();
+    let total = workgroup_total(li, Tally(count, s));
+    let n = total.count;
+    let log_sum = total.sum;
     // tonemap_rgba8: k = ⌊0.995 n⌋, at most n − 1 (in u32 without overflow).
     var k = (n / 1000u) * 995u + ((n % 1000u) * 995u) / 1000u;
     k = min(k, max(n, 1u) - 1u);

@@ -223,6 +223,19 @@ impl Gpu {
         Ok(())
     }
 
+    /// An uninitialised buffer of `size` bytes for `usage`, refused past the adapter's limits.
+    pub fn buffer(&self, what: &str, size: u64, usage: wgpu::BufferUsages) -> Result<wgpu::Buffer> {
+        self.check_buffer(what, size)?;
+        self.scoped(what, || {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(what),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        })
+    }
+
     /// A storage buffer holding `data`, padded with zeros to at least 256 bytes: wgpu binds no
     /// empty buffers, and a binding must hold one record of its array (the largest is 144 bytes).
     pub fn storage(&self, what: &str, data: &[u8]) -> Result<wgpu::Buffer> {

@@ -156,17 +156,7 @@ impl DisplayKernel {
         let pixels = (width * height) as u64;
         let linear_groups = pixels.div_ceil(LINEAR as u64) as u32;
         let linear_grid = (linear_groups.min(MAX_ROW), linear_groups.div_ceil(MAX_ROW));
-        let buffer = |what: &str, size: u64, usage: wgpu::BufferUsages| {
-            g.check_buffer(what, size)?;
-            g.scoped(what, || {
-                g.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(what),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            })
-        };
+        let buffer = |what: &str, size: u64, usage: wgpu::BufferUsages| g.buffer(what, size, usage);
         let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let image = buffer("the display's mean image", pixels * 16, rw)?;
         let aux = buffer("the display filter's guide", pixels * 16, rw)?;

@@ -351,17 +351,7 @@ impl RenderKernel {
         g.queue.write_buffer(&camera_buf, 0, bytemuck::bytes_of(&cam));
         let tile = uniform(g, "the tile", std::mem::size_of::<TileRecord>() as u64)?;
 
-        let device_buffer = |what: &str, size: u64, usage: wgpu::BufferUsages| {
-            g.check_buffer(what, size)?;
-            g.scoped(what, || {
-                g.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(what),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            })
-        };
+        let device_buffer = |what: &str, size: u64, usage: wgpu::BufferUsages| g.buffer(what, size, usage);
         let pixels = (w * h) as u64;
         let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pass_rgb = device_buffer("the pass image", pixels * 16, rw)?;

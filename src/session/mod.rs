@@ -505,8 +505,8 @@ impl Session {
     /// is the process's, so they cannot destroy it).
     #[doc(hidden)]
     pub fn simulate_gpu_failure(&self) -> bool {
-        let st = self.inner.state.lock();
-        match st.image.as_ref().and_then(|i| i.device.as_ref()) {
+        let device = self.inner.state.lock().image.as_ref().and_then(|i| i.device.clone());
+        match device {
             Some(d) => {
                 d.lock().fail_next_pass();
                 true
