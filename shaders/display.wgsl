@@ -53,7 +53,8 @@ struct Level {
 const BINS: u32 = 65536u;
 const CONTROL: u32 = 131072u;
 // Control words: lit pixels, rank k, upper 16 bits of the k-th, rank within its bin, the tone
-// map's scale (f32 bits), 1/L_white² (f32 bits), 1 when nothing is lit.
+// map's scale (f32 bits), 1/L_white² (f32 bits), 1 when nothing is lit; at C_OVERFLOW, the
+// preview's pixels whose traversal overflowed its stack (read back with every result).
 const C_LIT: u32 = 0u;
 const C_RANK: u32 = 1u;
 const C_HIGH: u32 = 2u;
@@ -61,6 +62,7 @@ const C_RANK_IN_BIN: u32 = 3u;
 const C_SCALE: u32 = 4u;
 const C_INV_W2: u32 = 5u;
 const C_DARK: u32 = 6u;
+const C_OVERFLOW: u32 = 8u;
 const PARTIALS: u32 = CONTROL + 16u;
 
 const F32_BIG: f32 = 3.0e38;
@@ -138,7 +140,11 @@ fn display_moments(@builtin(global_invocation_id) gid: vec3<u32>) {
     let n = display.size.z;
     var out: vec4<f32>;
     if (n == 0u) {
-        out = vec4<f32>(pass_rgb[p].xyz, 0.0);
+        let px = pass_rgb[p];
+        out = vec4<f32>(px.xyz, 0.0);
+        if (px.w != 0.0) {
+            atomicAdd(&hist[CONTROL + C_OVERFLOW], 1u);
+        }
     } else {
         let s = sums[2u * p];
         let c = sums[2u * p + 1u];

@@ -46,6 +46,8 @@ struct DisplayRecord {
 
 /// Histogram words before the control words and the per-workgroup partials (`display.wgsl`).
 const HIST_WORDS: u64 = 2 * 65536 + 16;
+/// Byte offset of the control words from C_OVERFLOW on (the preview's overflow count).
+const PREVIEW_OVERFLOW_AT: u64 = 4 * (2 * 65536 + 8);
 /// The à-trous passes ([`crate::image::denoise::LEVELS`]), each with its `Level` record at a
 /// dynamic offset of `LEVEL_STRIDE` bytes; record [`LEVELS`] (all zero) serves every other
 /// dispatch.
@@ -287,26 +289,28 @@ impl DisplayKernel {
         self.read(&readback, bytes, what)
     }
 
-    /// Copy `bytes` of `buffer` and then the overflow count into a new mappable buffer, and
-    /// submit `enc`.
+    /// Copy `bytes` of `buffer`, then the passes' overflow count and the preview's into a new
+    /// mappable buffer (`enc` is submitted by the caller).
     fn copy_out(&self, enc: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer, bytes: u64) -> wgpu::Buffer {
         let g = &*self.gpu;
         let rb = g.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("the display's results"),
-            size: bytes + 16,
+            size: bytes + 32,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         enc.copy_buffer_to_buffer(buffer, 0, &rb, 0, bytes);
         enc.copy_buffer_to_buffer(&self.overflows, 0, &rb, bytes, 16);
+        enc.copy_buffer_to_buffer(&self.hist, PREVIEW_OVERFLOW_AT, &rb, bytes + 16, 16);
         rb
     }
 
     /// The `bytes` of results `copy_out` copied into `readback` (submitted by the caller), or
-    /// an error when a traversal overflowed its stack in a pass.
+    /// an error when a traversal overflowed its stack in a pass or in the preview.
     fn read(&self, readback: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<u8>> {
-        let mut raw = read_back_bytes(&self.gpu, readback, bytes + 16, what)?;
-        let count = u32::from_le_bytes(raw[bytes as usize..][..4].try_into().expect("4 bytes"));
+        let mut raw = read_back_bytes(&self.gpu, readback, bytes + 32, what)?;
+        let word = |at: usize| u32::from_le_bytes(raw[bytes as usize + at..][..4].try_into().expect("4 bytes"));
+        let count = word(0) + word(16);
         if count != 0 {
             return Err(Error::gpu(format!(
                 "{what}: a BVH traversal stack overflowed in {count} samples on {} (the tree is deeper than the kernel's stack)",
@@ -327,6 +331,7 @@ impl DisplayKernel {
         let readback = g.scoped(what, || {
             self.set_params(passes, None);
             let mut enc = g.device.create_command_encoder(&Default::default());
+            enc.clear_buffer(&self.hist, 0, Some(4 * HIST_WORDS));
             {
                 let mut cp = enc.begin_compute_pass(&Default::default());
                 let p = &self.pipelines;
