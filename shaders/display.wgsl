@@ -10,8 +10,8 @@
 // 2. (filter on) `display_guide` → `aux`; `display_clamp` → plane A; `display_atrous` five
 //    times (hole `level.step.x`, planes A → B → A → B → A → B); `display_limit` → plane A.
 //    (filter off) `display_copy` → plane A.
-// 3. tone mapping: `display_lit` (per workgroup: lit pixels and Σ ln(1e−4 + L)), `display_high`
-//    (a histogram of the lit luminances' upper 16 bits), `display_select_high` (one workgroup:
+// 3. tone mapping: `display_lit` (per workgroup: lit pixels and Σ ln(1e−4 + L); a histogram
+//    of the lit luminances' upper 16 bits), `display_select_high` (one workgroup:
 //    the log average, the rank of the 99.5th percentile and its upper bits), `display_low` (the
 //    lower 16 bits of the pixels in that bin), `display_select_low` (the percentile exactly,
 //    as select_nth_unstable finds it: positive floats order as their bits).
@@ -184,17 +184,25 @@ fn known_variance(q: u32) -> bool {
     return v >= 0.0 && v < F32_BIG && lum_at(q) > NOT_FINITE;
 }
 
+// The pixels within r of (x, y), clipped to the picture: first column and row, last column and
+// row (inclusive), as Grid::window.
+fn window(x: u32, y: u32, r: u32) -> vec4<u32> {
+    return vec4<u32>(
+        u32(max(i32(x) - i32(r), 0)),
+        u32(max(i32(y) - i32(r), 0)),
+        min(x + r, width() - 1u),
+        min(y + r, height() - 1u),
+    );
+}
+
 // Spatial variance of the finite luminances within r of (x, y), two passes over the window (a
 // mean then squared deviations: no cancellation in f32).
 fn spatial_variance(x: u32, y: u32, r: u32) -> f32 {
-    let x0 = u32(max(i32(x) - i32(r), 0));
-    let y0 = u32(max(i32(y) - i32(r), 0));
-    let x1 = min(x + r, width() - 1u);
-    let y1 = min(y + r, height() - 1u);
+    let win = window(x, y, r);
     var s = 0.0;
     var n = 0.0;
-    for (var j = y0; j <= y1; j++) {
-        for (var i = x0; i <= x1; i++) {
+    for (var j = win.y; j <= win.w; j++) {
+        for (var i = win.x; i <= win.z; i++) {
             let l = lum_at(j * width() + i);
             if (l > NOT_FINITE) {
                 s += l;
@@ -207,8 +215,8 @@ fn spatial_variance(x: u32, y: u32, r: u32) -> f32 {
     }
     let m = s / n;
     var d2 = 0.0;
-    for (var j = y0; j <= y1; j++) {
-        for (var i = x0; i <= x1; i++) {
+    for (var j = win.y; j <= win.w; j++) {
+        for (var i = win.x; i <= win.z; i++) {
             let l = lum_at(j * width() + i);
             if (l > NOT_FINITE) {
                 d2 += (l - m) * (l - m);
@@ -234,10 +242,9 @@ fn display_guide(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (display.size.z >= 2u) {
         var sum = 0.0;
         var n = 0.0;
-        let x0 = u32(max(i32(x) - 2, 0));
-        let y0 = u32(max(i32(y) - 2, 0));
-        for (var j = y0; j <= min(y + 2u, height() - 1u); j++) {
-            for (var i = x0; i <= min(x + 2u, width() - 1u); i++) {
+        let win = window(x, y, 2u);
+        for (var j = win.y; j <= win.w; j++) {
+            for (var i = win.x; i <= win.z; i++) {
                 let q = j * width() + i;
                 if (known_variance(q)) {
                     sum += image[q].w;
@@ -258,10 +265,9 @@ fn display_guide(@builtin(global_invocation_id) gid: vec3<u32>) {
         others = guide;
     }
     var largest = 0.0;
-    let x0 = u32(max(i32(x) - 1, 0));
-    let y0 = u32(max(i32(y) - 1, 0));
-    for (var j = y0; j <= min(y + 1u, height() - 1u); j++) {
-        for (var i = x0; i <= min(x + 1u, width() - 1u); i++) {
+    let win = window(x, y, 1u);
+    for (var j = win.y; j <= win.w; j++) {
+        for (var i = win.x; i <= win.z; i++) {
             let v = image[j * width() + i].w;
             if (v < F32_BIG) {
                 largest = max(largest, v);
@@ -291,10 +297,9 @@ fn display_clamp(@builtin(global_invocation_id) gid: vec3<u32>) {
     var lo = vec2<f32>(F32_BIG);
     var hi = vec2<f32>(-F32_BIG);
     var n = 0u;
-    let x0 = u32(max(i32(x) - 1, 0));
-    let y0 = u32(max(i32(y) - 1, 0));
-    for (var j = y0; j <= min(y + 1u, height() - 1u); j++) {
-        for (var i = x0; i <= min(x + 1u, width() - 1u); i++) {
+    let win = window(x, y, 1u);
+    for (var j = win.y; j <= win.w; j++) {
+        for (var i = win.x; i <= win.z; i++) {
             let lq = lum_at(j * width() + i);
             if ((i == x && j == y) || !(lq > NOT_FINITE)) {
                 continue;
@@ -329,8 +334,8 @@ fn display_clamp(@builtin(global_invocation_id) gid: vec3<u32>) {
         } else {
             // A black pixel raised: it takes its neighbours' mean colour.
             var mean = vec3<f32>(0.0);
-            for (var j = y0; j <= min(y + 1u, height() - 1u); j++) {
-                for (var i = x0; i <= min(x + 1u, width() - 1u); i++) {
+            for (var j = win.y; j <= win.w; j++) {
+                for (var i = win.x; i <= win.z; i++) {
                     let q = j * width() + i;
                     if (q != p && lum_at(q) > NOT_FINITE) {
                         mean += image[q].xyz;

@@ -226,25 +226,27 @@ impl DisplayKernel {
         self.gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&rec));
     }
 
+    /// One dispatch of `pipeline` over the picture's 8×8 tiles, with à-trous level record
+    /// `level` ([`LEVELS`]: the zero record).
+    fn over_tiles(&self, cp: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline, level: usize) {
+        cp.set_pipeline(pipeline);
+        cp.set_bind_group(0, &self.group, &[(level as u64 * LEVEL_STRIDE) as u32]);
+        cp.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+    }
+
     /// Record the moments (and, if `filter`, the display filter; else a copy) into `cp`.
     fn record_image(&self, cp: &mut wgpu::ComputePass<'_>, passes: u32, filter: bool) {
         let p = &self.pipelines;
-        let tiles = (self.width.div_ceil(8), self.height.div_ceil(8));
-        let mut run = |pipeline: &wgpu::ComputePipeline, level: usize| {
-            cp.set_pipeline(pipeline);
-            cp.set_bind_group(0, &self.group, &[(level as u64 * LEVEL_STRIDE) as u32]);
-            cp.dispatch_workgroups(tiles.0, tiles.1, 1);
-        };
-        run(&p.moments, LEVELS);
+        self.over_tiles(cp, &p.moments, LEVELS);
         if filter && passes > 0 {
-            run(&p.guide, LEVELS);
-            run(&p.clamp, LEVELS);
+            self.over_tiles(cp, &p.guide, LEVELS);
+            self.over_tiles(cp, &p.clamp, LEVELS);
             for k in 0..LEVELS {
-                run(&p.atrous, k);
+                self.over_tiles(cp, &p.atrous, k);
             }
-            run(&p.limit, LEVELS);
+            self.over_tiles(cp, &p.limit, LEVELS);
         } else {
-            run(&p.copy, LEVELS);
+            self.over_tiles(cp, &p.copy, LEVELS);
         }
     }
 
@@ -252,102 +254,85 @@ impl DisplayKernel {
     /// (0: the pass image as it is, a session's preview), through the display filter if
     /// `filter` (never for a preview, which has no variance).
     pub fn rgba8(&self, passes: u32, map: DisplayMap, filter: bool) -> Result<Vec<u8>> {
-        let g = &*self.gpu;
-        let what = "the display kernel";
         let false_colour = match map {
             DisplayMap::FalseColour(s) => Some(s),
             DisplayMap::Tonemap => None,
         };
         let bytes = self.pixels() * 4;
-        let readback = g.scoped(what, || {
-            self.set_params(passes, false_colour);
-            let mut enc = g.device.create_command_encoder(&Default::default());
-            enc.clear_buffer(&self.hist, 0, Some(4 * HIST_WORDS));
-            {
-                let mut cp = enc.begin_compute_pass(&Default::default());
-                self.record_image(&mut cp, passes, filter);
-                let p = &self.pipelines;
-                let zero = [(LEVELS as u64 * LEVEL_STRIDE) as u32];
-                cp.set_bind_group(0, &self.group, &zero);
-                if false_colour.is_none() {
-                    cp.set_pipeline(&p.lit);
-                    cp.dispatch_workgroups(self.linear_grid.0, self.linear_grid.1, 1);
-                    cp.set_pipeline(&p.select_high);
-                    cp.dispatch_workgroups(1, 1, 1);
-                    cp.set_pipeline(&p.low);
-                    cp.dispatch_workgroups(self.linear_grid.0, self.linear_grid.1, 1);
-                    cp.set_pipeline(&p.select_low);
-                    cp.dispatch_workgroups(1, 1, 1);
+        self.run("the display kernel", passes, false_colour, &self.rgba, bytes, |cp| {
+            self.record_image(cp, passes, filter);
+            let p = &self.pipelines;
+            if false_colour.is_none() {
+                cp.set_bind_group(0, &self.group, &[(LEVELS as u64 * LEVEL_STRIDE) as u32]);
+                for (pipeline, grid) in [
+                    (&p.lit, self.linear_grid),
+                    (&p.select_high, (1, 1)),
+                    (&p.low, self.linear_grid),
+                    (&p.select_low, (1, 1)),
+                ] {
+                    cp.set_pipeline(pipeline);
+                    cp.dispatch_workgroups(grid.0, grid.1, 1);
                 }
-                cp.set_pipeline(&p.map);
-                cp.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
             }
-            let rb = self.copy_out(&mut enc, &self.rgba, bytes);
-            g.queue.submit([enc.finish()]);
-            rb
-        })?;
-        self.read(&readback, bytes, what)
-    }
-
-    /// Copy `bytes` of `buffer`, then the passes' overflow count and the preview's into a new
-    /// mappable buffer (`enc` is submitted by the caller).
-    fn copy_out(&self, enc: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer, bytes: u64) -> wgpu::Buffer {
-        let g = &*self.gpu;
-        let rb = g.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("the display's results"),
-            size: bytes + 32,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        enc.copy_buffer_to_buffer(buffer, 0, &rb, 0, bytes);
-        enc.copy_buffer_to_buffer(&self.overflows, 0, &rb, bytes, 16);
-        enc.copy_buffer_to_buffer(&self.hist, PREVIEW_OVERFLOW_AT, &rb, bytes + 16, 16);
-        rb
-    }
-
-    /// The `bytes` of results `copy_out` copied into `readback` (submitted by the caller), or
-    /// an error when a traversal overflowed its stack in a pass or in the preview.
-    fn read(&self, readback: &wgpu::Buffer, bytes: u64, what: &str) -> Result<Vec<u8>> {
-        let mut raw = read_back_bytes(&self.gpu, readback, bytes + 32, what)?;
-        let word = |at: usize| u32::from_le_bytes(raw[bytes as usize + at..][..4].try_into().expect("4 bytes"));
-        let count = word(0) + word(16);
-        if count != 0 {
-            return Err(Error::gpu(format!(
-                "{what}: a BVH traversal stack overflowed in {count} samples on {} (the tree is deeper than the kernel's stack)",
-                self.gpu.describe()
-            )));
-        }
-        raw.truncate(bytes as usize);
-        Ok(raw)
+            self.over_tiles(cp, &p.map, LEVELS);
+        })
     }
 
     /// The mean radiance (W/sr/m² RGB) of each pixel over `passes` passes (0: the pass image)
     /// and the variance of its mean luminance ((cd/m²)², 0 with fewer than 2 passes), rows from
     /// the top: [`crate::render::Accumulation::mean`] and `variance_image` on the device.
     pub fn mean_and_variance(&self, passes: u32) -> Result<(Vec<[f32; 3]>, Vec<f32>)> {
-        let g = &*self.gpu;
         let what = "the display kernel's mean image";
-        let bytes = self.pixels() * 16;
+        let raw = self.run(what, passes, None, &self.image, self.pixels() * 16, |cp| {
+            self.over_tiles(cp, &self.pipelines.moments, LEVELS);
+        })?;
+        let values: &[[f32; 4]] = bytemuck::cast_slice(&raw);
+        if values.iter().any(|v| !v[3].is_finite()) {
+            return Err(Error::gpu(format!("{what}: a variance that is not finite on {}", self.gpu.describe())));
+        }
+        Ok((values.iter().map(|v| [v[0], v[1], v[2]]).collect(), values.iter().map(|v| v[3]).collect()))
+    }
+
+    /// Set the parameters, clear the histograms and control words, run what `record` records in
+    /// one compute pass, and read back the first `bytes` of `out` with the passes' and the
+    /// preview's overflow counts: an error when a traversal overflowed its stack.
+    fn run(
+        &self,
+        what: &str,
+        passes: u32,
+        false_colour: Option<FalseColorScale>,
+        out: &wgpu::Buffer,
+        bytes: u64,
+        record: impl FnOnce(&mut wgpu::ComputePass<'_>),
+    ) -> Result<Vec<u8>> {
+        let g = &*self.gpu;
         let readback = g.scoped(what, || {
-            self.set_params(passes, None);
+            self.set_params(passes, false_colour);
             let mut enc = g.device.create_command_encoder(&Default::default());
             enc.clear_buffer(&self.hist, 0, Some(4 * HIST_WORDS));
-            {
-                let mut cp = enc.begin_compute_pass(&Default::default());
-                let p = &self.pipelines;
-                cp.set_pipeline(&p.moments);
-                cp.set_bind_group(0, &self.group, &[(LEVELS as u64 * LEVEL_STRIDE) as u32]);
-                cp.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
-            }
-            let rb = self.copy_out(&mut enc, &self.image, bytes);
+            record(&mut enc.begin_compute_pass(&Default::default()));
+            let rb = g.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(what),
+                size: bytes + 32,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            enc.copy_buffer_to_buffer(out, 0, &rb, 0, bytes);
+            enc.copy_buffer_to_buffer(&self.overflows, 0, &rb, bytes, 16);
+            enc.copy_buffer_to_buffer(&self.hist, PREVIEW_OVERFLOW_AT, &rb, bytes + 16, 16);
             g.queue.submit([enc.finish()]);
             rb
         })?;
-        let raw = self.read(&readback, bytes, what)?;
-        let values: &[[f32; 4]] = bytemuck::cast_slice(&raw);
-        if values.iter().any(|v| !v[3].is_finite()) {
-            return Err(Error::gpu(format!("{what}: a variance that is not finite on {}", g.describe())));
+        let mut raw = read_back_bytes(g, &readback, bytes + 32, what)?;
+        let word = |at: usize| u32::from_le_bytes(raw[bytes as usize + at..][..4].try_into().expect("4 bytes"));
+        let count = word(0) + word(16);
+        if count != 0 {
+            return Err(Error::gpu(format!(
+                "{what}: a BVH traversal stack overflowed in {count} samples on {} (the tree is deeper than the kernel's stack)",
+                g.describe()
+            )));
         }
-        Ok((values.iter().map(|v| [v[0], v[1], v[2]]).collect(), values.iter().map(|v| v[3]).collect()))
+        raw.truncate(bytes as usize);
+        Ok(raw)
     }
 }

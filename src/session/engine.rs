@@ -27,9 +27,8 @@
 //!
 //! A GPU error at any frame (validation, out of memory, device loss, a scene the GPU engine
 //! refuses) moves the session to the CPU engine for good: that frame and every later one render
-//! on the CPU, and [`super::FrameInfo::fallback`] says why. An image on the device goes on on the
-//! CPU from its sums read back; where they cannot be read (a lost device), the image restarts
-//! at frame 0.
+//! on the CPU, and [`super::FrameInfo::fallback`] says why. An image on the device restarts at
+//! frame 0 on the CPU: a failed pass may have added part of itself to the sums.
 
 use crate::error::Result;
 use crate::gpu::render::{GpuScene, RenderKernel};
@@ -168,20 +167,20 @@ impl SessionEngine {
     }
 
     /// Add sampler pass `pass` (the pass's sun landings traced on the host, as the CPU renderer
-    /// traces them) to an image kept on the device, which holds `expected` passes before it.
+    /// traces them) to an image kept on the device. A session's frame n ≥ 1 is pass n − 1, so
+    /// the image holds `pass` passes before it.
     pub(crate) fn device_pass(
-        &mut self,
+        &self,
         image: &DeviceImage,
         pass: u32,
-        expected: u32,
         prepared: &PreparedScene,
         trace: &TraceSettings,
         seed: u32,
     ) -> Result<()> {
         let mut kernel = image.lock();
-        if kernel.passes() != expected {
+        if kernel.passes() != pass {
             return Err(crate::error::Error::gpu(format!(
-                "the session's image on the device holds {} passes where {expected} were expected",
+                "the session's image on the device holds {} passes before pass {pass}",
                 kernel.passes()
             )));
         }

@@ -178,17 +178,29 @@ struct Image {
 }
 
 /// A session image as the host reads it: the mean radiance (frame 0's preview before frame 1)
-/// and the per-pixel variance of its mean luminance (0 for a preview), rows from the top.
+/// and, as asked ([`Wanted`]), the per-pixel variance of its mean luminance (0 for a preview)
+/// and the mean luminance, rows from the top.
 struct ShownImage {
     width: usize,
     height: usize,
     rgb: Vec<[f32; 3]>,
-    /// The mean luminance (cd/m²) and its variance, when asked for (else empty).
+    /// The mean luminance (cd/m²), for [`Wanted::Glare`] (else empty).
     luminance: Vec<f32>,
+    /// For [`Wanted::Variance`] and [`Wanted::Glare`] (else empty).
     variance: Vec<f32>,
     passes: u32,
     frames: u32,
     version: u64,
+}
+
+/// What [`Inner::shown_image`] reads beside the mean radiance.
+#[derive(Clone, Copy, PartialEq)]
+enum Wanted {
+    Radiance,
+    /// The display filter's input.
+    Variance,
+    /// The glare estimate's input: luminance and variance.
+    Glare,
 }
 
 /// How a frame's pixels came back from [`Inner::render_frame`].
@@ -460,7 +472,7 @@ impl Session {
     /// The current image's radiance (W/sr/m² RGB), rows from the top; None before frame 0 (and
     /// when an image on the GPU cannot be read).
     pub fn radiance(&self) -> Option<(usize, usize, Vec<[f32; 3]>)> {
-        let img = self.inner.shown_image(false).ok()??;
+        let img = self.inner.shown_image(Wanted::Radiance).ok()??;
         Some((img.width, img.height, img.rgb))
     }
 
@@ -485,7 +497,8 @@ impl Session {
             let map = if false_colour { DisplayMap::FalseColour(scale) } else { DisplayMap::Tonemap };
             return d.lock().display_rgba8(map, filter).ok().map(|bytes| (w, h, bytes));
         }
-        let img = self.inner.shown_image(filter).ok()??;
+        let wanted = if filter { Wanted::Variance } else { Wanted::Radiance };
+        let img = self.inner.shown_image(wanted).ok()??;
         let rgb = if filter && img.passes > 0 {
             filter_display(img.width, img.height, &img.rgb, &img.variance, img.passes)
         } else {
@@ -528,7 +541,7 @@ impl Session {
     /// The current image as a RADIANCE picture with its view and frame count.
     pub fn picture(&self) -> Result<Picture> {
         let view = self.inner.state.lock().view.to_options_string();
-        let Some(img) = self.inner.shown_image(false)? else {
+        let Some(img) = self.inner.shown_image(Wanted::Radiance)? else {
             return Err(Error::invalid("no frame has been rendered yet"));
         };
         let mut pic = Picture::new(img.width, img.height);
@@ -564,10 +577,10 @@ enum FrameKind {
 }
 
 impl Inner {
-    /// The current image as the host reads it (None before frame 0), its variance only if
-    /// `with_variance` (else empty). An image on the device is read from it outside the state
-    /// lock (its kernel's lock waits for a frame in progress).
-    fn shown_image(&self, with_variance: bool) -> Result<Option<ShownImage>> {
+    /// The current image as the host reads it (None before frame 0), with what is `wanted`. An
+    /// image on the device is read from it outside the state lock (its kernel's lock waits for a
+    /// frame in progress).
+    fn shown_image(&self, wanted: Wanted) -> Result<Option<ShownImage>> {
         let device = {
             let st = self.state.lock();
             let Some(img) = st.image.as_ref() else { return Ok(None) };
@@ -577,10 +590,15 @@ impl Inner {
                 None => {
                     let acc = img.shown();
                     let rgb = image_radiance(img);
-                    let (luminance, variance) = match (with_variance, acc.passes) {
-                        (false, _) => (Vec::new(), Vec::new()),
-                        (true, 0) => (rgb.iter().map(|&c| luminance(c)).collect(), vec![0.0; width * height]),
-                        (true, _) => (acc.luminance_image(), acc.variance_image()),
+                    let variance = match (wanted, acc.passes) {
+                        (Wanted::Radiance, _) => Vec::new(),
+                        (_, 0) => vec![0.0; width * height],
+                        _ => acc.variance_image(),
+                    };
+                    let luminance = match (wanted, acc.passes) {
+                        (Wanted::Glare, 0) => rgb.iter().map(|&c| luminance(c)).collect(),
+                        (Wanted::Glare, _) => acc.luminance_image(),
+                        _ => Vec::new(),
                     };
                     return Ok(Some(ShownImage {
                         width,
@@ -598,9 +616,10 @@ impl Inner {
         let (d, width, height, frames, version) = device;
         let kernel = d.lock();
         let (rgb, variance) = kernel.mean_and_variance()?;
-        let (luminance, variance) = match with_variance {
-            true => (rgb.iter().map(|&c| luminance(c)).collect(), variance),
-            false => (Vec::new(), Vec::new()),
+        let (luminance, variance) = match wanted {
+            Wanted::Radiance => (Vec::new(), Vec::new()),
+            Wanted::Variance => (Vec::new(), variance),
+            Wanted::Glare => (rgb.iter().map(|&c| luminance(c)).collect(), variance),
         };
         Ok(Some(ShownImage { width, height, rgb, luminance, variance, passes: kernel.passes(), frames, version }))
     }
@@ -803,16 +822,12 @@ impl Inner {
         if st.generation != generation {
             return Ok(false);
         }
-        let pixels = match pixels {
-            FramePixels::Restart => {
-                // The image starts again, from frame 0 on the CPU engine, now.
-                st.image = None;
-                drop(st);
-                return self.frame();
-            }
-            FramePixels::Host(px) => Ok(px),
-            FramePixels::Device(d) => Err(d),
-        };
+        if let FramePixels::Restart = pixels {
+            // The image starts again, from frame 0 on the CPU engine, now.
+            st.image = None;
+            drop(st);
+            return self.frame();
+        }
         if fresh {
             if st.image.as_ref().is_some_and(|old| old.generation == generation && old.version >= snap.version) {
                 return Ok(false);
@@ -843,8 +858,9 @@ impl Inner {
         }
         img.engine = engine;
         let pixels = match pixels {
-            Ok(px) => px,
-            Err(device) => {
+            FramePixels::Host(px) => px,
+            FramePixels::Restart => Vec::new(), // (returned above)
+            FramePixels::Device(device) => {
                 // On the device: frame 0 brings the image's kernel, later frames are in its sums.
                 if let Some(d) = device {
                     img.device = Some(d);
@@ -945,7 +961,7 @@ impl Inner {
                 let (p, t, seed) = (&snap.prepared, &o.trace, o.seed);
                 let done = match (frame, device) {
                     (GpuFrame::Pass(n), Some(d)) => {
-                        engine.device_pass(d, n, n, p, t, seed).map(|_| FramePixels::Device(None))
+                        engine.device_pass(d, n, p, t, seed).map(|_| FramePixels::Device(None))
                     }
                     (GpuFrame::Preview { pass, block }, _) if resident => engine
                         .device_preview(pass, block, snap.version, p, &camera, suns, t, seed)
@@ -997,7 +1013,7 @@ impl Inner {
             let cache_error = img.cached.as_ref().filter(|c| !c.showing_refine && shown.passes > 0).map(|c| c.error);
             (cache_error, geom, st.regions.clone())
         };
-        let Some(img) = self.shown_image(true)? else {
+        let Some(img) = self.shown_image(Wanted::Glare)? else {
             return Err(Error::invalid("no frame has been rendered yet"));
         };
         let (lum, var, passes, frames, version) = (img.luminance, img.variance, img.passes, img.frames, img.version);
